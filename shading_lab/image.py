@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import io
 import os
+import stat
 import tempfile
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
@@ -34,11 +35,77 @@ def _umask() -> int:
     return mask
 
 
-def _write_temporary(path: Path, write: Callable[[io.BufferedWriter], None]) -> str:
+NAME_MAX = 255
+"""The longest file name (in bytes) the common Linux file systems allow."""
+_TMP_EXTRA = len(".") + len(".") + 8 + len(".tmp")
+"""What mkstemp's temporary name adds around the target's name: '.NAME.' + 8 random characters + '.tmp'."""
+
+_KINDS = {stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device", stat.S_IFIFO: "a FIFO (named pipe)",
+          stat.S_IFSOCK: "a socket"}
+
+
+def _temporary_prefix(name: str) -> str:
+    """'.NAME.', shortened at a character boundary so that the temporary name still fits NAME_MAX bytes:
+    every name the file system accepts as an output stays usable."""
+    return "." + os.fsencode(name)[:NAME_MAX - _TMP_EXTRA].decode("utf-8", "ignore") + "."
+
+
+def output_target(path: str | Path) -> Path:
+    """The file an output name really writes: a symlink is written through (the link stays, its target gets
+    the new content); a device, FIFO or socket is refused rather than replaced by a regular file."""
+    path = Path(path)
+    try:
+        if path.is_symlink():
+            path = Path(os.path.realpath(path))
+        info = path.stat()
+    except (FileNotFoundError, NotADirectoryError):
+        return path
+    except OSError as exc:
+        raise LabError(f"{path}: cannot be used as an output ({exc.strerror or exc}). Nothing was written.") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise LabError(f"{path}: is a folder; an output file name was expected. Nothing was written.")
+    kind = _KINDS.get(stat.S_IFMT(info.st_mode))
+    if kind is not None:
+        raise LabError(f"{path}: is {kind}, not a regular file; an output file name (a new or a regular file) was "
+                       "expected, and the lab never replaces special files. Nothing was written.")
+    return path
+
+
+def refuse_inputs(output: str | Path, inputs: Iterable[str | Path], what: str = "the output") -> None:
+    """Refuse an output that is one of the files a command reads (the scene, its meshes, the shaders)."""
+    target = Path(output)
+    if not target.exists():
+        return
+    for source in inputs:
+        try:
+            same = os.path.samefile(target, source)
+        except OSError:
+            continue
+        if same:
+            raise LabError(f"{output}: is {what}, but it is also an input of this command ({source}); writing it "
+                           "would destroy the input. A different output name was expected. Nothing was written.")
+
+
+def _keep_owner_and_mode(tmp: str, previous: os.stat_result | None) -> None:
+    """A replaced file keeps its permission bits and, where the caller may set them, its owner and group;
+    a new file gets the umask's permissions."""
+    if previous is None:
+        os.chmod(tmp, 0o666 & ~_umask())
+        return
+    if (previous.st_uid, previous.st_gid) != (os.geteuid(), os.getegid()):
+        try:
+            os.chown(tmp, previous.st_uid, previous.st_gid)
+        except PermissionError:
+            pass
+    os.chmod(tmp, stat.S_IMODE(previous.st_mode))
+
+
+def _write_temporary(path: Path, write: Callable[[io.BufferedWriter], None],
+                     previous: os.stat_result | None = None) -> str:
     """Write the whole content to a new temporary file beside `path`, flushed to disk; return its name."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise LabError(f"{path}: cannot write here ({exc.strerror or exc}); a writable folder was expected. "
                        "Nothing was written.") from None
@@ -47,7 +114,7 @@ def _write_temporary(path: Path, write: Callable[[io.BufferedWriter], None]) -> 
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
+        _keep_owner_and_mode(tmp, previous)
     except BaseException as exc:
         _discard(tmp)
         if isinstance(exc, OSError):
@@ -81,23 +148,28 @@ def _sync_folder(folder: Path) -> None:
 def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None]) -> Path:
     """Call `write(file)` on a temporary file in the target's folder, then rename it over the target.
 
-    Until the rename the target is untouched, so a failure or Ctrl-C at any point leaves either the
-    previous file or the complete new one, and never a temporary file. OSErrors become a LabError.
+    Until the rename the target is untouched, so a failure, Ctrl-C, SIGTERM or SIGHUP (the CLI turns
+    both into an exception) at any point leaves either the previous file or the complete new one, and
+    never a temporary file. A replaced file keeps its mode and owner; a symlink is written through; a
+    special file is refused (`output_target`). OSErrors become a LabError. Returns the name as given.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise LabError(f"{path}: is a folder; an output file name was expected. Nothing was written.")
-    tmp = _write_temporary(path, write)
+    given = Path(path)
+    target = output_target(given)
     try:
-        os.replace(tmp, path)
+        previous = target.stat()
+    except OSError:
+        previous = None
+    tmp = _write_temporary(target, write, previous)
+    try:
+        os.replace(tmp, target)
     except BaseException as exc:
         _discard(tmp)
         if isinstance(exc, OSError):
-            raise LabError(f"{path}: cannot be replaced ({exc.strerror or exc}); the previous file, if any, is "
+            raise LabError(f"{given}: cannot be replaced ({exc.strerror or exc}); the previous file, if any, is "
                            "unchanged.") from None
         raise
-    _sync_folder(path.parent)
-    return path
+    _sync_folder(target.parent)
+    return given
 
 
 def atomic_write_new(path: str | Path, write: Callable[[io.BufferedWriter], None], limit: int = 10000) -> Path:

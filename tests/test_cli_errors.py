@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
+from test_outputs import OUTPUT_ROWS
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -295,6 +296,6 @@ def test_error_row(row: str, tmp_path: Path):
 def test_every_row_is_documented_and_every_documented_row_is_tested():
     """docs/errors.md and this file name the same row ids."""
     text = (ROOT / "docs" / "errors.md").read_text()
-    documented = set(re.findall(r"^\|\s*([EWI]\d\d)\s*\|", text, re.MULTILINE))
-    tested = set(CASES) | {"I01"}
+    documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
+    tested = set(CASES) | {"I01"} | set(OUTPUT_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))

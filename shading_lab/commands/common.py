@@ -39,3 +39,22 @@ def add_backend(p: argparse.ArgumentParser) -> None:
 
 def mode_label(mode: str) -> str:
     return {"ambient": "Ambient", "flat": "Flat", "gouraud": "Gouraud", "phong": "Phong"}[mode]
+
+
+def scene_inputs(scene, shader_dir: Path | None = None) -> list[Path]:
+    """Every file a command reads for this scene: the scene, its mesh files and the shader files."""
+    from ..paths import SHADER_DIR
+
+    files = [scene.path] if scene.path is not None else []
+    files += [obj.mesh for obj in scene.objects if obj.mesh is not None]
+    folder = shader_dir or SHADER_DIR
+    files += sorted(p for p in folder.iterdir() if p.is_file()) if folder.is_dir() else []
+    return files
+
+
+def check_output(out: Path, scene, shader_dir: Path | None = None) -> None:
+    """Refuse, before anything is drawn, an output that is a special file or one of the command's inputs."""
+    from ..image import output_target, refuse_inputs
+
+    output_target(out)
+    refuse_inputs(out, scene_inputs(scene, shader_dir))

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import LabError
 from ..scene import MODES
-from .common import add_backend, add_scene, add_variant, mode_label
+from .common import add_backend, add_scene, add_variant, check_output, mode_label
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -29,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() not in (".png", ".npy"):
         raise LabError(f"{out}: the output file must end in .png (8-bit image) or .npy (float32 radiance).")
     scene = load_scene(args.scene)
+    check_output(out, scene)
     modes = list(MODES) if args.mode == "all" else [args.mode or scene.render.mode]
     options = {"specular": args.specular, "size": args.size, "backend": args.backend}
     if out.suffix.lower() == ".npy":
