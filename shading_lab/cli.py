@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 import threading
@@ -84,25 +85,71 @@ def _catch_termination() -> dict:
     return previous
 
 
+class _Stdout:
+    """Standard output as the commands see it: a write that fails (a full disk, `> /dev/full`) is a user
+    problem reported as one paragraph; a closed pipe (`| head -1`) passes through as BrokenPipeError."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _guard(self, call, *args):
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise LabError(f"standard output cannot be written ({exc.strerror or exc}); the files the command "
+                           "wrote, if any, are complete.") from None
+
+    def write(self, text: str) -> int:
+        return self._guard(self._stream.write, text)
+
+    def flush(self) -> None:
+        self._guard(self._stream.flush)
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
+def _escape_unencodable(stream) -> str | None:
+    """Print names the terminal's encoding cannot show (a file name that is not UTF-8) as escapes, not a
+    UnicodeEncodeError; returns the previous error handler."""
+    old = getattr(stream, "errors", None)
+    if old is not None and hasattr(stream, "reconfigure"):
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (ValueError, OSError):
+            return None
+        return old
+    return None
+
+
+def _quiet_after_broken_pipe() -> int:
+    """The conventional quiet exit on a closed pipe: no message, the status of a SIGPIPE death, and nothing
+    more written to the pipe when Python flushes at exit."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.__stdout__.fileno())
+    except (OSError, AttributeError, ValueError):
+        pass
+    return 128 + signal.SIGPIPE
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The whole process's error handling: imports, parsing, the command, and its output."""
     argv = list(sys.argv[1:] if argv is None else argv)
     previous = _catch_termination()
+    streams = {name: getattr(sys, name) for name in ("stdout", "stderr")}
+    errors = {name: _escape_unencodable(stream) for name, stream in streams.items()}
+    sys.stdout = _Stdout(streams["stdout"])
     try:
-        return _run(argv)
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
-
-
-def _run(argv: list[str]) -> int:
-    chosen = next((a for a in argv if not a.startswith("-")), None)
-    parser = build_parser(chosen if chosen in COMMANDS else None)
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except LabError as exc:
-        print(format_error(exc), file=sys.stderr)
-        return 2
+        try:
+            code = _run(argv)
+            sys.stdout.flush()
+            return code
+        except LabError as exc:
+            print(format_error(exc), file=sys.stderr)
+            return 2
     except KeyboardInterrupt:
         print("shading-lab: interrupted; no output was left half-written.", file=sys.stderr)
         return 130
@@ -110,6 +157,23 @@ def _run(argv: list[str]) -> int:
         name = signal.Signals(exc.signum).name
         print(f"shading-lab: stopped by {name}; no output was left half-written.", file=sys.stderr)
         return 128 + exc.signum
+    except BrokenPipeError:
+        return _quiet_after_broken_pipe()
+    finally:
+        sys.stdout = streams["stdout"]
+        for name, old in errors.items():
+            if old is not None:
+                getattr(sys, name).reconfigure(errors=old)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler if handler is not None else signal.SIG_DFL)
+
+
+def _run(argv: list[str]) -> int:
+    """Parse (importing only the chosen command) and run the command; LabErrors reach `main`."""
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(chosen if chosen in COMMANDS else None)
+    args = parser.parse_args(argv)
+    return int(args.func(args) or 0)
 
 
 if __name__ == "__main__":

@@ -172,6 +172,23 @@ def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None]) -
     return given
 
 
+def output_folder(path: str | Path) -> Path:
+    """A folder for a command's several outputs (compare, studies), made if missing; a file in its place, a
+    parent that is a file, or a folder that cannot be written is a LabError before any work starts."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise LabError(f"{path}: exists and is not a folder; a folder for the outputs was expected.") from None
+    except OSError as exc:
+        raise LabError(f"{path}: cannot be made as the output folder ({exc.strerror or exc}); a folder that can be "
+                       "created and written was expected.") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise LabError(f"{path}: the output folder cannot be written (permission denied); a writable folder was "
+                       "expected.")
+    return path
+
+
 def atomic_write_new(path: str | Path, write: Callable[[io.BufferedWriter], None], limit: int = 10000) -> Path:
     """Like `atomic_write`, but never replaces a file: `shot.png` becomes `shot-2.png`, `shot-3.png`, ...
 

@@ -7,6 +7,7 @@ leave no temporary file, as Ctrl-C does; a legal long output name stays usable.
 
 from __future__ import annotations
 
+import importlib
 import os
 import signal
 import stat
@@ -25,9 +26,18 @@ from shading_lab.image import save_npy, save_png, save_text
 from test_atomic import PAUSE_MID_WRITE, SCENE, _interruptible, _previous_png, leftovers
 
 OUTPUT_ROWS = {
-    "O01": ("test_render_refuses_to_overwrite_its_own_scene", "test_render_refuses_a_hard_link_to_its_scene"),
-    "O02": ("test_a_fifo_as_output_is_refused_and_stays_a_fifo", "test_a_character_device_as_output_is_refused_and_kept"),
-    "O03": ("test_termination_mid_write_keeps_the_previous_file_and_leaves_no_temporary",),
+    "O01": ("test_outputs::test_render_refuses_to_overwrite_its_own_scene",
+            "test_outputs::test_render_refuses_a_hard_link_to_its_scene"),
+    "O02": ("test_outputs::test_a_fifo_as_output_is_refused_and_stays_a_fifo",
+            "test_outputs::test_a_character_device_as_output_is_refused_and_kept"),
+    "O03": ("test_outputs::test_termination_mid_write_keeps_the_previous_file_and_leaves_no_temporary",),
+    "O04": ("test_cli_process::test_a_name_too_long_for_the_file_system_is_a_paragraph",),
+    "O05": ("test_cli_process::test_a_study_folder_that_is_a_file_is_a_paragraph",
+            "test_cli_process::test_a_compare_folder_below_a_file_is_a_paragraph"),
+    "O06": ("test_cli_process::test_a_full_standard_output_is_a_paragraph",),
+    "O07": ("test_cli_process::test_a_closed_pipe_is_a_quiet_exit",),
+    "O08": ("test_cli_process::test_a_name_the_terminal_cannot_encode_is_printed_escaped",),
+    "I02": ("test_cli_process::test_ctrl_c_while_the_command_is_imported_is_one_line",),
 }
 """docs/errors.md's output rows and the tests here that run them (test_cli_errors checks the ids match)."""
 
@@ -176,4 +186,5 @@ def test_termination_mid_write_keeps_the_previous_file_and_leaves_no_temporary(t
 def test_every_output_row_names_tests_that_exist():
     for row, names in OUTPUT_ROWS.items():
         for name in names:
-            assert callable(globals().get(name)), (row, name)
+            module, test = name.split("::")
+            assert callable(getattr(importlib.import_module(module), test, None)), (row, name)

@@ -27,13 +27,13 @@ def run(args: argparse.Namespace) -> int:
     from ..compare import TOLERANCE, compare_frame, write_images
     from ..frame import prepare
     from ..gpu.renderer import Renderer
+    from ..image import output_folder
     from ..scene import load_scene
 
     scene = load_scene(args.scene)
     modes = list(MODES) if args.mode == "all" else [args.mode or scene.render.mode]
     out: Path = args.out or Path("compare-out") / args.scene.stem
-    if out.exists() and not out.is_dir():
-        raise LabError(f"{out}: exists and is not a folder; --out must name a folder for the images.")
+    output_folder(out)
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
     with Renderer(backend=args.backend) as renderer:
         w, h = frames[0].size

@@ -100,4 +100,8 @@ def _run_error_vs_time(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..image import output_folder
+
+    if getattr(args, "out", None) is not None:
+        output_folder(args.out)
     return int(args.study_run(args) or 0)
