@@ -38,8 +38,12 @@ sys.exit(main(sys.argv[1:]))
 
 
 def _cli(*args: str, cwd: Path, **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "shading_lab.cli", *args], cwd=cwd, capture_output=True,
-                          timeout=120, **kwargs)
+    """The command line, with a text stderr's paragraph unwrapped (messages are filled to 100 columns)."""
+    result = subprocess.run([sys.executable, "-m", "shading_lab.cli", *args], cwd=cwd, capture_output=True,
+                            timeout=120, **kwargs)
+    if isinstance(result.stderr, str):
+        result.stderr = " ".join(result.stderr.split())
+    return result
 
 
 @pytest.fixture
@@ -84,7 +88,7 @@ def test_a_full_standard_output_is_a_paragraph(tmp_path: Path, scene: Path):
         result = subprocess.run([sys.executable, "-m", "shading_lab.cli", "render", str(scene), "-o", "out.png"],
                                 cwd=tmp_path, stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
-    assert "standard output cannot be written (No space left on device)" in result.stderr
+    assert "standard output cannot be written (No space left on device)" in " ".join(result.stderr.split())
     assert (tmp_path / "out.png").stat().st_size > 0
 
 

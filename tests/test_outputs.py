@@ -45,8 +45,11 @@ PIXELS = np.arange(4 * 4 * 3, dtype=np.uint8).reshape(4, 4, 3)
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "shading_lab.cli", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=120)
+    """The command line, with stderr's paragraph unwrapped (messages are filled to 100 columns)."""
+    result = subprocess.run([sys.executable, "-m", "shading_lab.cli", *args], cwd=cwd, capture_output=True,
+                            text=True, timeout=120)
+    result.stderr = " ".join(result.stderr.split())
+    return result
 
 
 def _scene(folder: Path, name: str = "scene.toml") -> Path:
