@@ -15,8 +15,9 @@ import signal
 import sys
 import threading
 import textwrap
+import warnings
 
-from .errors import LabError
+from .errors import LabError, LabWarning
 
 COMMANDS: dict[str, str] = {
     "render": "render a scene headless to PNG (8-bit) or NPY (float32 radiance)",
@@ -135,6 +136,19 @@ def _quiet_after_broken_pipe() -> int:
     return 128 + signal.SIGPIPE
 
 
+def lab_warnings(previous):
+    """A `warnings.showwarning` that prints each `LabWarning` as one `shading-lab: warning: …` line on stderr and
+    hands other warnings to `previous`."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        if issubclass(category, LabWarning):
+            print(f"shading-lab: {category.prefix}: {message}", file=sys.stderr)
+        else:
+            previous(message, category, filename, lineno, file, line)
+
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
     """The whole process's error handling: imports, parsing, the command, and its output."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -173,7 +187,10 @@ def _run(argv: list[str]) -> int:
     chosen = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(chosen if chosen in COMMANDS else None)
     args = parser.parse_args(argv)
-    return int(args.func(args) or 0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", LabWarning)
+        warnings.showwarning = lab_warnings(warnings.showwarning)
+        return int(args.func(args) or 0)
 
 
 if __name__ == "__main__":

@@ -21,3 +21,19 @@ class ShaderError(LabError):
 
 class ContextError(LabError):
     """No usable OpenGL 3.3 context (EGL, OSMesa or a window)."""
+
+
+class LabWarning(UserWarning):
+    """Something the user should hear about while the work goes on; the CLI prints it as `shading-lab: PREFIX: …`."""
+
+    prefix = "warning"
+
+
+class MeshWarning(LabWarning):
+    """A mesh that cannot be drawn as asked and is drawn another way (e.g. `normals = "file"` on a file without)."""
+
+
+class MeshReport(LabWarning):
+    """A mesh's hygiene report, told once per mesh when it holds news (what was repaired or looks suspicious)."""
+
+    prefix = "mesh hygiene"

@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 from shading_lab.errors import LabError
 from shading_lab.frame import prepare
-from shading_lab.geometry import _build_mesh_cached, build_mesh
+from shading_lab.geometry import build_mesh, clear_mesh_cache
 from shading_lab.scene import (LIGHT_TYPES, MODES, NORMAL_METHODS, PRIMITIVES, Scene, SceneObject, load_scene,
                                parse_scene)
 
@@ -388,7 +388,7 @@ def _load_mesh(data: bytes, fmt: str, test: str) -> None:
         _check_error(exc)
         _count(test, "MeshError")
     finally:
-        _build_mesh_cached.cache_clear()
+        clear_mesh_cache()
 
 
 @pytest.mark.parametrize("fmt", ["obj", "stl", "ply", "off"])
@@ -433,14 +433,14 @@ def test_pathological_meshes_do_not_hang():
         (folder / name).write_bytes(data)
     script = (
         "import json, sys, time\nfrom pathlib import Path\nimport numpy as np\nnp.seterr(all='raise')\n"
-        "from shading_lab.geometry import build_mesh, _build_mesh_cached\nfrom shading_lab.scene import SceneObject\n"
+        "from shading_lab.geometry import build_mesh, clear_mesh_cache\nfrom shading_lab.scene import SceneObject\n"
         "from shading_lab.errors import LabError\n"
         "for p in sorted(Path(sys.argv[1]).iterdir()):\n"
         "    t = time.perf_counter()\n"
         "    try:\n        build_mesh(SceneObject(mesh=p)); outcome = 'loaded'\n"
         "    except LabError as e:\n        outcome = 'LabError'\n"
         "    except Exception as e:\n        outcome = f'{type(e).__name__}: {e}'\n"
-        "    _build_mesh_cached.cache_clear()\n"
+        "    clear_mesh_cache()\n"
         "    print(json.dumps([p.name, outcome, time.perf_counter() - t]), flush=True)\n"
     )
     proc = subprocess.run([sys.executable, "-c", script, str(folder)], capture_output=True, text=True, timeout=120)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shading_lab.errors import MeshError
+from shading_lab.errors import MeshError, MeshReport
 from shading_lab.features import Features
 from shading_lab.frame import prepare
 from shading_lab.geometry import build_mesh, clear_mesh_cache
@@ -240,15 +240,14 @@ def test_hygiene_results() -> None:
     np.testing.assert_allclose(normals[3], [0.0, 0.6, 0.8])
 
 
-def test_hygiene_is_told_once_per_mesh_and_only_when_there_is_news(capsys) -> None:
+def test_hygiene_is_told_once_per_mesh_and_only_when_there_is_news(recwarn) -> None:
     clear_mesh_cache()
     _load("degenerate.obj")
     _load("degenerate.obj", "angle")
     _load("clean.obj")
-    err = capsys.readouterr().err
-    assert err.count("mesh hygiene") == 1
-    assert re.search(r"mesh hygiene: .*degenerate\.obj: 3 degenerate", err)
-    assert "clean.obj" not in err
+    told = [str(w.message) for w in recwarn if issubclass(w.category, MeshReport)]
+    assert len(told) == 1
+    assert re.search(r"degenerate\.obj: 3 degenerate", told[0])
 
 
 @pytest.mark.parametrize("name, normals, where", [
