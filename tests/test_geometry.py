@@ -49,6 +49,14 @@ def test_zero_average_normal_falls_back_to_an_adjacent_face():
     assert fixed == 3 and np.allclose(np.linalg.norm(n, axis=1), 1)
 
 
+def test_weld_joins_exactly_equal_positions_in_order_of_first_appearance():
+    from shading_lab.meshes import weld
+
+    v = np.array([[1, 0, 0], [0, 0, 0], [1, 0, 0], [0, 0, 1e-300], [0, 0, 0]], float)
+    positions, index = weld(v)
+    assert positions.tolist() == [[1, 0, 0], [0, 0, 0], [0, 0, 1e-300]] and index.tolist() == [0, 1, 0, 2, 1]
+
+
 @pytest.mark.parametrize("name", sorted(geometry.PRIMITIVE_BUILDERS))
 def test_primitives_are_wound_outwards(name):
     v, f = geometry.PRIMITIVE_BUILDERS[name]()

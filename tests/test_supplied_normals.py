@@ -49,6 +49,21 @@ def test_each_corner_of_a_hard_edged_obj_box_keeps_its_faces_normal(tmp_path, si
     assert mesh.closed, "split corners are welded to decide whether the surface is closed (for culling)"
 
 
+def test_texture_coordinates_and_materials_do_not_lose_corner_normals(tmp_path):
+    """`f v/vt/vn` corners (a square of texture coordinates per face) and one `usemtl` per face, which trimesh
+    reads as one part per material: every corner still has its face's normal, all 12 triangles are there."""
+    verts, norms, faces = hard_box((1.0, 2.0, 3.0), (10, 20, 30))
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in verts] + [f"vn {x!r} {y!r} {z!r}" for x, y, z in norms]
+    lines += ["vt 0 0", "vt 1 0", "vt 1 1", "vt 0 1"]
+    for k, face in enumerate(faces):
+        lines += [f"usemtl m{k % 2}", "f " + " ".join(f"{v + 1}/{i + 1}/{n + 1}" for i, (v, n) in enumerate(face))]
+    (tmp_path / "box.obj").write_text("\n".join(lines) + "\n")
+    mesh = _load(tmp_path / "box.obj")
+    assert mesh.triangle_count == 12 and len(mesh.vertices) == 24
+    unit, _ = face_normals(mesh.vertices, mesh.faces)
+    np.testing.assert_allclose(_corner_normals_by_face(mesh), np.repeat(unit[:, None], 3, axis=1), atol=1e-12)
+
+
 def test_capped_cylinder_sides_are_radial_and_caps_axial(tmp_path):
     sides, radius, height = 16, 0.8, 1.6
     mesh = _load(write_obj_corners(tmp_path / "cylinder.obj", *capped_cylinder(sides, radius, height)))
@@ -113,6 +128,14 @@ def test_glb_corner_normals_survive_and_follow_the_node_transform(tmp_path):
     np.testing.assert_allclose(_corner_normals_by_face(mesh), np.repeat(turned[owner][:, None], 3, axis=1),
                                atol=1e-6)
     assert mesh.closed
+
+
+def test_a_mirroring_node_keeps_the_winding_outward(tmp_path):
+    mesh = _load(_glb_box(tmp_path / "box.glb", np.diag([-1.0, 1.0, 1.0, 1.0])))
+    unit, _ = face_normals(mesh.vertices, mesh.faces)
+    centres = mesh.vertices[mesh.faces].mean(axis=1)
+    assert np.all(np.einsum("ij,ij->i", unit, centres) > 0), "faces still wind counter-clockwise seen from outside"
+    np.testing.assert_allclose(_corner_normals_by_face(mesh), np.repeat(unit[:, None], 3, axis=1), atol=1e-12)
 
 
 def test_stl_and_glb_boxes_weld_for_averaged_normals(tmp_path):
