@@ -69,7 +69,8 @@ def build(key: tuple, mirrored: bool) -> Built:
     mesh_path, primitive, params, method = key
     where, vertices, faces, supplied, why = _source(mesh_path, primitive, params)
     findings = hygiene.Findings()
-    vertices = hygiene.usable_vertices(vertices, np.asarray(faces, np.int64), where)
+    faces = np.asarray(faces, np.int64)
+    vertices = hygiene.usable_vertices(vertices, faces, where)
     positions, position_of = weld(vertices)
     welded_faces = position_of[faces]
     keep = hygiene.drop_degenerate(vertices, faces, welded_faces, where, findings)

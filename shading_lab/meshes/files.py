@@ -65,11 +65,15 @@ def _load_kwargs(path: Path, ext: str) -> dict:
         with open(path, "rb") as fh:
             return loader(fh, file_type=ext, **LOADER_OPTIONS.get(ext, {}))
     except Exception as exc:  # trimesh raises many types for corrupt files
-        # trimesh tries an optional text decoder on binary garbage; its absence says nothing about the file.
-        detail = "the data is neither valid text nor valid binary" if isinstance(exc, ImportError) \
-            else f"{type(exc).__name__}: {exc}"
-        raise MeshError(f"{path}: could not be read as {ext.upper() or 'a mesh'} data ({detail}); "
-                        "a triangle mesh in OBJ, STL, PLY, OFF or GLB format was expected.") from None
+        raise _unreadable(path, ext, exc) from None
+
+
+def _unreadable(path: Path, ext: str, exc: Exception) -> MeshError:
+    # trimesh tries an optional text decoder on binary garbage; its absence says nothing about the file.
+    detail = "the data is neither valid text nor valid binary" if isinstance(exc, ImportError) \
+        else f"{type(exc).__name__}: {exc}"
+    return MeshError(f"{path}: could not be read as {ext.upper() or 'a mesh'} data ({detail}); "
+                     "a triangle mesh in OBJ, STL, PLY, OFF or GLB format was expected.")
 
 
 def _placed_parts(kwargs: dict, path: Path) -> list[tuple[dict, np.ndarray]]:
@@ -144,9 +148,20 @@ def _place(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None, 
         vertices = vertices @ linear.T + m[:3, 3]
         if normals is not None and np.isfinite(normals).all():
             turned = normals @ np.linalg.inv(linear)
-            length, turned_length = (np.linalg.norm(x, axis=1, keepdims=True) for x in (normals, turned))
-            normals = np.where(turned_length > 0, turned / np.where(turned_length > 0, turned_length, 1), 0) * length
+            turned_length = np.linalg.norm(turned, axis=1, keepdims=True)
+            normals = turned * (np.linalg.norm(normals, axis=1, keepdims=True) / np.where(turned_length > 0,
+                                                                                        turned_length, 1))
     return vertices, (faces[:, ::-1].copy() if det < 0 else faces), normals
+
+
+def _pieces(kwargs: dict, path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
+    """(vertices, faces, normals or None) of every placed part that has triangles."""
+    pieces = []
+    for part, matrix in _placed_parts(kwargs, path):
+        vertices, faces, normals = _triangles(part, path)
+        if len(faces):
+            pieces.append(_place(vertices, faces, normals, matrix, path))
+    return pieces
 
 
 def read_mesh_file(path: Path) -> MeshData:
@@ -154,12 +169,12 @@ def read_mesh_file(path: Path) -> MeshData:
     _check_readable(path)
     ext = path.suffix.lower().lstrip(".")
     kwargs = _load_kwargs(path, ext)
-    pieces = []
-    for part, matrix in _placed_parts(kwargs, path):
-        vertices, faces, normals = _triangles(part, path)
-        if len(faces) == 0:
-            continue
-        pieces.append(_place(vertices, faces, normals, matrix, path))
+    try:
+        pieces = _pieces(kwargs, path)
+    except MeshError:
+        raise
+    except Exception as exc:  # a loader's answer of an unexpected shape, from a corrupt file
+        raise _unreadable(path, ext, exc) from None
     if not pieces:
         raise MeshError(f"{path}: contains no triangles; a mesh with at least one face was expected.")
     offsets = np.cumsum([0] + [len(v) for v, _, _ in pieces])
