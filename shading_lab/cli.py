@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import os
 import signal
 import sys
@@ -187,6 +188,8 @@ def _run(argv: list[str]) -> int:
     chosen = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(chosen if chosen in COMMANDS else None)
     args = parser.parse_args(argv)
+    # trimesh's log about a file it reads is answered by the lab's own message (MeshError or the hygiene report)
+    logging.getLogger("trimesh").setLevel(logging.ERROR)
     with warnings.catch_warnings():
         warnings.simplefilter("always", LabWarning)
         warnings.showwarning = lab_warnings(warnings.showwarning)

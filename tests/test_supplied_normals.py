@@ -243,3 +243,28 @@ def test_cli_prints_mesh_warnings_as_lab_lines(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"shading-lab: warning: {plain.resolve()} supplies no vertex normals; using averaged face normals " \
            "instead.\n" in err, err
+
+
+def test_corrupted_glb_files_load_or_raise_a_mesh_error(tmp_path):
+    """The glTF path is new (node graph, transforms): byte-mutated GLB boxes either load, with finite unit normals,
+    or raise a LabError; nothing else escapes."""
+    from shading_lab.errors import LabError
+
+    data = _glb_box(tmp_path / "box.glb", np.diag([1.0, 2.0, 0.5, 1.0])).read_bytes()
+    rng = np.random.default_rng(7)
+    outcomes = {"loaded": 0, "LabError": 0}
+    for i in range(120):
+        mutated = bytearray(data)
+        for at in rng.integers(0, len(data), size=rng.integers(1, 6)):
+            mutated[at] = int(rng.integers(0, 256))
+        path = tmp_path / f"m{i}.glb"
+        path.write_bytes(bytes(mutated))
+        try:
+            mesh = _load(path)
+        except LabError:
+            outcomes["LabError"] += 1
+            continue
+        outcomes["loaded"] += 1
+        lengths = np.linalg.norm(mesh.normals, axis=1)
+        assert np.isfinite(mesh.vertices).all() and np.all((np.abs(lengths - 1) < 1e-6) | (lengths == 0))
+    assert outcomes["loaded"] > 0 and outcomes["LabError"] > 0, outcomes

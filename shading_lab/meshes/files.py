@@ -11,7 +11,6 @@ in the file, never ones trimesh computed.
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,7 +55,6 @@ def _load_kwargs(path: Path, ext: str) -> dict:
     """What trimesh's loader for `ext` answers: one mesh's keyword arguments, or a scene's geometry and graph."""
     import trimesh
 
-    logging.getLogger("trimesh").setLevel(logging.ERROR)
     loader = trimesh.exchange.load.mesh_loaders.get(ext)
     if loader is None:
         raise MeshError(f"{path}: the extension '.{ext}' is not a mesh format trimesh reads; a triangle mesh in "
