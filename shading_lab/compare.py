@@ -28,6 +28,7 @@ import numpy as np
 
 from .frame import Frame
 from .image import save_png, to_8bit
+from .modes import mode as mode_entry
 
 if TYPE_CHECKING:
     from .gpu.renderer import Renderer
@@ -234,10 +235,10 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
                    reference_seconds: float = float("nan")) -> Comparison:
     """Compare radiance images (H, W, 3) given the GPU's coverage mask and the reference's owner map.
 
-    In flat mode, given the reference's per-pixel `triangle` map, pixels the GPU drew from the
-    neighbouring triangle count as coverage mismatches instead of colour differences. Only there: each
-    triangle has one colour, so the neighbour's colour is exactly what such a pixel must show, while in
-    the smooth modes the two sides of an edge agree and a flip needs no excuse.
+    In a mode evaluated per face (flat), given the reference's per-pixel `triangle` map, pixels the GPU
+    drew from the neighbouring triangle count as coverage mismatches instead of colour differences. Only
+    there: each triangle has one colour, so the neighbour's colour is exactly what such a pixel must
+    show, while in the smooth modes the two sides of an edge agree and a flip needs no excuse.
     """
     if gpu.shape != reference.shape or gpu.shape[:2] != owner.shape or owner.shape != gpu_coverage.shape:
         raise ValueError(f"shapes differ: gpu {gpu.shape}, reference {reference.shape}, owner {owner.shape}, "
@@ -246,7 +247,7 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
     delta = np.abs(gpu8.astype(np.int16) - ref8).max(axis=2)
     compared = compared_mask(owner, gpu_coverage, tolerance.erosion_px)
     flips = np.zeros_like(compared)
-    if triangle is not None and mode == "flat":
+    if triangle is not None and mode and mode_entry(mode).evaluated_at == "face":
         flips = triangle_edge_flips(gpu8, ref8, owner, triangle, compared & (delta > tolerance.max_abs_diff),
                                     tolerance.max_abs_diff)
     ref_cov = owner >= 0

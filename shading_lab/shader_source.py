@@ -13,15 +13,8 @@ from pathlib import Path
 
 from .errors import ShaderError
 from .features import DEFINE_NAMES, Features
+from .modes import mode as mode_entry
 from .paths import SHADER_DIR
-
-STAGE_FILES: dict[str, dict[str, str]] = {
-    "ambient": {"vertex": "ambient.vert", "fragment": "ambient.frag"},
-    "flat": {"vertex": "flat.vert", "geometry": "flat.geom", "fragment": "flat.frag"},
-    "gouraud": {"vertex": "gouraud.vert", "fragment": "gouraud.frag"},
-    "phong": {"vertex": "phong.vert", "fragment": "phong.frag"},
-}
-"""Which files make each mode's program; the lighting itself is in lighting.glsl, included by them."""
 
 MAX_INCLUDE_DEPTH = 16
 LINE_BASE = 10000
@@ -61,10 +54,19 @@ def display_path(path: Path) -> str:
 
 
 def mode_features(mode: str, features: Features) -> Features:
-    """The features a mode's program actually uses: ambient mode lights nothing."""
-    if mode == "ambient":
+    """The features a mode's program actually uses: an unlit mode (ambient) lights nothing."""
+    if not mode_entry(mode).lit:
         return Features(ambient=features.ambient, diffuse=False, specular=False, guards=features.guards)
     return features
+
+
+ProgramKey = tuple[str, Features]
+
+
+def program_key(mode: str, features: Features) -> ProgramKey:
+    """The identity of a program for one shader folder: its mode and the features it uses (the renderer's
+    cache key for built programs and for failures alike)."""
+    return (mode, mode_features(mode, features))
 
 
 def _line_directive(index: int, line: int) -> str:
@@ -265,12 +267,11 @@ def strip_inactive(text: str, defines: dict[str, int]) -> str:
 
 
 def program_sources(mode: str, features: Features, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:
-    """The exact GLSL of each stage of a mode's program for these features."""
-    if mode not in STAGE_FILES:
-        raise ValueError(f"unknown mode {mode!r}")
+    """The exact GLSL of each stage of a mode's program (its registry entry's files) for these features."""
+    stages = mode_entry(mode).stages
     defines = mode_features(mode, features).defines()
     out = {}
-    for stage, name in STAGE_FILES[mode].items():
+    for stage, name in stages.items():
         text, files = compose(shader_dir / name, defines, (shader_dir,))
         text = strip_inactive(text, defines)
         out[stage] = StageSource(stage, text, files)

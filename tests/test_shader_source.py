@@ -8,7 +8,8 @@ import pytest
 
 from shading_lab.errors import ShaderError
 from shading_lab.features import Features
-from shading_lab.shader_source import (LINE_BASE, STAGE_FILES, StageSource, _eval_condition, compose,
+from shading_lab.modes import names as mode_names
+from shading_lab.shader_source import (LINE_BASE, StageSource, _eval_condition, compose,
                                        program_sources, strip_inactive)
 from tests.conftest import make_scene
 from shading_lab.features import features_of
@@ -20,7 +21,7 @@ def _all_text(mode: str, features: Features) -> str:
 
 def test_directional_only_scene_compiles_no_point_or_spot_code():
     scene = make_scene({"lights": [{"type": "directional"}], "objects": [{"primitive": "cube"}]})
-    for mode in STAGE_FILES:
+    for mode in mode_names():
         text = _all_text(mode, features_of(scene))
         for word in ("SpotLight", "spot_lights", "PointLight", "point_lights", "attenuation(", "cone"):
             assert word not in text, (mode, word)
@@ -30,7 +31,7 @@ def test_directional_only_scene_compiles_no_point_or_spot_code():
 def test_zero_ks_scene_compiles_no_specular_code():
     scene = make_scene({"lights": [{"type": "point", "position": [0, 2, 0]}],
                         "objects": [{"primitive": "cube", "material": {"ks": [0, 0, 0]}}]})
-    for mode in STAGE_FILES:
+    for mode in mode_names():
         text = _all_text(mode, features_of(scene))
         assert "safe_pow(s," not in text and "material_ks.rgb *" not in text, mode
     with_ks = make_scene({"lights": [{"type": "point", "position": [0, 2, 0]}], "objects": [{"primitive": "cube"}]})

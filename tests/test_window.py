@@ -25,9 +25,9 @@ from shading_lab.image import to_8bit
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import TERMS, Camera, load_scene
 from shading_lab.window import camera as cam
-from shading_lab.window.keys import BINDINGS, action_for_key, help_text, markdown_table
+from shading_lab.window.keys import action_for_key, bindings, help_text, markdown_table
 from shading_lab.window.screenshot import save_screenshot
-from shading_lab.window.state import TRANSITIONS, ViewState, merge_reload, view_scene
+from shading_lab.window.state import ViewState, merge_reload, transitions, view_scene
 from shading_lab.window.watch import Watcher
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -72,7 +72,7 @@ def test_key_table_covers_the_issue_and_has_no_duplicates() -> None:
                 "C", "R", "P", "H", "ESCAPE", "Q"):
         assert key in table, key
     app_actions = {"reload", "screenshot", "help", "quit"}
-    assert {b.action for b in BINDINGS} <= set(TRANSITIONS) | app_actions
+    assert {b.action for b in bindings()} <= set(transitions()) | app_actions
 
 
 def test_help_and_readme_show_the_key_table() -> None:
@@ -90,7 +90,7 @@ def test_help_and_readme_show_the_key_table() -> None:
 
 def test_state_transitions() -> None:
     s = ViewState(mode="flat", light_count=2)
-    step = lambda s, *names: [s := TRANSITIONS[n](s) for n in names][-1]
+    step = lambda s, *names: [s := transitions()[n](s) for n in names][-1]
     assert step(s, "mode_gouraud").mode == "gouraud"
     assert [step(s, *["next_mode"] * k).mode for k in (1, 2, 3, 4)] == ["gouraud", "phong", "ambient", "flat"]
     assert step(s, "toggle_blinn").specular == "blinn" and step(s, "toggle_blinn", "toggle_blinn").specular == "phong"

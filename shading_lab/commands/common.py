@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
-from ..scene import MAX_SIZE, MODES
+from .. import modes
+from ..errors import LabError
+from ..scene import MAX_SIZE
+
+SHADER_DIR_ENV = "SHADING_LAB_SHADER_DIR"
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -24,9 +29,9 @@ def add_scene(p: argparse.ArgumentParser) -> None:
 
 
 def add_variant(p: argparse.ArgumentParser, allow_all: bool = True) -> None:
-    p.add_argument("--mode", choices=MODES + (("all",) if allow_all else ()),
+    p.add_argument("--mode", choices=modes.names() + (("all",) if allow_all else ()),
                    help="surface rendering mode (default: the scene's [render] mode)"
-                        + ("; 'all' renders the four side by side" if allow_all else ""))
+                        + ("; 'all' renders every mode side by side" if allow_all else ""))
     p.add_argument("--specular", choices=("phong", "blinn"),
                    help="specular term: reflection vector e.r (phong) or half vector n.h (blinn)")
     p.add_argument("--size", type=parse_size, metavar="WxH", help="image size, overriding [render] size")
@@ -38,7 +43,7 @@ def add_backend(p: argparse.ArgumentParser) -> None:
 
 
 def mode_label(mode: str) -> str:
-    return {"ambient": "Ambient", "flat": "Flat", "gouraud": "Gouraud", "phong": "Phong"}[mode]
+    return modes.mode(mode).label
 
 
 def scene_inputs(scene, shader_dir: Path | None = None) -> list[Path]:
@@ -58,3 +63,28 @@ def check_output(out: Path, scene, shader_dir: Path | None = None) -> None:
 
     output_target(out)
     refuse_inputs(out, scene_inputs(scene, shader_dir))
+
+
+def add_shaders(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--shaders", type=Path, metavar="DIR",
+                   help=f"use the GLSL in DIR (an edited copy of shaders/) instead of the shipped shaders "
+                        f"(default: ${SHADER_DIR_ENV} if set, else the package's shaders/)")
+
+
+def shader_dir(args: argparse.Namespace) -> Path:
+    """--shaders, else $SHADING_LAB_SHADER_DIR, else the shipped shaders; it must hold every mode's files.
+
+    Compiler messages then name the files of this folder (DIR/lighting.glsl:99), as the window does."""
+    from ..paths import SHADER_DIR
+
+    given = getattr(args, "shaders", None)
+    chosen = given or (Path(os.environ[SHADER_DIR_ENV]) if os.environ.get(SHADER_DIR_ENV) else SHADER_DIR)
+    source = "--shaders" if given else (f"${SHADER_DIR_ENV}" if chosen != SHADER_DIR else "the shipped shaders")
+    expected = (f"a shader folder holding the files of shaders/ (copy it with 'cp -r {SHADER_DIR} DIR') "
+                f"was expected ({source}).")
+    if not chosen.is_dir():
+        raise LabError(f"{chosen}: is not a folder; {expected}")
+    missing = sorted(f for f in modes.stage_files() if not (chosen / f).is_file())
+    if missing:
+        raise LabError(f"{chosen}: lacks {', '.join(missing)}; {expected}")
+    return chosen.resolve()

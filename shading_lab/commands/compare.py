@@ -6,14 +6,15 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
-from ..scene import MODES
-from .common import add_backend, add_scene, add_variant
+from ..modes import reference_names
+from .common import add_backend, add_scene, add_shaders, add_variant, shader_dir
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_scene(p)
     add_variant(p)
     add_backend(p)
+    add_shaders(p)
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="folder for MODE/gpu.png, MODE/reference.png and MODE/diff.png "
                         "(default: compare-out/SCENE-NAME)")
@@ -28,14 +29,17 @@ def run(args: argparse.Namespace) -> int:
     from ..frame import prepare
     from ..gpu.renderer import Renderer
     from ..image import output_folder
+    from ..reference.render import evaluator
     from ..scene import load_scene
 
     scene = load_scene(args.scene)
-    modes = list(MODES) if args.mode == "all" else [args.mode or scene.render.mode]
+    modes = list(reference_names()) if args.mode == "all" else [args.mode or scene.render.mode]
+    for m in modes:
+        evaluator(m)
     out: Path = args.out or Path("compare-out") / args.scene.stem
     output_folder(out)
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
-    with Renderer(backend=args.backend) as renderer:
+    with Renderer(backend=args.backend, shader_dir=shader_dir(args)) as renderer:
         w, h = frames[0].size
         print(f"scene {args.scene}  {w}x{h}  specular {frames[0].scene.render.specular}  "
               f"on {renderer.renderer_string}")

@@ -1,4 +1,4 @@
-"""`shading-lab render SCENE -o OUT.png|OUT.npy`: one image, or the four modes side by side."""
+"""`shading-lab render SCENE -o OUT.png|OUT.npy`: one image, or every mode side by side."""
 
 from __future__ import annotations
 
@@ -6,14 +6,15 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
-from ..scene import MODES
-from .common import add_backend, add_scene, add_variant, check_output, mode_label
+from ..modes import names as mode_names
+from .common import add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, shader_dir
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_scene(p)
     add_variant(p)
     add_backend(p)
+    add_shaders(p)
     p.add_argument("-o", "--output", required=True, type=Path,
                    help="OUT.png (8-bit RGB, row 0 at the top) or OUT.npy (float32 (H, W, 3) radiance)")
 
@@ -29,9 +30,10 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() not in (".png", ".npy"):
         raise LabError(f"{out}: the output file must end in .png (8-bit image) or .npy (float32 radiance).")
     scene = load_scene(args.scene)
-    check_output(out, scene)
-    modes = list(MODES) if args.mode == "all" else [args.mode or scene.render.mode]
-    options = {"specular": args.specular, "size": args.size, "backend": args.backend}
+    shaders = shader_dir(args)
+    check_output(out, scene, shaders)
+    modes = list(mode_names()) if args.mode == "all" else [args.mode or scene.render.mode]
+    options = {"specular": args.specular, "size": args.size, "backend": args.backend, "shader_dir": shaders}
     if out.suffix.lower() == ".npy":
         images = render_modes(scene, modes, **options)
         save_npy(out, images[0] if len(images) == 1 else np.concatenate(images, axis=1))

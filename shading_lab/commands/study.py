@@ -13,7 +13,7 @@ from types import ModuleType
 from typing import Any, Callable
 
 from ..errors import LabError
-from .common import add_backend, parse_size
+from .common import add_backend, add_shaders, parse_size, shader_dir
 
 STABILITY_MODULE = "shading_lab.study.stability"
 
@@ -79,6 +79,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                     help="image size (default: the scene's; --quick: 160x120)")
     ev.add_argument("--no-plot", action="store_true", help="skip error_vs_time.png (no matplotlib needed)")
     add_backend(ev)
+    add_shaders(ev)
     ev.set_defaults(study_run=_run_error_vs_time)
     sub.add_parser("stability", help="numerical stability catalogue of stiff and extreme cases",
                    description="The stability catalogue (shading_lab/study/stability.py).", loader=_load_stability)
@@ -91,7 +92,7 @@ def _run_error_vs_time(args: argparse.Namespace) -> int:
     if args.frames < 20:
         raise LabError(f"--frames {args.frames}: at least 20 timed frames per point are needed for a stable median.")
     scenes = tuple(resolve_scene(s) for s in args.scene) if args.scene else None
-    changes: dict[str, Any] = {"frames": args.frames, "backend": args.backend}
+    changes: dict[str, Any] = {"frames": args.frames, "backend": args.backend, "shader_dir": shader_dir(args)}
     if args.size:
         changes["size"] = args.size
     config = ev.quick_config(scenes, **changes) if args.quick else ev.full_config(scenes, **changes)

@@ -17,7 +17,8 @@ from ..features import Features
 from ..frame import DrawItem, Frame, prepare
 from ..paths import SHADER_DIR
 from ..scene import Scene
-from ..shader_source import StageSource, display_path, mode_features, program_sources
+from ..modes import POSITION, mode as mode_entry
+from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object
 from .context import check_target_size, create_context
 from .mesh_buffers import GpuMesh, MeshBuffers
@@ -25,7 +26,6 @@ from .mesh_buffers import GpuMesh, MeshBuffers
 CAMERA_BINDING, OBJECT_BINDING, LIGHTS_BINDING = 0, 1, 2
 MAX_PROGRAMS = 32
 MAX_FAILED = 8
-_POSITION_ONLY_MODES = ("ambient", "flat")
 TARGETS = {"float32": "f4", "rgba8": "f1"}
 
 
@@ -73,8 +73,8 @@ class Renderer:
         else:
             self.ctx, self.backend, self._owns_ctx = ctx, "window", False
         self.shader_dir = shader_dir
-        self._programs: OrderedDict[tuple[str, Features], moderngl.Program] = OrderedDict()
-        self._failed: dict[tuple[str, ...], str] = {}
+        self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
+        self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
         self._meshes = MeshBuffers(self.ctx)
         self._camera = self.ctx.buffer(reserve=64)
         self._object = self.ctx.buffer(reserve=256)
@@ -90,25 +90,26 @@ class Renderer:
     # -- programs -----------------------------------------------------------------------------
 
     def program(self, mode: str, features: Features) -> moderngl.Program:
-        """The program for a mode and feature set, compiled on first use and cached."""
-        key = (mode, mode_features(mode, features))
+        """The program for a mode and feature set, compiled on first use and cached.
+
+        A program that failed to build raises the same `ShaderError` again, without reading or compiling
+        anything, until `clear_programs()` or `forget_failures()` (the shader files changed): moderngl
+        5.13 leaks the program and the stages compiled before a stage that fails, and a window asks for
+        the same broken program on every frame."""
+        key = program_key(mode, features)
         prog = self._programs.get(key)
         if prog is not None:
             self._programs.move_to_end(key)
             return prog
-        sources = program_sources(mode, features, self.shader_dir)
-        texts = tuple(src.text for src in sources.values())
-        failed = self._failed.get(texts)
+        failed = self._failed.get(key)
         if failed is not None:
             raise ShaderError(failed)
         try:
-            prog = compile_program(self.ctx, sources)
+            prog = compile_program(self.ctx, program_sources(mode, features, self.shader_dir))
         except ShaderError as exc:
-            # moderngl 5.13 leaks the program and the stages compiled before a stage that fails, so the
-            # same broken text (a window redrawing every frame) is answered from here, not compiled again.
-            self._failed[texts] = str(exc)
+            self._failed[key] = str(exc)
             while len(self._failed) > MAX_FAILED:
-                self._failed.pop(next(iter(self._failed)))
+                self._failed.popitem(last=False)
             raise
         for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING)):
             if name in prog:
@@ -120,19 +121,24 @@ class Renderer:
             old.release()
         return prog
 
+    def forget_failures(self) -> None:
+        """Let programs that failed to build be tried again (the shader files changed)."""
+        self._failed.clear()
+
     def clear_programs(self) -> None:
-        """Forget every compiled program (after the shader files changed)."""
+        """Forget every compiled program and every failure (after the shader files changed)."""
         for prog in self._programs.values():
             self._meshes.drop_vaos(prog.glo)
             prog.release()
         self._programs.clear()
+        self.forget_failures()
 
     # -- meshes ---------------------------------------------------------------------------------
 
     def _vao(self, gm: GpuMesh, prog: moderngl.Program, mode: str) -> moderngl.VertexArray:
         vao = gm.vaos.get(prog.glo)
         if vao is None:
-            if mode in _POSITION_ONLY_MODES or "in_normal" not in prog:
+            if mode_entry(mode).layout == POSITION or "in_normal" not in prog:
                 layout = [(gm.vbo, "3f 12x", "in_position")]
             else:
                 layout = [(gm.vbo, "3f 3f", "in_position", "in_normal")]

@@ -1,17 +1,21 @@
 """The NumPy reference renderer: the same frame as the GPU, rasterized and shaded in float64.
 
 It reads the same `Frame` (scene, matrices, eye-space lights, features) as the GPU renderer and
-knows nothing of OpenGL. The mode only decides where `lighting.shade` is evaluated: per face centroid
-(flat), per vertex then interpolated (Gouraud), or per pixel with the interpolated normal (Phong).
+knows nothing of OpenGL. The mode only decides where `lighting.shade` is evaluated — the point its
+registry entry names (`modes.Mode.evaluated_at`): once per object (ambient), per face centroid (flat),
+per vertex then interpolated (Gouraud), or per pixel with the interpolated normal (Phong).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
+from ..errors import LabError
 from ..frame import DrawItem, Frame, prepare
+from ..modes import mode as mode_entry, reference_names
 from ..scene import Scene
 from .lighting import ambient_term, safe_normalize, shade
 from .raster import Coverage, rasterize
@@ -25,41 +29,74 @@ def _eye(item: DrawItem) -> tuple[np.ndarray, np.ndarray]:
     return P, N
 
 
-def _item_colors(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
-    """Radiance of the pixels `hit` (a boolean (H, W) mask) covered by this item."""
+Evaluator = Callable[[Frame, DrawItem, Coverage, np.ndarray], np.ndarray]
+"""Radiance of the pixels `hit` (a boolean (H, W) mask) covered by one item, shaded at one evaluation point."""
+
+
+def _at_object(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+    """An unlit mode: the ambient term, one constant per object."""
+    return np.broadcast_to(ambient_term(item.material, frame.ambient, frame.features), (int(hit.sum()), 3))
+
+
+def _at_face(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+    """Flat: lit once per triangle, at its centroid, with its face normal (b-a)x(c-a)."""
     f, mat, lights = frame.features, item.material, frame.lights
-    tri = cov.tri[hit]
-    front = cov.front[hit]
-    if frame.mode == "ambient":
-        return np.broadcast_to(ambient_term(mat, frame.ambient, f), (len(tri), 3))
+    tri, front = cov.tri[hit], cov.front[hit]
+    P, _ = _eye(item)
+    corners = P[item.mesh.faces]
+    center = corners.mean(axis=1)
+    Nf = safe_normalize(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), f.guards)
+    V = safe_normalize(-center, f.guards)
+    color = shade(center, Nf, V, mat, frame.ambient, lights, f)
+    if f.two_sided:
+        back = shade(center, -Nf, V, mat, frame.ambient, lights, f)
+        return np.where(front[:, None], color[tri], back[tri])
+    return color[tri]
+
+
+def _at_vertex(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+    """Gouraud: lit per vertex, clamped as a colour output is, then interpolated."""
+    f, mat, lights = frame.features, item.material, frame.lights
+    tri, front = cov.tri[hit], cov.front[hit]
     P, N = _eye(item)
     faces = item.mesh.faces
-    if frame.mode == "flat":
-        corners = P[faces]
-        center = corners.mean(axis=1)
-        Nf = safe_normalize(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), f.guards)
-        V = safe_normalize(-center, f.guards)
-        color = shade(center, Nf, V, mat, frame.ambient, lights, f)
-        if f.two_sided:
-            back = shade(center, -Nf, V, mat, frame.ambient, lights, f)
-            return np.where(front[:, None], color[tri], back[tri])
-        return color[tri]
-    if frame.mode == "gouraud":
-        Nv = safe_normalize(N, f.guards)
-        V = safe_normalize(-P, f.guards)
-        color = np.clip(shade(P, Nv, V, mat, frame.ambient, lights, f), 0.0, 1.0)
-        w = cov.bary[hit][:, :, None]
-        out = (color[faces[tri]] * w).sum(axis=1)
-        if f.two_sided:
-            back = np.clip(shade(P, -Nv, V, mat, frame.ambient, lights, f), 0.0, 1.0)
-            out = np.where(front[:, None], out, (back[faces[tri]] * w).sum(axis=1))
-        return out
+    Nv = safe_normalize(N, f.guards)
+    V = safe_normalize(-P, f.guards)
+    color = np.clip(shade(P, Nv, V, mat, frame.ambient, lights, f), 0.0, 1.0)
+    w = cov.bary[hit][:, :, None]
+    out = (color[faces[tri]] * w).sum(axis=1)
+    if f.two_sided:
+        back = np.clip(shade(P, -Nv, V, mat, frame.ambient, lights, f), 0.0, 1.0)
+        out = np.where(front[:, None], out, (back[faces[tri]] * w).sum(axis=1))
+    return out
+
+
+def _at_pixel(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+    """Phong: position and normal interpolated, the normal renormalized, lit per pixel."""
+    f = frame.features
+    tri, front = cov.tri[hit], cov.front[hit]
+    P, N = _eye(item)
+    faces = item.mesh.faces
     w = cov.bary[hit][:, :, None]
     Pp = (P[faces[tri]] * w).sum(axis=1)
     Np = safe_normalize((N[faces[tri]] * w).sum(axis=1), f.guards)
     if f.two_sided:
         Np = np.where(front[:, None], Np, -Np)
-    return shade(Pp, Np, safe_normalize(-Pp, f.guards), mat, frame.ambient, lights, f)
+    return shade(Pp, Np, safe_normalize(-Pp, f.guards), item.material, frame.ambient, frame.lights, f)
+
+
+EVALUATORS: dict[str, Evaluator] = {"object": _at_object, "face": _at_face, "vertex": _at_vertex, "pixel": _at_pixel}
+"""One per `modes.EVALUATION_POINTS`: a mode's entry names where it is evaluated, never how."""
+
+
+def evaluator(mode: str) -> Evaluator:
+    """The reference's shading for a mode; a mode whose registry entry names no evaluation point is refused."""
+    point = mode_entry(mode).evaluated_at
+    if point is None:
+        raise LabError(f"mode '{mode}' has no NumPy reference: its entry in shading_lab/modes.py names no "
+                       f"evaluation point (evaluated_at = None), so it can be rendered but not compared; "
+                       f"the modes the reference renders are: {', '.join(reference_names())}.")
+    return EVALUATORS[point]
 
 
 def clip_positions(frame: Frame, item: DrawItem) -> np.ndarray:
@@ -82,6 +119,7 @@ class ReferenceImage:
 
 def render_frame_detail(frame: Frame) -> ReferenceImage:
     """Float64 (H, W, 3) radiance of a prepared frame, with the object and triangle seen at each pixel."""
+    shade_hit = evaluator(frame.mode)
     w, h = frame.size
     image = np.empty((h, w, 3))
     image[:] = frame.scene.render.background
@@ -93,7 +131,7 @@ def render_frame_detail(frame: Frame) -> ReferenceImage:
         hit = (cov.tri >= 0) & (cov.depth < depth)
         if not hit.any():
             continue
-        image[hit] = _item_colors(frame, item, cov, hit)
+        image[hit] = shade_hit(frame, item, cov, hit)
         depth[hit] = cov.depth[hit]
         owner[hit] = index
         triangle[hit] = cov.tri[hit]

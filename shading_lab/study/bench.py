@@ -23,8 +23,9 @@ from typing import Any, Callable
 import numpy as np
 
 from ..frame import prepare
-from ..paths import DEFAULT_SCENE
-from ..scene import MODES, Scene
+from ..modes import names as mode_names
+from ..paths import DEFAULT_SCENE, SHADER_DIR
+from ..scene import Scene
 from .metrics import Timing, displayed
 from .scenes import builtin_scene
 
@@ -89,10 +90,12 @@ class ModeBench:
 
 
 def bench_modes(scene: Scene, size: tuple[int, int], frames: int, warmup: int = 5, backend: str = "auto",
-                modes: tuple[str, ...] = MODES, renderer: Any = None) -> tuple[list[ModeBench], str, int, bool]:
-    """Time every mode, every variant drawn in turn within each frame; renderer string, triangles, culling.
+                modes: tuple[str, ...] | None = None, renderer: Any = None,
+                shader_dir: Path = SHADER_DIR) -> tuple[list[ModeBench], str, int, bool]:
+    """Time every mode (default: every registered one), every variant drawn in turn within each frame;
+    renderer string, triangles, culling.
 
-    The bench makes its own `Renderer` unless given one (the bare programs share its context).
+    The bench makes its own `Renderer` (from `shader_dir`) unless given one (the bare programs share its context).
     """
     from contextlib import nullcontext
 
@@ -100,13 +103,13 @@ def bench_modes(scene: Scene, size: tuple[int, int], frames: int, warmup: int = 
     from .bare import BareRenderer
 
     out = []
-    with (nullcontext(renderer) if renderer is not None else Renderer(backend=backend)) as renderer:
+    with (nullcontext(renderer) if renderer is not None else Renderer(backend=backend, shader_dir=shader_dir)) as renderer:
         ctx = renderer.ctx
         renderer.make_current()
-        lab8 = Renderer(ctx=ctx, target="rgba8")
+        lab8 = Renderer(ctx=ctx, target="rgba8", shader_dir=renderer.shader_dir)
         triangles, culled = 0, False
         try:
-            for mode in modes:
+            for mode in modes or mode_names():
                 frame = prepare(scene, mode=mode, size=size)
                 triangles = sum(i.mesh.triangle_count for i in frame.items)
                 culled = all(i.cull_back for i in frame.items)
@@ -171,11 +174,14 @@ def _wall(argv: list[str]) -> float:
     return seconds
 
 
-def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (640, 480)) -> dict[str, Timing]:
+def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (640, 480),
+               shader_dir: Path = SHADER_DIR) -> dict[str, Timing]:
     """Wall time from process start to PNG written for `shading-lab render`, and for `python -c pass`."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "cold.png"
         argv = _command() + ["render", str(scene), "--size", f"{size[0]}x{size[1]}", "-o", str(out)]
+        if shader_dir != SHADER_DIR:
+            argv += ["--shaders", str(shader_dir)]
         _wall(argv)
         render, python = [], []
         for _ in range(runs):
@@ -187,9 +193,11 @@ def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (
     return {"render": Timing.of(render), "python": Timing.of(python)}
 
 
-def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_runs: int, backend: str) -> str:
-    """Run the bench and format it for the terminal."""
-    results, renderer_string, triangles, culled = bench_modes(scene, size, frames, backend=backend)
+def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_runs: int, backend: str,
+           shader_dir: Path = SHADER_DIR) -> str:
+    """Run the bench (the lab's programs from `shader_dir`) and format it for the terminal."""
+    results, renderer_string, triangles, culled = bench_modes(scene, size, frames, backend=backend,
+                                                              shader_dir=shader_dir)
     lines = [
         f"bench: {name}, {triangles:,} triangles, back-face culling {'on' if culled else 'off'}, "
         f"{size[0]}x{size[1]}, {frames} frames after warm-up, the four programs drawn in turn in every frame",
@@ -211,7 +219,7 @@ def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_run
                  f"missed; worst {worst.mode} at {worst.ratio():.2f}× "
                  f"(lab-f32 in that mode: {worst.ratio('lab-f32'):.2f}×)")]
     if cold_runs > 0:
-        cold = cold_start(cold_runs)
+        cold = cold_start(cold_runs, shader_dir=shader_dir)
         seconds = {k: (v.median * 1e-3, v.min * 1e-3, v.max * 1e-3) for k, v in cold.items()}
         verdict = "met" if seconds["render"][0] < TARGET_COLD_S else "missed"
         lines += ["", f"cold start, {cold_runs} runs, process start to PNG written "

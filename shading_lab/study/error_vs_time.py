@@ -26,6 +26,8 @@ import numpy as np
 from ..frame import Frame, prepare
 from ..gpu.renderer import Renderer
 from ..image import save_text
+from ..modes import lit_names
+from ..paths import SHADER_DIR
 from ..reference.render import render_frame
 from ..scene import Scene
 from ..truth import check_supported, render_truth
@@ -35,7 +37,9 @@ from .scenes import SCENE_SETS, at_level, builtin_scene, level_label, levels_of
 
 SENTINEL = (-1.0, -1.0, -1.0)
 """The float32 target is cleared to this, so a pixel is covered exactly when its red is ≥ 0 (no light is negative)."""
-MODES: tuple[str, ...] = ("flat", "gouraud", "phong")
+MODES: tuple[str, ...] = lit_names()
+"""The modes swept: those that evaluate the illumination model (shading_lab/modes.py), in registry order,
+from the least smooth (flat) to the smoothest (Phong)."""
 SPECULARS: tuple[str, ...] = ("phong", "blinn")
 REFERENCE_MAX_TRIANGLES = 100_000
 """In the full sweep the NumPy reference is skipped above this many triangles (it takes seconds per image there)."""
@@ -70,6 +74,7 @@ class SweepConfig:
     reference_max_triangles: int | None = REFERENCE_MAX_TRIANGLES
     backend: str = "auto"
     name: str = "full"
+    shader_dir: Path = SHADER_DIR
 
 
 def full_config(scenes: tuple[tuple[str, Scene], ...] | None = None, **changes: Any) -> SweepConfig:
@@ -202,7 +207,7 @@ def run_sweep(config: SweepConfig, progress: Progress | None = None, renderer: R
         levels = scene_levels(config, scene)
         plan.append((name, scene.with_render(background=SENTINEL), levels))
     own = renderer is None
-    renderer = renderer or Renderer(backend=config.backend)
+    renderer = renderer or Renderer(backend=config.backend, shader_dir=config.shader_dir)
     started = time.time()
     rows: list[dict[str, Any]] = []
     baselines: list[dict[str, Any]] = []
@@ -246,6 +251,7 @@ def run_sweep(config: SweepConfig, progress: Progress | None = None, renderer: R
         "seconds": round(time.time() - started, 1),
         "machine": machine(),
         "renderer": renderer_string,
+        "shaders": str(config.shader_dir),
         "versions": _versions(),
         "frames": config.frames,
         "warmup": config.warmup,
@@ -381,7 +387,7 @@ def findings(rows: list[dict[str, Any]]) -> list[str]:
                    + ", ".join(f"{r['mode']} at {r['tessellation']} ({r['render_ms_median']:.2f} ms, "
                                f"RMSE {r['rmse_8bit']:.3g})" for r in front)
                    + f" — modes on it: {', '.join(modes)}.")
-        for better, worse in (("phong", "gouraud"), ("gouraud", "flat")):
+        for better, worse in reversed(list(zip(MODES[1:], MODES))):
             fine = [r for r in group if r["mode"] == worse]
             coarse = [r for r in group if r["mode"] == better]
             if not fine or not coarse:

@@ -9,14 +9,13 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .. import modes
 from ..errors import LabError
 from ..image import atomic_write
 
 if TYPE_CHECKING:
     from .error_vs_time import SweepResult
 
-COLORS = {"flat": "#d95f02", "gouraud": "#1b9e77", "phong": "#7570b3"}
-MARKERS = {"flat": "s", "gouraud": "^", "phong": "o"}
 ERROR_FLOOR = 1e-6
 """Errors are drawn no lower than this on the log axis (an exact match would otherwise vanish)."""
 
@@ -66,16 +65,17 @@ def plot_error_vs_time(result: "SweepResult", path: Path) -> Path:
 def _panel(ax: Any, rows: list[dict[str, Any]]) -> None:
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    for mode in COLORS:
+    for entry in modes.REGISTRY:
+        mode = entry.name
         points = sorted((r for r in rows if r["mode"] == mode), key=lambda r: r["level"])
         if not points:
             continue
         x = [r["render_ms_median"] for r in points]
         y = [max(ERROR_FLOOR, r["rmse_8bit"]) if math.isfinite(r["rmse_8bit"]) else math.nan for r in points]
-        ax.plot(x, y, marker=MARKERS[mode], color=COLORS[mode], label=mode, linewidth=1.2, markersize=4)
+        ax.plot(x, y, marker=entry.marker, color=entry.color, label=mode, linewidth=1.2, markersize=4)
         for r, xi, yi in zip(points, x, y):
             ax.annotate(str(r["level"]), (xi, yi), textcoords="offset points", xytext=(3, 3), fontsize=6,
-                        color=COLORS[mode])
+                        color=entry.color)
     front = sorted((r for r in rows if r["pareto"]), key=lambda r: r["render_ms_median"])
     if front:
         fx = [r["render_ms_median"] for r in front]

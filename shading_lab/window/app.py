@@ -9,6 +9,7 @@ error keeps the last good picture while its message (mapped to file:line) is pri
 
 from __future__ import annotations
 
+import math
 import statistics
 import sys
 import time
@@ -22,17 +23,17 @@ import moderngl
 import numpy as np
 
 from ..errors import ContextError, LabError, ShaderError
+from .. import modes
 from ..features import Features, features_of
 from ..frame import prepare
 from ..geometry import clear_mesh_cache
 from ..gpu.renderer import Renderer
-from ..scene import MODES, Scene, load_scene
-from ..shader_source import mode_features
+from ..scene import Scene, load_scene
 from . import camera as orbit_camera
-from .keys import BINDINGS, REPEATING, action_for_key, help_text
+from .keys import REPEATING, action_for_key, bindings, help_text
 from .overlay import Overlay
 from .screenshot import save_screenshot
-from .state import TRANSITIONS, ViewState, merge_reload, shininess_values, view_scene
+from .state import ViewState, merge_reload, shininess_values, transitions, view_scene
 from .watch import POLL_SECONDS, Watcher
 
 try:
@@ -41,15 +42,12 @@ except ImportError as exc:  # the Python package is a dependency, but its shared
     raise ContextError(f"the glfw library could not be loaded ({exc}); install it with 'pip install glfw'. "
                        "To render without a window use 'shading-lab render SCENE -o out.png'.") from None
 
-COMPARE_ORDER = MODES
-"""The comparison view's panels in reading order: ambient, flat / Gouraud, Phong."""
 TITLE_EVERY_SECONDS = 0.5
 NO_DISPLAY_HINT = ("To render without a window use 'shading-lab render SCENE -o out.png' "
                    "(headless, EGL or OSMesa), or run the window under a virtual display such as "
                    "'xvfb-run shading-lab view SCENE'.")
 
 Viewport = tuple[int, int, int, int]
-ProgramKey = tuple[str, Features]
 
 
 def say(text: str, err: bool = False) -> None:
@@ -83,14 +81,30 @@ def open_window(size: tuple[int, int], title: str, visible: bool = True):
     return window
 
 
+def compare_grid(count: int) -> tuple[int, int]:
+    """(columns, rows) of the comparison view for this many modes: 2 × 2 for the lab's four."""
+    columns = math.ceil(math.sqrt(count))
+    return columns, math.ceil(count / columns)
+
+
 def panels(size: tuple[int, int], compare: bool, mode: str) -> list[tuple[str, Viewport]]:
-    """(mode, GL viewport) of each panel: the whole window, or a 2 × 2 grid of the four modes."""
+    """(mode, GL viewport) of each panel: the whole window, or every registered mode in a grid, in registry
+    order, row by row from the top left."""
     w, h = size
     if not compare:
         return [(mode, (0, 0, w, h))]
-    pw, ph = w // 2, h // 2
-    corners = [(0, h - ph), (pw, h - ph), (0, h - 2 * ph), (pw, h - 2 * ph)]
-    return [(m, (x, y, pw, ph)) for m, (x, y) in zip(COMPARE_ORDER, corners)]
+    names = modes.names()
+    columns, rows = compare_grid(len(names))
+    pw, ph = w // columns, h // rows
+    return [(m, ((i % columns) * pw, h - (i // columns + 1) * ph, pw, ph)) for i, m in enumerate(names)]
+
+
+def compare_title() -> str:
+    """The comparison view in the title, row by row: 'compare (ambient flat / gouraud phong)'."""
+    names = modes.names()
+    columns = compare_grid(len(names))[0]
+    rows = [" ".join(names[i:i + columns]) for i in range(0, len(names), columns)]
+    return f"compare ({' / '.join(rows)})"
 
 
 class View:
@@ -116,7 +130,6 @@ class View:
         self.watcher = Watcher(shader_dir, self.scene_path)
         self.watcher.track_scene(self.file_scene)
         self._good: ViewState | None = None
-        self._broken: set[ProgramKey] = set()
         self._last_error = ""
         self._dirty = True
         self._shot_requested = False
@@ -136,9 +149,9 @@ class View:
     # -- actions --------------------------------------------------------------------------------
 
     def _action_table(self) -> dict[str, Callable[[], None]]:
-        actions: dict[str, Callable[[], None]] = {name: partial(self._transition, t) for name, t in TRANSITIONS.items()}
+        actions: dict[str, Callable[[], None]] = {name: partial(self._transition, t) for name, t in transitions().items()}
         actions.update(reload=self.reload, screenshot=self.request_screenshot, help=self.print_help, quit=self.quit)
-        missing = [b.action for b in BINDINGS if b.action not in actions]
+        missing = [b.action for b in bindings() if b.action not in actions]
         if missing:
             raise RuntimeError(f"key table names actions that do not exist: {missing}")
         return actions
@@ -242,25 +255,23 @@ class View:
         self._dirty = True
         say(f"shading-lab: view: reloaded {self.scene_path}")
 
-    def _program_keys(self, state: ViewState) -> list[tuple[str, Features]]:
-        scene = self.shown_scene(state)
-        modes = COMPARE_ORDER if state.compare else (state.mode,)
-        features = features_of(scene)
-        return [(m, features) for m in modes]
+    def _programs_needed(self, state: ViewState) -> list[tuple[str, Features]]:
+        """(mode, features) of every program a state draws with, as `Renderer.program` takes them."""
+        features = features_of(self.shown_scene(state))
+        return [(m, features) for m in (modes.names() if state.compare else (state.mode,))]
 
     def _reload_shaders(self) -> None:
         fresh = Renderer(ctx=self.ctx, shader_dir=self.shader_dir)
         try:
-            for mode, features in self._program_keys(self.state):
+            for mode, features in self._programs_needed(self.state):
                 fresh.program(mode, features)
         except ShaderError as exc:
             fresh.release()
             self._report(exc, "the last good program")
-            self._broken.clear()
+            self.renderer.forget_failures()
         else:
             self.renderer.release()
             self.renderer = fresh
-            self._broken.clear()
             self._last_error = ""
             say(f"shading-lab: view: reloaded shaders from {self.shader_dir}")
         self._build_overlay()
@@ -288,15 +299,12 @@ class View:
     # -- drawing --------------------------------------------------------------------------------
 
     def _build(self, state: ViewState) -> bool:
-        """Build every program the state needs before drawing any; a new failure is reported once."""
-        for mode, features in self._program_keys(state):
-            key = (mode, mode_features(mode, features))
-            if key in self._broken:
-                return False
+        """Build every program the state needs before drawing any. A failure is remembered by the renderer
+        (answered without compiling again) and reported once (`_report` skips the message last printed)."""
+        for mode, features in self._programs_needed(state):
             try:
                 self.renderer.program(mode, features)
             except ShaderError as exc:
-                self._broken.add(key)
                 self._report(exc, "the last good program")
                 return False
         return True
@@ -371,7 +379,7 @@ class View:
         scene = self.shown_scene()
         p = shininess_values(scene)
         p_text = f"{p[0]:g}" if len(p) == 1 else (f"{p[0]:g}..{p[-1]:g}" if p else "-")
-        parts = ["shading-lab", self.scene_path.name, "compare (ambient flat / gouraud phong)" if s.compare else s.mode,
+        parts = ["shading-lab", self.scene_path.name, compare_title() if s.compare else s.mode,
                  f"specular {s.specular}", f"p {p_text}", f"{self.triangles} triangles", f"{self._fps:.0f} fps"]
         if s.terms != ("ambient", "diffuse", "specular"):
             parts.append("terms " + ("+".join(s.terms) or "none"))

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .. import modes
+
 
 @dataclass(frozen=True)
 class Binding:
@@ -19,12 +21,7 @@ class Binding:
     help: str
 
 
-BINDINGS: tuple[Binding, ...] = (
-    Binding(("1",), "1", "mode_ambient", "ambient mode: ka·Ia only"),
-    Binding(("2",), "2", "mode_flat", "flat mode: lit once per triangle, at its centroid, with its face normal"),
-    Binding(("3",), "3", "mode_gouraud", "Gouraud mode: lit per vertex, colours interpolated"),
-    Binding(("4",), "4", "mode_phong", "Phong mode: normals interpolated, lit per pixel"),
-    Binding(("TAB",), "Tab", "next_mode", "next mode (ambient → flat → Gouraud → Phong)"),
+_AFTER_MODES: tuple[Binding, ...] = (
     Binding(("B",), "B", "toggle_blinn", "specular term: Phong (e·r) ↔ Blinn-Phong (n·h)"),
     Binding(("A",), "A", "toggle_ambient", "ambient term on/off"),
     Binding(("D",), "D", "toggle_diffuse", "diffuse term on/off"),
@@ -41,6 +38,15 @@ BINDINGS: tuple[Binding, ...] = (
     Binding(("ESCAPE", "Q"), "Esc, Q", "quit", "quit"),
 )
 
+
+def bindings() -> tuple[Binding, ...]:
+    """The whole table: one key per registered mode (its entry's key and words), Tab, then the fixed keys."""
+    registry = modes.REGISTRY
+    per_mode = tuple(Binding((m.key,), m.key, f"mode_{m.name}", m.key_help) for m in registry)
+    order = " → ".join(m.term for m in registry)
+    return (*per_mode, Binding(("TAB",), "Tab", "next_mode", f"next mode ({order})"), *_AFTER_MODES)
+
+
 MOUSE: tuple[tuple[str, str], ...] = (
     ("left drag", "orbit the camera around its target"),
     ("right drag", "pan (move camera and target together)"),
@@ -54,7 +60,7 @@ REPEATING: frozenset[str] = frozenset({"halve_p", "double_p", "next_mode", "next
 def action_for_key() -> dict[str, str]:
     """glfw key name → action name; a key bound twice is a mistake in the table."""
     table: dict[str, str] = {}
-    for binding in BINDINGS:
+    for binding in bindings():
         for key in binding.keys:
             if key in table:
                 raise ValueError(f"key {key} is bound to both {table[key]} and {binding.action}")
@@ -64,7 +70,7 @@ def action_for_key() -> dict[str, str]:
 
 def help_text() -> str:
     """The table as plain text, for `H` and `--help`."""
-    rows = [(b.label, b.help) for b in BINDINGS] + list(MOUSE)
+    rows = [(b.label, b.help) for b in bindings()] + list(MOUSE)
     width = max(len(label) for label, _ in rows)
     return "\n".join(f"  {label:<{width}}  {text}" for label, text in rows)
 
@@ -72,7 +78,7 @@ def help_text() -> str:
 def markdown_table() -> str:
     """The table as Markdown, for the README section."""
     lines = ["| key | action |", "|---|---|"]
-    for b in BINDINGS:
+    for b in bindings():
         label = " / ".join(f"`{k.strip()}`" for k in b.label.split(","))
         lines.append(f"| {label} | {b.help} |")
     lines += [f"| {label} | {text} |" for label, text in MOUSE]

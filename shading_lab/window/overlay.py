@@ -2,8 +2,9 @@
 
 They are built from `shaders/overlay*` with the same include machinery as the lit programs, and read
 the same Camera and Object blocks (`blocks.glsl`, packed by `gpu.blocks`), so an overlay sits exactly
-on the surface the lit program drew. Normals are the ones in use: face normals computed as flat.geom
-computes them in flat mode, the mesh's vertex normals through the normal matrix otherwise.
+on the surface the lit program drew. Normals are the ones in use, as the mode's registry entry names
+them: face normals computed as flat.geom computes them, or the mesh's vertex normals through the
+normal matrix.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import moderngl
 import numpy as np
 
 from ..frame import DrawItem, Frame
+from ..modes import mode as mode_entry
 from ..gpu.blocks import pack_camera, pack_object
 from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
 from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
@@ -90,7 +92,7 @@ class Overlay:
              wireframe: bool, normals: bool) -> None:
         """Draw the chosen overlays over a frame already drawn into `target` at `viewport`."""
         passes = (["wire"] if wireframe else []) + (
-            [("face_normals" if frame.mode == "flat" else "vertex_normals")] if normals else [])
+            [f"{mode_entry(frame.mode).overlay_normals}_normals"] if normals else [])
         if not passes:
             return
         target.use()

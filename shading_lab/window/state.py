@@ -1,7 +1,7 @@
 """What the window's keys change, as plain data: the view state, its transitions, and the scene it shows.
 
 Kept free of glfw and GL so every key's effect on the scene can be tested on its own; the window only
-looks actions up in `TRANSITIONS` and draws `view_scene(...)`.
+looks actions up in `transitions()` and draws `view_scene(...)`.
 """
 
 from __future__ import annotations
@@ -9,7 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Callable
 
-from ..scene import MODES, TERMS, Camera, Scene
+from .. import modes
+from ..scene import TERMS, Camera, Scene
 
 MAX_P_STEPS = 16
 """`[`/`]` scale p by 2^k with |k| ≤ this, so p stays a normal float however long a key is held."""
@@ -51,9 +52,13 @@ def _next_light(s: ViewState) -> ViewState:
     return replace(s, light=s.light + 1 if s.light + 1 < s.light_count else None)
 
 
-TRANSITIONS: dict[str, Callable[[ViewState], ViewState]] = {
-    **{f"mode_{m}": (lambda s, m=m: replace(s, mode=m)) for m in MODES},
-    "next_mode": lambda s: replace(s, mode=MODES[(MODES.index(s.mode) + 1) % len(MODES)]),
+def _next_mode(s: ViewState) -> ViewState:
+    names = modes.names()
+    return replace(s, mode=names[(names.index(s.mode) + 1) % len(names)] if s.mode in names else names[0])
+
+
+_FIXED_TRANSITIONS: dict[str, Callable[[ViewState], ViewState]] = {
+    "next_mode": _next_mode,
     "toggle_blinn": lambda s: replace(s, specular="phong" if s.specular == "blinn" else "blinn"),
     **{f"toggle_{t}": _toggle_term(t) for t in TERMS},
     "halve_p": lambda s: replace(s, p_steps=max(-MAX_P_STEPS, s.p_steps - 1)),
@@ -63,7 +68,13 @@ TRANSITIONS: dict[str, Callable[[ViewState], ViewState]] = {
     "toggle_normals": lambda s: replace(s, normals=not s.normals),
     "toggle_compare": lambda s: replace(s, compare=not s.compare),
 }
-"""Action name (from keys.BINDINGS) → new state; the window's own actions (reload, quit, ...) live in app.py."""
+
+
+def transitions() -> dict[str, Callable[[ViewState], ViewState]]:
+    """Action name (from keys.bindings()) → new state: `mode_<name>` for every registered mode, then the
+    fixed toggles; the window's own actions (reload, quit, ...) live in app.py."""
+    per_mode = {f"mode_{name}": (lambda s, name=name: replace(s, mode=name)) for name in modes.names()}
+    return {**per_mode, **_FIXED_TRANSITIONS}
 
 
 def view_scene(scene: Scene, state: ViewState, camera: Camera) -> Scene:
