@@ -163,3 +163,16 @@ def test_a_folder_that_is_not_a_shader_copy_is_refused(tmp_path: Path):
         result = _run("render", str(scene), "-o", str(tmp_path / "x.png"), env={ENV: str(folder)}, cwd=tmp_path)
         text = " ".join(result.stderr.split())
         assert result.returncode == 2 and words in text and f"${ENV}" in text, text
+
+
+def test_every_command_offers_shaders_and_shader_says_its_default_stage() -> None:
+    from shading_lab.cli import COMMANDS, build_parser
+
+    helps = {}
+    for command in COMMANDS:
+        sub = next(a for a in build_parser(command)._actions if a.dest == "command").choices[command]
+        if command == "study":
+            sub = next(a for a in sub._actions if a.dest == "study").choices["error-vs-time"]
+        helps[command] = " ".join(sub.format_help().split())
+        assert "--shaders DIR" in helps[command] and f"${ENV}" in helps[command], command
+    assert "which stage to print (default: fragment)" in helps["shader"]

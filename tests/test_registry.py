@@ -96,7 +96,7 @@ def normals_mode(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 def test_a_new_entry_renders_from_the_cli_and_is_offered_everywhere(normals_mode: Path, tmp_path: Path,
                                                                     capsys: pytest.CaptureFixture) -> None:
     from shading_lab.cli import build_parser, main
-    from shading_lab.window.app import compare_title, panels
+    from shading_lab.window.panels import compare_title, panels
     from shading_lab.window.keys import action_for_key, help_text
     from shading_lab.window.state import ViewState, transitions
 
@@ -153,7 +153,7 @@ def test_the_reference_refuses_a_mode_without_an_evaluation_point(normals_mode: 
 
 
 def test_the_lab_modes_keep_their_window_keys_and_compare_grid() -> None:
-    from shading_lab.window.app import compare_title, panels
+    from shading_lab.window.panels import compare_title, panels
     from shading_lab.window.keys import action_for_key
 
     assert [action_for_key()[k] for k in "1234"] == [f"mode_{m}" for m in modes.names()]

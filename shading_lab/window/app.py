@@ -9,7 +9,6 @@ error keeps the last good picture while its message (mapped to file:line) is pri
 
 from __future__ import annotations
 
-import math
 import statistics
 import sys
 import time
@@ -32,6 +31,7 @@ from ..scene import Scene, load_scene
 from . import camera as orbit_camera
 from .keys import REPEATING, action_for_key, bindings, help_text
 from .overlay import Overlay
+from .panels import compare_title, panels
 from .screenshot import save_screenshot
 from .state import ViewState, merge_reload, shininess_values, transitions, view_scene
 from .watch import POLL_SECONDS, Watcher
@@ -47,7 +47,6 @@ NO_DISPLAY_HINT = ("To render without a window use 'shading-lab render SCENE -o 
                    "(headless, EGL or OSMesa), or run the window under a virtual display such as "
                    "'xvfb-run shading-lab view SCENE'.")
 
-Viewport = tuple[int, int, int, int]
 
 
 def say(text: str, err: bool = False) -> None:
@@ -79,32 +78,6 @@ def open_window(size: tuple[int, int], title: str, visible: bool = True):
         raise ContextError(f"no OpenGL 3.3 core window could be opened ({detail}). {NO_DISPLAY_HINT}")
     glfw.make_context_current(window)
     return window
-
-
-def compare_grid(count: int) -> tuple[int, int]:
-    """(columns, rows) of the comparison view for this many modes: 2 × 2 for the lab's four."""
-    columns = math.ceil(math.sqrt(count))
-    return columns, math.ceil(count / columns)
-
-
-def panels(size: tuple[int, int], compare: bool, mode: str) -> list[tuple[str, Viewport]]:
-    """(mode, GL viewport) of each panel: the whole window, or every registered mode in a grid, in registry
-    order, row by row from the top left."""
-    w, h = size
-    if not compare:
-        return [(mode, (0, 0, w, h))]
-    names = modes.names()
-    columns, rows = compare_grid(len(names))
-    pw, ph = w // columns, h // rows
-    return [(m, ((i % columns) * pw, h - (i // columns + 1) * ph, pw, ph)) for i, m in enumerate(names)]
-
-
-def compare_title() -> str:
-    """The comparison view in the title, row by row: 'compare (ambient flat / gouraud phong)'."""
-    names = modes.names()
-    columns = compare_grid(len(names))[0]
-    rows = [" ".join(names[i:i + columns]) for i in range(0, len(names), columns)]
-    return f"compare ({' / '.join(rows)})"
 
 
 class View:
