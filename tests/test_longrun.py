@@ -195,8 +195,8 @@ if __name__ == "__main__":
 
 def test_a_broken_shader_rendered_again_and_again_leaks_at_most_one_program(tmp_path: Path):
     """moderngl 5.13 leaks a program and a shader object each time a stage fails to compile; the renderer
-    remembers the failure for the same source text, so a window redrawing a broken edit does not leak per
-    frame. The error stays the same readable ShaderError every time."""
+    remembers the failure for the same program (mode and features), so a window redrawing a broken edit does
+    not leak per frame. The error stays the same readable ShaderError every time."""
     import shutil
 
     from shading_lab.errors import ShaderError

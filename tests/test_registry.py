@@ -65,6 +65,9 @@ def test_every_entry_names_shipped_files_and_a_reference_evaluation_point() -> N
         assert all((ROOT / "shaders" / f).is_file() for f in entry.stages.values()), entry.name
     assert modes.reference_names() == modes.names()
     assert modes.lit_names() == ("flat", "gouraud", "phong")
+    from shading_lab.study.bare import BARE_MODES
+
+    assert BARE_MODES == modes.names(), "the bench's baseline has a program for every mode"
     with pytest.raises(ValueError, match="unknown mode 'nope'; known: ambient, flat, gouraud, phong"):
         modes.mode("nope")
     with pytest.raises(ValueError, match="layout"):

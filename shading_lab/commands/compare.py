@@ -29,13 +29,12 @@ def run(args: argparse.Namespace) -> int:
     from ..frame import prepare
     from ..gpu.renderer import Renderer
     from ..image import output_folder
-    from ..reference.render import evaluator
+    from ..reference.render import require_reference
     from ..scene import load_scene
 
     scene = load_scene(args.scene)
     modes = list(reference_names()) if args.mode == "all" else [args.mode or scene.render.mode]
-    for m in modes:
-        evaluator(m)
+    require_reference(modes)
     out: Path = args.out or Path("compare-out") / args.scene.stem
     output_folder(out)
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]

@@ -15,9 +15,9 @@ import numpy as np
 from ..errors import ContextError, ShaderError
 from ..features import Features
 from ..frame import DrawItem, Frame, prepare
+from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
-from ..modes import POSITION, mode as mode_entry
 from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object
 from .context import check_target_size, create_context

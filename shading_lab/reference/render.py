@@ -99,6 +99,12 @@ def evaluator(mode: str) -> Evaluator:
     return EVALUATORS[point]
 
 
+def require_reference(modes: list[str]) -> None:
+    """Refuse, before anything is rendered, a mode the reference cannot render (the message `evaluator` gives)."""
+    for mode in modes:
+        evaluator(mode)
+
+
 def clip_positions(frame: Frame, item: DrawItem) -> np.ndarray:
     """(T, 3, 4) clip-space corners of an item's triangles, composed in float64."""
     mvp = frame.projection @ item.modelview

@@ -122,6 +122,10 @@ class _Item:
     uniforms: dict[str, np.ndarray]
 
 
+BARE_MODES: tuple[str, ...] = tuple(_SOURCES)
+"""The registered modes (shading_lab/modes.py) that have a hand-written baseline; the bench times these."""
+
+
 class BareRenderer:
     """One frame's triangles in a minimal moderngl program, into an RGBA8 or float32 RGBA target."""
 

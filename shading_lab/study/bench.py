@@ -92,15 +92,15 @@ class ModeBench:
 def bench_modes(scene: Scene, size: tuple[int, int], frames: int, warmup: int = 5, backend: str = "auto",
                 modes: tuple[str, ...] | None = None, renderer: Any = None,
                 shader_dir: Path = SHADER_DIR) -> tuple[list[ModeBench], str, int, bool]:
-    """Time every mode (default: every registered one), every variant drawn in turn within each frame;
-    renderer string, triangles, culling.
+    """Time every mode (default: every registered one with a bare baseline), every variant drawn in turn
+    within each frame; renderer string, triangles, culling.
 
     The bench makes its own `Renderer` (from `shader_dir`) unless given one (the bare programs share its context).
     """
     from contextlib import nullcontext
 
     from ..gpu.renderer import Renderer
-    from .bare import BareRenderer
+    from .bare import BARE_MODES, BareRenderer
 
     out = []
     with (nullcontext(renderer) if renderer is not None else Renderer(backend=backend, shader_dir=shader_dir)) as renderer:
@@ -109,7 +109,7 @@ def bench_modes(scene: Scene, size: tuple[int, int], frames: int, warmup: int = 
         lab8 = Renderer(ctx=ctx, target="rgba8", shader_dir=renderer.shader_dir)
         triangles, culled = 0, False
         try:
-            for mode in modes or mode_names():
+            for mode in modes or tuple(m for m in mode_names() if m in BARE_MODES):
                 frame = prepare(scene, mode=mode, size=size)
                 triangles = sum(i.mesh.triangle_count for i in frame.items)
                 culled = all(i.cull_back for i in frame.items)

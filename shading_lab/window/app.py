@@ -21,8 +21,8 @@ from typing import Callable
 import moderngl
 import numpy as np
 
-from ..errors import ContextError, LabError, ShaderError
 from .. import modes
+from ..errors import ContextError, LabError, ShaderError
 from ..features import Features, features_of
 from ..frame import prepare
 from ..geometry import clear_mesh_cache
@@ -46,7 +46,6 @@ TITLE_EVERY_SECONDS = 0.5
 NO_DISPLAY_HINT = ("To render without a window use 'shading-lab render SCENE -o out.png' "
                    "(headless, EGL or OSMesa), or run the window under a virtual display such as "
                    "'xvfb-run shading-lab view SCENE'.")
-
 
 
 def say(text: str, err: bool = False) -> None:
@@ -122,7 +121,8 @@ class View:
     # -- actions --------------------------------------------------------------------------------
 
     def _action_table(self) -> dict[str, Callable[[], None]]:
-        actions: dict[str, Callable[[], None]] = {name: partial(self._transition, t) for name, t in transitions().items()}
+        actions: dict[str, Callable[[], None]] = {name: partial(self._transition, t)
+                                                  for name, t in transitions().items()}
         actions.update(reload=self.reload, screenshot=self.request_screenshot, help=self.print_help, quit=self.quit)
         missing = [b.action for b in bindings() if b.action not in actions]
         if missing:
