@@ -23,6 +23,10 @@ class ContextError(LabError):
     """No usable OpenGL 3.3 context (EGL, OSMesa or a window)."""
 
 
+class ForkError(ContextError):
+    """A GL context or driver used in a process forked after the driver had started (it would hang)."""
+
+
 class LabWarning(UserWarning):
     """Something the user should hear about while the work goes on; the CLI prints it as `shading-lab: PREFIX: …`."""
 

@@ -198,6 +198,16 @@ CASES: dict[str, Case] = {
                 args=["--backend", "egl"], env={"MESA_GL_VERSION_OVERRIDE": "3.1", "GLCONTEXT_GLVERSION": "310"}),
     "E40": Case(["could be created with OSMesa", "OSMesa offers no OpenGL 3.3 core context", "update Mesa"],
                 args=["--backend", "osmesa"], env={"MESA_GL_VERSION_OVERRIDE": "3.1"}),
+    "E50": Case(["could be created with OSMesa", "libOSMesa could not be loaded", "apt-get install libosmesa6",
+                 "Mesa 25.1 removed OSMesa", "'--backend egl'"],
+                args=["--backend", "osmesa"], env={"SHADING_LAB_LIBOSMESA": "/nonexistent/libOSMesa.so.8"}),
+    "E51": Case(["could be created with OSMesa", "crashed the driver (killed by SIGSEGV",
+                 "tried in a child process", "GALLIUM_DRIVER=zink names a Gallium driver",
+                 "unset GALLIUM_DRIVER, or set it to llvmpipe"],
+                args=["--backend", "osmesa"], env={"GALLIUM_DRIVER": "zink"}),
+    "E52": Case(["could be created with EGL", "crashed the driver (killed by SIGFPE", "tried in a child process",
+                 "unset the Mesa settings named below", "LP_NATIVE_VECTOR_WIDTH=7"],
+                args=["--backend", "egl"], env={"LP_NATIVE_VECTOR_WIDTH": "7"}),
     "E41": Case(["GLSL program failed to build", "fragment stage:",
                  f"shaders/lighting.glsl:{_line_of(ROOT / 'shaders/lighting.glsl', 'float n_dot_l = dot(N, L);')}(",
                  "undefined_thing"],
@@ -265,7 +275,12 @@ def set_up(case: Case, folder: Path) -> list[str]:
     return [sys.executable, "-c", WRAPPER, shaders, str(case.max_size or MAX_SIZE), *cli]
 
 
-@pytest.mark.parametrize("row", sorted(CASES))
+def _needs_osmesa(case: Case) -> bool:
+    return "osmesa" in case.args and "SHADING_LAB_LIBOSMESA" not in case.env
+
+
+@pytest.mark.parametrize("row", [pytest.param(r, marks=pytest.mark.osmesa) if _needs_osmesa(CASES[r]) else r
+                                 for r in sorted(CASES)])
 def test_error_row(row: str, tmp_path: Path):
     """docs/errors.md row `row`: exit code, message and (for errors) nothing written."""
     case = CASES[row]
@@ -297,5 +312,6 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     """docs/errors.md and this file name the same row ids."""
     text = (ROOT / "docs" / "errors.md").read_text()
     documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
-    tested = set(CASES) | {"I01"} | set(OUTPUT_ROWS)
+    # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py
+    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))

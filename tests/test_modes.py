@@ -231,6 +231,7 @@ def test_negative_scale_keeps_winding_and_lighting_right(renderer):
     assert a.max() > 0.5
 
 
+@pytest.mark.osmesa
 def test_backends_render_identical_images():
     from shading_lab.gpu.renderer import Renderer
 

@@ -31,6 +31,7 @@ def test_render_writes_an_rgb_png_of_the_scene_size(tmp_path: Path):
     assert pixels[240, 320].sum() > 100 and tuple(pixels[0, 0]) == (20, 23, 28), "sphere in the middle, background at the corner"
 
 
+@pytest.mark.osmesa
 def test_flags_override_the_scene_and_npy_holds_float32_radiance(tmp_path: Path):
     out = tmp_path / "x.npy"
     result = _run("render", "scenes/default.toml", "--mode", "gouraud", "--specular", "blinn", "--size", "80x60",

@@ -1,118 +1,63 @@
 """Headless OpenGL 3.3 core contexts: EGL (Mesa's llvmpipe, NVIDIA), with OSMesa as the fallback.
 
-moderngl has no OSMesa backend, so a small ctypes loader creates an OSMesa core context and hands
-moderngl its function pointers. When no context can be made, the error says for each backend what
-failed and which package or setting fixes it.
+OSMesa attaches through moderngl's public `create_context(context=loader)` with the ctypes loader in
+`osmesa.py`; it is optional (Mesa 25.1 removed it). When no context can be made, the error says for each
+backend what failed and which package or setting fixes it.
+
+Two hazards are handled here because they kill or hang the process instead of raising:
+- a driver that crashes on context creation (`crash_probe.py` tries in a child first);
+- a process forked after it started a driver: Mesa's threads stay in the parent, so a context made or used in
+  the child hangs. `_DRIVER_STARTED_IN` remembers which process started each backend's driver; it is the one
+  piece of module state here, and it mirrors state the driver itself keeps for the life of the process.
 
 Which libraries are loaded can be changed from the environment: glcontext reads
-`GLCONTEXT_LINUX_LIBEGL` and `GLCONTEXT_LINUX_LIBGL` (EGL), and this module reads
+`GLCONTEXT_LINUX_LIBEGL` and `GLCONTEXT_LINUX_LIBGL` (EGL), and `osmesa.py` reads
 `SHADING_LAB_LIBOSMESA` (OSMesa). The tests use them to simulate a machine without the libraries.
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
 import re
-from collections import deque
 
 import moderngl
 
-from ..errors import ContextError
+from ..errors import ContextError, ForkError
+from . import crash_probe
+from .osmesa import LIBRARY_ENV as OSMESA_ENV
+from .osmesa import OSMesaLoader, OSMesaMissing
 
 REQUIRED_GL = 330
 BACKENDS = ("auto", "egl", "osmesa")
-OSMESA_ENV = "SHADING_LAB_LIBOSMESA"
+LABELS = {"egl": "EGL", "osmesa": "OSMesa"}
 
-_OSMESA_FORMAT, _OSMESA_RGBA = 0x22, 0x1908
-_OSMESA_DEPTH_BITS, _OSMESA_PROFILE, _OSMESA_CORE_PROFILE = 0x30, 0x33, 0x34
-_OSMESA_MAJOR, _OSMESA_MINOR = 0x36, 0x37
-_GL_UNSIGNED_BYTE = 0x1401
 _EGL_ERRORS = {0x3001: "EGL_NOT_INITIALIZED", 0x3003: "EGL_BAD_ALLOC", 0x3005: "EGL_BAD_CONFIG",
                0x3008: "EGL_BAD_DISPLAY", 0x3009: "EGL_BAD_MATCH", 0x300C: "EGL_BAD_PARAMETER"}
-_ENV_SETTINGS = ("GLCONTEXT_LINUX_LIBEGL", "GLCONTEXT_LINUX_LIBGL", OSMESA_ENV, "MESA_GL_VERSION_OVERRIDE",
-                 "LIBGL_DRIVERS_PATH", "__EGL_VENDOR_LIBRARY_FILENAMES", "__EGL_VENDOR_LIBRARY_DIRS",
-                 "GLCONTEXT_GLVERSION")
+_ENV_SETTINGS = ("GLCONTEXT_LINUX_LIBEGL", "GLCONTEXT_LINUX_LIBGL", OSMESA_ENV, "LIBGL_ALWAYS_SOFTWARE",
+                 "__EGL_VENDOR_LIBRARY_FILENAMES", "__EGL_VENDOR_LIBRARY_DIRS", "EGL_PLATFORM",
+                 "GLCONTEXT_GLVERSION", "GLCONTEXT_DEVICE_INDEX")
 _TOO_OLD = ("a driver with OpenGL 3.3 core is needed: update Mesa ('apt-get install libgl1-mesa-dri'), or on an "
             "old GPU use Mesa's software rasterizer (LIBGL_ALWAYS_SOFTWARE=1)")
+_NO_OSMESA = ("install it with 'apt-get install libosmesa6' where the distribution has it; Mesa 25.1 removed "
+              "OSMesa, so on newer systems use EGL (the default '--backend auto', or '--backend egl')")
+_FORK_FIX = ("start worker processes with multiprocessing's 'spawn' or 'forkserver' method "
+             "(multiprocessing.get_context('spawn').Pool(...)), or create the Renderer in each worker and none "
+             "in the parent before it forks")
+
+_DRIVER_STARTED_IN: dict[str, int] = {}
 
 
-class _OSMesaLoader:
-    """The object moderngl asks for GL function pointers; it owns the OSMesa context."""
-
-    def __init__(self) -> None:
-        names = [os.environ[OSMESA_ENV]] if os.environ.get(OSMESA_ENV) else \
-            [ctypes.util.find_library("OSMesa") or "libOSMesa.so.8", "libOSMesa.so.6"]
-        self.lib = None
-        problems = []
-        for name in names:
-            try:
-                self.lib = ctypes.CDLL(name)
-                break
-            except OSError as exc:
-                problems.append(str(exc))
-        if self.lib is None:
-            raise ContextError(f"libOSMesa could not be loaded ({'; '.join(problems)})")
-        lib = self.lib
-        lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
-        lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
-        lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_int]
-        lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
-        lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
-        lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
-        attrs = (ctypes.c_int * 11)(_OSMESA_FORMAT, _OSMESA_RGBA, _OSMESA_DEPTH_BITS, 24, _OSMESA_PROFILE,
-                                    _OSMESA_CORE_PROFILE, _OSMESA_MAJOR, 3, _OSMESA_MINOR, 3, 0)
-        self.handle = lib.OSMesaCreateContextAttribs(attrs, None)
-        if not self.handle:
-            raise ContextError("OSMesaCreateContextAttribs returned no OpenGL 3.3 core context")
-        self.buffer = (ctypes.c_ubyte * 4)()
-        if not lib.OSMesaMakeCurrent(self.handle, self.buffer, _GL_UNSIGNED_BYTE, 1, 1):
-            self.release()
-            raise ContextError("OSMesaMakeCurrent failed")
-
-    def load_opengl_function(self, name: str) -> int:
-        return self.lib.OSMesaGetProcAddress(name.encode()) or 0
-
-    def __enter__(self) -> None:
-        self.lib.OSMesaMakeCurrent(self.handle, self.buffer, _GL_UNSIGNED_BYTE, 1, 1)
-
-    def __exit__(self, *args: object) -> None:
-        pass
-
-    def release(self) -> None:
-        if self.handle:
-            self.lib.OSMesaDestroyContext(self.handle)
-            self.handle = None
-
-
-def _osmesa_context() -> moderngl.Context:
-    from moderngl import mgl  # type: ignore[attr-defined]
-
-    loader = _OSMesaLoader()
-    ctx = moderngl.Context.__new__(moderngl.Context)
-    ctx.mglo, ctx.version_code = mgl.create_context(context=loader)
-    ctx._info = None
-    ctx._extensions = None
-    ctx.extra = {"osmesa": loader}
-    ctx._gc_mode = None
-    ctx._objects = deque()
-    ctx._screen = None
-    ctx.fbo = None
-    return ctx
-
-
-def _egl_context() -> moderngl.Context:
-    return moderngl.create_standalone_context(backend="egl", require=REQUIRED_GL)
-
-
-def _too_old(ctx: moderngl.Context, backend: str) -> str | None:
-    """Why the context is unusable (below OpenGL 3.3), or None; an unusable context is released."""
-    if ctx.version_code >= REQUIRED_GL:
-        return None
-    renderer = ctx.info.get("GL_RENDERER", "?")
-    ctx.release()
-    return f"{backend} gave OpenGL {ctx.version_code // 100}.{ctx.version_code % 100 // 10} ({renderer}); {_TOO_OLD}"
+def open_context(backend: str) -> moderngl.Context:
+    """One backend's context, as the library gives it: no probe, no fork check, no diagnosis. moderngl refuses
+    (ValueError "got version ...") a context below OpenGL 3.3."""
+    if backend == "egl":
+        return moderngl.create_context(require=REQUIRED_GL, standalone=True, backend="egl")
+    loader = OSMesaLoader()
+    try:
+        return moderngl.create_context(require=REQUIRED_GL, standalone=True, context=loader)
+    except BaseException:
+        loader.release()
+        raise
 
 
 def _egl_code(text: str) -> str:
@@ -123,9 +68,13 @@ def _egl_code(text: str) -> str:
 def _diagnose(backend: str, exc: BaseException) -> str:
     """What failed in one backend, in words, and what to install or change."""
     text = str(exc).strip() or type(exc).__name__
+    got = re.search(r"got version (\d+)", text)
+    if got:
+        version = int(got.group(1))
+        return f"{LABELS[backend]} gave OpenGL {version // 100}.{version % 100 // 10}; {_TOO_OLD}"
     if backend == "osmesa":
-        if "could not be loaded" in text:
-            return f"{text}; install it with 'apt-get install libosmesa6'"
+        if isinstance(exc, OSMesaMissing):
+            return f"{text}; {_NO_OSMESA}"
         if "OpenGL 3.3" in text:
             return f"OSMesa offers no OpenGL 3.3 core context; {_TOO_OLD}"
         return f"{text}; reinstall Mesa's OSMesa ('apt-get install libosmesa6')"
@@ -134,10 +83,6 @@ def _diagnose(backend: str, exc: BaseException) -> str:
         lib = missing.group(1)
         package = "libgl1" if "libGL" in lib and "EGL" not in lib else "libegl1"
         return f"the library {lib} could not be loaded; install it with 'apt-get install {package}'"
-    got = re.search(r"got version (\d+)", text)
-    if got:
-        version = int(got.group(1))
-        return f"EGL gave OpenGL {version // 100}.{version % 100 // 10}; {_TOO_OLD}"
     if "found 0 devices" in text or "eglQueryDevicesEXT" in text or "eglGetPlatformDisplay" in text:
         return (f"EGL found no device to render on ({text}): libEGL has no driver; install Mesa's "
                 "('apt-get install libegl-mesa0 libgl1-mesa-dri') or your GPU vendor's EGL driver")
@@ -149,13 +94,55 @@ def _diagnose(backend: str, exc: BaseException) -> str:
     return f"{text}; install Mesa's EGL ('apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri')"
 
 
+def _crash_advice() -> str:
+    """What to change after a driver crashed in the probe: the settings that chose it, or Mesa itself."""
+    driver = os.environ.get("GALLIUM_DRIVER")
+    if driver:
+        return (f"GALLIUM_DRIVER={driver} names a Gallium driver Mesa cannot start here (OSMesa renders only with "
+                "llvmpipe or softpipe; EGL needs the driver's hardware or service): unset GALLIUM_DRIVER, or set "
+                "it to llvmpipe")
+    if crash_probe.driver_settings():
+        return "unset the Mesa settings named below to get Mesa's default driver (llvmpipe)"
+    return "Mesa's driver is broken: reinstall it ('apt-get install --reinstall libgl1-mesa-dri libosmesa6')"
+
+
 def _environment_note() -> str:
     """Settings in the environment that change which GL stack loads, since they are a likely cause."""
     found = [f"{name}={os.environ[name]}" for name in _ENV_SETTINGS if os.environ.get(name)]
+    found += crash_probe.driver_settings()
     if not found:
         return ""
-    return (f" Note: the environment sets {', '.join(found)}; these settings change which GL libraries load "
-            "and what they offer.")
+    return (f" Note: the environment sets {', '.join(found)}; these settings change which GL libraries and "
+            "driver load and what they offer.")
+
+
+def _refuse_after_fork(backend: str) -> None:
+    """Raise ForkError when this process is a fork of the one that started `backend`'s driver."""
+    started_in = _DRIVER_STARTED_IN.get(backend)
+    if started_in is not None and started_in != os.getpid():
+        raise ForkError(
+            f"no {LABELS[backend]} context can be made in this process ({os.getpid()}): it was forked from "
+            f"process {started_in} after that one had started Mesa's {LABELS[backend]} driver, whose threads do "
+            f"not survive fork, so rendering here would hang. To render in parallel, {_FORK_FIX}.")
+
+
+def check_same_process(created_in: int, backend: str) -> None:
+    """Raise ForkError when a context made in process `created_in` is used in a forked child of it."""
+    if os.getpid() != created_in:
+        raise ForkError(
+            f"this Renderer's {LABELS.get(backend, backend)} context was made in process {created_in}, and this "
+            f"process ({os.getpid()}) is a fork of it: a GL context does not survive fork, so using it would "
+            f"hang. To render in parallel, {_FORK_FIX}.")
+
+
+def _attempt(backend: str) -> moderngl.Context:
+    """One backend's context, in-process once a child has shown that trying does not crash."""
+    if crash_probe.needs_probe(backend):
+        crash = crash_probe.crash_in_child(backend)
+        if crash is not None:
+            raise ContextError(f"{crash}; {_crash_advice()}")
+    _DRIVER_STARTED_IN.setdefault(backend, os.getpid())
+    return open_context(backend)
 
 
 def create_context(backend: str = "auto") -> tuple[moderngl.Context, str]:
@@ -165,19 +152,19 @@ def create_context(backend: str = "auto") -> tuple[moderngl.Context, str]:
     order = ("egl", "osmesa") if backend == "auto" else (backend,)
     problems = []
     for name in order:
-        label = "EGL" if name == "egl" else "OSMesa"
+        _refuse_after_fork(name)
         try:
-            ctx = _egl_context() if name == "egl" else _osmesa_context()
-        except Exception as exc:  # each backend fails in its own way (OSError, moderngl.Error, glcontext's Exception)
-            problems.append(f"{label}: {_diagnose(name, exc)}")
+            ctx = _attempt(name)
+        except ContextError as exc:
+            problems.append(f"{LABELS[name]}: {exc}")
             continue
-        old = _too_old(ctx, label)
-        if old is None:
-            return ctx, name
-        problems.append(f"{label}: {old}")
-    tried = "with EGL or OSMesa" if backend == "auto" else f"with {order[0].upper() if backend == 'egl' else 'OSMesa'}"
-    raise ContextError(f"no headless OpenGL 3.3 core context could be created {tried}. " + ". ".join(problems) + "."
-                       + _environment_note())
+        except Exception as exc:  # each backend fails in its own way (OSError, moderngl.Error, glcontext's Exception)
+            problems.append(f"{LABELS[name]}: {_diagnose(name, exc)}")
+            continue
+        return ctx, name
+    tried = " or ".join(LABELS[name] for name in order)
+    raise ContextError(f"no headless OpenGL 3.3 core context could be created with {tried}. " + ". ".join(problems)
+                       + "." + _environment_note())
 
 
 def check_target_size(ctx: moderngl.Context, size: tuple[int, int]) -> None:

@@ -6,6 +6,7 @@ bounded (least recently used are released), so long sessions keep their memory f
 
 from __future__ import annotations
 
+import os
 from collections import OrderedDict
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object
-from .context import check_target_size, create_context
+from .context import check_same_process, check_target_size, create_context
 from .mesh_buffers import GpuMesh, MeshBuffers
 
 CAMERA_BINDING, OBJECT_BINDING, LIGHTS_BINDING = 0, 1, 2
@@ -67,6 +68,7 @@ class Renderer:
         if target not in TARGETS:
             raise ValueError(f"target must be one of {tuple(TARGETS)}, not {target!r}")
         self.target = target
+        self._pid = os.getpid()
         if ctx is None:
             self.ctx, self.backend = create_context(backend)
             self._owns_ctx = True
@@ -176,6 +178,7 @@ class Renderer:
     def make_current(self) -> None:
         """Make this renderer's own headless context current: several may live in one process (EGL and OSMesa
         renderers side by side, a short-lived one beside a long-lived one), and GL calls go to the current one."""
+        check_same_process(self._pid, self.backend)
         if self._owns_ctx:
             self.ctx.__enter__()
 

@@ -1,0 +1,95 @@
+"""Try to create a GL context in a short-lived child process first, so that a driver that crashes cannot take the
+lab's process down with it.
+
+Mesa crashes instead of failing in some environments, measured with Mesa 22.3: `GALLIUM_DRIVER` naming a driver
+OSMesa lacks (zink, swr, d3d12, i915, a typo) or `MESA_GLSL_VERSION_OVERRIDE=100` segfaults in
+`OSMesaCreateContextAttribs`; `GALLIUM_DRIVER=virpipe` without a virgl server aborts EGL; `LP_NATIVE_VECTOR_WIDTH=7`
+corrupts llvmpipe's heap on both. OSMesa is probed every time (it is the fallback, reached when something is off
+already); EGL only when the environment sets one of the variables that choose or tune Mesa's driver, so the
+normal path costs nothing.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+PROBE_TIMEOUT_S = 30
+DRIVER_SETTINGS = ("GALLIUM_DRIVER", "MESA_LOADER_DRIVER_OVERRIDE", "MESA_GL_VERSION_OVERRIDE",
+                   "MESA_GLSL_VERSION_OVERRIDE", "LIBGL_DRIVERS_PATH")
+DRIVER_SETTING_PREFIXES = ("LP_", "GALLIVM_", "SOFTPIPE_")
+_VERTEX = "#version 330 core\nin vec2 in_position;\nvoid main() { gl_Position = vec4(in_position, 0.0, 1.0); }\n"
+_FRAGMENT = "#version 330 core\nout vec4 color;\nvoid main() { color = vec4(1.0); }\n"
+_TRIANGLE = (-1.0, -1.0, 3.0, -1.0, -1.0, 3.0)
+_PROBE_SIZE = (4, 4)
+
+
+def driver_settings() -> list[str]:
+    """`NAME=value` for each variable in the environment that chooses or tunes Mesa's driver."""
+    return [f"{name}={value}" for name, value in sorted(os.environ.items())
+            if value and (name in DRIVER_SETTINGS or name.startswith(DRIVER_SETTING_PREFIXES))]
+
+
+def needs_probe(backend: str) -> bool:
+    return backend == "osmesa" or bool(driver_settings())
+
+
+def crash_in_child(backend: str) -> str | None:
+    """How creating a `backend` context and drawing one triangle killed a child process, or None when the child
+    ended normally (whether or not it got a context: the caller then tries in-process and reports a refusal in
+    its own words). Drawing matters: some settings crash llvmpipe only when it compiles a shader."""
+    root = str(Path(__file__).resolve().parents[2])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    command = [sys.executable, "-m", __name__, backend]
+    try:
+        done = subprocess.run(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, timeout=PROBE_TIMEOUT_S, env=env)
+    except subprocess.TimeoutExpired:
+        return f"creating a context did not finish within {PROBE_TIMEOUT_S} s (tried in a child process)"
+    except OSError:
+        return None  # no child can be started (process limit): the in-process attempt is all there is
+    if done.returncode == 0:
+        return None
+    if done.returncode < 0:
+        try:
+            how = f"killed by {signal.Signals(-done.returncode).name}"
+        except ValueError:
+            how = f"killed by signal {-done.returncode}"
+    else:
+        how = f"exit status {done.returncode}"
+    said = [line.strip() for line in done.stderr.decode(errors="replace").splitlines() if line.strip()]
+    last = f", after the driver printed {said[-1][:160]!r}" if said else ""
+    return (f"creating a context and drawing one triangle crashed the driver ({how}{last}; it was tried in a child "
+            "process, so only that died)")
+
+
+def _probe(backend: str) -> int:
+    """The child's work, as the renderer does it: a context, a program, one triangle drawn into a float32 target
+    with depth, read back. A refusal is the caller's to report."""
+    import struct
+
+    import moderngl
+
+    from .context import open_context
+
+    try:
+        ctx = open_context(backend)
+        program = ctx.program(vertex_shader=_VERTEX, fragment_shader=_FRAGMENT)
+        fbo = ctx.framebuffer([ctx.renderbuffer(_PROBE_SIZE, components=4, dtype="f4")],
+                              ctx.depth_renderbuffer(_PROBE_SIZE))
+        fbo.use()
+        ctx.enable(moderngl.DEPTH_TEST)
+        vbo = ctx.buffer(struct.pack(f"{len(_TRIANGLE)}f", *_TRIANGLE))
+        ctx.vertex_array(program, [(vbo, "2f", "in_position")]).render()
+        fbo.read()
+        ctx.release()
+    except Exception:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_probe(sys.argv[1]))
