@@ -102,9 +102,8 @@ def test_a_machine_without_libosmesa_runs_the_suite_on_egl_and_says_so(tmp_path:
 
 # -- drivers that crash instead of failing --------------------------------------------------------------------------
 
-# docs/errors.md E51 (GALLIUM_DRIVER=zink, --backend osmesa) and E52 (LP_NATIVE_VECTOR_WIDTH=7, --backend egl) are
-# tested in test_cli_errors.py; these are the other members of the class found. Not asserted: OSMesa with
-# LP_NATIVE_VECTOR_WIDTH below 32 corrupts the heap, which the probe's one triangle does not always trip.
+# docs/errors.md E51 (GALLIUM_DRIVER=zink, --backend osmesa) and E52 (MESA_GLSL_VERSION_OVERRIDE=100, --backend
+# osmesa) are tested in test_cli_errors.py; these are the other members of the class found.
 CRASHING = {
     # OSMesa has only llvmpipe and softpipe; any other Gallium driver name segfaults in OSMesaCreateContextAttribs
     # (EGL fails cleanly first, so `auto` reaches the crash)
@@ -112,7 +111,6 @@ CRASHING = {
     "gallium-swr-osmesa": ({"GALLIUM_DRIVER": "swr"}, "osmesa", "GALLIUM_DRIVER=swr"),
     # virpipe needs a virgl render server; without one it aborts inside eglInitialize
     "gallium-virpipe-egl": ({"GALLIUM_DRIVER": "virpipe"}, "egl", "GALLIUM_DRIVER=virpipe"),
-    "glsl-override-osmesa": ({"MESA_GLSL_VERSION_OVERRIDE": "100"}, "osmesa", "MESA_GLSL_VERSION_OVERRIDE=100"),
 }
 
 
@@ -129,6 +127,15 @@ def test_a_driver_that_crashes_gives_the_no_opengl_message_instead_of_killing_th
     if "GALLIUM_DRIVER" in setting:
         assert "unset GALLIUM_DRIVER, or set it to llvmpipe" in text, text
     assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.parametrize("backend", ["egl", "osmesa"])
+def test_a_vector_width_that_corrupts_llvmpipe_is_refused_before_any_driver_starts(backend: str, tmp_path: Path):
+    """LP_NATIVE_VECTOR_WIDTH below 32 bits ends in SIGFPE or heap corruption ("corrupted double-linked list"),
+    sometimes only after the probe's triangle, so it is refused without trying."""
+    text = _one_paragraph_error(_render(tmp_path, backend, {"LP_NATIVE_VECTOR_WIDTH": "7"}))
+    assert "LP_NATIVE_VECTOR_WIDTH=7 is narrower than one 32-bit float" in text, text
+    assert "unset LP_NATIVE_VECTOR_WIDTH, or set it to 128 or 256" in text, text
 
 
 @pytest.mark.parametrize("env", [{"LIBGL_ALWAYS_SOFTWARE": "1"}, {"EGL_PLATFORM": "wayland"},

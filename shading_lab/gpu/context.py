@@ -137,6 +137,9 @@ def check_same_process(created_in: int, backend: str) -> None:
 
 def _attempt(backend: str) -> moderngl.Context:
     """One backend's context, in-process once a child has shown that trying does not crash."""
+    bad = crash_probe.known_bad_setting()
+    if bad is not None:
+        raise ContextError(bad)
     if crash_probe.needs_probe(backend):
         crash = crash_probe.crash_in_child(backend)
         if crash is not None:

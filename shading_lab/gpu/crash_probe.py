@@ -3,8 +3,8 @@ lab's process down with it.
 
 Mesa crashes instead of failing in some environments, measured with Mesa 22.3: `GALLIUM_DRIVER` naming a driver
 OSMesa lacks (zink, swr, d3d12, i915, a typo) or `MESA_GLSL_VERSION_OVERRIDE=100` segfaults in
-`OSMesaCreateContextAttribs`; `GALLIUM_DRIVER=virpipe` without a virgl server aborts EGL; `LP_NATIVE_VECTOR_WIDTH=7`
-corrupts llvmpipe's heap on both. OSMesa is probed every time (it is the fallback, reached when something is off
+`OSMesaCreateContextAttribs`; `GALLIUM_DRIVER=virpipe` without a virgl server aborts EGL. `LP_NATIVE_VECTOR_WIDTH=7`
+corrupts llvmpipe's heap on both, which a probe does not always trip, so `known_bad_setting` refuses it. OSMesa is probed every time (it is the fallback, reached when something is off
 already); EGL only when the environment sets one of the variables that choose or tune Mesa's driver, so the
 normal path costs nothing.
 """
@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 PROBE_TIMEOUT_S = 30
+MIN_VECTOR_BITS = 32
 DRIVER_SETTINGS = ("GALLIUM_DRIVER", "MESA_LOADER_DRIVER_OVERRIDE", "MESA_GL_VERSION_OVERRIDE",
                    "MESA_GLSL_VERSION_OVERRIDE", "LIBGL_DRIVERS_PATH")
 DRIVER_SETTING_PREFIXES = ("LP_", "GALLIVM_", "SOFTPIPE_")
@@ -31,6 +32,17 @@ def driver_settings() -> list[str]:
     """`NAME=value` for each variable in the environment that chooses or tunes Mesa's driver."""
     return [f"{name}={value}" for name, value in sorted(os.environ.items())
             if value and (name in DRIVER_SETTINGS or name.startswith(DRIVER_SETTING_PREFIXES))]
+
+
+def known_bad_setting() -> str | None:
+    """Why a setting is refused before any driver sees it, or None: these corrupt memory rather than crash at once,
+    so a probe cannot be trusted to catch them (measured: LP_NATIVE_VECTOR_WIDTH from 0 to 31)."""
+    width = os.environ.get("LP_NATIVE_VECTOR_WIDTH", "").strip()
+    if width.isdigit() and int(width) < MIN_VECTOR_BITS:
+        return (f"LP_NATIVE_VECTOR_WIDTH={width} is narrower than one 32-bit float, and llvmpipe crashes or "
+                "corrupts its memory with it (so no driver was started): unset LP_NATIVE_VECTOR_WIDTH, or set it "
+                "to 128 or 256")
+    return None
 
 
 def needs_probe(backend: str) -> bool:
