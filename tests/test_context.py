@@ -170,7 +170,6 @@ def test_the_normal_egl_path_starts_no_probe(monkeypatch: pytest.MonkeyPatch):
 
 FORK_SCRIPT = r"""
 import json, multiprocessing as mp, sys
-import numpy as np
 import shading_lab
 from shading_lab.scene import load_scene
 

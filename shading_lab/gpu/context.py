@@ -5,7 +5,7 @@ OSMesa attaches through moderngl's public `create_context(context=loader)` with 
 backend what failed and which package or setting fixes it.
 
 Two hazards are handled here because they kill or hang the process instead of raising:
-- a driver that crashes on context creation (`crash_probe.py` tries in a child first);
+- a driver that crashes (`crash_probe.py` refuses settings known to corrupt memory and tries in a child first);
 - a process forked after it started a driver: Mesa's threads stay in the parent, so a context made or used in
   the child hangs. `_DRIVER_STARTED_IN` remembers which process started each backend's driver; it is the one
   piece of module state here, and it mirrors state the driver itself keeps for the life of the process.
@@ -25,7 +25,7 @@ import moderngl
 from ..errors import ContextError, ForkError
 from . import crash_probe
 from .osmesa import LIBRARY_ENV as OSMESA_ENV
-from .osmesa import OSMesaLoader, OSMesaMissing
+from .osmesa import OSMesaLoader, OSMesaMissing, load_library
 
 REQUIRED_GL = 330
 BACKENDS = ("auto", "egl", "osmesa")
@@ -140,6 +140,8 @@ def _attempt(backend: str) -> moderngl.Context:
     bad = crash_probe.known_bad_setting()
     if bad is not None:
         raise ContextError(bad)
+    if backend == "osmesa":
+        load_library()  # a missing libOSMesa (Mesa 25.1 and later) is answered without starting a probe
     if crash_probe.needs_probe(backend):
         crash = crash_probe.crash_in_child(backend)
         if crash is not None:

@@ -1,12 +1,12 @@
-"""Try to create a GL context in a short-lived child process first, so that a driver that crashes cannot take the
-lab's process down with it.
+"""Try to create a GL context and draw in a short-lived child process first, so that a driver that crashes cannot
+take the lab's process down with it.
 
 Mesa crashes instead of failing in some environments, measured with Mesa 22.3: `GALLIUM_DRIVER` naming a driver
 OSMesa lacks (zink, swr, d3d12, i915, a typo) or `MESA_GLSL_VERSION_OVERRIDE=100` segfaults in
-`OSMesaCreateContextAttribs`; `GALLIUM_DRIVER=virpipe` without a virgl server aborts EGL. `LP_NATIVE_VECTOR_WIDTH=7`
-corrupts llvmpipe's heap on both, which a probe does not always trip, so `known_bad_setting` refuses it. OSMesa is probed every time (it is the fallback, reached when something is off
-already); EGL only when the environment sets one of the variables that choose or tune Mesa's driver, so the
-normal path costs nothing.
+`OSMesaCreateContextAttribs`; `GALLIUM_DRIVER=virpipe` without a virgl server aborts EGL. `LP_NATIVE_VECTOR_WIDTH`
+below 32 corrupts llvmpipe's heap on both, which a probe does not always trip, so `known_bad_setting` refuses it.
+OSMesa is probed every time (it is the fallback, reached when something is off already); EGL only when the
+environment sets one of the variables that choose or tune Mesa's driver, so the normal path costs nothing.
 """
 
 from __future__ import annotations
@@ -60,7 +60,8 @@ def crash_in_child(backend: str) -> str | None:
         done = subprocess.run(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, timeout=PROBE_TIMEOUT_S, env=env)
     except subprocess.TimeoutExpired:
-        return f"creating a context did not finish within {PROBE_TIMEOUT_S} s (tried in a child process)"
+        return (f"creating a context and drawing one triangle did not finish within {PROBE_TIMEOUT_S} s (tried in a "
+                "child process)")
     except OSError:
         return None  # no child can be started (process limit): the in-process attempt is all there is
     if done.returncode == 0:
@@ -80,14 +81,15 @@ def crash_in_child(backend: str) -> str | None:
 
 def _probe(backend: str) -> int:
     """The child's work, as the renderer does it: a context, a program, one triangle drawn into a float32 target
-    with depth, read back. A refusal is the caller's to report."""
-    import struct
-
-    import moderngl
-
-    from .context import open_context
-
+    with depth, read back. Any exception is the caller's to report (it tries again in-process): only the driver's
+    own exit or a signal ends this process abnormally."""
     try:
+        import struct
+
+        import moderngl
+
+        from .context import open_context
+
         ctx = open_context(backend)
         program = ctx.program(vertex_shader=_VERTEX, fragment_shader=_FRAGMENT)
         fbo = ctx.framebuffer([ctx.renderbuffer(_PROBE_SIZE, components=4, dtype="f4")],
