@@ -53,7 +53,8 @@ def test_the_osmesa_context_is_built_without_moderngl_internals():
                     assert owner == "self", f"{path.name}, line {node.lineno}: sets another object's .{node.attr}"
 
 
-def test_an_osmesa_renderer_is_a_moderngl_context_that_releases_its_osmesa_context():
+@pytest.mark.osmesa
+def test_an_osmesa_context_is_a_moderngl_context_on_llvmpipe():
     from shading_lab.gpu.context import create_context
 
     ctx, backend = create_context("osmesa")
@@ -139,10 +140,12 @@ def test_a_vector_width_that_corrupts_llvmpipe_is_refused_before_any_driver_star
 
 
 @pytest.mark.parametrize("env", [{"LIBGL_ALWAYS_SOFTWARE": "1"}, {"EGL_PLATFORM": "wayland"},
-                                 {"MESA_LOADER_DRIVER_OVERRIDE": "zink"}, {"GALLIUM_DRIVER": "llvmpipe"}],
+                                 pytest.param({"MESA_LOADER_DRIVER_OVERRIDE": "zink"}, marks=pytest.mark.osmesa),
+                                 {"GALLIUM_DRIVER": "llvmpipe"}],
                          ids=lambda env: "-".join(env))
 def test_driver_settings_that_do_not_crash_still_render(env: dict[str, str], tmp_path: Path):
-    """The same family of settings, where Mesa copes (falls back, or the driver exists): the probe lets them by."""
+    """The same family of settings, where Mesa copes (the driver exists, or EGL fails cleanly and OSMesa takes
+    over, as with MESA_LOADER_DRIVER_OVERRIDE=zink): the probe lets them by."""
     result = _render(tmp_path, "auto", env)
     assert result.returncode == 0, result.stderr
     assert np.asarray(Image.open(tmp_path / "out.png"))[24, 32].sum() > 100
