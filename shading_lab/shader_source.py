@@ -13,6 +13,8 @@ from pathlib import Path
 
 from .errors import ShaderError
 from .features import DEFINE_NAMES, Features
+from .glsl_preprocess import Include, Line, active, parse
+from .glsl_prune import drop_unused
 from .modes import mode as mode_entry
 from .paths import SHADER_DIR
 
@@ -20,8 +22,6 @@ MAX_INCLUDE_DEPTH = 16
 LINE_BASE = 10000
 """`#line` numbers are `file_index * LINE_BASE + line`: Mesa reports the line but drops the source-string
 number, so the file is encoded in the line number too (drivers that keep the source number agree)."""
-_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
-_VERSION = re.compile(r"^\s*#\s*version\b")
 
 
 @dataclass(frozen=True)
@@ -89,11 +89,14 @@ def _resolve_include(name: str, including: Path, roots: tuple[Path, ...]) -> Pat
 
 
 def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHADER_DIR,)) -> tuple[str, tuple[Path, ...]]:
-    """Expand includes once each (recursively, with cycle detection) and insert defines after #version."""
+    """Expand includes once each (recursively, with cycle detection), insert defines after #version, resolve
+    the `#if` groups on the lab's defines (glsl_preprocess) and drop what nothing uses (glsl_prune).
+
+    An include in a branch the lab drops is not read and does not count as included."""
     _check_defines(defines)
     files: list[Path] = []
     done: set[Path] = set()
-    out: list[str] = []
+    out: list[Line] = []
     version_seen = False
 
     def emit(file: Path, stack: tuple[Path, ...]) -> None:
@@ -107,162 +110,43 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
             return
         done.add(file)
         try:
-            lines = file.read_text(encoding="utf-8").splitlines()
+            text = file.read_text(encoding="utf-8")
         except OSError as exc:
             raise ShaderError(f"{display_path(file)}: cannot be read ({exc.strerror}).") from None
-        index = len(files)
+        except UnicodeDecodeError as exc:
+            raise ShaderError(f"{display_path(file)}: is not UTF-8 text (byte {exc.start}).") from None
+        index, name = len(files), display_path(file)
         files.append(file)
-        out.append(_line_directive(index, 1))
-        for number, line in enumerate(lines, start=1):
-            if _VERSION.match(line):
+        for item in active(parse(text, name, index), defines, name):
+            if isinstance(item, Include):
+                emit(_resolve_include(item.name, file, roots), (*stack, file))
+                continue
+            if item.directive() is not None and item.directive()[0] == "version":
                 if stack or version_seen:
-                    raise ShaderError(f"{display_path(file)}:{number}: #version may only appear once, at the top of a stage file.")
+                    raise ShaderError(f"{name}:{item.number}: #version may only appear once, at the top of a stage file.")
+                if any(line.code.strip() for line in out):
+                    raise ShaderError(f"{name}:{item.number}: #version must come before everything but comments.")
                 version_seen = True
-                out.pop()
-                out.append(line)
-                out.extend(f"#define {k} {v}" for k, v in defines.items())
-                out.append(_line_directive(index, number + 1))
+                inserted = ["\n".join(item.raw), *(f"#define {k} {v}" for k, v in defines.items())]
+                out[:0] = [Line(index, None, (text,), text) for text in inserted]
                 continue
-            m = _INCLUDE.match(line)
-            if m:
-                emit(_resolve_include(m.group(1), file, roots), (*stack, file))
-                out.append(_line_directive(index, number + 1))
-                continue
-            out.append(line)
+            out.append(item)
 
     emit(path.resolve(), ())
     if not version_seen:
         raise ShaderError(f"{display_path(path)}: has no #version line; '#version 330 core' was expected on line 1.")
-    return "\n".join(out) + "\n", tuple(files)
+    return _numbered(drop_unused(out)), tuple(files)
 
 
-_DIRECTIVE = re.compile(r"^\s*#\s*(if|ifdef|ifndef|elif|else|endif)\b(.*)$")
-_LINE = re.compile(r"^#line (\d+) (\d+)$")
-_TOKEN = re.compile(r"\s*(\d+|[A-Za-z_]\w*|\|\||&&|==|!=|>=|<=|[()!<>])")
-
-
-def _eval_condition(expr: str, defines: dict[str, int]) -> bool:
-    """Evaluate a `#if` expression over the feature defines (ints, names, defined(), ! && || and comparisons).
-
-    A small recursive-descent parser: nothing is passed to eval, and an unknown construct is an error.
-    """
-    tokens: list[str] = []
-    pos, expr = 0, expr.split("//")[0].strip()
-    while pos < len(expr):
-        m = _TOKEN.match(expr, pos)
-        if not m:
-            raise ValueError(f"unsupported #if expression {expr!r}")
-        tokens.append(m.group(1))
-        pos = m.end()
-        while pos < len(expr) and expr[pos].isspace():
-            pos += 1
-    at = 0
-
-    def peek() -> str | None:
-        return tokens[at] if at < len(tokens) else None
-
-    def take() -> str:
-        nonlocal at
-        at += 1
-        return tokens[at - 1]
-
-    def primary() -> int:
-        tok = take()
-        if tok == "(":
-            value = disjunction()
-            take()
-            return value
-        if tok == "!":
-            return int(not primary())
-        if tok == "defined":
-            paren = peek() == "("
-            if paren:
-                take()
-            name = take()
-            if paren:
-                take()
-            return int(name in defines)
-        if tok.isdigit():
-            return int(tok)
-        return int(defines.get(tok, 0))
-
-    def comparison() -> int:
-        left = primary()
-        ops = {">": int.__gt__, "<": int.__lt__, ">=": int.__ge__, "<=": int.__le__, "==": int.__eq__, "!=": int.__ne__}
-        while peek() in ops:
-            op = ops[take()]
-            left = int(op(left, primary()))
-        return left
-
-    def conjunction() -> int:
-        value = comparison()
-        while peek() == "&&":
-            take()
-            value = int(comparison() and value)
-        return value
-
-    def disjunction() -> int:
-        value = conjunction()
-        while peek() == "||":
-            take()
-            value = int(conjunction() or value)
-        return value
-
-    result = disjunction()
-    if at != len(tokens):
-        raise ValueError(f"unsupported #if expression {expr!r}")
-    return bool(result)
-
-
-def strip_inactive(text: str, defines: dict[str, int]) -> str:
-    """Remove the code that `#if`/`#ifdef` blocks exclude for these defines, keeping `#line` numbering right.
-
-    The printed program is then exactly what the compiler sees: a scene without spotlights has no
-    spotlight code in it at all.
-    """
+def _numbered(lines: list[Line]) -> str:
+    """The program's text with a `#line` marker wherever the next line is not the one the compiler expects."""
     out: list[str] = []
-    stack: list[tuple[bool, bool]] = []
-    active = True
-    source, line = 0, 0
-    resync = False
-    for raw in text.splitlines():
-        m_line = _LINE.match(raw)
-        if m_line:
-            line, source = int(m_line.group(1)) - 1, int(m_line.group(2))
-            out.append(raw)
-            resync = False
-            continue
-        line += 1
-        m = _DIRECTIVE.match(raw)
-        if m:
-            kind, rest = m.group(1), m.group(2).strip()
-            if kind in ("if", "ifdef", "ifndef"):
-                if kind == "if":
-                    cond = _eval_condition(rest, defines)
-                else:
-                    cond = (rest.split()[0] in defines) == (kind == "ifdef")
-                stack.append((active, cond))
-                active = active and cond
-            elif kind == "elif":
-                parent, taken = stack[-1]
-                cond = (not taken) and _eval_condition(rest, defines)
-                stack[-1] = (parent, taken or cond)
-                active = parent and cond
-            elif kind == "else":
-                parent, taken = stack[-1]
-                stack[-1] = (parent, True)
-                active = parent and not taken
-            else:
-                active = stack.pop()[0]
-            resync = True
-            continue
-        if not active:
-            resync = True
-            continue
-        if resync:
-            out.append(f"#line {line} {source}")
-            resync = False
-        out.append(raw)
+    expected: tuple[int, int] | None = None
+    for line in lines:
+        if line.number is not None and expected != (line.source, line.number):
+            out.append(_line_directive(line.source, line.number))
+        out.extend(line.raw)
+        expected = None if line.number is None else (line.source, line.number + len(line.raw))
     return "\n".join(out) + "\n"
 
 
@@ -273,6 +157,5 @@ def program_sources(mode: str, features: Features, shader_dir: Path = SHADER_DIR
     out = {}
     for stage, name in stages.items():
         text, files = compose(shader_dir / name, defines, (shader_dir,))
-        text = strip_inactive(text, defines)
         out[stage] = StageSource(stage, text, files)
     return out

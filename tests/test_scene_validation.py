@@ -343,7 +343,7 @@ def test_includes_inside_the_shader_folder_still_work(shader_copy: Path):
     from shading_lab.shader_source import program_sources
 
     (shader_copy / "extra").mkdir()
-    (shader_copy / "extra" / "helper.glsl").write_text("float helper_value() { return 0.5; }\n")
+    (shader_copy / "extra" / "helper.glsl").write_text("uniform float helper_value;\n")
     phong = shader_copy / "phong.frag"
     phong.write_text(phong.read_text().replace('#include "lighting.glsl"',
                                                '#include "lighting.glsl"\n#include "extra/helper.glsl"'))
