@@ -337,3 +337,30 @@ def active(nodes: list[Node], defines: Mapping[str, int], name: str,
                 yield from active(branch.body, defines, name, within or node)
             assert node.end is not None
             yield node.end
+
+
+def _all_lines(nodes: list[Node]) -> Iterator[Line]:
+    for node in nodes:
+        if isinstance(node, Line):
+            yield node
+        elif isinstance(node, Include):
+            yield node.line
+        else:
+            for branch in node.branches:
+                yield branch.line
+                yield from _all_lines(branch.body)
+
+
+def inactive(nodes: list[Node], defines: Mapping[str, int]) -> Iterator[Line]:
+    """The lines of the branches the lab drops for these defines: what `active` leaves out."""
+    for node in nodes:
+        if not isinstance(node, Group):
+            continue
+        taken = None
+        if node.lab:
+            taken = next((b for b in node.branches if b.condition is None or b.condition(defines)), None)
+        for branch in node.branches:
+            if node.lab and branch is not taken:
+                yield from _all_lines(branch.body)
+            else:
+                yield from inactive(branch.body, defines)

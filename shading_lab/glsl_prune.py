@@ -6,7 +6,8 @@ the defines, so this runs on the composed text after the lab's `#if` groups are 
 
 It is conservative: a top-level function definition or `const` declaration is removed only when its name
 appears nowhere else in the program (calls, other declarations, macro bodies, conditions the compiler
-decides) and it fills whole lines with no directive among them; `main` always stays. A function's comment
+decides) and it fills whole lines with no directive among them; `main` always stays. See `drop_unused`
+for when a definition's own uses still count. A function's comment
 directly above it goes with it. Nothing is removed from a program whose braces do not balance or that
 pastes tokens (`##`), where names could be built that this cannot see.
 """
@@ -88,33 +89,43 @@ def _is_blank(line: Line) -> bool:
     return line.number is not None and not any(r.strip() for r in line.raw)
 
 
-def drop_unused(lines: list[Line]) -> list[Line]:
-    """The program without the definitions nothing uses (repeated until none is left), with their comments,
-    and with runs of blank lines shortened to one."""
+def drop_unused(lines: list[Line], left_out: list[Line] = ()) -> list[Line]:
+    """The program without the definitions it does not need, with their comments, and with runs of blank
+    lines shortened to one. `left_out` holds the lines of the branches the lab dropped for this scene.
+
+    Two reasons to go: nothing at all names the definition, not even `left_out` (ambient mode never calls
+    `shade`); or every use of it was left out for this scene's features, directly or inside definitions
+    that went for this reason (`safe_pow` when ks = 0). What a definition of the first kind uses stays, so
+    an edit there is still compiled and its errors shown.
+    """
     if any("##" in line.code for line in lines if line.directive() is not None):
         return _squeezed(lines)
     definitions = _definitions(lines)
     if not definitions:
         return _squeezed(lines)
     names = [Counter(_IDENTIFIER.findall(line.code)) for line in lines]
-    total: Counter[str] = Counter()
+    uses: Counter[str] = Counter()
     for counts in names:
-        total.update(counts)
-    dropped: list[_Definition] = []
-    remaining = definitions
+        uses.update(counts)
+    own: Counter[str] = Counter()
+    for d in definitions:
+        for i in range(d.first, d.last + 1):
+            own[d.name] += names[i][d.name]
+    left_out_uses = Counter(name for line in left_out for name in _IDENTIFIER.findall(line.code))
+    unnamed = {d.name for d in definitions if d.name != "main" and uses[d.name] == own[d.name]
+               and not left_out_uses[d.name]}
+    dropped = [d for d in definitions if d.name in unnamed]
+    remaining = [d for d in definitions if d.name not in unnamed]
     while True:
-        own: dict[str, int] = Counter()
-        for d in remaining:
-            for i in range(d.first, d.last + 1):
-                own[d.name] += names[i][d.name]
-        unused = {d.name for d in remaining if d.name != "main" and total[d.name] == own[d.name]}
+        unused = {d.name for d in remaining if d.name != "main" and uses[d.name] == own[d.name]}
         if not unused:
             break
         for d in remaining:
             if d.name in unused:
                 dropped.append(d)
                 for i in range(d.first, d.last + 1):
-                    total.subtract(names[i])
+                    uses.subtract(names[i])
+                    own.subtract({d.name: names[i][d.name]})
         remaining = [d for d in remaining if d.name not in unused]
     removed: set[int] = set()
     for d in dropped:

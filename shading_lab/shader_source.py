@@ -13,7 +13,7 @@ from pathlib import Path
 
 from .errors import ShaderError
 from .features import DEFINE_NAMES, Features
-from .glsl_preprocess import Include, Line, active, parse
+from .glsl_preprocess import Include, Line, active, inactive, parse
 from .glsl_prune import drop_unused
 from .modes import mode as mode_entry
 from .paths import SHADER_DIR
@@ -97,6 +97,7 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
     files: list[Path] = []
     done: set[Path] = set()
     out: list[Line] = []
+    left_out: list[Line] = []
     version_seen = False
 
     def emit(file: Path, stack: tuple[Path, ...]) -> None:
@@ -117,7 +118,9 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
             raise ShaderError(f"{display_path(file)}: is not UTF-8 text (byte {exc.start}).") from None
         index, name = len(files), display_path(file)
         files.append(file)
-        for item in active(parse(text, name, index), defines, name):
+        tree = parse(text, name, index)
+        left_out.extend(inactive(tree, defines))
+        for item in active(tree, defines, name):
             if isinstance(item, Include):
                 emit(_resolve_include(item.name, file, roots), (*stack, file))
                 continue
@@ -135,7 +138,7 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
     emit(path.resolve(), ())
     if not version_seen:
         raise ShaderError(f"{display_path(path)}: has no #version line; '#version 330 core' was expected on line 1.")
-    return _numbered(drop_unused(out)), tuple(files)
+    return _numbered(drop_unused(out, left_out)), tuple(files)
 
 
 def _numbered(lines: list[Line]) -> str:

@@ -194,11 +194,15 @@ def test_programs_for_every_mode_and_a_spread_of_features_compile(egl_renderer):
 
 
 def test_unused_functions_go_with_their_comment_but_indirect_uses_keep_them(tmp_path: Path):
-    (tmp_path / "a.frag").write_text(VERSION_AND_HELPERS + "void main() { float x = by_macro; }\n")
+    (tmp_path / "a.frag").write_text(VERSION_AND_HELPERS)
     text, _ = compose(tmp_path / "a.frag", {}, (tmp_path,))
-    assert "unused" not in text and "Nobody calls" not in text
-    for kept in ("float in_user_group()", "float by_macro_f()", "const float KEPT"):
-        assert kept in text
+    for gone in ("unused", "Nobody calls", "UNUSED_CONSTANT", "chain_a", "chain_b", "CHAIN_CONSTANT", "never_called"):
+        assert gone not in text, gone
+    for kept in ("float in_user_group()", "float by_macro_f()", "const float KEPT", "float callee_of_unnamed()"):
+        assert kept in text, kept
+    with_specular, _ = compose(tmp_path / "a.frag", {"USE_SPECULAR": 1}, (tmp_path,))
+    for kept in ("float chain_a()", "float chain_b()", "CHAIN_CONSTANT"):
+        assert kept in with_specular, kept
 
 
 VERSION_AND_HELPERS = """#version 330 core
@@ -206,10 +210,21 @@ VERSION_AND_HELPERS = """#version 330 core
 float unused() { return 1.0; }
 const float UNUSED_CONSTANT = 2.0;
 const float KEPT = 3.0;
+const float CHAIN_CONSTANT = 4.0;
 float in_user_group() { return KEPT; }
 float by_macro_f() { return 1.0; }
 #define by_macro by_macro_f()
 #ifdef MY_FLAG
 float flagged = in_user_group();
 #endif
+float chain_b() { return CHAIN_CONSTANT; }
+float chain_a() { return chain_b(); }
+float callee_of_unnamed() { return 1.0; }
+float never_called() { return callee_of_unnamed(); }
+void main() {
+    float x = by_macro;
+#ifdef USE_SPECULAR
+    x += chain_a();
+#endif
+}
 """
