@@ -7,7 +7,6 @@ markers as the compiler does, every line of the composed text must be the line o
 from __future__ import annotations
 
 import re
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -190,16 +189,21 @@ _FRAGMENTS = [
 ]
 _LINES = st.lists(st.one_of(st.sampled_from(_FRAGMENTS), st.text(alphabet="#/*\\\"(){}; \tifdeln01_AXUSE", max_size=12)),
                   max_size=14)
-_FUZZ_DIR = Path(tempfile.mkdtemp(prefix="shading-lab-fuzz-"))
+
+
+@pytest.fixture(scope="module")
+def fuzz_dir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("fuzz")
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(main=_LINES, included=_LINES, defines=st.sampled_from([{}, Features().defines(),
                                                               Features(num_dir=2, num_spot=1, blinn=True).defines()]))
-def test_fuzzed_directives_raise_only_shader_errors(main: list[str], included: list[str], defines: dict[str, int]):
+def test_fuzzed_directives_raise_only_shader_errors(fuzz_dir: Path, main: list[str], included: list[str],
+                                                    defines: dict[str, int]):
     files = {"a.frag": VERSION + "\n".join(main) + "\n", "inc.glsl": "\n".join(included) + "\n"}
     try:
-        text, used = _compose(_FUZZ_DIR, files, defines)
+        text, used = _compose(fuzz_dir, files, defines)
     except ShaderError as exc:
         assert str(exc).strip()
         return
