@@ -131,7 +131,7 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
                     raise ShaderError(f"{name}:{item.number}: #version must come before everything but comments.")
                 version_seen = True
                 inserted = ["\n".join(item.raw), *(f"#define {k} {v}" for k, v in defines.items())]
-                out[:0] = [Line(index, None, (text,), text) for text in inserted]
+                out[:0] = [Line(index, None, (added,), added) for added in inserted]
                 continue
             out.append(item)
 
