@@ -27,6 +27,9 @@ COMMANDS: dict[str, str] = {
     "view": "open the interactive window (keys toggle modes, terms, lights; live shader editing)",
     "study": "error-vs-time sweep and numerical stability catalogue",
     "bench": "per-frame times of each mode against a bare moderngl baseline",
+    "profile": "plot the radiance along one image row or column, one curve per mode (Mach bands, missed highlights)",
+    "lobe": "polar plots of the light a surface point sends in each direction (diffuse, Phong and Blinn lobes)",
+    "turntable": "animate the camera orbiting the scene: animated PNG, lossless WebP, GIF or MP4",
 }
 
 

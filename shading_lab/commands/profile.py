@@ -1,0 +1,53 @@
+"""`shading-lab profile SCENE --row Y | --column X -o OUT.png|OUT.csv`: radiance along one scanline per mode."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import LabError
+from ..figures.modes import mode_list
+from .common import add_backend, add_scene, parse_size
+
+DEFAULT_MODES = "flat,gouraud,phong"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_scene(p)
+    line = p.add_mutually_exclusive_group(required=True)
+    line.add_argument("--row", type=int, metavar="Y", help="profile image row Y (0 at the top)")
+    line.add_argument("--column", type=int, metavar="X", help="profile image column X (0 at the left)")
+    p.add_argument("--mode", type=mode_list, default=mode_list(DEFAULT_MODES), metavar="M[,M...]|all",
+                   help=f"modes to draw, one curve each (default {DEFAULT_MODES})")
+    p.add_argument("--specular", choices=("phong", "blinn"),
+                   help="specular term: reflection vector e.r (phong) or half vector n.h (blinn)")
+    p.add_argument("--size", type=parse_size, metavar="WxH", help="image size, overriding [render] size")
+    add_backend(p)
+    p.add_argument("-o", "--output", required=True, type=Path,
+                   help="OUT.png (the plot above the images, and OUT.csv beside it) or OUT.csv (the values only)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..figures.profile import plot_profile, render_profile, save_profile_csv
+    from ..scene import load_scene
+
+    out: Path = args.output
+    if out.suffix.lower() not in (".png", ".csv"):
+        raise LabError(f"{out}: the output file must end in .png (plot, with a .csv beside it) or .csv (values).")
+    if out.suffix.lower() == ".png":
+        from ..figures.mpl import pyplot
+
+        pyplot("the profile plot")
+    scene = load_scene(args.scene)
+    axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
+    profile = render_profile(scene, args.mode, axis, index, specular=args.specular, size=args.size,
+                             backend=args.backend)
+    csv = out.with_suffix(".csv")
+    save_profile_csv(csv, profile)
+    print(f"wrote {csv}")
+    if out.suffix.lower() == ".png":
+        specular = args.specular or scene.render.specular
+        variant = f" · {specular} specular" if "specular" in scene.render.terms else ""
+        plot_profile(profile, out, title=f"{args.scene.name}: {axis} {index}{variant} · linear radiance")
+        print(f"wrote {out}")
+    return 0

@@ -1,0 +1,174 @@
+"""`profile` and `lobe` (issue 11, items 4 and 5): the plotted numbers are the renderer's and the lighting
+function's, and the shipped Mach-band scene makes Gouraud's kinks plain."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from shading_lab.cli import main
+from shading_lab.errors import LabError
+from shading_lab.features import Features
+from shading_lab.figures.lobe import lobes
+from shading_lab.figures.modes import mode_list
+from shading_lab.frame import EyeLight
+from shading_lab.reference.lighting import shade
+from shading_lab.scene import MODES, Material, load_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+MACH = ROOT / "scenes" / "mach_bands.toml"
+
+
+def _paragraph(err: str) -> str:
+    """The error paragraph on one line (cli.format_error wraps it, also after hyphens)."""
+    return " ".join(err.replace("-\n", "-").split())
+
+
+def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=np.float64)
+
+
+# --------------------------------------------------------------------------------------------
+# profile
+
+@pytest.mark.parametrize("scene, line, modes", [
+    ("mach_bands.toml", ("--row", 37), ["gouraud", "phong"]),
+    ("default.toml", ("--column", 51), ["flat", "gouraud", "phong"]),
+], ids=["row-grey", "column-coloured"])
+def test_profile_values_are_exactly_those_render_writes_to_npy(tmp_path: Path, capsys, scene, line, modes):
+    out = tmp_path / "profile.png"
+    assert main(["profile", f"scenes/{scene}", line[0], str(line[1]), "--mode", ",".join(modes),
+                 "--size", "96x72", "-o", str(out)]) == 0
+    assert Image.open(out).format == "PNG" and Image.open(out).size[0] > 300
+    header, values = _read_csv(out.with_suffix(".csv"))
+    position = "x" if line[0] == "--row" else "y"
+    assert header == [position] + [f"{m}_{c}" for m in modes for c in "rgb"]
+    for i, mode in enumerate(modes):
+        npy = tmp_path / f"{mode}.npy"
+        assert main(["render", f"scenes/{scene}", "--mode", mode, "--size", "96x72", "-o", str(npy)]) == 0
+        image = np.load(npy)
+        expected = image[line[1], :, :] if line[0] == "--row" else image[:, line[1], :]
+        got = values[:, 1 + 3 * i:4 + 3 * i].astype(np.float32)
+        assert np.array_equal(got, expected), mode
+    assert np.array_equal(values[:, 0], np.arange(values.shape[0]))
+    assert values.shape[0] == (96 if line[0] == "--row" else 72)
+
+
+def test_profile_to_csv_alone_needs_no_plot(tmp_path: Path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    out = tmp_path / "line.csv"
+    assert main(["profile", "scenes/mach_bands.toml", "--row", "10", "--size", "32x24", "-o", str(out)]) == 0
+    header, values = _read_csv(out)
+    assert header[0] == "x" and values.shape == (32, 1 + 3 * 3)
+    assert not (tmp_path / "line.png").exists()
+
+
+def test_profile_plot_without_matplotlib_names_the_extra(tmp_path: Path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    assert main(["profile", "scenes/mach_bands.toml", "--row", "10", "-o", str(tmp_path / "p.png")]) == 2
+    err = _paragraph(capsys.readouterr().err)
+    assert "pip install 'shading-lab[study]'" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == [], "nothing is drawn before the missing extra is reported"
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--row", "72"], "--row 72 lies outside the 72-pixel-high image; a row from 0 to 71 was expected"),
+    (["--column", "-1"], "--column -1 lies outside the 96-pixel-wide image"),
+])
+def test_a_line_outside_the_image_is_refused(tmp_path: Path, capsys, args, message):
+    assert main(["profile", "scenes/mach_bands.toml", *args, "--size", "96x72", "-o", str(tmp_path / "p.csv")]) == 2
+    assert message in _paragraph(capsys.readouterr().err)
+
+
+def test_mode_lists():
+    assert mode_list("all") == list(MODES)
+    assert mode_list("phong, gouraud,phong") == ["phong", "gouraud"]
+    with pytest.raises(argparse.ArgumentTypeError, match="'gourd'"):
+        mode_list("flat,gourd")
+
+
+def _largest_kink(image: np.ndarray, half: int = 24, margin: int = 6) -> float:
+    """The largest bump of a row's profile above or below its chord over ±half pixels, in 8-bit levels, inside
+    the object: for a piecewise linear profile, half/2 times the jump in slope at an edge."""
+    best = 0.0
+    for row in range(0, image.shape[0], 8):
+        v = image[row, :, 0].astype(np.float64) * 255.0
+        inside = np.nonzero(v > 0)[0]
+        if len(inside) < 2 * (half + margin) + 1:
+            continue
+        i = np.arange(inside[0] + margin + half, inside[-1] - margin - half + 1)
+        best = max(best, float(np.abs(v[i] - (v[i - half] + v[i + half]) / 2).max()))
+    return best
+
+
+def test_mach_bands_scene_makes_gouraud_kinks_plain_at_its_size(egl_renderer):
+    """Gouraud's profile bends by at least 12 8-bit levels over ±24 pixels at some edge (the 80-triangle sphere
+    of before: 6), and the comment explains Phong's terminator."""
+    scene = load_scene(MACH)
+    gouraud = egl_renderer.render(scene, mode="gouraud")
+    assert gouraud.shape[:2] == (scene.render.size[1], scene.render.size[0])
+    assert _largest_kink(gouraud) >= 12.0
+    comment = " ".join(line.lstrip("# ") for line in MACH.read_text().splitlines() if line.startswith("#"))
+    assert "terminator" in comment and "max(0, n·l)" in comment and "not a band" in " ".join(comment.split())
+
+
+# --------------------------------------------------------------------------------------------
+# lobe
+
+def _shade_towards(angle: float, incidence: float, material: Material, features: Features) -> float:
+    """The reference's shade for a unit directional light, built here from the angles."""
+    t, a = math.radians(incidence), math.radians(angle)
+    light = EyeLight("directional", np.ones(3), np.zeros(3), np.array([-math.sin(t), math.cos(t), 0.0]),
+                     np.array([math.sin(t), -math.cos(t), 0.0]), np.array([1.0, 0.0, 0.0]), -1.0, 0.0)
+    view = np.array([math.sin(a), math.cos(a), 0.0])
+    return float(shade(np.zeros(3), np.array([0.0, 1.0, 0.0]), view, material, np.zeros(3), (light,), features)[0])
+
+
+@pytest.mark.parametrize("incidence", [0.0, 30.0, 62.5])
+def test_lobe_radii_at_the_mirror_direction_and_at_90_degrees_are_the_lighting_functions(incidence):
+    kd, ks = 0.6, 0.4
+    data = lobes([1, 10, 100], incidence=incidence, kd=kd, ks=ks)
+    mirror = int(np.flatnonzero(data.angles == incidence)[0])
+    grazing = int(np.flatnonzero(data.angles == 90.0)[0])
+    t = math.radians(incidence)
+    assert data.diffuse == pytest.approx(np.full(data.angles.shape, kd * math.cos(t)), rel=1e-12)
+    diffuse_only = Features(num_dir=1, ambient=False, specular=False)
+    assert data.diffuse[grazing] == _shade_towards(90.0, incidence, Material(kd=(kd,) * 3), diffuse_only)
+    for model in ("phong", "blinn"):
+        for p in (1.0, 10.0, 100.0):
+            curve = data.specular[(model, p)]
+            features = Features(num_dir=1, ambient=False, diffuse=False, blinn=model == "blinn")
+            material = Material(kd=(0, 0, 0), ks=(ks,) * 3, shininess=p)
+            assert curve[mirror] == _shade_towards(incidence, incidence, material, features)
+            assert curve[grazing] == _shade_towards(90.0, incidence, material, features)
+            # independently: e = r gives e·r = 1 and h = n; at 90°, e·r = sin t and n·h = cos t / |l + e|
+            assert curve[mirror] == pytest.approx(ks, rel=1e-12)
+            s = math.sin(t) if model == "phong" else math.cos(t) / math.sqrt(2.0 - 2.0 * math.sin(t))
+            assert curve[grazing] == pytest.approx(ks * s ** p, rel=1e-9, abs=1e-16)
+            assert np.argmax(curve) == mirror or curve.max() == curve[mirror]
+
+
+def test_lobe_writes_the_png_and_refuses_bad_input(tmp_path: Path, capsys):
+    out = tmp_path / "lobe.png"
+    assert main(["lobe", "--p", "1,10,100", "--incidence", "30", "--specular", "both", "-o", str(out)]) == 0
+    image = Image.open(out)
+    assert image.format == "PNG" and image.size[0] > 1.6 * image.size[1], "Phong and Blinn-Phong side by side"
+    single = tmp_path / "phong.png"
+    assert main(["lobe", "--specular", "phong", "--kd", "0", "-o", str(single)]) == 0
+    assert Image.open(single).size[0] < image.size[0]
+    assert main(["lobe", "--incidence", "90", "-o", str(tmp_path / "x.png")]) == 2
+    assert "below 90 degrees" in _paragraph(capsys.readouterr().err)
+    assert main(["lobe", "--ks", "1.5", "-o", str(tmp_path / "x.png")]) == 2
+    assert "--ks 1.5: a coefficient from 0 to 1" in _paragraph(capsys.readouterr().err)
+    with pytest.raises(LabError, match="Phong exponents"):
+        lobes([-1.0])
+    assert not (tmp_path / "x.png").exists()
