@@ -172,3 +172,24 @@ def test_lobe_writes_the_png_and_refuses_bad_input(tmp_path: Path, capsys):
     with pytest.raises(LabError, match="Phong exponents"):
         lobes([-1.0])
     assert not (tmp_path / "x.png").exists()
+
+
+def test_gouraud_bends_at_the_marked_edges_and_only_there():
+    """The marks come from the geometry; the rendered Gouraud profile is smooth between two neighbouring marks
+    (perspective-correct interpolation curves it a little) and changes slope sharply at each one."""
+    from shading_lab.figures.profile import render_profile
+
+    profile = render_profile(load_scene(MACH), ["gouraud"], "row", 150, size=(384, 384))
+    v = profile.values[0][:, 0].astype(np.float64)
+    inside = np.flatnonzero(v > 0)
+    edges = profile.edges
+    assert len(edges) >= 4
+    assert edges[0] == pytest.approx(inside[0], abs=1.0) and edges[-1] == pytest.approx(inside[-1], abs=1.0)
+    bend = np.abs(np.diff(v, 2))
+    for a, b in zip(edges[:-1], edges[1:]):
+        x = np.arange(math.ceil(a) + 2, math.floor(b) - 1)
+        assert len(x) > 10 and bend[x - 1].max() < 2e-4, (a, b)
+    for mark in edges[1:-1]:
+        i = int(round(mark))
+        left, right = (v[i - 2] - v[i - 6]) / 4, (v[i + 6] - v[i + 2]) / 4
+        assert abs(right - left) > 2e-3, mark

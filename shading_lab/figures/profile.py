@@ -7,12 +7,13 @@ per triangle with a kink at every edge, the origin of Mach bands, and as the hig
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import LabError
+from ..frame import Frame, prepare
 from ..image import save_text, to_8bit
 from ..scene import Scene
 
@@ -29,6 +30,8 @@ class Profile:
     modes: tuple[str, ...]
     images: tuple[np.ndarray, ...]
     gamma: float | None = None
+    edges: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """Where the line crosses an edge of a front-facing triangle, in pixels along the line (pixel i's centre at i)."""
 
     @property
     def values(self) -> tuple[np.ndarray, ...]:
@@ -64,7 +67,38 @@ def render_profile(scene: Scene, modes: list[str], axis: str, index: int, specul
 
     check_line(axis, index, size or scene.render.size)
     images = render_modes(scene, modes, specular=specular, size=size, backend=backend)
-    return Profile(axis, index, tuple(modes), tuple(images), scene.render.gamma)
+    edges = edge_crossings(prepare(scene, mode=modes[0], specular=specular, size=size), axis, index)
+    return Profile(axis, index, tuple(modes), tuple(images), scene.render.gamma, edges)
+
+
+def edge_crossings(frame: Frame, axis: str, index: int) -> np.ndarray:
+    """Sorted positions where the line through the centres of row/column `index` crosses a triangle edge.
+
+    Triangles facing away (when culled) or reaching behind the eye are left out; hidden ones are not, so on
+    overlapping objects some marks fall on an edge that is not seen."""
+    w, h = frame.size
+    line = index + 0.5
+    found = []
+    for item in frame.items:
+        clip = np.c_[item.mesh.vertices, np.ones(len(item.mesh.vertices))] @ (frame.projection @ item.modelview).T
+        faces = item.mesh.faces
+        usable = np.all(clip[faces, 3] > 0, axis=1)
+        ndc = clip[:, :2] / np.where(clip[:, 3:] > 0, clip[:, 3:], 1.0)
+        if item.cull_back:
+            a, b, c = (ndc[faces[:, i]] for i in range(3))
+            usable &= (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]) > 0
+        pixel = np.c_[(ndc[:, 0] + 1.0) / 2.0 * w, (1.0 - ndc[:, 1]) / 2.0 * h]
+        across, along = (1, 0) if axis == "row" else (0, 1)
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            p, q = pixel[faces[usable, i]], pixel[faces[usable, j]]
+            dp, dq = p[:, across] - line, q[:, across] - line
+            hit = dp * dq < 0
+            t = dp[hit] / (dp[hit] - dq[hit])
+            found.append(p[hit, along] + t * (q[hit, along] - p[hit, along]) - 0.5)
+    positions = np.concatenate(found) if found else np.zeros(0)
+    extent = w if axis == "row" else h
+    positions = positions[(positions > -0.5) & (positions < extent - 0.5)]
+    return np.unique(np.round(positions, 3))
 
 
 def _number(value: np.float32) -> str:
@@ -97,7 +131,7 @@ def plot_profile(profile: Profile, path: str | Path, title: str = "") -> Path:
     n = len(profile.modes)
     panel_w = 3.2 if n > 1 else 5.6
     fig_w = max(6.4, panel_w * n)
-    curve_h, image_h = 2.2, min(panel_w * h / w, 6.0)
+    curve_h, image_h = (1.6 if profile.coloured else 2.2), min(panel_w * h / w, 6.0)
     fig = plt.figure(figsize=(fig_w, curve_h * len(channels) + image_h + 0.6))
     grid = fig.add_gridspec(len(channels) + 1, n, height_ratios=[curve_h] * len(channels) + [image_h])
     position = "x (pixels from the left)" if profile.axis == "row" else "y (pixels from the top)"
@@ -105,6 +139,8 @@ def plot_profile(profile: Profile, path: str | Path, title: str = "") -> Path:
         ax = fig.add_subplot(grid[row, :])
         for mode, v in zip(profile.modes, values):
             ax.plot(np.arange(v.shape[0]), v[:, c], color=MODE_COLORS[mode], linewidth=1.0, label=mode)
+        for k, x in enumerate(profile.edges):
+            ax.axvline(x, color="#bbbbbb", linewidth=0.6, zorder=0, label="triangle edge" if k == 0 else None)
         if max(float(v[:, c].max()) for v in values) > 1.0:
             ax.axhline(1.0, color="#999999", linewidth=0.7, linestyle=":", label="1 (the PNG clamps above)")
         name = f"radiance {CHANNELS[c].upper()}" if profile.coloured else "radiance (R = G = B)"
