@@ -95,7 +95,7 @@ def plot_lobes(data: Lobes, path: str | Path) -> Path:
 
     plt = pyplot("the lobe plot")
     models = list(dict.fromkeys(model for model, _ in data.specular))
-    fig, axes = plt.subplots(1, len(models), figsize=(4.4 * len(models), 3.4), subplot_kw={"projection": "polar"},
+    fig, axes = plt.subplots(1, len(models), figsize=(4.4 * len(models), 2.9), subplot_kw={"projection": "polar"},
                              squeeze=False)
     theta = np.radians(data.angles)
     top = max([float(data.diffuse.max())] + [float(v.max()) for v in data.specular.values()] + [1e-6]) * 1.12
@@ -121,7 +121,8 @@ def plot_lobes(data: Lobes, path: str | Path) -> Path:
             ax.annotate("", xy=(angle, top * 0.95), xytext=(0, 0),
                         arrowprops={"arrowstyle": "->", "color": color, "linewidth": 1.0})
             ax.text(angle, top * 1.04, name, color=color, ha="center", va="center", fontsize=10, fontweight="bold")
-        ax.set_title(f"{MODEL_NAMES[model]}, light at {data.incidence:g}° from n", fontsize=9, pad=12)
+        ax.text(0.5, 1.0, f"{MODEL_NAMES[model]}, light at {data.incidence:g}° from n", transform=ax.transAxes,
+                ha="center", va="bottom", fontsize=9)
         ax.tick_params(labelsize=7)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.08), frameon=False, ncol=2)
     fig.text(0.5, 0.01, f"radius: radiance leaving the point towards that direction for a unit light "

@@ -149,11 +149,13 @@ def plot_profile(profile: Profile, path: str | Path, title: str = "") -> Path:
         ax.tick_params(labelsize=7)
         ax.grid(True, linewidth=0.3, alpha=0.5)
         if row == 0:
-            ax.legend(fontsize=7, loc="upper right", frameon=False)
+            first = ax
             if title:
                 ax.set_title(title, fontsize=9)
         if row == len(channels) - 1:
             ax.set_xlabel(position, fontsize=8)
+    legend = {label: handle for a in fig.axes for handle, label in zip(*a.get_legend_handles_labels())}
+    first.legend(legend.values(), legend.keys(), fontsize=7, loc="upper right", frameon=False)
     for i, (mode, image) in enumerate(zip(profile.modes, profile.images)):
         ax = fig.add_subplot(grid[len(channels), i])
         ax.imshow(to_8bit(image, profile.gamma), interpolation="nearest")
