@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
-from ..figures.modes import mode_list
-from .common import add_backend, add_scene, parse_size
+from ..figures.modes import add_figure_variant
+from .common import add_backend, add_scene
 
 DEFAULT_MODES = "flat,gouraud,phong"
 
@@ -17,11 +17,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     line = p.add_mutually_exclusive_group(required=True)
     line.add_argument("--row", type=int, metavar="Y", help="profile image row Y (0 at the top)")
     line.add_argument("--column", type=int, metavar="X", help="profile image column X (0 at the left)")
-    p.add_argument("--mode", type=mode_list, default=mode_list(DEFAULT_MODES), metavar="M[,M...]|all",
-                   help=f"modes to draw, one curve each (default {DEFAULT_MODES})")
-    p.add_argument("--specular", choices=("phong", "blinn"),
-                   help="specular term: reflection vector e.r (phong) or half vector n.h (blinn)")
-    p.add_argument("--size", type=parse_size, metavar="WxH", help="image size, overriding [render] size")
+    add_figure_variant(p, DEFAULT_MODES, "modes to draw, one curve each")
     add_backend(p)
     p.add_argument("-o", "--output", required=True, type=Path,
                    help="OUT.png (the plot above the images, and OUT.csv beside it) or OUT.csv (the values only)")

@@ -3,55 +3,40 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import warnings
 from pathlib import Path
+from typing import Callable
 
-from ..figures.modes import mode_list
-from .common import add_backend, add_scene, mode_label, parse_size
-
-
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: a whole number of frames, at least 1, was expected")
-    return n
+from ..figures.modes import add_figure_variant
+from .common import add_backend, add_scene, mode_label
 
 
-def _positive_float(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        x = 0.0
-    if not 0.0 < x <= 1000.0:
-        raise argparse.ArgumentTypeError(f"{text!r}: frames per second above 0 and at most 1000 were expected")
-    return x
+def _bounded(convert: Callable[[str], float], lo: float, hi: float, expected: str) -> Callable[[str], float]:
+    """An argparse type: `convert(text)` within lo..hi (lo excluded), or an error saying what was expected."""
 
+    def parse(text: str) -> float:
+        try:
+            value = convert(text)
+        except ValueError:
+            value = math.nan
+        if not lo < value <= hi:
+            raise argparse.ArgumentTypeError(f"{text!r}: {expected} was expected")
+        return value
 
-def _finite_float(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        x = float("nan")
-    if not abs(x) <= 1e6:
-        raise argparse.ArgumentTypeError(f"{text!r}: an angle in degrees was expected, e.g. 360")
-    return x
+    return parse
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_scene(p)
-    p.add_argument("--frames", type=_positive_int, required=True, metavar="N", help="number of frames")
-    p.add_argument("--degrees", type=_finite_float, default=360.0,
+    p.add_argument("--frames", type=_bounded(int, 0, 100000, "a whole number of frames from 1 to 100000"),
+                   required=True, metavar="N", help="number of frames")
+    p.add_argument("--degrees", type=_bounded(float, -1e6, 1e6, "an angle in degrees, e.g. 360"), default=360.0,
                    help="how far the camera turns about `up` over the N frames (default 360; frame k is at k·degrees/N)")
-    p.add_argument("--fps", type=_positive_float, default=24.0, help="frames per second (default 24)")
-    p.add_argument("--mode", type=mode_list, metavar="M[,M...]|all",
-                   help="mode, or modes side by side (default: the scene's [render] mode)")
-    p.add_argument("--specular", choices=("phong", "blinn"),
-                   help="specular term: reflection vector e.r (phong) or half vector n.h (blinn)")
-    p.add_argument("--size", type=parse_size, metavar="WxH", help="image size, overriding [render] size")
+    p.add_argument("--fps", type=_bounded(float, 0.0, 1000.0, "frames per second above 0 and at most 1000"),
+                   default=24.0, help="frames per second (default 24)")
+    add_figure_variant(p, None, "mode, or modes side by side")
     add_backend(p)
     p.add_argument("-o", "--output", required=True, type=Path,
                    help="OUT.png (animated PNG, exact colours), OUT.webp (lossless WebP), OUT.gif (256 colours) or "
