@@ -193,3 +193,21 @@ def test_gouraud_bends_at_the_marked_edges_and_only_there():
         i = int(round(mark))
         left, right = (v[i - 2] - v[i - 6]) / 4, (v[i + 6] - v[i + 2]) / 4
         assert abs(right - left) > 2e-3, mark
+
+
+def test_figure_outputs_that_are_folders_or_special_files_are_refused_before_drawing(tmp_path: Path, capsys,
+                                                                                       monkeypatch):
+    import os
+
+    from shading_lab.figures import lobe as lobe_module
+    from shading_lab.gpu import renderer as renderer_module
+
+    monkeypatch.setattr(lobe_module, "lobes", lambda *a, **k: pytest.fail("computed before checking"))
+    monkeypatch.setattr(renderer_module.Renderer, "__init__", lambda *a, **k: pytest.fail("drew before checking"))
+    (tmp_path / "folder.png").mkdir()
+    assert main(["lobe", "-o", str(tmp_path / "folder.png")]) == 2
+    assert "is a folder" in _paragraph(capsys.readouterr().err)
+    os.mkfifo(tmp_path / "pipe.csv")
+    assert main(["profile", "scenes/mach_bands.toml", "--row", "1", "-o", str(tmp_path / "pipe.png")]) == 2
+    assert "not a regular file" in _paragraph(capsys.readouterr().err)
+    assert not (tmp_path / "pipe.png").exists()

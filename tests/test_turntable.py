@@ -201,3 +201,15 @@ def test_ctrl_c_leaves_no_partial_file(tmp_path: Path, moment: str):
         assert not out.exists()
     else:
         assert out.read_bytes() == previous
+
+
+def test_a_special_file_as_output_is_refused_before_drawing(tmp_path: Path, capsys, monkeypatch):
+    import os
+
+    from shading_lab.gpu import renderer as renderer_module
+
+    fifo = tmp_path / "pipe.png"
+    os.mkfifo(fifo)
+    monkeypatch.setattr(renderer_module.Renderer, "__init__", lambda *a, **k: pytest.fail("drew before checking"))
+    assert main(["turntable", str(_scene(tmp_path / "s.toml")), "--frames", "2", "-o", str(fifo)]) == 2
+    assert "not a regular file" in " ".join(capsys.readouterr().err.split())

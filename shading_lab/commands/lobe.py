@@ -30,10 +30,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..figures.lobe import lobes, plot_lobes
     from ..figures.mpl import pyplot
+    from ..image import output_target
 
     out: Path = args.output
     if out.suffix.lower() != ".png":
         raise LabError(f"{out}: the output file must end in .png.")
+    output_target(out)
     pyplot("the lobe plot")
     models = ("phong", "blinn") if args.specular == "both" else (args.specular,)
     data = lobes(args.p, incidence=args.incidence, models=models, kd=args.kd, ks=args.ks)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import LabError
 from ..figures.modes import add_figure_variant
-from .common import add_backend, add_scene
+from .common import add_backend, add_scene, check_output
 
 DEFAULT_MODES = "flat,gouraud,phong"
 
@@ -35,10 +35,12 @@ def run(args: argparse.Namespace) -> int:
 
         pyplot("the profile plot")
     scene = load_scene(args.scene)
+    csv = out.with_suffix(".csv")
+    for path in dict.fromkeys((out, csv)):
+        check_output(path, scene)
     axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
     profile = render_profile(scene, args.mode, axis, index, specular=args.specular, size=args.size,
                              backend=args.backend)
-    csv = out.with_suffix(".csv")
     save_profile_csv(csv, profile)
     print(f"wrote {csv}")
     if out.suffix.lower() == ".png":

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..figures.modes import add_figure_variant
-from .common import add_backend, add_scene, mode_label
+from .common import add_backend, add_scene, check_output, mode_label
 
 
 def _bounded(convert: Callable[[str], float], lo: float, hi: float, expected: str) -> Callable[[str], float]:
@@ -45,15 +45,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..figures.terminal_progress import TerminalProgress
-    from ..figures.turntable import check_output, render_turntable, save_animation
+    from ..figures.turntable import check_format, render_turntable, save_animation
     from ..scene import load_scene
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_output(args.output)
+        check_format(args.output)
     for w in caught:
         print(f"shading-lab: warning: {args.output}: {w.message}", file=sys.stderr)
     scene = load_scene(args.scene)
+    check_output(args.output, scene)
     modes = args.mode or [scene.render.mode]
     frames = render_turntable(scene, modes, args.frames, args.degrees, specular=args.specular, size=args.size,
                               backend=args.backend, progress=TerminalProgress(args.frames, "turntable"),

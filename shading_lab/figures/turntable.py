@@ -52,7 +52,7 @@ def orbit(scene: Scene, degrees: float) -> Scene:
     return replace(scene, camera=replace(cam, position=tuple(float(c) for c in target + turned)))
 
 
-def check_output(path: Path) -> None:
+def check_format(path: Path) -> None:
     """A LabError for an unknown extension or a missing video extra, before anything is drawn; a warning for GIF."""
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
@@ -113,7 +113,7 @@ def _pillow_frames(frames: list[np.ndarray]) -> list[Any]:
 def save_animation(path: str | Path, frames: list[np.ndarray], fps: float) -> Path:
     """Write the frames by the path's extension, atomically (nothing at `path` until the file is complete).
 
-    `check_output` tells what is wrong with a path (and warns about GIF) before any frame is drawn."""
+    `check_format` tells what is wrong with a path (and warns about GIF) before any frame is drawn."""
     path = Path(path)
     suffix = path.suffix.lower()
     duration = 1000.0 / fps
