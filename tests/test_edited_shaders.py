@@ -170,6 +170,8 @@ def test_every_command_offers_shaders_and_shader_says_its_default_stage() -> Non
 
     helps = {}
     for command in COMMANDS:
+        if command == "lobe":
+            continue  # lobe plots the NumPy lighting function; it runs no GLSL
         sub = next(a for a in build_parser(command)._actions if a.dest == "command").choices[command]
         if command == "study":
             sub = next(a for a in sub._actions if a.dest == "study").choices["error-vs-time"]

@@ -20,7 +20,8 @@ from shading_lab.figures.lobe import lobes
 from shading_lab.figures.modes import mode_list
 from shading_lab.frame import EyeLight
 from shading_lab.reference.lighting import shade
-from shading_lab.scene import MODES, Material, load_scene
+from shading_lab.modes import names as mode_names
+from shading_lab.scene import Material, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 MACH = ROOT / "scenes" / "mach_bands.toml"
@@ -90,7 +91,7 @@ def test_a_line_outside_the_image_is_refused(tmp_path: Path, capsys, args, messa
 
 
 def test_mode_lists():
-    assert mode_list("all") == list(MODES)
+    assert mode_list("all") == list(mode_names())
     assert mode_list("phong, gouraud,phong") == ["phong", "gouraud"]
     with pytest.raises(argparse.ArgumentTypeError, match="'gourd'"):
         mode_list("flat,gourd")

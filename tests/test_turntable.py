@@ -213,3 +213,21 @@ def test_a_special_file_as_output_is_refused_before_drawing(tmp_path: Path, caps
     monkeypatch.setattr(renderer_module.Renderer, "__init__", lambda *a, **k: pytest.fail("drew before checking"))
     assert main(["turntable", str(_scene(tmp_path / "s.toml")), "--frames", "2", "-o", str(fifo)]) == 2
     assert "not a regular file" in " ".join(capsys.readouterr().err.split())
+
+
+@pytest.mark.parametrize("command", [["turntable", "--frames", "2", "-o", "t.png"], ["profile", "--row", "3", "-o", "p.csv"]],
+                         ids=["turntable", "profile"])
+def test_shaders_dir_is_what_the_figure_commands_compile(tmp_path: Path, capsys, monkeypatch, command):
+    import shutil
+
+    from shading_lab.paths import SHADER_DIR
+
+    folder = tmp_path / "edited"
+    shutil.copytree(SHADER_DIR, folder)
+    (folder / "phong.frag").write_text((folder / "phong.frag").read_text() + "\nthis is not GLSL\n")
+    monkeypatch.chdir(tmp_path)
+    name, *rest = command
+    assert main([name, str(_scene(tmp_path / "s.toml")), "--mode", "phong", "--shaders", str(folder), *rest]) == 2
+    err = capsys.readouterr().err
+    assert "phong.frag" in err and "edited" in err, err
+    assert not (tmp_path / rest[-1]).exists()

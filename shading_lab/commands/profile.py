@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import LabError
 from ..figures.modes import add_figure_variant
-from .common import add_backend, add_scene, check_output
+from .common import add_backend, add_scene, add_shaders, check_output, shader_dir
 
 DEFAULT_MODES = "flat,gouraud,phong"
 
@@ -19,6 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     line.add_argument("--column", type=int, metavar="X", help="profile image column X (0 at the left)")
     add_figure_variant(p, DEFAULT_MODES, "modes to draw, one curve each")
     add_backend(p)
+    add_shaders(p)
     p.add_argument("-o", "--output", required=True, type=Path,
                    help="OUT.png (the plot above the images, and OUT.csv beside it) or OUT.csv (the values only)")
 
@@ -35,12 +36,13 @@ def run(args: argparse.Namespace) -> int:
 
         pyplot("the profile plot")
     scene = load_scene(args.scene)
+    shaders = shader_dir(args)
     csv = out.with_suffix(".csv")
     for path in dict.fromkeys((out, csv)):
-        check_output(path, scene)
+        check_output(path, scene, shaders)
     axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
     profile = render_profile(scene, args.mode, axis, index, specular=args.specular, size=args.size,
-                             backend=args.backend)
+                             backend=args.backend, shader_dir=shaders)
     save_profile_csv(csv, profile)
     print(f"wrote {csv}")
     if out.suffix.lower() == ".png":

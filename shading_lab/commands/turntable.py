@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..figures.modes import add_figure_variant
-from .common import add_backend, add_scene, check_output, mode_label
+from .common import add_backend, add_scene, add_shaders, check_output, mode_label, shader_dir
 
 
 def _bounded(convert: Callable[[str], float], lo: float, hi: float, expected: str) -> Callable[[str], float]:
@@ -38,6 +38,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    default=24.0, help="frames per second (default 24)")
     add_figure_variant(p, None, "mode, or modes side by side")
     add_backend(p)
+    add_shaders(p)
     p.add_argument("-o", "--output", required=True, type=Path,
                    help="OUT.png (animated PNG, exact colours), OUT.webp (lossless WebP), OUT.gif (256 colours) or "
                         "OUT.mp4 (H.264; the 'video' extra)")
@@ -54,11 +55,12 @@ def run(args: argparse.Namespace) -> int:
     for w in caught:
         print(f"shading-lab: warning: {args.output}: {w.message}", file=sys.stderr)
     scene = load_scene(args.scene)
-    check_output(args.output, scene)
+    shaders = shader_dir(args)
+    check_output(args.output, scene, shaders)
     modes = args.mode or [scene.render.mode]
     frames = render_turntable(scene, modes, args.frames, args.degrees, specular=args.specular, size=args.size,
                               backend=args.backend, progress=TerminalProgress(args.frames, "turntable"),
-                              labels=[mode_label(m) for m in modes])
+                              labels=[mode_label(m) for m in modes], shader_dir=shaders)
     save_animation(args.output, frames, args.fps)
     print(f"wrote {args.output} ({args.frames} frames)")
     return 0

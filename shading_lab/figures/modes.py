@@ -8,17 +8,18 @@ from __future__ import annotations
 
 import argparse
 
-from ..scene import MODES
+from ..modes import names
 
 
 def mode_list(text: str) -> list[str]:
-    """'all' -> the four modes; 'gouraud,phong' -> those, in the order given, each once."""
+    """'all' -> every registered mode; 'gouraud,phong' -> those, in the order given, each once."""
+    known = names()
     if text.strip() == "all":
-        return list(MODES)
+        return list(known)
     modes = [m.strip() for m in text.split(",")]
-    wrong = [m for m in modes if m not in MODES]
+    wrong = [m for m in modes if m not in known]
     if wrong or not modes:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected 'all' or a comma list of {', '.join(MODES)} "
+        raise argparse.ArgumentTypeError(f"{text!r}: expected 'all' or a comma list of {', '.join(known)} "
                                          f"(not {', '.join(repr(m) for m in wrong)})")
     return list(dict.fromkeys(modes))
 

@@ -15,6 +15,7 @@ import numpy as np
 from ..errors import LabError
 from ..frame import Frame, prepare
 from ..image import save_text, to_8bit
+from ..paths import SHADER_DIR
 from ..scene import Scene
 
 AXES = ("row", "column")
@@ -61,12 +62,13 @@ def check_line(axis: str, index: int, size: tuple[int, int]) -> None:
 
 
 def render_profile(scene: Scene, modes: list[str], axis: str, index: int, specular: str | None = None,
-                   size: tuple[int, int] | None = None, backend: str = "auto") -> Profile:
+                   size: tuple[int, int] | None = None, backend: str = "auto",
+                   shader_dir: Path = SHADER_DIR) -> Profile:
     """Render the scene in each mode on one context (as `render` does to NPY) and keep the line to profile."""
     from ..render_api import render_modes
 
     check_line(axis, index, size or scene.render.size)
-    images = render_modes(scene, modes, specular=specular, size=size, backend=backend)
+    images = render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)
     edges = edge_crossings(prepare(scene, mode=modes[0], specular=specular, size=size), axis, index)
     return Profile(axis, index, tuple(modes), tuple(images), scene.render.gamma, edges)
 

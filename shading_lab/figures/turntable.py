@@ -23,6 +23,7 @@ import pyrr
 from ..errors import LabError
 from ..frame import prepare
 from ..image import atomic_write, labelled_row
+from ..paths import SHADER_DIR
 from ..scene import Scene
 
 FORMATS = (".png", ".webp", ".gif", ".mp4")
@@ -83,7 +84,8 @@ def frame_angles(frames: int, degrees: float) -> list[float]:
 
 def render_turntable(scene: Scene, modes: list[str], frames: int, degrees: float = 360.0,
                      specular: str | None = None, size: tuple[int, int] | None = None, backend: str = "auto",
-                     progress: Steps | None = None, labels: list[str] | None = None) -> list[np.ndarray]:
+                     progress: Steps | None = None, labels: list[str] | None = None,
+                     shader_dir: Path = SHADER_DIR) -> list[np.ndarray]:
     """uint8 (H, W, 3) frames as `render` writes them to PNG; several modes side by side, labelled (`labels`,
     default the mode names)."""
     from ..gpu.renderer import Renderer
@@ -91,7 +93,7 @@ def render_turntable(scene: Scene, modes: list[str], frames: int, degrees: float
     check_memory(frames, size or scene.render.size, len(modes))
     gamma = scene.render.gamma
     out = []
-    with Renderer(backend=backend, target="rgba8" if gamma is None else "float32") as renderer:
+    with Renderer(backend=backend, target="rgba8" if gamma is None else "float32", shader_dir=shader_dir) as renderer:
         for k, angle in enumerate(frame_angles(frames, degrees)):
             turned = orbit(scene, angle)
             panels = []
