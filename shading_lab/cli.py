@@ -57,7 +57,8 @@ def format_error(exc: BaseException) -> str:
     """One paragraph; multi-line messages (compiler logs) keep their lines after the first."""
     text = str(exc).strip()
     head, _, rest = text.partition("\n")
-    para = textwrap.fill("shading-lab: error: " + " ".join(head.split()), width=100)
+    para = textwrap.fill("shading-lab: error: " + " ".join(head.split()), width=100, break_on_hyphens=False,
+                         break_long_words=False)
     return para + ("\n" + rest if rest else "")
 
 
