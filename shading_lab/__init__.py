@@ -1,35 +1,45 @@
-"""shading-lab: the classic illumination model and flat, Gouraud and Phong shading, on the GPU and in NumPy."""
+"""shading-lab: the classic illumination model and flat, Gouraud and Phong shading, on the GPU and in NumPy.
+
+    import shading_lab as sl
+    image = sl.render("scenes/default.toml", mode="gouraud")       # float32 (H, W, 3) radiance
+    scene = sl.load_scene("scenes/default.toml").with_values({"objects[0].material.shininess": 10})
+    images = sl.render(scene, mode="all")                          # {mode: image}, the four modes
+    sheet = sl.labelled_row([sl.to_8bit(im) for im in images.values()], list(images))   # uint8, as a PNG
+"""
 
 from __future__ import annotations
 
+import importlib
 from typing import TYPE_CHECKING, Any
 
-__all__ = ["load_scene", "render", "Renderer", "Scene", "LabError"]
 __version__ = "0.1.0"
 
+_PUBLIC: dict[str, str] = {
+    "load_scene": "scene", "Scene": "scene", "MODES": "scene",
+    "render": "render_api",
+    "Renderer": "gpu.renderer",
+    "to_8bit": "image", "labelled_row": "image",
+    "LabError": "errors", "SceneError": "errors", "SceneWarning": "errors",
+}
+"""Each public name and the module it lives in, imported on first use."""
+
+__all__ = list(_PUBLIC)
+
 if TYPE_CHECKING:
-    from .errors import LabError
+    from .errors import LabError, SceneError, SceneWarning
     from .gpu.renderer import Renderer
+    from .image import labelled_row, to_8bit
     from .render_api import render
-    from .scene import Scene, load_scene
+    from .scene import MODES, Scene, load_scene
 
 
 def __getattr__(name: str) -> Any:
     """Import lazily, so `import shading_lab` costs nothing until a part is used."""
-    if name in ("load_scene", "Scene"):
-        from . import scene
-
-        return getattr(scene, name)
-    if name == "render":
-        from .render_api import render
-
-        return render
-    if name == "Renderer":
-        from .gpu.renderer import Renderer
-
-        return Renderer
-    if name == "LabError":
-        from .errors import LabError
-
-        return LabError
+    if name in _PUBLIC:
+        return getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
     raise AttributeError(f"module 'shading_lab' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The public names (importing none of them) and the module's dunder attributes, not its helpers."""
+    return sorted(set(_PUBLIC) | {n for n in globals() if n.startswith("__")})

@@ -41,3 +41,10 @@ class MeshReport(LabWarning):
     """A mesh's hygiene report, told once per mesh when it holds news (what was repaired or looks suspicious)."""
 
     prefix = "mesh hygiene"
+
+
+class SceneWarning(LabWarning):
+    """A scene that loads but may not show what was meant (a coefficient above 1, no objects, ...).
+
+    The message is one sentence naming the file, line and key ("FILE, line N: key 'K': ...").
+    """

@@ -1,5 +1,8 @@
 """Images out: radiance to 8-bit, labelled side-by-side panels, and atomic writes of PNG, NPY and text.
 
+`to_8bit` and `labelled_row` are public (`shading_lab.to_8bit`, `shading_lab.labelled_row`): they make
+exactly the PNG bytes and the labelled sheet that `shading-lab render` writes.
+
 Every file is written to a temporary file beside its target, flushed, and renamed into place, so a
 failure or Ctrl-C never leaves a partial file and never destroys the previous one. Screenshots use
 `atomic_write_new`, which never replaces an existing file.
@@ -20,7 +23,11 @@ from .errors import LabError
 
 
 def to_8bit(radiance: np.ndarray, gamma: float | None = None) -> np.ndarray:
-    """clamp(R, 0, 1) (optionally raised to 1/gamma), rounded to uint8; NaN would be a bug, so it is refused."""
+    """Radiance (H, W, 3) to the uint8 image a PNG holds: round(clamp(R, 0, 1)^(1/gamma) · 255).
+
+    `gamma=None` (the scene's default) is classic OpenGL output, round(clamp(R, 0, 1) · 255); pass
+    `scene.render.gamma` to match `render -o x.png`. NaN or Inf raise ValueError (they would be a bug).
+    """
     if not np.all(np.isfinite(radiance)):
         raise ValueError("image contains NaN or Inf")
     x = np.clip(radiance, 0.0, 1.0)
@@ -234,7 +241,11 @@ def save_text(path: str | Path, text: str) -> Path:
 
 def labelled_row(panels: list[np.ndarray], labels: list[str], gap: int = 4,
                  background: tuple[int, int, int] = (24, 24, 24)) -> np.ndarray:
-    """uint8 panels side by side, each with its label on a strip underneath (the lecture's comparison slide)."""
+    """uint8 (H, W, 3) panels side by side, `gap` pixels apart, each with its label centred on a strip underneath.
+
+    The sheet `render --mode all` writes (the lecture's comparison slide); all panels must have one size.
+    Returns a uint8 (H + strip, N·W + (N-1)·gap, 3) image.
+    """
     from PIL import Image, ImageDraw, ImageFont
 
     h, w = panels[0].shape[:2]

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from pathlib import Path
 
+import numpy as np
+
+from .errors import LabError
 from .frame import prepare
 from .paths import SHADER_DIR
-from .scene import Scene
+from .scene import Scene, load_scene, parse_modes
 
 
 def render_modes(scene: Scene, modes: list[str], specular: str | None = None,
@@ -39,9 +40,33 @@ def render_modes_8bit(scene: Scene, modes: list[str], specular: str | None = Non
         return out
 
 
-def render(scene: Scene, mode: str | None = None, specular: str | None = None,
-           size: tuple[int, int] | None = None, backend: str = "auto", shader_dir: Path = SHADER_DIR) -> np.ndarray:
-    """Render a scene headless and return float32 (H, W, 3) radiance, row 0 at the top; `shader_dir` is a
-    folder of edited GLSL (a copy of shaders/) to render with instead of the shipped one."""
-    return render_modes(scene, [mode or scene.render.mode], specular=specular, size=size, backend=backend,
-                        shader_dir=shader_dir)[0]
+def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specular: str | None = None,
+           size: tuple[int, int] | None = None, backend: str = "auto",
+           shader_dir: Path = SHADER_DIR) -> np.ndarray | dict[str, np.ndarray]:
+    """Render a scene (a `Scene`, or the path of a scene file) headless; float32 (H, W, 3) radiance, row 0 on top.
+
+    `mode` is one of 'ambient', 'flat', 'gouraud', 'phong' (default: the scene's) and gives one image.
+    Several modes, `mode="all"`, `"gouraud,phong"` or a list, give a dict mode -> image in that order,
+    all drawn on one context; the labelled picture `render --mode all` writes is then
+
+        images = render("scene.toml", mode="all")
+        sheet = labelled_row([to_8bit(im, gamma) for im in images.values()], list(images))
+
+    `shader_dir` is a folder of edited GLSL (a copy of shaders/) to render with instead of the shipped one.
+    To change a value first, use `load_scene(path).with_values({"objects[0].material.shininess": 10})`.
+    """
+    if not isinstance(scene, Scene):
+        if not isinstance(scene, (str, Path)):
+            raise TypeError(f"render() takes a Scene or the path of a scene file, not {type(scene).__name__}")
+        scene = load_scene(scene)
+    if mode is None or (isinstance(mode, str) and "," not in mode and mode != "all"):
+        modes = [mode or scene.render.mode]
+        single = True
+    else:
+        modes, single = mode, False
+    try:
+        modes = parse_modes(modes)
+    except ValueError as exc:
+        raise LabError(f"render(mode={mode!r}): {exc}.") from None
+    images = render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)
+    return images[0] if single else dict(zip(modes, images))

@@ -47,7 +47,7 @@ kd = [0.7, 0.7, 0.7]
 MESH_SCENE = BASE.replace('primitive = "icosphere"\nsubdivisions = 1', 'mesh = "model.{ext}"')
 PREVIOUS = b"the previous output, which must survive\n"
 
-WRAPPER = ("import sys, pathlib, shading_lab.paths as paths, shading_lab.scene as scene\n"
+WRAPPER = ("import sys, pathlib, shading_lab.paths as paths, shading_lab.scene.limits as scene\n"
            "paths.SHADER_DIR = pathlib.Path(sys.argv[1]) if sys.argv[1] != '-' else paths.SHADER_DIR\n"
            "scene.MAX_SIZE = int(sys.argv[2])\n"
            "from shading_lab.cli import main\n"

@@ -224,13 +224,19 @@ def test_scene_file_problems(tmp_path: Path):
 # Warnings go to stderr, and the scene still loads
 
 
-def test_warnings_go_to_stderr_and_the_scene_loads(tmp_path: Path, capsys):
-    scene = load_text(tmp_path, "[render]\nbackground = [1.5, 0, 0]\n[[objects]]\nprimitive = 'cube'\n"
-                                "[objects.material]\nks = [2, 0, 0]\n")
+def test_warnings_are_scene_warnings_and_the_scene_loads(tmp_path: Path, capsys):
+    """The library prints nothing: doubtful values are SceneWarnings naming file, line and key."""
+    from shading_lab.errors import SceneWarning
+
+    with pytest.warns(SceneWarning) as record:
+        scene = load_text(tmp_path, "[render]\nbackground = [1.5, 0, 0]\n[[objects]]\nprimitive = 'cube'\n"
+                                    "[objects.material]\nks = [2, 0, 0]\n")
     captured = capsys.readouterr()
-    assert captured.out == "" and scene.render.background == (1.5, 0.0, 0.0)
-    assert "shading-lab: warning:" in captured.err and "line 2: key 'render.background'" in captured.err
-    assert "line 6: key 'objects[0].material.ks': a coefficient above 1" in captured.err
+    assert captured.out == "" and captured.err == "" and scene.render.background == (1.5, 0.0, 0.0)
+    messages = [str(w.message) for w in record]
+    assert any(m.endswith("line 2: key 'render.background': components above 1 are clamped to 1 in the PNG.")
+               for m in messages)
+    assert any("line 6: key 'objects[0].material.ks': a coefficient above 1" in m for m in messages)
 
 
 # --------------------------------------------------------------------------------------------
@@ -279,7 +285,7 @@ def test_scene_files_are_data_nothing_in_them_is_evaluated(tmp_path: Path):
             assert "was expected" in message
         error_of(tmp_path, f'[[objects]]\nmesh = "{quoted}.obj"\n')
     assert not sentinel.exists()
-    source = (ROOT / "shading_lab" / "scene.py").read_text()
+    source = "".join(p.read_text() for p in (ROOT / "shading_lab" / "scene").glob("*.py"))
     for call in ("eval(", "exec(", "pickle", "subprocess", "os.system", "__import__"):
         assert call not in source, f"scene.py mentions {call}"
 
@@ -353,11 +359,6 @@ def test_includes_inside_the_shader_folder_still_work(shader_copy: Path):
 
 def test_light_counts_are_bounded_by_the_uniform_block_every_driver_supports(egl_renderer):
     """204 spotlights fill the 16 KiB block GL 3.3 guarantees (and compile); 205 are a scene error, not a link error."""
-    from shading_lab.gpu import blocks
-    from shading_lab.scene import LIGHT_BLOCK_BYTES
-
-    assert LIGHT_BLOCK_BYTES == {"directional": blocks.layout(blocks.DIRECTIONAL_LIGHT)[1],
-                                 "point": blocks.layout(blocks.POINT_LIGHT)[1], "spot": blocks.layout(blocks.SPOT_LIGHT)[1]}
     spot = {"type": "spot", "position": [0, 0, 2], "direction": [0, 0, -1], "cutoff": 30}
     ok = parse_scene({"render": {"size": [16, 16]}, "lights": [spot] * 204, "objects": [{"primitive": "cube"}]},
                      Path("many.toml"))

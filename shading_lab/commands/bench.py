@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import LabError
-from .common import add_backend, add_shaders, parse_size, shader_dir
+from .common import add_backend, add_set, add_shaders, apply_sets, parse_size, shader_dir
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -20,6 +20,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="cold-start runs of 'shading-lab render' on the default scene (default 5; 0 skips)")
     add_backend(p)
     add_shaders(p)
+    add_set(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -30,6 +31,7 @@ def run(args: argparse.Namespace) -> int:
     if args.cold < 0:
         raise LabError(f"--cold {args.cold}: the number of cold-start runs cannot be negative.")
     name, scene = bench_scene(args.scene)
+    scene = apply_sets(scene, args.set)
     print(report(name, scene, args.size or scene.render.size, args.frames, args.cold, args.backend, shader_dir(args)),
           flush=True)
     return 0

@@ -1,16 +1,26 @@
-"""Arguments shared by several commands."""
+"""Arguments shared by several commands: the scene and its `--set` overrides, the variant, the backend."""
 
 from __future__ import annotations
 
 import argparse
 import os
+import re
+import tomllib
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
 from .. import modes
-from ..errors import LabError
-from ..scene import MAX_SIZE
+from ..errors import LabError, SceneError
+from ..scene import MAX_SIZE, parse_modes
+
+if TYPE_CHECKING:
+    from ..scene import Scene
 
 SHADER_DIR_ENV = "SHADING_LAB_SHADER_DIR"
+SET_HELP = ("change one value of the scene, e.g. --set objects[0].material.shininess=10, --set render.mode=gouraud, "
+            "--set 'lights[0].color=[1, 0.2, 0.2]'; repeatable. VALUE is a TOML value; a word that is not TOML "
+            "(gouraud, meshes/bunny.obj) is read as a string. Checked like the scene file (docs/scenes.md)")
+_BARE_STRING = re.compile(r"[A-Za-z][^\n\r\"'=\[\]{}]*")
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -28,13 +38,91 @@ def add_scene(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", type=Path, help="scene file (TOML); see docs/scenes.md")
 
 
+def add_set(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help=SET_HELP)
+
+
+def parse_set(argument: str) -> tuple[str, object]:
+    """'objects[0].material.shininess=10' -> ('objects[0].material.shininess', 10); the value read as TOML."""
+    path, eq, text = argument.partition("=")
+    if not eq or not path.strip():
+        raise SceneError(f"--set {argument!r}: PATH=VALUE was expected (e.g. --set objects[0].material.shininess=10), "
+                         f"but {'there is no' if not eq else 'nothing stands before the'} '='.")
+    text = text.strip()
+    try:
+        parsed = tomllib.loads(f"v = {text}")
+    except tomllib.TOMLDecodeError as exc:
+        if _BARE_STRING.fullmatch(text):
+            return path.strip(), text
+        reason = re.sub(r"\s*\(at.*\)$", "", str(exc))
+        raise SceneError(f"--set {argument!r}: the value {text!r} is not a TOML value ({reason}); a number, true or "
+                         "false, a quoted string, a word, or an array like [1, 0.2, 0.2] was expected.") from None
+    if list(parsed) != ["v"]:
+        raise SceneError(f"--set {argument!r}: the value {text!r} holds more than one value; one TOML value was "
+                         "expected.")
+    return path.strip(), parsed["v"]
+
+
+def apply_sets(scene: "Scene", arguments: list[str]) -> "Scene":
+    """The scene with each `--set PATH=VALUE` applied by `Scene.with_values`, validated like the file."""
+    if not arguments:
+        return scene
+    values, origins = {}, {}
+    for argument in arguments:
+        path, value = parse_set(argument)
+        values[path], origins[path] = value, f"--set {argument}"
+    return scene.with_values(values, origins)
+
+
+def scene_of(args: argparse.Namespace) -> "Scene":
+    """The command's scene file, loaded and with its `--set` values applied."""
+    from ..scene import load_scene
+
+    return apply_sets(load_scene(args.scene), args.set)
+
+
+def scene_loader(args: argparse.Namespace) -> "Callable[[Path], Scene]":
+    """What the window loads (and reloads) its scene file with: load_scene, then the `--set` values."""
+    from ..scene import load_scene
+
+    return lambda path: apply_sets(load_scene(path), args.set)
+
+
+def _mode_list(text: str) -> list[str]:
+    """The modes as written ('all' kept, for the command to expand); each checked against the registry."""
+    try:
+        parse_modes(text, every=modes.names())
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return [m.strip() for m in text.split(",")]
+
+
+def _one_mode(text: str) -> str:
+    if text.strip() == "all":
+        raise argparse.ArgumentTypeError("the window shows one mode at a time; press C for the four side by side")
+    return _mode_list(text)[0]
+
+
 def add_variant(p: argparse.ArgumentParser, allow_all: bool = True) -> None:
-    p.add_argument("--mode", choices=modes.names() + (("all",) if allow_all else ()),
-                   help="surface rendering mode (default: the scene's [render] mode)"
-                        + ("; 'all' renders every mode side by side" if allow_all else ""))
+    """--mode, --specular, --size and --set; with allow_all=False --mode is one mode (a list: its first)."""
+    if allow_all:
+        p.add_argument("--mode", type=_mode_list, metavar="MODE[,MODE...]|all",
+                       help=f"surface rendering mode, one of {', '.join(modes.names())} (default: the scene's [render] "
+                            "mode); several, comma-separated (gouraud,phong), or 'all' for every mode: render draws "
+                            "them side by side in that order, compare checks each in turn")
+    else:
+        p.add_argument("--mode", type=_one_mode, metavar="MODE",
+                       help=f"the mode to start in, one of {', '.join(modes.names())} (default: the scene's [render] "
+                            "mode); of a comma-separated list, the first")
     p.add_argument("--specular", choices=("phong", "blinn"),
                    help="specular term: reflection vector e.r (phong) or half vector n.h (blinn)")
     p.add_argument("--size", type=parse_size, metavar="WxH", help="image size, overriding [render] size")
+    add_set(p)
+
+
+def modes_of(args: argparse.Namespace, scene: "Scene", every: tuple[str, ...] | None = None) -> list[str]:
+    """The modes --mode asked for ('all': `every`, by default every registered mode), else the scene's own."""
+    return parse_modes(args.mode, every=every or modes.names()) if args.mode else [scene.render.mode]
 
 
 def add_backend(p: argparse.ArgumentParser) -> None:

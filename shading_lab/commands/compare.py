@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import LabError
 from ..modes import reference_names
-from .common import add_backend, add_scene, add_shaders, add_variant, shader_dir
+from .common import add_backend, add_scene, add_shaders, add_variant, modes_of, scene_of, shader_dir
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -30,10 +30,9 @@ def run(args: argparse.Namespace) -> int:
     from ..gpu.renderer import Renderer
     from ..image import output_folder
     from ..reference.render import require_reference
-    from ..scene import load_scene
 
-    scene = load_scene(args.scene)
-    modes = list(reference_names()) if args.mode == "all" else [args.mode or scene.render.mode]
+    scene = scene_of(args)
+    modes = modes_of(args, scene, every=reference_names())
     require_reference(modes)
     out: Path = args.out or Path("compare-out") / args.scene.stem
     output_folder(out)

@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
-from ..modes import names as mode_names
-from .common import add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, shader_dir
+from .common import (add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, modes_of, scene_of,
+                     shader_dir)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -16,7 +16,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_backend(p)
     add_shaders(p)
     p.add_argument("-o", "--output", required=True, type=Path,
-                   help="OUT.png (8-bit RGB, row 0 at the top) or OUT.npy (float32 (H, W, 3) radiance)")
+                   help="OUT.png (8-bit RGB, row 0 at the top; several modes: labelled panels side by side) or "
+                        "OUT.npy (float32 (H, W, 3) radiance; several modes: the panels side by side, (H, N·W, 3))")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -24,15 +25,14 @@ def run(args: argparse.Namespace) -> int:
 
     from ..image import labelled_row, save_npy, save_png
     from ..render_api import render_modes, render_modes_8bit
-    from ..scene import load_scene
 
     out: Path = args.output
     if out.suffix.lower() not in (".png", ".npy"):
         raise LabError(f"{out}: the output file must end in .png (8-bit image) or .npy (float32 radiance).")
-    scene = load_scene(args.scene)
+    scene = scene_of(args)
     shaders = shader_dir(args)
     check_output(out, scene, shaders)
-    modes = list(mode_names()) if args.mode == "all" else [args.mode or scene.render.mode]
+    modes = modes_of(args, scene)
     options = {"specular": args.specular, "size": args.size, "backend": args.backend, "shader_dir": shaders}
     if out.suffix.lower() == ".npy":
         images = render_modes(scene, modes, **options)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..window.keys import help_text
-from .common import add_scene, add_shaders, add_variant, shader_dir
+from .common import add_scene, add_shaders, add_variant, scene_loader, shader_dir
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -20,7 +20,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..window.app import View
 
-    view = View(args.scene, mode=args.mode, specular=args.specular, size=args.size, shader_dir=shader_dir(args))
+    view = View(args.scene, mode=args.mode, specular=args.specular, size=args.size, shader_dir=shader_dir(args),
+                loader=scene_loader(args))
     try:
         return view.run()
     finally:

@@ -1,34 +1,11 @@
-"""The std140 layout of the uniform blocks in shaders/blocks.glsl and shaders/lighting.glsl, declared once.
-
-Every member is a vec4, a mat4 or a trailing float, so std140 places them at multiples of 16 bytes;
-`layout()` computes the offsets from the declarations and tests compare them with what GL reports.
-"""
+"""Packing of the uniform blocks whose std140 layout `gpu/std140.py` declares (re-exported here for the tests)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ..frame import DrawItem, EyeLight, Frame
-
-_SIZES = {"float": 4, "vec4": 16, "mat4": 64}
-_ALIGN = {"float": 4, "vec4": 16, "mat4": 16}
-
-CAMERA = (("projection", "mat4"),)
-OBJECT = (("modelview", "mat4"), ("normal_matrix", "mat4"), ("material_ka", "vec4"),
-          ("material_kd", "vec4"), ("material_ks", "vec4"), ("shininess", "float"))
-DIRECTIONAL_LIGHT = (("to_light", "vec4"), ("color", "vec4"))
-POINT_LIGHT = (("position", "vec4"), ("color", "vec4"), ("attenuation", "vec4"))
-SPOT_LIGHT = (("position", "vec4"), ("color", "vec4"), ("attenuation", "vec4"), ("axis", "vec4"), ("cone", "vec4"))
-
-
-def layout(members: tuple[tuple[str, str], ...]) -> tuple[dict[str, int], int]:
-    """std140 offsets of the members and the block size (rounded up to a multiple of 16)."""
-    offsets, at = {}, 0
-    for name, kind in members:
-        at = -(-at // _ALIGN[kind]) * _ALIGN[kind]
-        offsets[name] = at
-        at += _SIZES[kind]
-    return offsets, -(-at // 16) * 16
+from .std140 import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout  # noqa: F401
 
 
 def _pack(members: tuple[tuple[str, str], ...], values: dict[str, np.ndarray | float]) -> bytes:
@@ -67,7 +44,7 @@ def _light_values(light: EyeLight) -> dict[str, np.ndarray]:
 
 def pack_lights(frame: Frame) -> bytes:
     """The Lights block: ambient, then the arrays of each light type in the scene's order."""
-    parts = [_pack((("ambient_light", "vec4"),), {"ambient_light": frame.ambient})]
+    parts = [_pack(LIGHTS_HEADER, {"ambient_light": frame.ambient})]
     for kind, members in (("directional", DIRECTIONAL_LIGHT), ("point", POINT_LIGHT), ("spot", SPOT_LIGHT)):
         parts += [_pack(members, _light_values(l)) for l in frame.lights if l.type == kind]
     return b"".join(parts)

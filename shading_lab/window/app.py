@@ -84,12 +84,13 @@ class View:
 
     def __init__(self, scene_path: Path, *, mode: str | None = None, specular: str | None = None,
                  size: tuple[int, int] | None = None, shader_dir: Path, out_dir: Path | None = None,
-                 vsync: bool = True, visible: bool = True):
+                 vsync: bool = True, visible: bool = True, loader: Callable[[Path], Scene] = load_scene):
         self.scene_path = Path(scene_path)
+        self.load = loader
         self.shader_dir = shader_dir
         self.out_dir = out_dir or Path.cwd()
         self.size_override = size
-        self.file_scene = load_scene(self.scene_path)
+        self.file_scene = self.load(self.scene_path)
         state = ViewState.of(self.file_scene)
         self.state = replace(state, mode=mode or state.mode, specular=specular or state.specular)
         self.camera = self.file_scene.camera
@@ -213,7 +214,7 @@ class View:
 
     def _reload_scene(self) -> None:
         try:
-            new = load_scene(self.scene_path)
+            new = self.load(self.scene_path)
             state = merge_reload(self.state, self.file_scene, new)
             cam = new.camera if new.camera != self.file_scene.camera else self.camera
             prepare(view_scene(new, state, cam), size=(1, 1))

@@ -1,0 +1,188 @@
+"""Checks of single values (numbers, vectors, colours, choices, ...), each raising the loader's message."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+from . import limits
+from .context import Ctx, _suggest
+from .limits import MAX_MAGNITUDE, MIN_MAGNITUDE, MIN_POSITIVE
+from .model import RGB, TERMS, Vec3
+
+MESH_FORMATS: tuple[str, ...] = ("obj", "stl", "ply", "off", "glb")
+
+def _number(ctx: Ctx, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ctx.fail(key, value, "a number was expected")
+    if isinstance(value, int) and abs(value) > MAX_MAGNITUDE:
+        raise ctx.fail(key, value, f"a number of magnitude at most {MAX_MAGNITUDE:g} was expected")
+    if not math.isfinite(value):
+        raise ctx.fail(key, value, "a finite number was expected")
+    if abs(value) > MAX_MAGNITUDE:
+        raise ctx.fail(key, value, f"a number of magnitude at most {MAX_MAGNITUDE:g} was expected")
+    return float(value) if abs(value) >= MIN_MAGNITUDE else 0.0
+
+
+def _integer(ctx: Ctx, key: str, value: Any, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise ctx.fail(key, value, f"an integer from {lo} to {hi} was expected")
+    return value
+
+
+def _vec3(ctx: Ctx, key: str, value: Any, what: str = "three numbers [x, y, z]") -> Vec3:
+    if not isinstance(value, list) or len(value) != 3:
+        raise ctx.fail(key, value, f"{what} were expected")
+    return tuple(_number(ctx, f"{key}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
+
+
+def _color(ctx: Ctx, key: str, value: Any) -> RGB:
+    rgb = _vec3(ctx, key, value, "three numbers [r, g, b], each 0 or more,")
+    for i, c in enumerate(rgb):
+        if c < 0:
+            raise ctx.fail(f"{key}[{i}]", value[i], "a colour component of 0 or more was expected")
+    return rgb
+
+
+def _choice(ctx: Ctx, key: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        names = ", ".join(repr(c) for c in choices)
+        raise ctx.fail(key, value, f"one of {names} was expected{_suggest(value, choices)}")
+    return value
+
+
+def _positive(ctx: Ctx, key: str, value: Any) -> float:
+    x = _number(ctx, key, value)
+    if value <= 0:
+        raise ctx.fail(key, value, "a number greater than 0 was expected")
+    if x < MIN_POSITIVE:
+        raise ctx.fail(key, value, f"a number of at least {MIN_POSITIVE:g} was expected")
+    return x
+
+
+def _nonnegative(ctx: Ctx, key: str, value: Any) -> float:
+    x = _number(ctx, key, value)
+    if x < 0:
+        raise ctx.fail(key, value, "a number of 0 or more was expected")
+    return x
+
+
+def _bool(ctx: Ctx, key: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ctx.fail(key, value, "true or false was expected")
+    return value
+
+
+def _size(ctx: Ctx, key: str, value: Any) -> tuple[int, int]:
+    expected = f"[width, height], two integers from 1 to {limits.MAX_SIZE}, were expected"
+    if not isinstance(value, list) or len(value) != 2:
+        raise ctx.fail(key, value, expected)
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= limits.MAX_SIZE:
+            raise ctx.fail(f"{key}[{i}]", v, f"an integer from 1 to {limits.MAX_SIZE} (pixels) was expected")
+    return (value[0], value[1])
+
+
+def _table(ctx: Ctx, key: str, value: Any, written: str) -> dict:
+    if not isinstance(value, dict):
+        raise ctx.fail(key, value, f"a table written {written} was expected")
+    return value
+
+
+def _terms(ctx: Ctx, key: str, value: Any) -> tuple[str, ...]:
+    if not isinstance(value, list):
+        raise ctx.fail(key, value, f"a list of terms from {', '.join(repr(t) for t in TERMS)} was expected")
+    chosen = [_choice(ctx, f"{key}[{i}]", v, TERMS) for i, v in enumerate(value)]
+    return tuple(t for t in TERMS if t in chosen)
+
+
+
+def _length(v: tuple[float, ...]) -> float:
+    return math.sqrt(sum(c * c for c in v))
+
+
+
+def _mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
+    """The mesh file, resolved against the scene's folder; it must exist, be a file and be readable."""
+    expected = f"a path to a mesh file ({', '.join('.' + f for f in MESH_FORMATS)}), relative to the scene file,"
+    if not isinstance(value, str) or not value or not value.isprintable() or len(value) > 4096:
+        raise ctx.fail(key, value, f"{expected} was expected")
+    suffix = Path(value).suffix.lower().lstrip(".")
+    if suffix not in MESH_FORMATS:
+        raise ctx.fail(key, value, f"a mesh file ending in {', '.join('.' + f for f in MESH_FORMATS)} was expected")
+    try:
+        path = (ctx.path.parent / value).resolve()
+        is_dir, is_file = path.is_dir(), path.is_file()
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise ctx.fail(key, value, f"{expected} was expected ({exc})") from None
+    if is_dir:
+        raise ctx.fail(key, value, f"{expected} was expected, and {path} is a folder")
+    if not is_file:
+        raise ctx.fail(key, value, f"an existing mesh file was expected; there is no file {path} "
+                                   f"(paths are relative to the scene file's folder)")
+    try:
+        with open(path, "rb") as fh:
+            empty = fh.read(1) == b""
+    except OSError as exc:
+        raise ctx.fail(key, value, f"a readable mesh file was expected; {path} cannot be read "
+                                   f"({exc.strerror})") from None
+    if empty:
+        raise ctx.fail(key, value, f"a mesh file with triangles in it was expected; {path} is empty")
+    return path
+
+
+
+def _string(ctx: Ctx, key: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise ctx.fail(key, value, "a string was expected")
+    return value
+
+
+def _angles(ctx: Ctx, key: str, value: Any) -> Vec3:
+    return _vec3(ctx, key, value, "three angles in degrees [x, y, z]")
+
+
+def _direction(ctx: Ctx, key: str, value: Any) -> Vec3:
+    d = _vec3(ctx, key, value)
+    if _length(d) < MIN_POSITIVE:
+        raise ctx.fail(key, value, "a non-zero direction was expected")
+    return d
+
+
+def _attenuation(ctx: Ctx, key: str, value: Any) -> Vec3:
+    att = _vec3(ctx, key, value, "three numbers [kc, kl, kq], each 0 or more,")
+    if any(a < 0 for a in att) or not any(att):
+        raise ctx.fail(key, value,
+                       "[kc, kl, kq] for 1/(kc + kl·d + kq·d²), each 0 or more and not all 0, was expected")
+    return att
+
+
+def _scale(ctx: Ctx, key: str, value: Any) -> Vec3:
+    expected = "a number or three numbers [sx, sy, sz], none of them 0,"
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        scale = (_number(ctx, key, value),) * 3
+    elif isinstance(value, list):
+        scale = _vec3(ctx, key, value, expected)
+    else:
+        raise ctx.fail(key, value, f"{expected} was expected")
+    if any(abs(c) < MIN_POSITIVE for c in scale):
+        raise ctx.fail(key, value, "scale factors other than 0 were expected (a zero scale flattens the object and "
+                                   f"leaves its normals undefined; |factor| ≥ {MIN_POSITIVE:g})")
+    return scale  # type: ignore[return-value]
+
+
+def _plane_size(ctx: Ctx, key: str, value: Any) -> float | tuple[float, float]:
+    if not isinstance(value, list):
+        return _positive(ctx, key, value)
+    if len(value) != 2:
+        raise ctx.fail(key, value, "a side length or [width, depth] was expected")
+    return tuple(_positive(ctx, f"{key}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
+
+
+def _between(ctx: Ctx, key: str, value: Any, lo: float, hi: float, strict: bool, what: str) -> float:
+    x = _number(ctx, key, value)
+    if not (lo < x < hi if strict else lo <= x <= hi):
+        bounds = f"strictly between {lo:g} and {hi:g}" if strict else f"from {lo:g} to {hi:g}"
+        raise ctx.fail(key, value, f"{what}, {bounds}, was expected" if strict else f"{what} {bounds} was expected")
+    return x

@@ -1,0 +1,73 @@
+"""Where a scene value came from (file, line, key, or a `--set` argument) and the messages that name it."""
+
+from __future__ import annotations
+
+import difflib
+import re
+import warnings
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..errors import SceneError, SceneWarning
+from .toml_lines import _key_lines, _show
+
+
+def _related(a: str, b: str) -> bool:
+    """Whether one key path is the other or lies inside it ('lights[1]' and 'lights[1].position[0]')."""
+    short, long = sorted((a, b), key=len)
+    return long == short or long.startswith(short) and long[len(short)] in ".["
+
+
+class Ctx:
+    """The file, the text TOML read it from, and the values given elsewhere (`origins`: key path → where)."""
+
+    def __init__(self, path: Path, text: str, origins: Mapping[str, str] | None = None):
+        self.path = path
+        self.text = text
+        self.origins = dict(origins or {})
+        self._lines: dict[str, int] | None = None
+
+    def line_of(self, key: str) -> int | None:
+        """The line of `key`, or of the nearest enclosing key or table header the text shows."""
+        if self._lines is None:
+            self._lines = _key_lines(self.text)
+        k = key
+        while k:
+            if k in self._lines:
+                return self._lines[k]
+            m = re.match(r"^(.*?)(\[\d+\]|\.[^.\[\]]*)$", k, re.DOTALL)
+            if m is None:
+                break
+            k = m.group(1)
+        return None
+
+    def origin_of(self, key: str) -> str | None:
+        """Where a value given outside the file came from, if `key` is (inside) one of them."""
+        return next((origin for given, origin in self.origins.items() if _related(given, key)), None)
+
+    def where(self, key: str) -> str:
+        origin = self.origin_of(key)
+        if origin is not None:
+            return f"{self.path}, {origin}"
+        line = self.line_of(key)
+        return f"{self.path}" + (f", line {line}" if line else "")
+
+    def fail(self, key: str, value: Any, expected: str) -> SceneError:
+        """A value that cannot be used: file, line, key, the value as TOML writes it, and what was expected."""
+        return SceneError(f"{self.where(key)}: key '{key}' is {_show(value)}, but {expected}.")
+
+    def error(self, key: str, message: str) -> SceneError:
+        return SceneError(f"{self.where(key)}: {message}.")
+
+    def warn(self, key: str, message: str) -> None:
+        """A `SceneWarning`; when re-validating edited values, only for the keys that were edited."""
+        if self.origins and self.origin_of(key) is None:
+            return
+        warnings.warn(f"{self.where(key)}: key '{key}': {message}.", SceneWarning, stacklevel=2)
+
+
+def _suggest(word: Any, choices: tuple[str, ...] | list[str]) -> str:
+    if not isinstance(word, str) or len(word) > 200:
+        return ""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""

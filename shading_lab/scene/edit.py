@@ -1,0 +1,124 @@
+"""`Scene.with_values`: change values by key path with the loader's own rules.
+
+The scene is written back as the TOML-shaped data a file would give (`to_data`), each path's value is
+put in place, and the whole is validated again by `parse_scene`: every range, message and did-you-mean
+of the loader holds, and the messages name where each new value came from (`--set ...`).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..errors import SceneError
+from .model import Scene
+from .schema import LIGHTS, OBJECTS, light_keys
+from .validate import parse_scene
+
+_PART = re.compile(r"([A-Za-z0-9_-]+)((?:\[\d+\])*)")
+
+
+def parse_path(path: str, where: str) -> list[str | int]:
+    """'objects[0].material.shininess' -> ['objects', 0, 'material', 'shininess'], or a SceneError."""
+    parts: list[str | int] = []
+    for text in path.strip().split("."):
+        m = _PART.fullmatch(text.strip())
+        if m is None:
+            raise SceneError(f"{where}: {path!r} is not a key path; one like objects[0].material.shininess (keys "
+                             "joined by '.', an entry of an array by [index]) was expected.")
+        parts.append(m.group(1))
+        parts += [int(i) for i in re.findall(r"\d+", m.group(2))]
+    return parts
+
+
+def show_path(parts: list[str | int]) -> str:
+    """The canonical spelling of a key path, as the loader's messages write it."""
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else p)
+    return out
+
+
+def _plain(value: Any) -> Any:
+    """Tuples and Paths as TOML gives them: lists and strings."""
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def to_data(scene: Scene) -> dict[str, Any]:
+    """The scene as the TOML-shaped data of a file that loads to it (mesh paths absolute)."""
+    render = {k: getattr(scene.render, k) for k in ("size", "background", "mode", "specular", "terms", "two_sided",
+                                                   "cull")}
+    if scene.render.gamma is not None:
+        render["gamma"] = scene.render.gamma
+    camera = {k: getattr(scene.camera, k) for k in ("position", "target", "up", "fov_y", "near", "far")}
+    lights = [{k: getattr(light, k) for k in light_keys(light.type)} for light in scene.lights]
+    objects = []
+    for obj in scene.objects:
+        shape = {"mesh": obj.mesh} if obj.mesh is not None else {"primitive": obj.primitive, **dict(obj.params)}
+        placed = {k: getattr(obj, k) for k in OBJECTS.names if k not in ("mesh", "primitive", "material")}
+        material = {k: getattr(obj.material, k) for k in ("ka", "kd", "ks", "shininess")}
+        objects.append({**shape, **placed, "material": material})
+    return _plain({"render": render, "camera": camera, "ambient": {"color": scene.ambient}, LIGHTS.name: lights,
+                   OBJECTS.name: objects})
+
+
+def _out_of_range(where: str, parts: list[str | int], index: int, length: int) -> SceneError:
+    array = show_path(parts)
+    holder = f"the scene has {length or 'no'} [[{array}]] table{'' if length == 1 else 's'}" if len(parts) == 1 \
+        else f"'{array}' has {length or 'no'} entr{'y' if length == 1 else 'ies'}"
+    span = f", {array}[0] to {array}[{length - 1}]" if length else ""
+    return SceneError(f"{where}: index {index} of '{array}' is out of range; {holder}{span}.")
+
+
+def _put(data: dict, parts: list[str | int], value: Any, where: str) -> bool:
+    """Put `value` at the path; False when the path names an array the scene does not have (checked later)."""
+    node: Any = data
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        above = show_path(parts[:i])
+        if isinstance(part, int):
+            if not isinstance(node, list):
+                raise SceneError(f"{where}: '{above}' is {'a table' if isinstance(node, dict) else 'a value'}, "
+                                 f"not an array, so '{above}[{part}]' names nothing.")
+            if part >= len(node):
+                raise _out_of_range(where, parts[:i], part, len(node))
+        elif not isinstance(node, dict):
+            raise SceneError(f"{where}: '{above}' is {'an array' if isinstance(node, list) else 'a value'}, not a "
+                             f"table, so '{above}.{part}' names nothing.")
+        elif part not in node and not last:
+            if isinstance(parts[i + 1], int):
+                node[part] = []
+                return False
+            node[part] = {}
+        if last:
+            node[part] = value
+        else:
+            node = node[part]
+    return True
+
+
+def with_values(scene: Scene, values: Mapping[str, Any], origin: Mapping[str, str] | str = "with_values") -> Scene:
+    """See `Scene.with_values`."""
+    path = scene.path or Path("<scene>")
+    data = to_data(scene)
+    origins: dict[str, str] = {}
+    missing: list[tuple[str, list[str | int]]] = []
+    for key, value in values.items():
+        given = origin if isinstance(origin, str) else origin.get(key, "with_values")
+        where = f"{path}, {given}"
+        parts = parse_path(key, where)
+        origins[show_path(parts)] = given
+        if not _put(data, parts, _plain(value), where):
+            missing.append((where, parts))
+    edited = parse_scene(data, path, scene.text, origins)
+    for where, parts in missing:
+        first = next(i for i, p in enumerate(parts) if isinstance(p, int))
+        raise _out_of_range(where, parts[:first], parts[first], 0)
+    return edited

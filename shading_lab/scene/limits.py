@@ -1,0 +1,24 @@
+"""The bounds a scene's numbers must respect, each with the reason for its value."""
+
+from __future__ import annotations
+
+from ..gpu.std140 import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_UNIFORM_BLOCK_BYTES  # noqa: F401
+
+MAX_MAGNITUDE = 1e15
+"""No number in a scene may be larger in magnitude: squared distances stay finite in float32 (< 3.4e38)."""
+MIN_MAGNITUDE = 1e-30
+"""Numbers smaller in magnitude are read as 0: float32 cannot use them, and their squares would underflow."""
+MIN_POSITIVE = 1e-15
+"""The smallest value of a quantity that must be positive (near, far, gamma, sizes, radii, |scale|)."""
+MAX_TRIANGLES = 2_000_000
+"""The most triangles one primitive may be tessellated into."""
+MAX_DEPTH_RATIO = 1e6
+"""far/near beyond this draws a warning: a 24-bit depth buffer can no longer separate close surfaces."""
+MAX_NESTING = 64
+"""Arrays and inline tables nested deeper than this are refused before the TOML parser recurses."""
+MAX_TESSELLATION = 4096
+"""The most segments, rings or subdivisions along one direction of a primitive."""
+MAX_ICO_SUBDIVISIONS = 8
+"""20·4⁸ = 1.3 million triangles; one more level would pass MAX_TRIANGLES."""
+MAX_SIZE = 16384
+"""The largest image side; the renderer also checks the GL implementation's own limits."""
