@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import modes as registry
 from .errors import LabError
 from .frame import prepare
 from .paths import SHADER_DIR
@@ -65,7 +66,7 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
     else:
         modes, single = mode, False
     try:
-        modes = parse_modes(modes)
+        modes = parse_modes(modes, every=registry.names(), known=registry.names())
     except ValueError as exc:
         raise LabError(f"render(mode={mode!r}): {exc}.") from None
     images = render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)

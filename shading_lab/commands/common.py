@@ -88,10 +88,18 @@ def scene_loader(args: argparse.Namespace) -> "Callable[[Path], Scene]":
     return lambda path: apply_sets(load_scene(path), args.set)
 
 
+class _ModeChoices(tuple):
+    """The registered modes as argparse choices (for help and introspection); a parsed list of them is one too."""
+
+    def __contains__(self, value: object) -> bool:
+        values = value if isinstance(value, list) else [value]
+        return all(tuple.__contains__(self, v) for v in values)
+
+
 def _mode_list(text: str) -> list[str]:
     """The modes as written ('all' kept, for the command to expand); each checked against the registry."""
     try:
-        parse_modes(text, every=modes.names())
+        parse_modes(text, every=modes.names(), known=modes.names())
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     return [m.strip() for m in text.split(",")]
@@ -107,11 +115,12 @@ def add_variant(p: argparse.ArgumentParser, allow_all: bool = True) -> None:
     """--mode, --specular, --size and --set; with allow_all=False --mode is one mode (a list: its first)."""
     if allow_all:
         p.add_argument("--mode", type=_mode_list, metavar="MODE[,MODE...]|all",
+                       choices=_ModeChoices((*modes.names(), "all")),
                        help=f"surface rendering mode, one of {', '.join(modes.names())} (default: the scene's [render] "
                             "mode); several, comma-separated (gouraud,phong), or 'all' for every mode: render draws "
                             "them side by side in that order, compare checks each in turn")
     else:
-        p.add_argument("--mode", type=_one_mode, metavar="MODE",
+        p.add_argument("--mode", type=_one_mode, metavar="MODE", choices=_ModeChoices(modes.names()),
                        help=f"the mode to start in, one of {', '.join(modes.names())} (default: the scene's [render] "
                             "mode); of a comma-separated list, the first")
     p.add_argument("--specular", choices=("phong", "blinn"),
@@ -122,7 +131,8 @@ def add_variant(p: argparse.ArgumentParser, allow_all: bool = True) -> None:
 
 def modes_of(args: argparse.Namespace, scene: "Scene", every: tuple[str, ...] | None = None) -> list[str]:
     """The modes --mode asked for ('all': `every`, by default every registered mode), else the scene's own."""
-    return parse_modes(args.mode, every=every or modes.names()) if args.mode else [scene.render.mode]
+    return parse_modes(args.mode, every=every or modes.names(), known=modes.names()) if args.mode \
+        else [scene.render.mode]
 
 
 def add_backend(p: argparse.ArgumentParser) -> None:

@@ -21,28 +21,30 @@ NORMAL_METHODS: tuple[str, ...] = ("face", "average", "area", "angle", "file")
 CULL_MODES: tuple[str, ...] = ("auto", "back", "none")
 
 
-def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...] = MODES) -> list[str]:
+def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...] = MODES,
+                known: tuple[str, ...] | None = None) -> list[str]:
     """'all' -> `every` (the four modes); 'gouraud,phong' or ['gouraud', 'phong'] -> those, in that order.
 
     Raises ValueError with a sentence naming the unknown mode (and the closest known one).
     """
     import difflib
 
+    known = known or MODES
     if isinstance(modes, str):
         modes = [m.strip() for m in modes.split(",")]
     chosen: list[str] = []
     for m in modes:
         if m == "all":
             chosen += every
-        elif m in MODES:
+        elif m in known:
             chosen.append(m)
         else:
-            close = difflib.get_close_matches(str(m), list(MODES), n=1)
+            close = difflib.get_close_matches(str(m), list(known), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ValueError(f"{str(m)!r} is not a shading mode{hint}; one of {', '.join(MODES)}, a comma-separated "
+            raise ValueError(f"{str(m)!r} is not a shading mode{hint}; one of {', '.join(known)}, a comma-separated "
                              "list of them (gouraud,phong) or 'all' was expected")
     if not chosen:
-        raise ValueError(f"no mode was given; one of {', '.join(MODES)}, a comma-separated list of them or 'all' "
+        raise ValueError(f"no mode was given; one of {', '.join(known)}, a comma-separated list of them or 'all' "
                          "was expected")
     return chosen
 
