@@ -17,7 +17,6 @@ from shading_lab.cli import main
 from shading_lab.errors import LabError
 from shading_lab.features import Features
 from shading_lab.figures.lobe import lobes
-from shading_lab.figures.modes import mode_list
 from shading_lab.frame import EyeLight
 from shading_lab.reference.lighting import shade
 from shading_lab.modes import names as mode_names
@@ -88,13 +87,6 @@ def test_profile_plot_without_matplotlib_names_the_extra(tmp_path: Path, monkeyp
 def test_a_line_outside_the_image_is_refused(tmp_path: Path, capsys, args, message):
     assert main(["profile", "scenes/mach_bands.toml", *args, "--size", "96x72", "-o", str(tmp_path / "p.csv")]) == 2
     assert message in _paragraph(capsys.readouterr().err)
-
-
-def test_mode_lists():
-    assert mode_list("all") == list(mode_names())
-    assert mode_list("phong, gouraud,phong") == ["phong", "gouraud"]
-    with pytest.raises(argparse.ArgumentTypeError, match="'gourd'"):
-        mode_list("flat,gourd")
 
 
 def _largest_kink(image: np.ndarray, half: int = 24, margin: int = 6) -> float:

@@ -111,14 +111,14 @@ def _one_mode(text: str) -> str:
     return _mode_list(text)[0]
 
 
-def add_variant(p: argparse.ArgumentParser, allow_all: bool = True) -> None:
+def add_variant(p: argparse.ArgumentParser, allow_all: bool = True, default: str = "the scene's [render] mode",
+                several: str = "render draws them side by side in that order, compare checks each in turn") -> None:
     """--mode, --specular, --size and --set; with allow_all=False --mode is one mode (a list: its first)."""
     if allow_all:
         p.add_argument("--mode", type=_mode_list, metavar="MODE[,MODE...]|all",
                        choices=_ModeChoices((*modes.names(), "all")),
-                       help=f"surface rendering mode, one of {', '.join(modes.names())} (default: the scene's [render] "
-                            "mode); several, comma-separated (gouraud,phong), or 'all' for every mode: render draws "
-                            "them side by side in that order, compare checks each in turn")
+                       help=f"surface rendering mode, one of {', '.join(modes.names())} (default: {default}); "
+                            f"several, comma-separated (gouraud,phong), or 'all' for every mode: {several}")
     else:
         p.add_argument("--mode", type=_one_mode, metavar="MODE", choices=_ModeChoices(modes.names()),
                        help=f"the mode to start in, one of {', '.join(modes.names())} (default: the scene's [render] "

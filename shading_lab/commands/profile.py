@@ -6,10 +6,10 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
-from ..figures.modes import add_figure_variant
-from .common import add_backend, add_scene, add_shaders, check_output, shader_dir
+from .common import add_backend, add_scene, add_shaders, add_variant, check_output, modes_of, scene_of, shader_dir
 
-DEFAULT_MODES = "flat,gouraud,phong"
+DEFAULT_MODES = ("flat", "gouraud", "phong")
+"""The modes drawn when --mode is not given: the three that light the surface, one curve each."""
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -17,7 +17,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     line = p.add_mutually_exclusive_group(required=True)
     line.add_argument("--row", type=int, metavar="Y", help="profile image row Y (0 at the top)")
     line.add_argument("--column", type=int, metavar="X", help="profile image column X (0 at the left)")
-    add_figure_variant(p, DEFAULT_MODES, "modes to draw, one curve each")
+    add_variant(p, default=",".join(DEFAULT_MODES), several="one curve each, in that order")
     add_backend(p)
     add_shaders(p)
     p.add_argument("-o", "--output", required=True, type=Path,
@@ -26,8 +26,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..figures.profile import plot_profile, render_profile, save_profile_csv
-    from ..scene import load_scene
-
     out: Path = args.output
     if out.suffix.lower() not in (".png", ".csv"):
         raise LabError(f"{out}: the output file must end in .png (plot, with a .csv beside it) or .csv (values).")
@@ -35,13 +33,14 @@ def run(args: argparse.Namespace) -> int:
         from ..figures.mpl import pyplot
 
         pyplot("the profile plot")
-    scene = load_scene(args.scene)
+    scene = scene_of(args)
+    modes = modes_of(args, scene) if args.mode else list(DEFAULT_MODES)
     shaders = shader_dir(args)
     csv = out.with_suffix(".csv")
     for path in dict.fromkeys((out, csv)):
         check_output(path, scene, shaders)
     axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
-    profile = render_profile(scene, args.mode, axis, index, specular=args.specular, size=args.size,
+    profile = render_profile(scene, modes, axis, index, specular=args.specular, size=args.size,
                              backend=args.backend, shader_dir=shaders)
     save_profile_csv(csv, profile)
     print(f"wrote {csv}")

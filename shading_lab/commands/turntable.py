@@ -9,8 +9,8 @@ import warnings
 from pathlib import Path
 from typing import Callable
 
-from ..figures.modes import add_figure_variant
-from .common import add_backend, add_scene, add_shaders, check_output, mode_label, shader_dir
+from .common import (add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, modes_of, scene_of,
+                     shader_dir)
 
 
 def _bounded(convert: Callable[[str], float], lo: float, hi: float, expected: str) -> Callable[[str], float]:
@@ -36,7 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="how far the camera turns about `up` over the N frames (default 360; frame k is at k·degrees/N)")
     p.add_argument("--fps", type=_bounded(float, 0.0, 1000.0, "frames per second above 0 and at most 1000"),
                    default=24.0, help="frames per second (default 24)")
-    add_figure_variant(p, None, "mode, or modes side by side")
+    add_variant(p, several="side by side in every frame")
     add_backend(p)
     add_shaders(p)
     p.add_argument("-o", "--output", required=True, type=Path,
@@ -47,17 +47,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..figures.terminal_progress import TerminalProgress
     from ..figures.turntable import check_format, render_turntable, save_animation
-    from ..scene import load_scene
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_format(args.output)
     for w in caught:
         print(f"shading-lab: warning: {args.output}: {w.message}", file=sys.stderr)
-    scene = load_scene(args.scene)
+    scene = scene_of(args)
     shaders = shader_dir(args)
     check_output(args.output, scene, shaders)
-    modes = args.mode or [scene.render.mode]
+    modes = modes_of(args, scene)
     frames = render_turntable(scene, modes, args.frames, args.degrees, specular=args.specular, size=args.size,
                               backend=args.backend, progress=TerminalProgress(args.frames, "turntable"),
                               labels=[mode_label(m) for m in modes], shader_dir=shaders)

@@ -10,10 +10,13 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping
 
+from ..modes import names as mode_names
+
 RGB = tuple[float, float, float]
 Vec3 = tuple[float, float, float]
 
-MODES: tuple[str, ...] = ("ambient", "flat", "gouraud", "phong")
+MODES: tuple[str, ...] = mode_names()
+"""The registered shading modes at import (shading_lab/modes.py is the one list; validation asks it afresh)."""
 SPECULAR_MODELS: tuple[str, ...] = ("phong", "blinn")
 LIGHT_TYPES: tuple[str, ...] = ("directional", "point", "spot")
 TERMS: tuple[str, ...] = ("ambient", "diffuse", "specular")
@@ -21,7 +24,7 @@ NORMAL_METHODS: tuple[str, ...] = ("face", "average", "area", "angle", "file")
 CULL_MODES: tuple[str, ...] = ("auto", "back", "none")
 
 
-def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...] = MODES,
+def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...] | None = None,
                 known: tuple[str, ...] | None = None) -> list[str]:
     """'all' -> `every` (the four modes); 'gouraud,phong' or ['gouraud', 'phong'] -> those, in that order.
 
@@ -29,7 +32,8 @@ def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...]
     """
     import difflib
 
-    known = known or MODES
+    every = every or mode_names()
+    known = known or mode_names()
     if isinstance(modes, str):
         modes = [m.strip() for m in modes.split(",")]
     chosen: list[str] = []

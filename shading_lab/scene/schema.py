@@ -15,6 +15,7 @@ from functools import partial
 from typing import Any, Callable
 
 from . import checks
+from ..modes import names as mode_names
 from .limits import MAX_ICO_SUBDIVISIONS, MAX_SIZE, MAX_TESSELLATION
 from .model import (CULL_MODES, LIGHT_TYPES, MODES, NORMAL_METHODS, SPECULAR_MODELS, TERMS, Camera, Light, Material,
                     RenderSettings, Scene, SceneObject)
@@ -32,8 +33,10 @@ class Kind:
     check: Callable[..., Any] | None = None
 
 
-def choice(values: tuple[str, ...]) -> Kind:
-    return Kind(tuple(f'"{v}"' for v in values), lambda ctx, key, value: checks._choice(ctx, key, value, values))
+def choice(values: tuple[str, ...], current: Callable[[], tuple[str, ...]] | None = None) -> Kind:
+    """One of `values`; with `current`, the choices are asked afresh at each check (the mode registry)."""
+    return Kind(tuple(f'"{v}"' for v in values),
+                lambda ctx, key, value: checks._choice(ctx, key, value, current() if current else values))
 
 
 def integer(lo: int, hi: int) -> Kind:
@@ -117,7 +120,7 @@ def field_default(model: type, name: str) -> Any:
 RENDER = Table("render", "[render]", (
     Key("size", SIZE, "image size in pixels"),
     Key("background", COLOUR, "the clear colour behind the objects"),
-    Key("mode", choice(MODES), "where the illumination model is evaluated"),
+    Key("mode", choice(MODES, mode_names), "where the illumination model is evaluated"),
     Key("specular", choice(SPECULAR_MODELS), "the specular term: reflection vector (phong) or half vector (blinn)"),
     Key("gamma", POSITIVE, "PNG encoding exponent; left out for classic OpenGL output", doc_default="none"),
     Key("terms", TERM_LIST, "which terms of the model are computed", doc_default="all three"),
