@@ -91,6 +91,18 @@ vec3 ambient_term() {
 #endif
 }
 
+#ifdef USE_SPECULAR
+// The cosine the specular term raises to the power p: e.r, or n.h with USE_BLINN. Clamped to [0, 1], not only
+// max(0, .): float32 can round a cosine of unit vectors to 1 + 1 ulp, and (1 + 2^-23)^p overflows for large p.
+float specular_cosine(vec3 N, vec3 V, vec3 L, float n_dot_l) {
+#ifdef USE_BLINN
+    return clamp(dot(N, safe_normalize(L + V)), 0.0, 1.0);
+#else
+    return clamp(dot(V, 2.0 * n_dot_l * N - L), 0.0, 1.0);
+#endif
+}
+#endif
+
 // Diffuse plus specular of one light arriving from unit direction L with intensity I, before att and spot.
 vec3 direct_term(vec3 N, vec3 V, vec3 L, vec3 I) {
     float n_dot_l = dot(N, L);
@@ -100,12 +112,7 @@ vec3 direct_term(vec3 N, vec3 V, vec3 L, vec3 I) {
 #endif
 #ifdef USE_SPECULAR
     if (n_dot_l > 0.0) {
-#ifdef USE_BLINN
-        float s = clamp(dot(N, safe_normalize(L + V)), 0.0, 1.0);
-#else
-        float s = clamp(dot(V, 2.0 * n_dot_l * N - L), 0.0, 1.0);
-#endif
-        color += material_ks.rgb * I * safe_pow(s, shininess);
+        color += material_ks.rgb * I * safe_pow(specular_cosine(N, V, L, n_dot_l), shininess);
     }
 #endif
     return color;

@@ -307,7 +307,7 @@ def with_derived_bound(c: Comparison, frame: Frame) -> Comparison:
     exactly at the spot cone's edge or at n·l = 0 — the stability study's per-pixel bound (the specular
     lobe's sensitivity to p and the model's response to inputs rounded to float32) decides instead.
     """
-    from .study.stability import expected
+    from .numerics import expected
 
     bound = expected(frame).bound
     within = np.all(np.abs(c.gpu.astype(np.float64) - c.reference) <= bound, axis=2)

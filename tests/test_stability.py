@@ -2,13 +2,14 @@
 the bound derived from measured float32 errors, in every mode, both specular variants and both backends; the
 guards are what makes that so; mesh hygiene is reported on load; `study stability` writes its report.
 
-The bound (shading_lab/study/stability.py, docs/numerics.md) is TAU·(1+|R|) + S·expm1(p·eps) + the spread of
+The bound (shading_lab/numerics.py, docs/numerics.md) is TAU·(1+|R|) + S·expm1(p·eps) + the spread of
 the reference under input nudges of EPS_INPUT; tests below show it is not vacuous (small deliberate errors break it).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 from pathlib import Path
@@ -21,14 +22,19 @@ from shading_lab.features import Features
 from shading_lab.frame import prepare
 from shading_lab.geometry import build_mesh, clear_mesh_cache
 from shading_lab.image import save_png, to_8bit
+from shading_lab.numerics import EPS_S, TAU, Expected, expected
 from shading_lab.paths import SHADER_DIR
 from shading_lab.reference import lighting
 from shading_lab.reference.render import render_frame
 from shading_lab.scene import MODES, SceneObject
-from shading_lab.study import stability as st
+from shading_lab.study.stability.catalogue import CASE_NOTES, CATALOGUE_DIR, SPECULARS, Case, catalogue
+from shading_lab.study.stability.eps import (LOBE_EXPONENTS, POW_EXPONENTS, measure_pow_error, measure_rendered_eps,
+                                             with_exponent)
+from shading_lab.study.stability.evaluate import evaluate, gpu_image
+from shading_lab.study.stability.meshes import MESHES
+from shading_lab.study.stability.report import THUMBNAIL_SCALE, VISIBLE, thumbnail
 
 DATA = Path(__file__).parent / "data" / "extreme"
-VISIBLE = st.VISIBLE
 
 ISSUE_CASES = {
     "p = 0": "specular_p0", "p = 1": "specular_p1", "p = 1000": "specular_p1000", "p = 1e5": "specular_p1e5",
@@ -48,8 +54,8 @@ ISSUE_CASES = {
 
 
 @pytest.fixture(scope="session")
-def cases(tmp_path_factory) -> dict[str, st.Case]:
-    return {c.name: c for c in st.catalogue(tmp_path_factory.mktemp("extreme-meshes"))}
+def cases(tmp_path_factory) -> dict[str, Case]:
+    return {c.name: c for c in catalogue(tmp_path_factory.mktemp("extreme-meshes"))}
 
 
 @pytest.fixture(scope="session")
@@ -64,23 +70,23 @@ def first_images() -> dict:
     return {}
 
 
-def _write_failure(folder: Path, name: str, gpu: np.ndarray, exp: st.Expected) -> None:
+def _write_failure(folder: Path, name: str, gpu: np.ndarray, exp: Expected) -> None:
     delta = np.abs(np.nan_to_num(gpu, nan=1e9) - exp.reference)
-    save_png(folder / f"{name}-gpu.png", st.thumbnail(gpu))
+    save_png(folder / f"{name}-gpu.png", thumbnail(gpu))
     save_png(folder / f"{name}-reference.png", to_8bit(exp.reference))
     save_png(folder / f"{name}-over-bound.png", to_8bit(np.repeat((delta > exp.bound).any(-1, keepdims=True), 3, -1)))
 
 
 def test_catalogue_covers_the_issue_and_every_scene_is_described(cases) -> None:
-    files = {p.stem for p in st.CATALOGUE_DIR.glob("*.toml")}
-    assert set(cases) == set(st.CASE_NOTES) == files | set(st.MESHES)
+    files = {p.stem for p in CATALOGUE_DIR.glob("*.toml")}
+    assert set(cases) == set(CASE_NOTES) == files | set(MESHES)
     assert set(ISSUE_CASES.values()) <= set(cases)
     for case in cases.values():
         w, h = case.scene.render.size
         assert 64 <= w <= 128 and 64 <= h <= 128, case.name
 
 
-@pytest.mark.parametrize("name", list(st.CASE_NOTES))
+@pytest.mark.parametrize("name", list(CASE_NOTES))
 def test_case_is_finite_repeatable_and_within_its_bound(renderer, cases, expected_cache, first_images, name,
                                                          artifact_dir) -> None:
     """No NaN/Inf anywhere, |GPU − reference| ≤ bound at every pixel and channel, and bit-identical on a second
@@ -88,8 +94,8 @@ def test_case_is_finite_repeatable_and_within_its_bound(renderer, cases, expecte
     failures = []
     gl = renderer.ctx.info["GL_RENDERER"] + renderer.ctx.info["GL_VERSION"]
     for mode in MODES:
-        for specular in st.SPECULARS:
-            outcome = st.evaluate(renderer, cases[name], mode, specular, expected_cache)
+        for specular in SPECULARS:
+            outcome = evaluate(renderer, cases[name], mode, specular, expected_cache)
             result = outcome.result
             if not result.ok:
                 failures.append(f"{mode}/{specular}: {result.nonfinite} NaN/Inf px, {result.over} px over the bound "
@@ -110,7 +116,7 @@ def test_guards_matter(renderer, cases, expected_cache) -> None:
     broken = {}
     for name in GUARDED_CASES:
         for mode in ("flat", "gouraud", "phong"):
-            result = st.evaluate(renderer, cases[name], mode, "phong", expected_cache).result
+            result = evaluate(renderer, cases[name], mode, "phong", expected_cache).result
             assert result.ok, result
             if result.unguarded_nonfinite or result.unguarded_max > VISIBLE:
                 broken.setdefault(name, []).append(mode)
@@ -126,10 +132,10 @@ def test_the_bound_is_not_vacuous(renderer, cases, expected_cache) -> None:
     case = cases["specular_p1000"]
     frame = prepare(case.scene, mode="phong")
     key = (case.name, "phong", "phong")
-    exp = expected_cache.get(key) or expected_cache.setdefault(key, st.expected(frame))
+    exp = expected_cache.get(key) or expected_cache.setdefault(key, expected(frame))
 
     def over(f) -> int:
-        gpu = st.gpu_image(renderer, f)
+        gpu = gpu_image(renderer, f)
         return int(np.count_nonzero((np.abs(gpu - exp.reference) > exp.bound).any(-1)))
 
     sharper = tuple(dataclasses.replace(it, material=dataclasses.replace(it.material, shininess=1010.0))
@@ -138,32 +144,34 @@ def test_the_bound_is_not_vacuous(renderer, cases, expected_cache) -> None:
     brighter = (dataclasses.replace(frame.lights[0], color=frame.lights[0].color * 1.01), *frame.lights[1:])
     assert over(dataclasses.replace(frame, lights=brighter)) > 0
     assert over(frame) == 0
-    assert st.evaluate(renderer, cases["specular_p0"], "phong", "phong", expected_cache).result.unguarded_max > VISIBLE
+    assert evaluate(renderer, cases["specular_p0"], "phong", "phong", expected_cache).result.unguarded_max > VISIBLE
 
 
-@pytest.mark.parametrize("variant", st.SPECULARS)
+@pytest.mark.parametrize("variant", SPECULARS)
 def test_measured_pow_error_follows_the_model(renderer, variant) -> None:
     """The fragment probe's float32 max(0, s)^p against float64: |Δ| ≤ expm1(p·EPS_S) + TAU and the implied
-    relative error of s below EPS_S at every p; 0^0 exactly 1 (p = 0 has no error at all)."""
-    rows = st.measure_pow_error(renderer, variant=variant)
-    assert [r.p for r in rows] == list(st.POW_EXPONENTS)
+    relative error of s below EPS_S at every p; 0^0 exactly 1 (p = 0 has no error at all); the part pow itself
+    makes, measured on the very s the lighting include raised to the power p, within the whole error."""
+    rows = measure_pow_error(renderer, variant=variant)
+    assert [r.p for r in rows] == list(POW_EXPONENTS)
     for r in rows:
-        assert r.max_abs <= math.expm1(r.p * st.EPS_S) + st.TAU, r
+        assert r.max_abs <= math.expm1(r.p * EPS_S) + TAU, r
+        assert r.pow_only <= r.max_abs, r
         if r.p >= 100:
-            assert 0 < r.eps <= st.EPS_S, r
+            assert 0 < r.eps <= EPS_S, r
     assert rows[0].max_abs == 0.0
 
 
 def test_bound_holds_across_p_in_rendered_images(egl_renderer, cases) -> None:
     """The p term measured by rendering: the plane-and-sphere scene at p = 1e3 ... 1e6, lit modes, both variants."""
     worst = 0.0
-    for p in st.LOBE_EXPONENTS:
-        scene = st.with_exponent(cases["specular_p1"].scene, p)
+    for p in LOBE_EXPONENTS:
+        scene = with_exponent(cases["specular_p1"].scene, p)
         for mode in ("flat", "gouraud", "phong"):
-            for specular in st.SPECULARS:
+            for specular in SPECULARS:
                 frame = prepare(scene, mode=mode, specular=specular)
-                exp = st.expected(frame)
-                ratio = float((np.abs(st.gpu_image(egl_renderer, frame) - exp.reference) / exp.bound).max())
+                exp = expected(frame)
+                ratio = float((np.abs(gpu_image(egl_renderer, frame) - exp.reference) / exp.bound).max())
                 assert ratio <= 1.0, (p, mode, specular, ratio)
                 worst = max(worst, ratio)
     assert worst > 0.05, "the bound is far looser than the errors it should describe"
@@ -172,10 +180,10 @@ def test_bound_holds_across_p_in_rendered_images(egl_renderer, cases) -> None:
 def test_rendered_eps_is_below_eps_s(egl_renderer, cases) -> None:
     """eps measured in rendered specular images (interpolation included) stays below EPS_S, the constant the
     bound uses, in Gouraud and Phong mode with both variants."""
-    worst = st.measure_rendered_eps(egl_renderer, [cases["specular_p1"], cases["hdr"]], exponents=(1e3, 1e5))
-    assert {k for k in worst} == {(m, s) for m in ("gouraud", "phong") for s in st.SPECULARS}
+    worst = measure_rendered_eps(egl_renderer, [cases["specular_p1"], cases["hdr"]], exponents=(1e3, 1e5))
+    assert {k for k in worst} == {(m, s) for m in ("gouraud", "phong") for s in SPECULARS}
     for (mode, specular), (eps, case, p) in worst.items():
-        assert 0 < eps <= st.EPS_S, (mode, specular, eps, case, p)
+        assert 0 < eps <= EPS_S, (mode, specular, eps, case, p)
 
 
 # --- the defined answers, in both twins ---------------------------------------------------------------
@@ -265,7 +273,7 @@ def test_nan_and_inf_in_mesh_data_are_rejected(name: str, normals: str, where: s
 def test_generated_mesh_cases_report_what_they_contain(cases) -> None:
     """icosphere(2) has 162 vertices and 320 faces; unwelded it has 960, 798 of them duplicates; the hourglass
     apex is the one vertex whose averaged normal vanishes; the sliver strip has 8 quads of 2 faces."""
-    report = {name: "; ".join(prepare(cases[name].scene).items[0].mesh.report) for name in st.MESHES}
+    report = {name: "; ".join(prepare(cases[name].scene).items[0].mesh.report) for name in MESHES}
     assert "3 degenerate (zero-area) faces dropped (2 with a repeated vertex, 1 with collinear corners)" in report[
         "zero_area_faces"]
     assert "16 sliver faces" in report["sliver_triangles"]
@@ -289,10 +297,14 @@ def test_study_stability_command(tmp_path: Path, capsys) -> None:
     for needle in ("| phong | 1e+06 |", "| specular_p0 | phong |", "| zero_area_faces | flat |", "NaN/Inf",
                    "nan_vertex.obj: 1 of the 4 vertices contains NaN or infinity", "inf_normal.obj: 1 of the 4 supplied"):
         assert needle in printed
+    report = json.loads((out / "stability.json").read_text(encoding="utf-8"))
+    assert len(report["pow"]) == len(SPECULARS) * len(POW_EXPONENTS)
+    over = [r for r in report["pow"] if not r["pow_only"] <= r["max_abs"]]
+    assert not over, f"'of which pow itself' exceeds the whole error: {over}"
     names = sorted(p.name for p in out.iterdir())
     assert names == ["meshes", "stability-flat-unguarded.png", "stability-flat.png", "stability-phong-unguarded.png",
                      "stability-phong.png", "stability.json", "stability.md"]
     from PIL import Image
 
-    assert Image.open(out / "stability-phong.png").size[0] >= 6 * st.THUMBNAIL_SCALE * 65
+    assert Image.open(out / "stability-phong.png").size[0] >= 6 * THUMBNAIL_SCALE * 65
     assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]

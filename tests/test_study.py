@@ -263,3 +263,20 @@ def test_bench_command_prints_every_mode():
     for word in ("ambient", "flat", "gouraud", "phong", "bare-f32", "lab/bare", "renderer:", "cold start",
                  "python -c pass"):
         assert word in done.stdout, word
+
+
+TIME_CLAIM = re.compile(r"\b(under|about|within|in|takes?)\s+(a|an|one|\d+(\.\d+)?)\s*"
+                        r"(s|secs?|seconds?|mins?|minutes?|h|hours?)\b", re.IGNORECASE)
+"""A running time stated in words: "under a minute", "about 3 min", "in 21 s"."""
+
+
+@pytest.mark.parametrize("study", ["error-vs-time", "stability"])
+def test_study_help_states_no_running_time(study, capsys):
+    """A running time depends on the machine and its load; the help does not promise one (the README quotes
+    measured figures with the machine they were measured on)."""
+    with pytest.raises(SystemExit) as done:
+        main(["study", study, "--help"])
+    assert done.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--out" in text
+    assert not TIME_CLAIM.search(text), TIME_CLAIM.search(text)

@@ -1,7 +1,7 @@
 """`shading-lab study error-vs-time|stability`: the lab's studies, each a subcommand.
 
-`error-vs-time` lives in `shading_lab.study.error_vs_time`; `stability` in `shading_lab.study.stability`,
-whose module declares its own arguments and is imported only when that subcommand is chosen.
+`error-vs-time` lives in `shading_lab.study.error_vs_time`; `stability` in the package `shading_lab.study.stability`,
+whose `command` module declares its own arguments and is imported only when that subcommand is chosen.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Any, Callable
 from ..errors import LabError
 from .common import add_backend, add_shaders, parse_size, shader_dir
 
-STABILITY_MODULE = "shading_lab.study.stability"
+STABILITY_MODULE = "shading_lab.study.stability.command"
 
 
 class _LazyParser(argparse.ArgumentParser):
@@ -52,10 +52,10 @@ def _load_stability() -> ModuleType:
     try:
         return importlib.import_module(STABILITY_MODULE)
     except ModuleNotFoundError as exc:
-        if exc.name != STABILITY_MODULE:
+        if exc.name not in (STABILITY_MODULE, STABILITY_MODULE.rpartition(".")[0]):
             raise
         raise LabError("the stability study is not part of this installation yet: the module "
-                       f"{STABILITY_MODULE} (shading_lab/study/stability.py) was not found. "
+                       f"{STABILITY_MODULE} (shading_lab/study/stability/) was not found. "
                        "'shading-lab study error-vs-time' is available.") from None
 
 
@@ -72,7 +72,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     ev.add_argument("--out", type=Path, default=Path("out/error-vs-time"), metavar="DIR",
                     help="output folder (default: out/error-vs-time)")
     ev.add_argument("--quick", action="store_true",
-                    help="reduced sweep for CI: levels 0–4 at 160x120, the reference on every point (under a minute)")
+                    help="reduced sweep for CI: levels 0–4 at 160x120, the reference on every point")
     ev.add_argument("--frames", type=int, default=20, metavar="N",
                     help="timed frames per point, at least 20 (default 20)")
     ev.add_argument("--size", type=parse_size, metavar="WxH",
@@ -82,7 +82,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_shaders(ev)
     ev.set_defaults(study_run=_run_error_vs_time)
     sub.add_parser("stability", help="numerical stability catalogue of stiff and extreme cases",
-                   description="The stability catalogue (shading_lab/study/stability.py).", loader=_load_stability)
+                   description="The stability catalogue (shading_lab/study/stability/).", loader=_load_stability)
 
 
 def _run_error_vs_time(args: argparse.Namespace) -> int:

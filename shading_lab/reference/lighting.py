@@ -63,6 +63,14 @@ def ambient_term(material: Material, ambient: np.ndarray, features: Features) ->
     return np.asarray(material.ka, float) * ambient
 
 
+def specular_cosine(N: np.ndarray, V: np.ndarray, L: np.ndarray, n_dot_l: np.ndarray,
+                    features: Features) -> np.ndarray:
+    """s = e·r (n·h for Blinn) clamped to [0, 1], as float32 needs it (docs/numerics.md); n_dot_l: shape (..., 1)."""
+    if features.blinn:
+        return np.clip(_dot(N, safe_normalize(L + V, features.guards)), 0.0, 1.0)
+    return np.clip(_dot(V, 2.0 * n_dot_l * N - L), 0.0, 1.0)
+
+
 def direct_term(N: np.ndarray, V: np.ndarray, L: np.ndarray, I: np.ndarray, material: Material,
                 features: Features) -> np.ndarray:
     """Diffuse plus specular of one light arriving along unit L with intensity I, before att and spot."""
@@ -71,10 +79,7 @@ def direct_term(N: np.ndarray, V: np.ndarray, L: np.ndarray, I: np.ndarray, mate
     if features.diffuse:
         color = color + np.asarray(material.kd, float) * I * np.maximum(0.0, n_dot_l)
     if features.specular:
-        if features.blinn:
-            s = np.clip(_dot(N, safe_normalize(L + V, features.guards)), 0.0, 1.0)
-        else:
-            s = np.clip(_dot(V, 2.0 * n_dot_l * N - L), 0.0, 1.0)
+        s = specular_cosine(N, V, L, n_dot_l, features)
         spec = np.asarray(material.ks, float) * I * safe_pow(s, material.shininess, features.guards)[..., None]
         color = color + np.where(n_dot_l > 0.0, spec, 0.0)
     return color
