@@ -286,6 +286,23 @@ def test_generated_mesh_cases_report_what_they_contain(cases) -> None:
 # --- the command ----------------------------------------------------------------------------------------------
 
 
+def test_only_the_command_module_prints() -> None:
+    """The study's library modules (and the bound in the core) return what they found; `command` prints it."""
+    import ast
+
+    import shading_lab.study.stability as package
+    from shading_lab import numerics
+
+    folder = Path(package.__file__).parent
+    modules = [Path(numerics.__file__), *sorted(p for p in folder.glob("*.py") if p.name != "command.py")]
+    assert len(modules) >= 6
+    for path in modules:
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            prints = isinstance(node, ast.Name) and node.id == "print"
+            writes = isinstance(node, ast.Attribute) and node.attr in ("stdout", "stderr")
+            assert not (prints or writes), f"{path.name}:{node.lineno} prints or writes to sys.stdout/stderr"
+
+
 def test_study_stability_command(tmp_path: Path, capsys) -> None:
     from shading_lab.cli import main
 

@@ -31,6 +31,8 @@ PROBE_SHADERS = {"vertex": "pow_probe.vert", "fragment": "pow_probe.frag"}
 """The probe's program, in the renderer's shader folder (it includes lighting.glsl from there)."""
 PROBE_LIT = 1e-3
 """The probe counts only samples with n·l above this: at n·l ≈ 0 float32 may switch the specular term off."""
+NO_LIGHTS_BLOCK_BYTES = 16
+"""The Lights block of a program without lights: `ambient_light` alone, one vec4 (unused by the probe)."""
 LOG_FLOOR = 1e-300
 """ln(gpu/ref) takes max(gpu, LOG_FLOOR): a GPU value flushed to 0 reads as a huge, finite ratio."""
 
@@ -93,6 +95,7 @@ def _probe_draw(renderer, program, target, vao, p: float, vectors: Sequence[np.n
     import moderngl
 
     from ...gpu.blocks import OBJECT, layout
+    from ...gpu.renderer import LIGHTS_BINDING, OBJECT_BINDING
 
     ctx = renderer.ctx
     offsets, block_size = layout(OBJECT)
@@ -106,9 +109,10 @@ def _probe_draw(renderer, program, target, vao, p: float, vectors: Sequence[np.n
     block = np.zeros(block_size // 4, np.float32)
     block[offsets["material_ks"] // 4:offsets["material_ks"] // 4 + 3] = 1.0
     block[offsets["shininess"] // 4] = p
-    object_buffer, lights_buffer = ctx.buffer(block.tobytes()), ctx.buffer(reserve=16)
+    object_buffer, lights_buffer = ctx.buffer(block.tobytes()), ctx.buffer(reserve=NO_LIGHTS_BLOCK_BYTES)
     try:
-        for name, buffer, binding in (("Object", object_buffer, 1), ("Lights", lights_buffer, 2)):
+        blocks = (("Object", object_buffer, OBJECT_BINDING), ("Lights", lights_buffer, LIGHTS_BINDING))
+        for name, buffer, binding in blocks:
             if name in program:
                 program[name].binding = binding
                 buffer.bind_to_uniform_block(binding)
