@@ -31,7 +31,7 @@ from shading_lab.study.stability.catalogue import CASE_NOTES, CATALOGUE_DIR, SPE
 from shading_lab.study.stability.eps import (LOBE_EXPONENTS, POW_EXPONENTS, measure_pow_error, measure_rendered_eps,
                                              with_exponent)
 from shading_lab.study.stability.evaluate import evaluate, gpu_image
-from shading_lab.study.stability.meshes import MESHES
+from shading_lab.study.stability.mesh_cases import MESHES
 from shading_lab.study.stability.report import THUMBNAIL_SCALE, VISIBLE, thumbnail
 
 DATA = Path(__file__).parent / "data" / "extreme"

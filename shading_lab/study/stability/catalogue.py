@@ -1,6 +1,6 @@
 """The stability catalogue: every stiff or extreme case as a scene, with what is extreme about it.
 
-The cases are the scene files in `scenes/extreme/` and, for mesh hygiene, small generated meshes (`meshes.py`),
+The cases are the scene files in `scenes/extreme/` and, for mesh hygiene, small generated meshes (`mesh_cases.py`),
 written next to a generated scene because a scene names its mesh by path.
 """
 
@@ -13,11 +13,11 @@ from typing import Sequence
 import numpy as np
 
 from ...errors import LabError
-from ...geometry import build_mesh
 from ...image import save_text
+from ...meshes import build_mesh
 from ...paths import SCENE_DIR
 from ...scene import Scene, SceneObject, load_scene, parse_scene
-from .meshes import MESHES, obj_text
+from .mesh_cases import MESHES, obj_text
 
 CATALOGUE_DIR = SCENE_DIR / "extreme"
 SPECULARS: tuple[str, ...] = ("phong", "blinn")

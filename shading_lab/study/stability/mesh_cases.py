@@ -7,7 +7,7 @@ from typing import Callable
 
 import numpy as np
 
-from ...geometry import icosphere, plane
+from ...meshes import icosphere, plane
 
 MeshData = tuple[np.ndarray, np.ndarray, "np.ndarray | None"]
 
