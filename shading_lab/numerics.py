@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .frame import Frame
+from .modes import mode
 from .reference.render import render_frame, render_frame_detail
 
 UNIT_ROUNDOFF = 2.0 ** -24
@@ -128,7 +129,7 @@ def expected(frame: Frame) -> Expected:
     detail = render_frame_detail(frame)
     reference = detail.image
     p = specular_exponent(frame)
-    eps = EPS_S + (flat_normal_error(frame, detail.owner, detail.triangle) if frame.mode == "flat" else 0.0)
+    eps = EPS_S + (flat_normal_error(frame, detail.owner, detail.triangle) if mode(frame.mode).evaluated_at == "face" else 0.0)
     lobe = np.expm1(np.minimum(p * np.asarray(eps), MAX_EXPONENT_OF_E)) if p > 0 else np.zeros(reference.shape[:2])
     base = TAU * (1.0 + np.abs(reference)) + render_frame(specular_only(frame)) * np.broadcast_to(
         lobe, reference.shape[:2])[..., None]

@@ -6,7 +6,7 @@ import sys
 import time
 from typing import TextIO
 
-from ..study.progress import Progress
+from ..progress import Progress
 
 DELAY_SECONDS = 1.0
 

@@ -32,7 +32,7 @@ from ..reference.render import render_frame
 from ..scene import Scene
 from ..truth import check_supported, render_truth
 from .metrics import Timing, displayed, error_figures, time_frames
-from .progress import Progress
+from ..progress import Progress
 from .scenes import SCENE_SETS, at_level, builtin_scene, level_label, levels_of
 
 SENTINEL = (-1.0, -1.0, -1.0)

@@ -14,8 +14,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ...commands.common import add_shaders, shader_dir
 from ...image import save_png, save_text
-from ...scene import MODES
+from ...modes import names as mode_names
+from ...modes import reference_names
 from .catalogue import CASE_NOTES, SPECULARS, Case, catalogue, rejected_meshes
 from .eps import LOBE_CASES, LOBE_EXPONENTS, measure_pow_error, measure_rendered_eps
 from .evaluate import Result, evaluate
@@ -27,11 +29,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="output folder for the contact sheets, tables and generated meshes (default: out/stability)")
     p.add_argument("--case", action="append", metavar="NAME", help=f"run only this case (repeatable); the cases: "
                                                                   f"{', '.join(CASE_NOTES)}")
-    p.add_argument("--mode", action="append", choices=MODES, help="run only this mode (repeatable; default: all four)")
+    p.add_argument("--mode", action="append", choices=mode_names(),
+                   help="run only this mode (repeatable; default: every mode the reference can render)")
     p.add_argument("--specular", action="append", choices=SPECULARS,
                    help="run only this specular variant (repeatable; default: both)")
     p.add_argument("--backend", choices=("auto", "egl", "osmesa"), default="auto",
                    help="headless OpenGL backend (default auto: EGL, falling back to OSMesa)")
+    add_shaders(p)
 
 
 Sheets = dict[str, list[np.ndarray]]
@@ -59,14 +63,14 @@ def run_catalogue(renderer, cases: Sequence[Case], modes: Sequence[str], specula
 def run(args: argparse.Namespace) -> int:
     """Measure the pow error, run the catalogue, print both tables, write contact sheets; 1 if any case fails."""
     from ...gpu.renderer import Renderer
-    from ..progress import Progress
+    from ...progress import Progress
 
-    modes = tuple(args.mode or MODES)
+    modes = tuple(args.mode or reference_names())
     speculars = tuple(args.specular or SPECULARS)
     out: Path = args.out
     cases = catalogue(out / "meshes", args.case)
     start = time.perf_counter()
-    with Renderer(backend=args.backend) as renderer:
+    with Renderer(backend=args.backend, shader_dir=shader_dir(args)) as renderer:
         print(f"shading-lab study stability: {len(cases)} cases x {len(modes)} modes x {len(speculars)} specular "
               f"variants on {renderer.renderer_string}")
         pow_rows = [r for v in speculars for r in measure_pow_error(renderer, variant=v)]

@@ -13,6 +13,8 @@ import numpy as np
 
 from ...features import Features
 from ...frame import prepare
+from ...modes import lit_names
+from ...modes import mode as mode_entry
 from ...numerics import expected, specular_only
 from ...reference.lighting import safe_pow, specular_cosine
 from ...scene import Scene
@@ -176,12 +178,14 @@ def with_exponent(scene: Scene, p: float) -> Scene:
 
 
 def measure_rendered_eps(renderer, cases: Sequence[Case], exponents: Sequence[float] = LOBE_EXPONENTS,
-                         modes: Sequence[str] = ("gouraud", "phong"),
+                         modes: Sequence[str] | None = None,
                          speculars: Sequence[str] = SPECULARS) -> dict[tuple[str, str], tuple[float, str, float]]:
     """eps = max |ln(GPU/reference)| / p of specular-only images, per (mode, variant): the relative error of s
     the whole float32 pipeline makes (interpolation included). Pixels where the specular image is below
     LOBE_FLOOR, Gouraud pixels clamped at 1, and pixels the conditioning term marks are left out.
-    Returns (eps, case, p) of the worst pixel per (mode, variant)."""
+    Returns (eps, case, p) of the worst pixel per (mode, variant); by default for the modes whose lighting
+    is interpolated or evaluated per pixel (Gouraud and Phong)."""
+    modes = modes or [m for m in lit_names() if mode_entry(m).evaluated_at in ("vertex", "pixel")]
     worst: dict[tuple[str, str], tuple[float, str, float]] = {}
     for case in cases:
         for p in exponents:
@@ -192,7 +196,7 @@ def measure_rendered_eps(renderer, cases: Sequence[Case], exponents: Sequence[fl
                     exp = expected(frame)
                     gpu = gpu_image(renderer, frame)
                     use = (exp.reference >= LOBE_FLOOR) & ~exp.conditioned[..., None]
-                    if mode == "gouraud":
+                    if mode_entry(mode).evaluated_at == "vertex":
                         use &= exp.reference < 1.0
                     if not use.any():
                         continue
