@@ -207,6 +207,15 @@ sys.exit(main(sys.argv[2:]))
 """
 
 
+def wait_for_marker(proc: subprocess.Popen, marker: Path, what: str = "the command never reached the pause") -> None:
+    """Wait (at most a minute) until the child has written `marker`, failing at once if it exits first."""
+    deadline = time.monotonic() + 60
+    while not marker.exists():
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, what
+        time.sleep(0.02)
+
+
 def _previous_png(path: Path) -> bytes:
     Image.fromarray(np.full((8, 8, 3), 77, np.uint8)).save(path)
     return path.read_bytes()
@@ -223,11 +232,7 @@ def test_sigint_mid_write_keeps_the_previous_file(tmp_path: Path):
                             preexec_fn=_interruptible,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        while not marker.exists():
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "the render never started writing"
-            time.sleep(0.02)
+        wait_for_marker(proc, marker)
         partial = [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
         assert len(partial) == 1 and partial[0].stat().st_size > 0, "no half-written temporary file to protect"
         proc.send_signal(signal.SIGINT)

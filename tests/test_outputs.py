@@ -13,7 +13,6 @@ import signal
 import stat
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,7 @@ from PIL import Image
 from shading_lab.errors import LabError
 NAME_MAX = 255
 from shading_lab.image import save_npy, save_png, save_text
-from test_atomic import PAUSE_MID_WRITE, SCENE, _interruptible, _previous_png, leftovers
+from test_atomic import PAUSE_MID_WRITE, SCENE, _interruptible, _previous_png, leftovers, wait_for_marker
 
 OUTPUT_ROWS = {
     "O01": ("test_outputs::test_render_refuses_to_overwrite_its_own_scene",
@@ -168,11 +167,7 @@ def test_termination_mid_write_keeps_the_previous_file_and_leaves_no_temporary(t
     proc = subprocess.Popen([sys.executable, "-c", PAUSE_MID_WRITE, str(marker), "render", str(scene), "-o", str(out)],
                             preexec_fn=_interruptible, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        while not marker.exists():
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "the render never started writing"
-            time.sleep(0.02)
+        wait_for_marker(proc, marker)
         assert len(leftovers(tmp_path)) == 1, "no half-written temporary file to protect"
         proc.send_signal(signum)
         _, stderr = proc.communicate(timeout=60)

@@ -8,7 +8,6 @@ import math
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +17,7 @@ from PIL import Image
 from shading_lab.cli import main
 from shading_lab.errors import LabError
 from shading_lab.figures.terminal_progress import TerminalProgress
-from test_atomic import PAUSE_MID_WRITE, _interruptible, _previous_png, leftovers
+from test_atomic import PAUSE_MID_WRITE, _interruptible, _previous_png, leftovers, wait_for_marker
 
 POSITION, TARGET, UP = (1.5, 1.2, 3.5), (0.3, -0.2, 0.1), (0.2, 1.0, -0.1)
 SCENE = """\
@@ -184,11 +183,7 @@ def test_ctrl_c_leaves_no_partial_file(tmp_path: Path, moment: str):
                              "-o", str(out)], preexec_fn=_interruptible, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        while not marker.exists():
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "the turntable never got there"
-            time.sleep(0.02)
+        wait_for_marker(proc, marker, "the turntable never got there")
         proc.send_signal(signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=60)
     finally:
