@@ -3,7 +3,6 @@ function's, and the shipped Mach-band scene makes Gouraud's kinks plain."""
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import sys
@@ -19,7 +18,6 @@ from shading_lab.features import Features
 from shading_lab.figures.lobe import lobes
 from shading_lab.frame import EyeLight
 from shading_lab.reference.lighting import shade
-from shading_lab.modes import names as mode_names
 from shading_lab.scene import Material, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
