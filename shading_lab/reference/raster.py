@@ -1,5 +1,8 @@
 """Float64 NumPy triangle rasterizer that reproduces Mesa llvmpipe's coverage decisions.
 
+One module of about 480 lines on purpose: clipping, snapping, the fill rule and depth are one algorithm
+that must match llvmpipe decision for decision, and reading it in one place is how it is checked.
+
 The reference renderer diffs GPU images pixel by pixel, so coverage copies what llvmpipe
 (checked against Mesa 22.3 llvmpipe through moderngl/EGL) actually does, while depth and
 the interpolation weights are computed in float64:

@@ -5,6 +5,9 @@ after warm-up), compares the image with the analytic ground truth of the same sc
 cover, and, up to a mesh size, renders the same frame with the NumPy reference to show how far float32
 on the GPU lies from float64. Error figures are deterministic (the rasterizer and the truth are); times
 are not, so every run also measures an empty frame as a baseline of the machine's state.
+
+About 440 lines: the sweep's configuration, its points and the files it writes form one pipeline; the plot
+(`plot.py`), the study scenes (`scenes.py`) and the metrics (`metrics.py`) already live apart.
 """
 
 from __future__ import annotations
