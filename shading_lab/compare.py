@@ -29,6 +29,7 @@ import numpy as np
 from .frame import Frame
 from .image import save_png, to_8bit
 from .modes import mode as mode_entry
+from .study.metrics import ErrorFigures, error_figures
 
 if TYPE_CHECKING:
     from .gpu.renderer import Renderer
@@ -91,6 +92,14 @@ class Comparison:
     reference_seconds: float = float("nan")
     within_bound: np.ndarray | None = None
     """Pixels over the 8-bit tolerance whose float32 error stays within the bound derived in docs/numerics.md."""
+    gamma: float | None = None
+
+    @property
+    def figures(self) -> ErrorFigures:
+        """RMSE, max, p99 and silhouette mismatch by the lab's error metric (study.metrics), unrounded, over the
+        common coverage: the numbers `render --error reference` gives for the same frame. The tolerance above is
+        held on the rounded 8-bit images of the eroded coverage instead."""
+        return error_figures(self.gpu, self.gpu_coverage, self.reference, self.reference_owner >= 0, self.gamma)
 
     @property
     def pixels(self) -> int:
@@ -257,7 +266,7 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
         gpu_coverage=gpu_coverage, reference_owner=owner, compared=compared, edge_flips=flips, delta=delta,
         gpu_only=gpu_coverage & ~ref_cov, reference_only=ref_cov & ~gpu_coverage,
         off_edge=mismatch & ~coverage_edges(ref_cov), tolerance=tolerance,
-        gpu_seconds=gpu_seconds, reference_seconds=reference_seconds,
+        gpu_seconds=gpu_seconds, reference_seconds=reference_seconds, gamma=gamma,
     )
 
 

@@ -1,4 +1,4 @@
-"""Analytic ground truth: a float64 ray caster for the exact sphere, torus and plane.
+"""Analytic ground truth: a float64 ray caster for the exact sphere, torus, plane and box.
 
 Tessellated meshes approximate these surfaces; this module renders the surfaces themselves, so the study
 can say how far each shading mode and tessellation lies from the image the mesh stands for. It reads the
@@ -20,7 +20,8 @@ from .frame import DrawItem, Frame, prepare
 from .reference.lighting import safe_normalize, shade
 from .scene import Scene
 
-SURFACES: dict[str, str] = {"icosphere": "sphere", "uv_sphere": "sphere", "torus": "torus", "plane": "plane"}
+SURFACES: dict[str, str] = {"icosphere": "sphere", "uv_sphere": "sphere", "torus": "torus", "plane": "plane",
+                            "cube": "box"}
 """Primitives the ground truth knows exactly, and the surface each one tessellates."""
 
 REAL_ROOT_TOLERANCE = 1e-6
@@ -154,12 +155,31 @@ def _plane(o: np.ndarray, d: np.ndarray, size: float | tuple[float, float]) -> n
     return np.where(inside, t, np.inf)[:, None]
 
 
+def _box(o: np.ndarray, d: np.ndarray, half: float) -> np.ndarray:
+    """Entry and exit ray parameters of the cube |x|, |y|, |z| ≤ half (slabs; inf on a miss)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        moving = d != 0
+        safe = np.where(moving, d, 1.0)
+        t1, t2 = (-half - o) / safe, (half - o) / safe
+        inside = np.abs(o) <= half
+        lo = np.where(moving, np.minimum(t1, t2), np.where(inside, -np.inf, np.inf))
+        hi = np.where(moving, np.maximum(t1, t2), np.where(inside, np.inf, -np.inf))
+    t_in, t_out = lo.max(axis=1), hi.min(axis=1)
+    hit = t_in <= t_out
+    return np.where(hit[:, None], np.stack([t_in, t_out], axis=1), np.inf)
+
+
 def _object_normals(surface: str, points: np.ndarray, params: dict) -> np.ndarray:
     """Outward unit normals of the exact surface at object-space points."""
     if surface == "sphere":
         return points / params["radius"]
     if surface == "plane":
         return np.broadcast_to(np.array([0.0, 1.0, 0.0]), points.shape).copy()
+    if surface == "box":
+        axis = np.argmax(np.abs(points), axis=-1)
+        normals = np.zeros_like(points)
+        np.put_along_axis(normals, axis[..., None], np.sign(np.take_along_axis(points, axis[..., None], -1)), -1)
+        return normals
     ring = np.sqrt(points[..., 0] ** 2 + points[..., 2] ** 2)
     centre = np.zeros_like(points)
     scale = params["major_radius"] / np.where(ring > 0, ring, 1.0)
@@ -179,6 +199,8 @@ def _intersect(item: DrawItem, rays: np.ndarray, near: float, far: float) -> tup
         t = _sphere(o, d, params["radius"])
     elif surface == "torus":
         t = _torus(o, d, params["major_radius"], params["minor_radius"])
+    elif surface == "box":
+        t = _box(o, d, params["size"] / 2.0)
     else:
         t = _plane(o, d, params["size"])
     finite = np.isfinite(t)

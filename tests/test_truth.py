@@ -180,7 +180,7 @@ def test_two_sided_lighting_flips_the_normal_of_back_faces():
 
 def test_mesh_objects_have_no_truth():
     with pytest.raises(LabError, match="analytic ground truth"):
-        truth_image(_scene({"primitive": "cube"}, HEAD_ON))
+        truth_image(_scene({"primitive": "teapot", "subdivisions": 2}, HEAD_ON))
 
 
 def test_truth_is_deterministic_and_independent_of_tessellation():

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
+from ..errorview.command import add_error_arguments, run_error
 from .common import (add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, modes_of, scene_of,
                      shader_dir)
 
@@ -18,6 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", required=True, type=Path,
                    help="OUT.png (8-bit RGB, row 0 at the top; several modes: labelled panels side by side) or "
                         "OUT.npy (float32 (H, W, 3) radiance; several modes: the panels side by side, (H, N·W, 3))")
+    add_error_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -32,6 +34,8 @@ def run(args: argparse.Namespace) -> int:
     scene = scene_of(args)
     shaders = shader_dir(args)
     check_output(out, scene, shaders)
+    if args.error:
+        return run_error(args, scene, shaders)
     modes = modes_of(args, scene)
     options = {"specular": args.specular, "size": args.size, "backend": args.backend, "shader_dir": shaders}
     if out.suffix.lower() == ".npy":

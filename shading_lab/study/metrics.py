@@ -40,19 +40,33 @@ class ErrorFigures:
     silhouette_mismatch: int
 
 
+def signed_difference_8bit(image: np.ndarray, covered: np.ndarray, truth: np.ndarray, truth_covered: np.ndarray,
+                           gamma: float | None = None) -> np.ndarray:
+    """float64 (H, W, 3): displayed(image) − displayed(truth) in 8-bit units, NaN where either has no surface.
+
+    The one definition of the per-pixel error: `error_figures` summarizes it, the error view draws it.
+    """
+    out = (displayed(image, gamma) - displayed(truth, gamma)) * 255.0
+    out[~(covered & truth_covered)] = np.nan
+    return out
+
+
 def error_figures(image: np.ndarray, covered: np.ndarray, truth: np.ndarray, truth_covered: np.ndarray,
-                  gamma: float | None = None) -> ErrorFigures:
-    """Compare `image` with `truth` on the pixels both cover; count the pixels only one of them covers."""
+                  gamma: float | None = None, difference: np.ndarray | None = None) -> ErrorFigures:
+    """Compare `image` with `truth` on the pixels both cover; count the pixels only one of them covers.
+
+    `difference`, when given, is `signed_difference_8bit` of the same arguments (callers that also draw it
+    compute it once).
+    """
     both = covered & truth_covered
     mismatch = int(np.count_nonzero(covered ^ truth_covered))
     if not both.any():
         nan = math.nan
         return ErrorFigures(nan, nan, nan, nan, nan, nan, 0, mismatch)
-    a = displayed(image[both], gamma)
-    b = displayed(truth[both], gamma)
-    diff = np.abs(a - b)
-    e8 = diff * 255.0
-    rel = diff / np.maximum(b, RELATIVE_FLOOR)
+    if difference is None:
+        difference = signed_difference_8bit(image, covered, truth, truth_covered, gamma)
+    e8 = np.abs(difference[both])
+    rel = e8 / 255.0 / np.maximum(displayed(truth[both], gamma), RELATIVE_FLOOR)
     return ErrorFigures(
         rmse_8bit=float(np.sqrt(np.mean(e8 * e8))),
         max_8bit=float(e8.max()),

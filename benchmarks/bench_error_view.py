@@ -1,0 +1,79 @@
+"""Time the live error view against the exact surface: an icosphere (3 subdivisions) at 640×480 on llvmpipe.
+
+    .venv/bin/python benchmarks/bench_error_view.py [--repeats N] [--size WxH] [--backend egl|osmesa]
+
+One error-view frame is what the window would do each frame: draw the mode, draw the exact surfaces on the
+GPU (shaders/exact.frag), read both back, take the signed difference and its figures (study.metrics) and
+colour the heatmap. The plain Phong frame (draw plus read-back) is timed in the same run, alternating with it,
+so both see the same machine. Prints the medians, their ratio, the frame rate, and the load average. The
+issue's target is ≥ 30 fps for the error view.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGET_FPS = 30.0
+SCENE = ROOT / "scenes" / "default.toml"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=30)
+    parser.add_argument("--size", default="640x480")
+    parser.add_argument("--mode", default="gouraud", choices=("flat", "gouraud", "phong"))
+    parser.add_argument("--backend", default="auto", choices=("auto", "egl", "osmesa"))
+    args = parser.parse_args(argv)
+    sys.path.insert(0, str(ROOT))
+    from shading_lab.commands.common import parse_size
+    from shading_lab.compare import gpu_pass
+    from shading_lab.errorview.errormap import error_map
+    from shading_lab.errorview.exact import ExactSurfaces
+    from shading_lab.errorview.heatmap import heatmap
+    from shading_lab.frame import prepare
+    from shading_lab.gpu.renderer import Renderer
+    from shading_lab.scene import load_scene
+
+    scene = load_scene(SCENE)
+    subdivisions = dict(scene.objects[0].params)["subdivisions"]
+    size = parse_size(args.size)
+    frame = prepare(scene, mode=args.mode, size=size)
+    phong = prepare(scene, mode="phong", size=size)
+    with Renderer(backend=args.backend) as renderer:
+        exact = ExactSurfaces(renderer.ctx)
+
+        def error_view() -> None:
+            heatmap(error_map(renderer, frame, "truth", exact=exact))
+
+        def plain() -> None:
+            gpu_pass(renderer, phong)
+
+        for run in (error_view, plain):
+            run()
+        times: dict[str, list[float]] = {"error view": [], "phong": []}
+        for _ in range(args.repeats):
+            for name, run in (("error view", error_view), ("phong", plain)):
+                start = time.perf_counter()
+                run()
+                times[name].append(time.perf_counter() - start)
+        print(f"scene {SCENE.name} (icosphere, {subdivisions} subdivisions), {size[0]}x{size[1]}, "
+              f"{args.mode} against the exact surface, on {renderer.renderer_string}")
+        exact.release()
+    median = {k: statistics.median(v) * 1e3 for k, v in times.items()}
+    for name, ms in median.items():
+        print(f"  {name:<11} median {ms:7.2f} ms over {args.repeats} frames ({1e3 / ms:5.1f} fps)")
+    print(f"  ratio error view / phong: {median['error view'] / median['phong']:.2f}")
+    print(f"  load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs")
+    fps = 1e3 / median["error view"]
+    print(f"  target ≥ {TARGET_FPS:g} fps: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,11 @@
+"""The error view: where, and by how much, a shading mode misses the exact surface (or Phong, or the reference).
+
+`errormap.error_map(renderer, frame, target)` measures one frame (headless or on a window's context);
+`exact.ExactSurfaces` draws the exact surfaces on the GPU; `heatmap` turns maps into pictures; `command` is
+`render --error`. Only the names below live here, so the CLI can import the command without GL or NumPy.
+"""
+
+TARGETS: tuple[str, ...] = ("truth", "phong", "reference")
+"""What a mode is measured against: the exact surface, per-pixel Phong on the same mesh, the float64 reference."""
+DEFAULT_SCALE = 32.0
+"""|Δ| (8-bit levels) at the top of the colour bar unless --error-scale says otherwise; larger errors saturate."""

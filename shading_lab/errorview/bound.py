@@ -1,0 +1,53 @@
+"""How far the float32 exact surfaces (shaders/exact.frag) may lie from truth.py's float64, pixel by pixel.
+
+The stability study's bound (docs/numerics.md) with the ray cast in place of the mesh:
+
+    bound = TAU·(1 + |R|) + S·expm1(p·EPS_S) + max_k |R_k − R|
+
+R is the float64 truth, S its specular part alone, and R_k the truth with every light nudged as the study
+nudges it and the object moved by EPS_INPUT times its distance from the eye along ±x, ±y, ±z: a float32 ray
+(or inverse model-view) is off by far less than that angle, so R_k spans what rounding the ray can do,
+including the steep change of the hit point near a silhouette. Where a nudged truth misses a pixel the truth
+covers, that pixel lies on a silhouette within float32 of its centre and is unbounded (inf).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..frame import Frame
+from ..study.stability import EPS_INPUT, EPS_S, TAU, _only_specular, perturbed, specular_exponent
+from ..truth import render_truth
+from .errormap import truth_frame
+
+NUDGES = 6
+
+
+def _moved(frame: Frame, k: int) -> Frame:
+    """Lights nudged as the stability study does it, every object moved by EPS_INPUT·(distance) along axis k."""
+    axis = np.eye(3)[k // 2] * (1.0 if k % 2 == 0 else -1.0)
+    nudged = perturbed(frame, k)
+    items = []
+    for item in nudged.items:
+        mv = item.modelview.copy()
+        mv[:3, 3] += EPS_INPUT * float(np.linalg.norm(mv[:3, 3])) * axis
+        items.append(dataclasses.replace(item, modelview=mv))
+    return dataclasses.replace(nudged, items=tuple(items))
+
+
+def exact_bound(frame: Frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """float64 truth (H, W, 3), its coverage, and the per-pixel, per-channel float32 bound of the GPU's exact image."""
+    frame = truth_frame(frame)
+    truth = render_truth(frame)
+    R = truth.radiance
+    p = specular_exponent(frame)
+    lobe = np.expm1(min(p * EPS_S, 700.0)) if p > 0 else 0.0
+    bound = TAU * (1.0 + np.abs(R)) + render_truth(_only_specular(frame)).radiance * lobe
+    spread = np.zeros_like(R)
+    for k in range(NUDGES):
+        moved = render_truth(_moved(frame, k))
+        spread = np.maximum(spread, np.where(moved.covered[..., None], np.abs(moved.radiance - R), np.inf))
+    bound = bound + np.where(truth.covered[..., None], spread, 0.0)
+    return R, truth.covered, bound

@@ -1,0 +1,72 @@
+"""`render SCENE --error truth|phong|reference`: the error view written as a heatmap PNG or a signed NPY.
+
+Kept out of commands/render.py, which only adds these arguments and hands over when --error is given.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import LabError
+from ..scene import MODES, Scene
+from . import DEFAULT_SCALE, TARGETS
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r}: a positive number of 8-bit levels was expected, e.g. 16")
+    return value
+
+
+def add_error_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--error", choices=TARGETS,
+                   help="write the per-pixel error of the mode instead of the image: against the exact surface "
+                        "(truth), per-pixel Phong on the same mesh (phong) or the float64 reference (reference); "
+                        "PNG: heatmap of |Δ| with its figures, NPY: float32 signed Δ in 8-bit units, NaN off surface")
+    p.add_argument("--error-scale", type=_positive, default=DEFAULT_SCALE, metavar="LEVELS",
+                   help=f"|Δ| in 8-bit levels at the top of the heatmap's colour bar (default {DEFAULT_SCALE:g})")
+
+
+def error_modes(mode: object, scene: Scene) -> list[str]:
+    """The modes asked for: 'all', one name, a comma-separated list or a list of names, else the scene's mode."""
+    if mode == "all":
+        return list(MODES)
+    if isinstance(mode, (list, tuple)):
+        return list(mode)
+    if isinstance(mode, str):
+        return [m.strip() for m in mode.split(",")]
+    return [scene.render.mode]
+
+
+def run_error(args: argparse.Namespace, scene: Scene) -> int:
+    """Render each mode and its target, print the figures, write the heatmap sheet or the signed differences."""
+    import numpy as np
+
+    from ..frame import prepare
+    from ..gpu.renderer import Renderer
+    from ..image import save_npy, save_png
+    from .errormap import error_map
+    from .heatmap import error_sheet, figures_text
+
+    out: Path = args.output
+    modes = error_modes(args.mode, scene)
+    unknown = [m for m in modes if m not in MODES]
+    if unknown:
+        raise LabError(f"--mode {args.mode}: {', '.join(unknown)} is no mode; one of {', '.join(MODES)} was expected.")
+    frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
+    with Renderer(backend=args.backend) as renderer:
+        maps = [error_map(renderer, frame, args.error) for frame in frames]
+    for m in maps:
+        print(f"{m.mode} vs {m.target}: {figures_text(m.figures)} over {m.figures.compared_pixels} px (8-bit levels)")
+    if out.suffix.lower() == ".npy":
+        save_npy(out, np.concatenate([m.difference for m in maps], axis=1))
+    else:
+        titles = [f"{m.mode.capitalize()} vs {m.target}" for m in maps]
+        save_png(out, error_sheet(maps, titles, args.error_scale))
+    print(f"wrote {out}")
+    return 0

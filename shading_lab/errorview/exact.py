@@ -1,0 +1,177 @@
+"""The exact surfaces on the GPU: shaders/exact.frag ray-casts each object's exact surface on a full-screen triangle.
+
+The float32 twin of `truth.py` (which stays the float64 check): same rays (pixel centres, the plane z = −1 in eye
+space), same roots (first visible hit between near and far, back faces culled as the mesh is), same `shade()`.
+Each object is one full-screen draw that writes its depth, so several objects occlude each other as meshes do.
+The program is composed like the modes' programs (`shader_source.compose` + `strip_inactive`, the scene's feature
+defines) and kept per feature set here, beside the renderer's own cache.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import OrderedDict
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from ..errors import LabError
+from ..features import Features
+from ..frame import DrawItem, Frame
+from ..gpu.blocks import _pack, pack_camera, pack_lights, pack_object
+from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, compile_program
+from ..paths import SHADER_DIR
+from ..shader_source import StageSource, compose, mode_features, strip_inactive
+from ..truth import SURFACES, check_supported
+
+SURFACE_BINDING = 3
+SURFACE_KINDS: dict[str, int] = {"sphere": 0, "torus": 1, "plane": 2, "box": 3}
+"""The kind numbers of shaders/exact.frag (SPHERE, TORUS, PLANE, BOX)."""
+SURFACE = (("eye_to_object", "mat4"), ("inverse_projection", "mat4"), ("viewport", "vec4"), ("shape", "vec4"),
+           ("limits", "vec4"))
+"""The std140 members of exact.frag's Surface block."""
+STAGES = {"vertex": "exact.vert", "fragment": "exact.frag"}
+MAX_PROGRAMS = 8
+
+
+def exact_sources(features: Features, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:
+    """The GLSL of the exact-surface program for a feature set, as compiled."""
+    defines = features.defines()
+    out = {}
+    for stage, name in STAGES.items():
+        text, files = compose(shader_dir / name, defines, (shader_dir,))
+        out[stage] = StageSource(stage, strip_inactive(text, defines), files)
+    return out
+
+
+def surface_shape(item: DrawItem) -> np.ndarray:
+    """(kind, size, size, 0) of one object's exact surface, as the Surface block's `shape` holds it."""
+    surface = SURFACES[item.obj.primitive]
+    params = dict(item.obj.params)
+    if surface == "sphere":
+        sizes = (params["radius"], 0.0)
+    elif surface == "torus":
+        sizes = (params["major_radius"], params["minor_radius"])
+    elif surface == "plane":
+        size = params["size"]
+        sizes = (size, size) if isinstance(size, (int, float)) else tuple(size)
+    else:
+        sizes = (params["size"] / 2.0, 0.0)
+    return np.array([SURFACE_KINDS[surface], *sizes, 0.0])
+
+
+def pack_surface(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> bytes:
+    """The Surface block of one object: inverse model-view and projection (float64, then float32), viewport, shape."""
+    cam = frame.scene.camera
+    return _pack(SURFACE, {"eye_to_object": np.linalg.inv(item.modelview),
+                           "inverse_projection": np.linalg.inv(frame.projection),
+                           "viewport": np.array(viewport, float), "shape": surface_shape(item),
+                           "limits": np.array([cam.near, cam.far, 1.0 if item.cull_back else 0.0, 0.0])})
+
+
+class ExactSurfaces:
+    """Draws a frame's exact surfaces into a framebuffer (with a depth attachment) of a live GL context."""
+
+    def __init__(self, ctx: moderngl.Context, shader_dir: Path = SHADER_DIR):
+        self.ctx = ctx
+        self.shader_dir = shader_dir
+        self._programs: OrderedDict[Features, tuple[moderngl.Program, moderngl.VertexArray]] = OrderedDict()
+        self._buffers = {name: ctx.buffer(reserve=size) for name, size in
+                         (("Camera", 64), ("Object", 256), ("Lights", 16), ("Surface", 256))}
+        self._target: tuple | None = None
+
+    def _program(self, features: Features) -> tuple[moderngl.Program, moderngl.VertexArray]:
+        entry = self._programs.get(features)
+        if entry is not None:
+            self._programs.move_to_end(features)
+            return entry
+        prog = compile_program(self.ctx, exact_sources(features, self.shader_dir))
+        for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING),
+                              ("Surface", SURFACE_BINDING)):
+            if name in prog:
+                prog[name].binding = binding
+        entry = (prog, self.ctx.vertex_array(prog, []))
+        self._programs[features] = entry
+        while len(self._programs) > MAX_PROGRAMS:
+            _, (old, vao) = self._programs.popitem(last=False)
+            vao.release()
+            old.release()
+        return entry
+
+    def _write(self, name: str, data: bytes, binding: int) -> None:
+        buf = self._buffers[name]
+        if buf.size < len(data):
+            buf.orphan(len(data))
+        buf.write(data)
+        buf.bind_to_uniform_block(binding)
+
+    def draw(self, frame: Frame, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
+             clear: bool = True) -> None:
+        """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
+
+        Refuses (LabError naming the object) a frame with an object that has no exact surface."""
+        check_supported(frame.scene)
+        viewport = viewport or (0, 0, *frame.size)
+        fbo.use()
+        fbo.viewport = viewport
+        if clear:
+            fbo.scissor = viewport
+            fbo.clear(*frame.scene.render.background, 1.0, depth=1.0)
+            fbo.scissor = None
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self.ctx.depth_func = "<"
+        _, vao = self._program(mode_features(frame.mode, frame.features))
+        self._write("Camera", pack_camera(frame.projection), CAMERA_BINDING)
+        self._write("Lights", pack_lights(frame), LIGHTS_BINDING)
+        for item in frame.items:
+            self._write("Object", pack_object(item), OBJECT_BINDING)
+            self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)
+            vao.render(moderngl.TRIANGLES, vertices=3)
+
+    def render(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+        """float32 (H, W, 3) radiance of the exact surfaces (background filled in) and the coverage mask, drawn
+        into this object's own float32 target (kept while the size stays)."""
+        from ..compare import SENTINEL
+
+        if self._target is None or self._target[0] != frame.size:
+            self._release_target()
+            parts = (self.ctx.renderbuffer(frame.size, components=4, dtype="f4"), self.ctx.depth_renderbuffer(frame.size))
+            self._target = (frame.size, self.ctx.framebuffer(color_attachments=[parts[0]], depth_attachment=parts[1]),
+                            parts)
+        size, fbo, _ = self._target
+        probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
+        self.draw(probe, fbo)
+        data = np.empty((size[1], size[0], 4), np.float32)
+        fbo.read_into(data, components=4, dtype="f4")
+        image = data[::-1, :, :3]
+        covered = np.any(image != np.float32(SENTINEL), axis=2)
+        background = np.asarray(frame.scene.render.background, np.float32)
+        return np.where(covered[:, :, None], image, background), covered
+
+    def _release_target(self) -> None:
+        if self._target is not None:
+            _, fbo, parts = self._target
+            fbo.release()
+            for part in parts:
+                part.release()
+            self._target = None
+
+    def release(self) -> None:
+        self._release_target()
+        for prog, vao in self._programs.values():
+            vao.release()
+            prog.release()
+        self._programs.clear()
+        for buf in self._buffers.values():
+            buf.release()
+
+
+def require_exact(frame: Frame) -> None:
+    """A LabError (exit 2 at the CLI) naming the first object without an exact surface."""
+    try:
+        check_supported(frame.scene)
+    except LabError as exc:
+        raise LabError(f"{exc} An error view against 'truth' needs the exact surface of every object; "
+                       "'--error phong' works for any mesh.") from None

@@ -1,0 +1,95 @@
+"""The error map as a picture: |Δ| through a colour scale, silhouette mismatches in their own colours, a colour bar
+labelled in 8-bit levels, and the figures under each map. NaN never reaches the image: pixels without both
+surfaces get a flat colour of their own."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..study.metrics import ErrorFigures
+from . import DEFAULT_SCALE
+from .errormap import ErrorMap
+
+SCALE_ANCHORS = np.array([(13, 8, 135), (126, 3, 168), (204, 71, 120), (248, 149, 64), (240, 249, 33)], float)
+"""The colour scale from 0 to the top, evenly spaced anchors interpolated linearly (matplotlib's 'plasma' samples)."""
+LEVELS = 256
+COLOR_BACKGROUND = (0, 0, 0)
+COLOR_MODE_ONLY = (0, 230, 255)
+"""Pixels the mode covers and the target does not (silhouette mismatch)."""
+COLOR_TARGET_ONLY = (0, 255, 80)
+"""Pixels the target covers and the mode does not (silhouette mismatch)."""
+TEXT = (235, 235, 235)
+SHEET = (24, 24, 24)
+BAR_TICKS = 4
+
+
+def colour_scale() -> np.ndarray:
+    """uint8 (LEVELS, 3): the colour of |Δ| = scale·i/(LEVELS − 1)."""
+    x = np.linspace(0.0, len(SCALE_ANCHORS) - 1, LEVELS)
+    return np.stack([np.interp(x, np.arange(len(SCALE_ANCHORS)), SCALE_ANCHORS[:, c]) for c in range(3)],
+                    axis=1).round().astype(np.uint8)
+
+
+def heatmap(m: ErrorMap, scale: float = DEFAULT_SCALE) -> np.ndarray:
+    """uint8 (H, W, 3): |Δ| (max over channels) from 0 to `scale` 8-bit levels through the colour scale."""
+    index = np.rint(np.clip(m.magnitude / scale, 0.0, 1.0) * (LEVELS - 1)).astype(np.intp)
+    out = colour_scale()[index]
+    out[~(m.covered | m.target_covered)] = COLOR_BACKGROUND
+    out[m.mode_only] = COLOR_MODE_ONLY
+    out[m.target_only] = COLOR_TARGET_ONLY
+    return out
+
+
+def figures_text(f: ErrorFigures, rmse: bool = True) -> str:
+    """The figures in words (ASCII: the default font has no Greek or minus sign)."""
+    return ((f"RMSE {f.rmse_8bit:.2f}  " if rmse else "") + f"max {f.max_8bit:.1f}  p99 {f.p99_8bit:.1f}  "
+            f"silhouette mismatch {f.silhouette_mismatch} px")
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:
+        return ImageFont.load_default()
+
+
+def error_sheet(maps: list[ErrorMap], titles: list[str], scale: float = DEFAULT_SCALE, gap: int = 4) -> np.ndarray:
+    """uint8 sheet: the heatmaps side by side, each titled with its RMSE and figures, above one colour bar."""
+    from PIL import Image, ImageDraw
+
+    h, w = maps[0].difference.shape[:2]
+    size = max(11, min(18, w // 32))
+    line = size + 4
+    bar_h = max(10, size)
+    width = len(maps) * w + (len(maps) - 1) * gap
+    height = h + 2 * line + 6 + bar_h + 2 * line + 6
+    sheet = Image.new("RGB", (width, height), SHEET)
+    draw = ImageDraw.Draw(sheet)
+    font = _font(size)
+    for i, (m, title) in enumerate(zip(maps, titles)):
+        x = i * (w + gap)
+        sheet.paste(Image.fromarray(heatmap(m, scale), "RGB"), (x, 0))
+        draw.text((x + 4, h + 2), f"{title}: RMSE {m.figures.rmse_8bit:.2f}", fill=TEXT, font=font)
+        draw.text((x + 4, h + 2 + line), figures_text(m.figures, rmse=False), fill=TEXT, font=font)
+    top = h + 2 * line + 6
+    bar_w = min(width - 8, max(160, width // 2))
+    levels = colour_scale()[np.linspace(0, LEVELS - 1, bar_w).round().astype(np.intp)]
+    sheet.paste(Image.fromarray(np.repeat(levels[None], bar_h, axis=0), "RGB"), (4, top))
+    for k in range(BAR_TICKS + 1):
+        x = 4 + round(k * (bar_w - 1) / BAR_TICKS)
+        draw.line([(x, top + bar_h), (x, top + bar_h + 3)], fill=TEXT)
+        label = f"{scale * k / BAR_TICKS:g}"
+        tw = draw.textlength(label, font=font)
+        draw.text((min(max(x - tw / 2, 0), width - tw), top + bar_h + 4), label, fill=TEXT, font=font)
+    caption = f"|error| in 8-bit levels (largest of R, G, B; {scale:g} and over saturate)"
+    draw.text((4, top + bar_h + 4 + line), caption, fill=TEXT, font=font)
+    x = 8 + bar_w + 12
+    for colour, words in ((COLOR_MODE_ONLY, "mode only"), (COLOR_TARGET_ONLY, "target only")):
+        if x + bar_h + 8 + draw.textlength(words, font=font) > width:
+            break
+        draw.rectangle([x, top, x + bar_h, top + bar_h], fill=colour)
+        draw.text((x + bar_h + 4, top), words, fill=TEXT, font=font)
+        x += bar_h + 16 + round(draw.textlength(words, font=font))
+    return np.asarray(sheet)
