@@ -100,3 +100,15 @@ def test_back_faces_and_two_sided(exact, egl_renderer):
     scene = _scene([{"primitive": "icosphere", "radius": 2.0}], LIGHTS["point"], camera=inside,
                    render={"two_sided": True})
     _check(exact, egl_renderer, scene)
+
+
+def test_inside_a_closed_surface_one_sided_shows_nothing(exact, egl_renderer):
+    """One-sided, a closed mesh is drawn with back faces culled: from inside the sphere or the cube nothing shows."""
+    inside = {"position": [0.1, 0.0, 0.0], "target": [0.0, 0.0, -1.0], "fov_y": 60.0, "near": 0.01}
+    for obj in ({"primitive": "icosphere", "radius": 2.0}, {"primitive": "cube", "size": 3.0}):
+        frame = prepare(_scene([obj], LIGHTS["point"], camera=inside))
+        assert frame.items[0].cull_back
+        egl_renderer.make_current()
+        _, covered = exact.render(frame)
+        _, truth_covered, _ = exact_bound(frame)
+        assert not covered.any() and not truth_covered.any()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..compare import COLOR_GPU_ONLY
 from ..study.metrics import ErrorFigures
 from . import DEFAULT_SCALE
 from .errormap import ErrorMap
@@ -14,8 +15,8 @@ SCALE_ANCHORS = np.array([(13, 8, 135), (126, 3, 168), (204, 71, 120), (248, 149
 """The colour scale from 0 to the top, evenly spaced anchors interpolated linearly (matplotlib's 'plasma' samples)."""
 LEVELS = 256
 COLOR_BACKGROUND = (0, 0, 0)
-COLOR_MODE_ONLY = (0, 230, 255)
-"""Pixels the mode covers and the target does not (silhouette mismatch)."""
+COLOR_MODE_ONLY = COLOR_GPU_ONLY
+"""Pixels the mode covers and the target does not (silhouette mismatch): the cyan `compare` uses for the GPU's."""
 COLOR_TARGET_ONLY = (0, 255, 80)
 """Pixels the target covers and the mode does not (silhouette mismatch)."""
 TEXT = (235, 235, 235)
