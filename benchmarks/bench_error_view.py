@@ -2,11 +2,13 @@
 
     .venv/bin/python benchmarks/bench_error_view.py [--repeats N] [--size WxH] [--backend egl|osmesa]
 
-One error-view frame is what the window would do each frame: draw the mode, draw the exact surfaces on the
-GPU (shaders/exact.frag), read both back, take the signed difference and its figures (study.metrics) and
-colour the heatmap. The plain Phong frame (draw plus read-back) is timed in the same run, alternating with it,
-so both see the same machine. Prints the medians, their ratio, the frame rate, and the load average. The
-issue's target is ≥ 30 fps for the error view.
+One error-view frame is what the window does each frame (`errorview.live.LiveErrorView`): draw the mode and
+the exact surfaces (shaders/exact.frag) into float32 textures, turn them into the heatmap and per-pixel figures
+on the GPU (shaders/error_map.frag), add up RMSE / max / silhouette mismatch and read the heatmap back (a window
+would draw it instead). The plain Phong frame (draw plus float32 read-back) is timed in the same run,
+alternating with it, so both see the same machine. `--numpy` times the headless path instead (both images read
+back, difference, full figures and heatmap in NumPy). Prints the medians, their ratio, the frame rate and the
+load average. The issue's target is ≥ 30 fps for the error view.
 """
 
 from __future__ import annotations
@@ -29,13 +31,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", default="640x480")
     parser.add_argument("--mode", default="gouraud", choices=("flat", "gouraud", "phong"))
     parser.add_argument("--backend", default="auto", choices=("auto", "egl", "osmesa"))
+    parser.add_argument("--numpy", action="store_true", help="time the NumPy error map instead of the GPU one")
     args = parser.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     from shading_lab.commands.common import parse_size
-    from shading_lab.compare import gpu_pass
     from shading_lab.errorview.errormap import error_map
-    from shading_lab.errorview.exact import ExactSurfaces
     from shading_lab.errorview.heatmap import heatmap
+    from shading_lab.errorview.live import LiveErrorView
     from shading_lab.frame import prepare
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.scene import load_scene
@@ -46,13 +48,19 @@ def main(argv: list[str] | None = None) -> int:
     frame = prepare(scene, mode=args.mode, size=size)
     phong = prepare(scene, mode="phong", size=size)
     with Renderer(backend=args.backend) as renderer:
-        exact = ExactSurfaces(renderer.ctx)
+        live = LiveErrorView(renderer)
 
         def error_view() -> None:
-            heatmap(error_map(renderer, frame, "truth", exact=exact))
+            if args.numpy:
+                heatmap(error_map(renderer, frame, "truth", exact=live.exact))
+            else:
+                live.draw(frame)
+                live.figures()
+                live.read_heatmap()
 
         def plain() -> None:
-            gpu_pass(renderer, phong)
+            renderer.draw(phong)
+            renderer.read()
 
         for run in (error_view, plain):
             run()
@@ -63,8 +71,9 @@ def main(argv: list[str] | None = None) -> int:
                 run()
                 times[name].append(time.perf_counter() - start)
         print(f"scene {SCENE.name} (icosphere, {subdivisions} subdivisions), {size[0]}x{size[1]}, "
-              f"{args.mode} against the exact surface, on {renderer.renderer_string}")
-        exact.release()
+              f"{args.mode} against the exact surface ({'NumPy' if args.numpy else 'GPU'} map), "
+              f"on {renderer.renderer_string}")
+        live.release()
     median = {k: statistics.median(v) * 1e3 for k, v in times.items()}
     for name, ms in median.items():
         print(f"  {name:<11} median {ms:7.2f} ms over {args.repeats} frames ({1e3 / ms:5.1f} fps)")

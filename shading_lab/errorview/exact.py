@@ -31,7 +31,7 @@ SURFACE_KINDS: dict[str, int] = {"sphere": 0, "torus": 1, "plane": 2, "box": 3}
 SURFACE = (("eye_to_object", "mat4"), ("inverse_projection", "mat4"), ("viewport", "vec4"), ("shape", "vec4"),
            ("limits", "vec4"))
 """The std140 members of exact.frag's Surface block."""
-STAGES = {"vertex": "exact.vert", "fragment": "exact.frag"}
+STAGES = {"vertex": "fullscreen.vert", "fragment": "exact.frag"}
 MAX_PROGRAMS = 8
 
 

@@ -1,0 +1,66 @@
+"""The live error view (everything on the GPU) against the headless error map of the same images."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import make_scene
+from shading_lab.errorview.errormap import error_map
+from shading_lab.errorview.heatmap import heatmap
+from shading_lab.errorview.live import LiveErrorView
+from shading_lab.frame import prepare
+
+MATERIAL = {"ka": [0.2, 0.25, 0.6], "kd": [0.25, 0.35, 0.85], "ks": [0.6, 0.6, 0.6], "shininess": 40.0}
+LIGHTS = [{"type": "directional", "direction": [-0.5, -0.6, -0.7], "color": [1.0, 0.95, 0.9]},
+          {"type": "point", "position": [0.4, 1.5, 0.8], "color": [0.8, 0.8, 0.8]}]
+
+
+def _scene(obj: dict, size=(120, 90), render: dict | None = None):
+    return make_scene({"render": {"size": list(size), "background": [0.05, 0.05, 0.05], **(render or {})},
+                       "camera": {"position": [0.0, 0.6, 4.0], "target": [0.0, 0.0, 0.0], "fov_y": 40.0},
+                       "ambient": {"color": [0.25, 0.25, 0.28]}, "lights": LIGHTS,
+                       "objects": [{**obj, "material": MATERIAL}]})
+
+
+@pytest.fixture(scope="module")
+def live(egl_renderer):
+    view = LiveErrorView(egl_renderer)
+    yield view
+    view.release()
+
+
+@pytest.mark.parametrize("obj, mode, target, render", [
+    ({"primitive": "icosphere", "subdivisions": 2}, "gouraud", "truth", None),
+    ({"primitive": "torus"}, "flat", "truth", {"size": [100, 70]}),
+    ({"primitive": "icosphere", "subdivisions": 1}, "gouraud", "truth", {"gamma": 2.2}),
+    ({"primitive": "teapot", "subdivisions": 3}, "gouraud", "phong", None),
+])
+def test_live_map_matches_the_headless_map(egl_renderer, live, obj, mode, target, render):
+    scene = _scene(obj, render=render)
+    frame = prepare(scene, mode=mode)
+    live.draw(frame, target, scale=24.0)
+    figures = live.figures()
+    picture = live.read_heatmap()
+    headless = error_map(egl_renderer, frame, target, exact=live.exact if target == "truth" else None)
+    expected = headless.figures
+    assert figures.compared_pixels == expected.compared_pixels > 1000
+    assert figures.silhouette_mismatch == expected.silhouette_mismatch
+    assert figures.rmse_8bit == pytest.approx(expected.rmse_8bit, rel=1e-4, abs=1e-4)
+    assert figures.max_8bit == pytest.approx(expected.max_8bit, abs=1e-3)
+    assert expected.max_8bit > 1.0
+    delta = np.abs(picture.astype(np.int16) - heatmap(headless, scale=24.0)).max()
+    assert delta <= 2, f"live heatmap differs from the headless one by {delta}/255"
+
+
+def test_live_truth_is_the_float64_truth_within_half_a_level(egl_renderer, live):
+    frame = prepare(_scene({"primitive": "icosphere", "subdivisions": 3}), mode="phong")
+    live.draw(frame, "truth")
+    figures = live.figures()
+    exact64 = error_map(egl_renderer, frame, "truth").figures
+    assert abs(figures.rmse_8bit - exact64.rmse_8bit) <= 0.5 and abs(figures.max_8bit - exact64.max_8bit) <= 0.5
+
+
+def test_live_refuses_the_reference(live):
+    with pytest.raises(ValueError, match="live error view"):
+        live.draw(prepare(_scene({"primitive": "icosphere"})), "reference")
