@@ -64,3 +64,10 @@ def test_live_truth_is_the_float64_truth_within_half_a_level(egl_renderer, live)
 def test_live_refuses_the_reference(live):
     with pytest.raises(ValueError, match="live error view"):
         live.draw(prepare(_scene({"primitive": "icosphere"})), "reference")
+
+
+def test_error_view_block_layout_matches_the_compiled_program(live):
+    from shading_lab.errorview.live import ERROR_VIEW
+    from shading_lab.gpu.blocks import layout
+
+    assert live.program["ErrorView"].size == layout(ERROR_VIEW)[1]
