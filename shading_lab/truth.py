@@ -61,7 +61,8 @@ def check_supported(scene: Scene) -> None:
     for i, obj in enumerate(scene.objects):
         if obj.primitive not in SURFACES:
             what = f"the mesh file {obj.mesh}" if obj.mesh else f"a '{obj.primitive}'"
-            raise LabError(f"{scene.path or 'scene'}: objects[{i}] is {what}; the analytic ground truth knows only "
+            named = f" ('{obj.name}')" if obj.name else ""
+            raise LabError(f"{scene.path or 'scene'}: objects[{i}]{named} is {what}; the analytic ground truth knows only "
                            f"the exact {', '.join(sorted(set(SURFACES.values())))} "
                            f"(primitives {', '.join(SURFACES)}).")
 

@@ -185,14 +185,16 @@ def test_cli_writes_the_heatmap_and_the_signed_npy(tmp_path):
 def test_cli_error_scale_must_be_positive(tmp_path):
     scene = _write_scene(tmp_path, SPHERE)
     done = _cli("render", str(scene), "--error", "truth", "--error-scale", "0", "-o", str(tmp_path / "x.png"), cwd=ROOT)
-    assert done.returncode == 2 and "positive number of 8-bit levels" in done.stderr
+    assert done.returncode == 2 and "positive number of 8-bit levels" in " ".join(done.stderr.split())
 
 
 def test_cli_truth_of_an_object_without_exact_surface_names_it(tmp_path):
-    scene = _write_scene(tmp_path, {"primitive": "teapot", "subdivisions": 2})
+    scene = _write_scene(tmp_path, {"primitive": "teapot", "subdivisions": 2, "name": "pot"})
     done = _cli("render", str(scene), "--error", "truth", "-o", str(tmp_path / "x.png"), cwd=ROOT)
     assert done.returncode == 2
-    assert "objects[0] is a 'teapot'" in done.stderr and "Traceback" not in done.stderr
-    assert "--error phong" in done.stderr and not (tmp_path / "x.png").exists()
+    message = " ".join(done.stderr.split())
+    assert "objects[0] ('pot') is a 'teapot'" in message and "Traceback" not in message
+    assert len(done.stderr.strip().split("\n\n")) == 1
+    assert "--error phong" in message and not (tmp_path / "x.png").exists()
     done = _cli("render", str(scene), "--error", "phong", "--mode", "flat", "-o", str(tmp_path / "x.png"), cwd=ROOT)
     assert done.returncode == 0, done.stderr
