@@ -20,7 +20,8 @@ layout(location = 0) out vec4 heatmap;
 layout(location = 1) out vec4 figures;  // x: sum over R, G, B of d^2, y: max |d|, z: 1 where both cover, w: 1 where one does
 
 vec3 displayed(vec3 radiance) {
-    return pow(clamp(radiance, 0.0, 1.0), vec3(settings.y));
+    vec3 clamped = clamp(radiance, 0.0, 1.0);
+    return settings.y == 1.0 ? clamped : pow(clamped, vec3(settings.y));
 }
 
 void main() {

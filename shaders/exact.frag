@@ -3,7 +3,8 @@
 // hit with shade() at the exact point and normal. The float64 twin is shading_lab/truth.py.
 #include "lighting.glsl"
 
-// Surface kinds; their numbers are mirrored in shading_lab/errorview/exact.py (SURFACE_KINDS).
+// Surface kinds; their numbers are mirrored in shading_lab/errorview/exact.py (SURFACE_KINDS), which compiles one
+// program per kind with SURFACE_KIND defined, so the compiler drops the other kinds' code.
 const int SPHERE = 0;           // shape.y: radius
 const int TORUS = 1;            // shape.y: major radius R, shape.z: tube radius r, around the object's Y axis
 const int PLANE = 2;            // shape.y, shape.z: width along X and depth along Z of the rectangle y = 0
@@ -20,7 +21,7 @@ layout(std140) uniform Surface {
     mat4 eye_to_object;         // inverse of the model-view
     mat4 inverse_projection;
     vec4 viewport;              // x, y, width, height in pixels
-    vec4 shape;                 // x: kind, y, z: sizes (see the kinds above)
+    vec4 shape;                 // x: kind (SURFACE_KIND), y, z: sizes (see the kinds above)
     vec4 limits;                // x: near, y: far (ray parameters, the eye-space depth), z: 1 where back faces are culled
 };
 
@@ -164,7 +165,7 @@ bool hit_torus(vec3 o, vec3 d, float R, float r, out float t, out vec3 n) {
 }
 
 bool hit_surface(vec3 o, vec3 d, out float t, out vec3 n) {
-    int kind = int(shape.x);
+    const int kind = SURFACE_KIND;
     if (kind == SPHERE) {
         return hit_sphere(o, d, shape.y, t, n);
     }

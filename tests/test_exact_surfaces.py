@@ -120,5 +120,29 @@ def test_surface_block_layout_matches_the_compiled_program(exact, egl_renderer):
     from shading_lab.gpu.blocks import layout
 
     egl_renderer.make_current()
-    prog, _ = exact._program(Features(num_dir=1, num_point=1, num_spot=1))
+    prog, _ = exact._program(Features(num_dir=1, num_point=1, num_spot=1), "torus")
     assert prog["Surface"].size == layout(SURFACE)[1]
+
+
+@pytest.mark.parametrize("obj", OBJECTS)
+def test_scissor_rectangle_holds_the_whole_surface(obj):
+    """Each object's full-screen triangle is scissored to a rectangle: it must hold every pixel the truth covers."""
+    from shading_lab.errorview.exact import screen_rectangle
+    from shading_lab.truth import render_truth
+
+    frame = prepare(_scene([OBJECTS[obj]], LIGHTS["directional"], CAMERAS.get(obj, CAMERA)))
+    x, y, w, h = screen_rectangle(frame, frame.items[0], (0, 0, *frame.size))
+    covered = render_truth(frame).covered[::-1]
+    inside = np.zeros_like(covered)
+    inside[y:y + h, x:x + w] = True
+    assert covered.any() and not (covered & ~inside).any()
+    if obj == "uv_sphere_far":
+        assert w * h < covered.size / 2
+
+
+def test_scissor_rectangle_is_the_viewport_when_the_bound_reaches_the_near_plane():
+    from shading_lab.errorview.exact import screen_rectangle
+
+    inside = {"position": [0.0, 0.0, 0.0], "target": [0.0, 0.0, -1.0], "fov_y": 60.0, "near": 0.01}
+    frame = prepare(_scene([{"primitive": "icosphere"}], LIGHTS["point"], camera=inside))
+    assert screen_rectangle(frame, frame.items[0], (2, 3, 50, 40)) == (2, 3, 50, 40)

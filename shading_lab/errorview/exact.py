@@ -32,17 +32,47 @@ SURFACE = (("eye_to_object", "mat4"), ("inverse_projection", "mat4"), ("viewport
            ("limits", "vec4"))
 """The std140 members of exact.frag's Surface block."""
 STAGES = {"vertex": "fullscreen.vert", "fragment": "exact.frag"}
-MAX_PROGRAMS = 8
+MAX_PROGRAMS = 16
+BOUND_MARGIN = 1e-3
+"""Relative slack on an object's bounding sphere when scissoring: far above float32 rounding of the ray cast."""
 
 
-def exact_sources(features: Features, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:
-    """The GLSL of the exact-surface program for a feature set, as compiled."""
+def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:
+    """The GLSL of the exact-surface program for a feature set and one kind of surface, as compiled.
+
+    SURFACE_KIND is defined beside the feature defines (right after #version, before the first #line, so
+    compiler messages still map to file:line); it is no feature, so `compose` is not asked to check it."""
     defines = features.defines()
     out = {}
     for stage, name in STAGES.items():
         text, files = compose(shader_dir / name, defines, (shader_dir,))
+        version, rest = text.split("\n", 1)
+        text = f"{version}\n#define SURFACE_KIND {SURFACE_KINDS[surface]}\n{rest}"
         out[stage] = StageSource(stage, strip_inactive(text, defines), files)
     return out
+
+
+def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+    """A pixel rectangle (x, y, w, h) inside `viewport` that holds every pixel the object's exact surface can cover:
+    the projection of an eye-space box around its bounding sphere (the whole viewport when that reaches the near
+    plane). The full-screen triangle is scissored to it, so pixels far from the object cast no ray."""
+    shape = surface_shape(item)
+    kind = {v: k for k, v in SURFACE_KINDS.items()}[int(shape[0])]
+    radius = {"sphere": shape[1], "torus": shape[1] + shape[2], "plane": float(np.hypot(shape[1], shape[2])) / 2.0,
+              "box": shape[1] * np.sqrt(3.0)}[kind]
+    centre = item.modelview[:3, 3]
+    reach = radius * float(np.linalg.norm(item.modelview[:3, :3], 2)) * (1.0 + BOUND_MARGIN)
+    if centre[2] + reach >= -frame.scene.camera.near:
+        return viewport
+    corners = np.array([[centre[0] + sx * reach, centre[1] + sy * reach, centre[2] + sz * reach, 1.0]
+                        for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    clip = corners @ frame.projection.T
+    ndc = clip[:, :2] / clip[:, 3:4]
+    x, y, w, h = viewport
+    lo = np.floor((ndc.min(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) - 1
+    hi = np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) + 1
+    lo, hi = np.clip(lo, 0, (w, h)), np.clip(hi, 0, (w, h))
+    return (x + int(lo[0]), y + int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1]))
 
 
 def surface_shape(item: DrawItem) -> np.ndarray:
@@ -76,23 +106,25 @@ class ExactSurfaces:
     def __init__(self, ctx: moderngl.Context, shader_dir: Path = SHADER_DIR):
         self.ctx = ctx
         self.shader_dir = shader_dir
-        self._programs: OrderedDict[Features, tuple[moderngl.Program, moderngl.VertexArray]] = OrderedDict()
+        self._programs: OrderedDict[tuple[Features, str], tuple[moderngl.Program, moderngl.VertexArray]] = \
+            OrderedDict()
         self._buffers = {name: ctx.buffer(reserve=size) for name, size in
                          (("Camera", 64), ("Object", 256), ("Lights", 16), ("Surface", 256))}
         self._target: tuple | None = None
 
-    def _program(self, features: Features) -> tuple[moderngl.Program, moderngl.VertexArray]:
-        entry = self._programs.get(features)
+    def _program(self, features: Features, surface: str) -> tuple[moderngl.Program, moderngl.VertexArray]:
+        key = (features, surface)
+        entry = self._programs.get(key)
         if entry is not None:
-            self._programs.move_to_end(features)
+            self._programs.move_to_end(key)
             return entry
-        prog = compile_program(self.ctx, exact_sources(features, self.shader_dir))
+        prog = compile_program(self.ctx, exact_sources(features, surface, self.shader_dir))
         for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING),
                               ("Surface", SURFACE_BINDING)):
             if name in prog:
                 prog[name].binding = binding
         entry = (prog, self.ctx.vertex_array(prog, []))
-        self._programs[features] = entry
+        self._programs[key] = entry
         while len(self._programs) > MAX_PROGRAMS:
             _, (old, vao) = self._programs.popitem(last=False)
             vao.release()
@@ -122,13 +154,16 @@ class ExactSurfaces:
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = "<"
-        _, vao = self._program(mode_features(frame.mode, frame.features))
+        features = mode_features(frame.mode, frame.features)
         self._write("Camera", pack_camera(frame.projection), CAMERA_BINDING)
         self._write("Lights", pack_lights(frame), LIGHTS_BINDING)
         for item in frame.items:
+            _, vao = self._program(features, SURFACES[item.obj.primitive])
             self._write("Object", pack_object(item), OBJECT_BINDING)
             self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)
+            fbo.scissor = screen_rectangle(frame, item, viewport)
             vao.render(moderngl.TRIANGLES, vertices=3)
+        fbo.scissor = None
 
     def render(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
         """float32 (H, W, 3) radiance of the exact surfaces (background filled in) and the coverage mask, drawn
