@@ -9,7 +9,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import LabError
-from ..scene import MODES, Scene
+from ..modes import names as mode_names
+from ..scene import Scene
 from . import DEFAULT_SCALE, TARGETS
 
 
@@ -35,7 +36,7 @@ def add_error_arguments(p: argparse.ArgumentParser) -> None:
 def error_modes(mode: object, scene: Scene) -> list[str]:
     """The modes asked for: 'all', one name, a comma-separated list or a list of names, else the scene's mode."""
     if mode == "all":
-        return list(MODES)
+        return list(mode_names())
     if isinstance(mode, (list, tuple)):
         return list(mode)
     if isinstance(mode, str):
@@ -43,30 +44,35 @@ def error_modes(mode: object, scene: Scene) -> list[str]:
     return [scene.render.mode]
 
 
-def run_error(args: argparse.Namespace, scene: Scene) -> int:
-    """Render each mode and its target, print the figures, write the heatmap sheet or the signed differences."""
+def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = None) -> int:
+    """Render each mode and its target, print the figures, write the heatmap sheet or the signed differences.
+
+    `shader_dir` (render's --shaders) holds the modes' GLSL; the truth and the reference need none."""
     import numpy as np
 
     from ..frame import prepare
     from ..gpu.renderer import Renderer
     from ..image import save_npy, save_png
+    from ..commands.common import mode_label
     from .errormap import error_map
     from .heatmap import error_sheet, figures_text
 
     out: Path = args.output
     modes = error_modes(args.mode, scene)
-    unknown = [m for m in modes if m not in MODES]
+    unknown = [m for m in modes if m not in mode_names()]
     if unknown:
-        raise LabError(f"--mode {args.mode}: {', '.join(unknown)} is no mode; one of {', '.join(MODES)} was expected.")
+        raise LabError(f"--mode {args.mode}: {', '.join(unknown)} is no mode; one of {', '.join(mode_names())} "
+                       "was expected.")
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
-    with Renderer(backend=args.backend) as renderer:
+    options = {"shader_dir": shader_dir} if shader_dir is not None else {}
+    with Renderer(backend=args.backend, **options) as renderer:
         maps = [error_map(renderer, frame, args.error) for frame in frames]
     for m in maps:
         print(f"{m.mode} vs {m.target}: {figures_text(m.figures)} over {m.figures.compared_pixels} px (8-bit levels)")
     if out.suffix.lower() == ".npy":
         save_npy(out, np.concatenate([m.difference for m in maps], axis=1))
     else:
-        titles = [f"{m.mode.capitalize()} vs {m.target}" for m in maps]
+        titles = [f"{mode_label(m.mode)} vs {m.target}" for m in maps]
         save_png(out, error_sheet(maps, titles, args.error_scale))
     print(f"wrote {out}")
     return 0
