@@ -3,7 +3,7 @@
 The float32 twin of `truth.py` (which stays the float64 check): same rays (pixel centres, the plane z = −1 in eye
 space), same roots (first visible hit between near and far, back faces culled as the mesh is), same `shade()`.
 Each object is one full-screen draw that writes its depth, so several objects occlude each other as meshes do.
-The program is composed like the modes' programs (`shader_source.compose` + `strip_inactive`, the scene's feature
+The program is composed like the modes' programs (`shader_source.compose`, the scene's feature
 defines) and kept per feature set here, beside the renderer's own cache.
 """
 
@@ -22,7 +22,7 @@ from ..frame import DrawItem, Frame
 from ..gpu.blocks import _pack, pack_camera, pack_lights, pack_object
 from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, compile_program
 from ..paths import SHADER_DIR
-from ..shader_source import StageSource, compose, mode_features, strip_inactive
+from ..shader_source import StageSource, compose, mode_features
 from ..truth import SURFACES, check_supported
 
 SURFACE_BINDING = 3
@@ -48,7 +48,7 @@ def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DI
         text, files = compose(shader_dir / name, defines, (shader_dir,))
         version, rest = text.split("\n", 1)
         text = f"{version}\n#define SURFACE_KIND {SURFACE_KINDS[surface]}\n{rest}"
-        out[stage] = StageSource(stage, strip_inactive(text, defines), files)
+        out[stage] = StageSource(stage, text, files)
     return out
 
 
