@@ -18,11 +18,10 @@ import dataclasses
 import numpy as np
 
 from ..frame import Frame
-from ..study.stability import EPS_INPUT, EPS_S, TAU, _only_specular, perturbed, specular_exponent
+from ..numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed, specular_exponent,
+                        specular_only)
 from ..truth import render_truth
 from .errormap import truth_frame
-
-NUDGES = 6
 
 
 def _moved(frame: Frame, k: int) -> Frame:
@@ -43,10 +42,10 @@ def exact_bound(frame: Frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     truth = render_truth(frame)
     R = truth.radiance
     p = specular_exponent(frame)
-    lobe = np.expm1(min(p * EPS_S, 700.0)) if p > 0 else 0.0
-    bound = TAU * (1.0 + np.abs(R)) + render_truth(_only_specular(frame)).radiance * lobe
+    lobe = np.expm1(min(p * EPS_S, MAX_EXPONENT_OF_E)) if p > 0 else 0.0
+    bound = TAU * (1.0 + np.abs(R)) + render_truth(specular_only(frame)).radiance * lobe
     spread = np.zeros_like(R)
-    for k in range(NUDGES):
+    for k in range(CONDITIONING_NUDGES):
         moved = render_truth(_moved(frame, k))
         spread = np.maximum(spread, np.where(moved.covered[..., None], np.abs(moved.radiance - R), np.inf))
     bound = bound + np.where(truth.covered[..., None], spread, 0.0)

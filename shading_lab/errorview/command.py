@@ -8,8 +8,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..errors import LabError
-from ..modes import names as mode_names
 from ..scene import Scene
 from . import DEFAULT_SCALE, TARGETS
 
@@ -33,17 +31,6 @@ def add_error_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"|Δ| in 8-bit levels at the top of the heatmap's colour bar (default {DEFAULT_SCALE:g})")
 
 
-def error_modes(mode: object, scene: Scene) -> list[str]:
-    """The modes asked for: 'all', one name, a comma-separated list or a list of names, else the scene's mode."""
-    if mode == "all":
-        return list(mode_names())
-    if isinstance(mode, (list, tuple)):
-        return list(mode)
-    if isinstance(mode, str):
-        return [m.strip() for m in mode.split(",")]
-    return [scene.render.mode]
-
-
 def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = None) -> int:
     """Render each mode and its target, print the figures, write the heatmap sheet or the signed differences.
 
@@ -53,16 +40,12 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     from ..frame import prepare
     from ..gpu.renderer import Renderer
     from ..image import save_npy, save_png
-    from ..commands.common import mode_label
+    from ..commands.common import mode_label, modes_of
     from .errormap import error_map
     from .heatmap import error_sheet, figures_text
 
     out: Path = args.output
-    modes = error_modes(args.mode, scene)
-    unknown = [m for m in modes if m not in mode_names()]
-    if unknown:
-        raise LabError(f"--mode {args.mode}: {', '.join(unknown)} is no mode; one of {', '.join(mode_names())} "
-                       "was expected.")
+    modes = modes_of(args, scene)
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
     options = {"shader_dir": shader_dir} if shader_dir is not None else {}
     with Renderer(backend=args.backend, **options) as renderer:
