@@ -86,6 +86,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _run_error_vs_time(args: argparse.Namespace) -> int:
+    from ..progress import Progress
     from ..study import error_vs_time as ev
     from ..study.scenes import resolve_scene
 
@@ -96,7 +97,10 @@ def _run_error_vs_time(args: argparse.Namespace) -> int:
     if args.size:
         changes["size"] = args.size
     config = ev.quick_config(scenes, **changes) if args.quick else ev.full_config(scenes, **changes)
-    ev.main(config, args.out, plot=not args.no_plot)
+    result = ev.run_sweep(config, Progress(ev.point_count(config), "error-vs-time"))
+    for path in ev.write_outputs(result, args.out, plot=not args.no_plot):
+        print(f"wrote {path}")
+    print(ev.summary(result))
     return 0
 
 

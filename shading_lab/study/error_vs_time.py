@@ -18,7 +18,6 @@ import json
 import math
 import os
 import platform
-import sys
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -437,12 +436,3 @@ def summary(result: SweepResult) -> str:
     lines += findings(result.rows)
     return "\n".join(lines)
 
-
-def main(config: SweepConfig, out_dir: Path, plot: bool = True) -> SweepResult:
-    """Run the sweep with a progress bar on stderr, write its files and print the summary."""
-    result = run_sweep(config, Progress(point_count(config), "error-vs-time"))
-    for path in write_outputs(result, out_dir, plot):
-        print(f"wrote {path}")
-    print(summary(result))
-    sys.stdout.flush()
-    return result
