@@ -29,7 +29,7 @@ import numpy as np
 from .frame import Frame
 from .image import save_png, to_8bit
 from .modes import mode as mode_entry
-from .study.metrics import ErrorFigures, error_figures
+from .metrics import ErrorFigures, error_figures
 
 if TYPE_CHECKING:
     from .gpu.renderer import Renderer
@@ -96,7 +96,7 @@ class Comparison:
 
     @property
     def figures(self) -> ErrorFigures:
-        """RMSE, max, p99 and silhouette mismatch by the lab's error metric (study.metrics), unrounded, over the
+        """RMSE, max, p99 and silhouette mismatch by the lab's error metric (metrics), unrounded, over the
         common coverage: the numbers `render --error reference` gives for the same frame. The tolerance above is
         held on the rounded 8-bit images of the eroded coverage instead."""
         return error_figures(self.gpu, self.gpu_coverage, self.reference, self.reference_owner >= 0, self.gamma)

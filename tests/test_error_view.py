@@ -18,7 +18,7 @@ from shading_lab.errorview.exact import ExactSurfaces
 from shading_lab.errorview.heatmap import (COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, colour_scale,
                                            heatmap)
 from shading_lab.frame import prepare
-from shading_lab.study.metrics import ErrorFigures
+from shading_lab.metrics import ErrorFigures
 from shading_lab.truth import render_truth
 
 MATERIAL = {"ka": [0.2, 0.25, 0.6], "kd": [0.25, 0.35, 0.85], "ks": [0.6, 0.6, 0.6], "shininess": 40.0}

@@ -98,7 +98,7 @@ _LOADED = ("import sys; from shading_lab.cli import build_parser; build_parser({
 ALLOWED: dict[str | None, tuple[str, ...]] = {
     None: (),
     "view": ("shading_lab.window", "shading_lab.window.keys"),
-    "bench": ("shading_lab.study", "shading_lab.study.bench", "shading_lab.study.metrics", "shading_lab.study.scenes"),
+    "bench": ("shading_lab.study", "shading_lab.study.bench", "shading_lab.study.scenes"),
     "study": ("shading_lab.study",),
 }
 """Beyond a command's own module, what building its parser may import: `view` lists its keys in its help,

@@ -13,7 +13,7 @@ import pytest
 
 from shading_lab.cli import main
 from shading_lab.study import error_vs_time as ev
-from shading_lab.study.metrics import error_figures
+from shading_lab.metrics import error_figures
 from shading_lab.progress import Progress
 from shading_lab.study.scenes import at_level, builtin_scene
 

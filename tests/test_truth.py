@@ -192,7 +192,7 @@ def test_truth_is_deterministic_and_independent_of_tessellation():
 def test_fine_phong_mesh_converges_to_the_truth(egl_renderer):
     """Conventions agree: a fine icosphere in Phong mode lies within a fraction of an 8-bit step of the truth."""
     from shading_lab.study.error_vs_time import SENTINEL
-    from shading_lab.study.metrics import error_figures
+    from shading_lab.metrics import error_figures
 
     lights = [{"type": "directional", "direction": [-0.5, -0.6, -0.7], "color": list(I)},
               {"type": "point", "position": [2.0, 1.5, 2.5], "color": [0.5, 0.5, 0.5]}]

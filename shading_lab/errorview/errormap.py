@@ -3,7 +3,7 @@
 Targets: `truth` (the exact surface the mesh approximates, shaded with the same lighting at the exact hit and
 normal), `phong` (per-pixel Phong on the same mesh: the interpolation error of flat and Gouraud) and `reference`
 (the float64 NumPy reference of the same mode: float32 against float64). The difference and its figures come from
-`study.metrics` (`signed_difference_8bit`, `error_figures`), the code the error-vs-time study measures with, so
+`metrics` (`signed_difference_8bit`, `error_figures`), the code the error-vs-time study measures with, so
 for the same frame the numbers agree exactly.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 from ..compare import gpu_pass
 from ..frame import Frame
 from ..shader_source import mode_features
-from ..study.metrics import ErrorFigures, error_figures, signed_difference_8bit
+from ..metrics import ErrorFigures, error_figures, signed_difference_8bit
 from . import TARGETS
 
 if TYPE_CHECKING:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..compare import COLOR_GPU_ONLY
-from ..study.metrics import ErrorFigures
+from ..metrics import ErrorFigures
 from . import DEFAULT_SCALE
 from .errormap import ErrorMap
 

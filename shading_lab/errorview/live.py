@@ -4,7 +4,7 @@ Per frame: the mode and the target (the exact surfaces of shaders/exact.frag, or
 float32 textures on the sentinel clear value, and shaders/error_map.frag turns each pixel into its heatmap colour
 and its share of the figures. Only the heatmap (RGBA8, or nothing when the caller draws the texture itself) and
 one float32 image of per-pixel sums come back, so NumPy adds up RMSE, max and the silhouette mismatch without a
-gather or a sort. The per-pixel definition is `study.metrics.signed_difference_8bit`'s, evaluated in float32
+gather or a sort. The per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
 (tests hold the two to each other); the headless command and the study use `errormap`, float64 throughout.
 """
 

@@ -26,7 +26,7 @@ from ..frame import prepare
 from ..modes import names as mode_names
 from ..paths import DEFAULT_SCENE, SHADER_DIR
 from ..scene import Scene
-from .metrics import Timing, displayed
+from ..metrics import Timing, displayed
 from .scenes import builtin_scene
 
 TARGET_RATIO = 1.15

@@ -33,7 +33,7 @@ from ..paths import SHADER_DIR
 from ..reference.render import render_frame
 from ..scene import Scene
 from ..truth import check_supported, render_truth
-from .metrics import Timing, displayed, error_figures, time_frames
+from ..metrics import Timing, displayed, error_figures, mean_square, time_frames
 from ..progress import Progress
 from .scenes import SCENE_SETS, at_level, builtin_scene, level_label, levels_of
 
@@ -148,7 +148,7 @@ def _reference_figures(frame: Frame, image: np.ndarray, covered: np.ndarray) -> 
     gamma = frame.scene.render.gamma
     if both.any():
         d8 = np.abs(displayed(image[both], gamma) - displayed(ref[both], gamma)) * 255.0
-        max8, rmse8 = float(d8.max()), float(np.sqrt(np.mean(d8 * d8)))
+        max8, rmse8 = float(d8.max()), math.sqrt(mean_square(d8))
         raw = float(np.abs(image[both].astype(np.float64) - ref[both]).max())
     else:
         max8 = rmse8 = raw = math.nan

@@ -51,6 +51,12 @@ def signed_difference_8bit(image: np.ndarray, covered: np.ndarray, truth: np.nda
     return out
 
 
+def mean_square(x: np.ndarray) -> float:
+    """The mean of x², summed exactly (math.fsum): NumPy's SIMD sums depend on the array's alignment in memory,
+    and the same frame must give the same figures to the last bit in every process."""
+    return math.fsum((x * x).ravel().tolist()) / x.size
+
+
 def error_figures(image: np.ndarray, covered: np.ndarray, truth: np.ndarray, truth_covered: np.ndarray,
                   gamma: float | None = None, difference: np.ndarray | None = None) -> ErrorFigures:
     """Compare `image` with `truth` on the pixels both cover; count the pixels only one of them covers.
@@ -68,10 +74,10 @@ def error_figures(image: np.ndarray, covered: np.ndarray, truth: np.ndarray, tru
     e8 = np.abs(difference[both])
     rel = e8 / 255.0 / np.maximum(displayed(truth[both], gamma), RELATIVE_FLOOR)
     return ErrorFigures(
-        rmse_8bit=float(np.sqrt(np.mean(e8 * e8))),
+        rmse_8bit=math.sqrt(mean_square(e8)),
         max_8bit=float(e8.max()),
         p99_8bit=float(np.percentile(e8, PERCENTILE)),
-        rmse_rel=float(np.sqrt(np.mean(rel * rel))),
+        rmse_rel=math.sqrt(mean_square(rel)),
         max_rel=float(rel.max()),
         p99_rel=float(np.percentile(rel, PERCENTILE)),
         compared_pixels=int(np.count_nonzero(both)),
