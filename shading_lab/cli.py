@@ -29,6 +29,7 @@ COMMANDS: dict[str, str] = {
     "bench": "per-frame times of each mode against a bare moderngl baseline",
     "profile": "plot the radiance along one image row or column, one curve per mode (Mach bands, missed highlights)",
     "lobe": "polar plots of the light a surface point sends in each direction (diffuse, Phong and Blinn lobes)",
+    "grid": "a sheet of panels sweeping one or two scene values (--vary PATH=V1,V2,...), rows × columns",
     "turntable": "animate the camera orbiting the scene: animated PNG, lossless WebP, GIF or MP4",
 }
 

@@ -1,0 +1,238 @@
+"""Parameter sweeps: a grid of panels, each exactly what `render --set PATH=VALUE` draws for its cell.
+
+One `Sweep` is a row of panels; two are rows × columns; several modes of a one-dimensional sweep give one
+row per mode. Every cell's scene is built first with `Scene.with_values` (the loader's rules and messages),
+so a bad value is refused before anything is drawn; then one `Renderer` draws every panel.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..errors import LabError, SceneError
+from ..frame import prepare
+from ..paths import SHADER_DIR
+from ..scene import Scene
+
+GAP = 4
+BACKGROUND = (24, 24, 24)
+INK = (235, 235, 235)
+MODE_PATH = "mode"
+"""The row header's name when the rows are the modes of a one-dimensional sweep."""
+_OPEN, _CLOSE, _QUOTES = "[{", "]}", "\"'"
+
+
+class Steps(Protocol):
+    def step(self, what: str = "") -> None: ...
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """One axis: a key path and its values (as TOML read them) with the text each was written as."""
+
+    path: str
+    values: tuple[Any, ...]
+    texts: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Cell:
+    scene: Scene
+    mode: str | None
+    """None: the cell scene's own [render] mode."""
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The cells row by row with the headers that name them."""
+
+    cells: tuple[tuple[Cell, ...], ...]
+    rows: Sweep
+    columns: Sweep
+
+
+def split_top_level(text: str) -> list[str]:
+    """'[1,0,0],[0,1,0]' -> ['[1,0,0]', '[0,1,0]']: commas inside brackets, braces or quotes do not split."""
+    items, depth, quote, start = [], 0, "", 0
+    for i, ch in enumerate(text):
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in _QUOTES:
+            quote = ch
+        elif ch in _OPEN:
+            depth += 1
+        elif ch in _CLOSE:
+            depth = max(0, depth - 1)
+        elif ch == "," and depth == 0:
+            items.append(text[start:i])
+            start = i + 1
+    items.append(text[start:])
+    return [item.strip() for item in items]
+
+
+def parse_vary(argument: str) -> Sweep:
+    """'objects[0].material.shininess=1,10,100' -> a Sweep; each value read by `--set`'s TOML rule."""
+    from ..commands.common import parse_set
+
+    path, eq, text = argument.partition("=")
+    if not eq or not path.strip() or not text.strip():
+        raise SceneError(f"--vary {argument!r}: PATH=V1,V2,... was expected (e.g. --vary "
+                         "objects[0].material.shininess=1,10,100), but the path or the values are missing.")
+    values, texts = [], []
+    for item in split_top_level(text):
+        if not item:
+            raise SceneError(f"--vary {argument!r}: an empty value between commas; one TOML value per comma-"
+                             "separated item was expected.")
+        try:
+            values.append(parse_set(f"{path.strip()}={item}")[1])
+        except SceneError as exc:
+            raise SceneError(str(exc).replace("--set ", "--vary ", 1)) from None
+        texts.append(item)
+    return Sweep(path.strip(), tuple(values), tuple(texts))
+
+
+def build_grid(scene: Scene, sweeps: list[Sweep], modes: list[str | None]) -> Grid:
+    """Every cell's scene, validated by the loader (a SceneError names the --vary value), before any drawing.
+
+    A 1-D sweep gives a row per mode; a 2-D sweep takes one mode (several: a LabError)."""
+    if not 1 <= len(sweeps) <= 2:
+        raise LabError(f"grid takes one or two --vary (rows, or rows × columns); {len(sweeps)} were given.")
+    if len(sweeps) == 2 and sweeps[0].path == sweeps[1].path:
+        raise LabError(f"--vary {sweeps[0].path} is given twice; two different paths were expected.")
+    if len(sweeps) == 2 and len(modes) > 1:
+        raise LabError(f"a two-dimensional grid draws one mode, but --mode asked for {', '.join(map(str, modes))}; "
+                       "run grid once per mode (or vary render.mode as one of the two axes).")
+
+    def cell(values: dict[str, tuple[Any, str]], mode: str | None) -> Cell:
+        origins = {p: f"--vary {p}={text}" for p, (_, text) in values.items()}
+        return Cell(scene.with_values({p: v for p, (v, _) in values.items()}, origins), mode)
+
+    first = sweeps[0]
+    pairs = list(zip(first.values, first.texts))
+    if len(sweeps) == 1:
+        names = tuple(m or scene.render.mode for m in modes)
+        cells = tuple(tuple(cell({first.path: p}, m) for p in pairs) for m in modes)
+        return Grid(cells, Sweep(MODE_PATH, names, names), first)
+    second = sweeps[1]
+    cells = tuple(tuple(cell({first.path: p, second.path: q}, modes[0]) for q in zip(second.values, second.texts))
+                  for p in pairs)
+    return Grid(cells, first, second)
+
+
+def _flat(grid: Grid) -> list[Cell]:
+    return [c for row in grid.cells for c in row]
+
+
+def panel_size(grid: Grid, size: tuple[int, int] | None) -> tuple[int, int]:
+    """The one (W, H) of every panel; a sweep that changes render.size without --size is refused."""
+    if size is not None:
+        return size
+    sizes = {c.scene.render.size for c in _flat(grid)}
+    if len(sizes) > 1:
+        raise LabError("the grid's panels would have different sizes (" + ", ".join(f"{w}x{h}" for w, h in
+                       sorted(sizes)) + "); one size for every panel was expected: give --size WxH.")
+    return sizes.pop()
+
+
+def render_grid(grid: Grid, eight_bit: bool, specular: str | None = None, size: tuple[int, int] | None = None,
+                backend: str = "auto", progress: Steps | None = None, shader_dir: Path = SHADER_DIR) -> np.ndarray:
+    """(rows, cols, H, W, 3) panels on one context: uint8 as `render -o .png` writes them, or float32 radiance
+    as `render -o .npy` does."""
+    from ..gpu.renderer import Renderer
+
+    size = panel_size(grid, size)
+    flat = _flat(grid)
+    float_target = not eight_bit or any(c.scene.render.gamma is not None for c in flat)
+    panels = []
+    with Renderer(backend=backend, target="float32" if float_target else "rgba8", shader_dir=shader_dir) as renderer:
+        for i, c in enumerate(flat):
+            renderer.draw(prepare(c.scene, mode=c.mode, specular=specular, size=size))
+            panels.append(renderer.read_rgb8(c.scene.render.gamma) if eight_bit else renderer.read())
+            if progress is not None:
+                progress.step(f"panel {i + 1}")
+    rows, cols = len(grid.cells), len(grid.cells[0])
+    return np.stack(panels).reshape(rows, cols, *panels[0].shape)
+
+
+def _one(values: set) -> Any:
+    return next(iter(values)) if len(values) == 1 else None
+
+
+def title(grid: Grid, name: str, specular: str | None) -> str:
+    """What holds for the whole sheet: the scene, the mode (unless the rows are the modes), the specular
+    variant and p where one value holds for every panel."""
+    flat = _flat(grid)
+    parts = [name]
+    mode = _one({c.mode or c.scene.render.mode for c in flat})
+    parts.append(f"{mode} mode" if mode else "modes by row" if grid.rows.path == MODE_PATH else "modes vary")
+    variant = _one({specular or c.scene.render.specular for c in flat})
+    parts.append(f"{variant} specular" if variant else "specular varies")
+    p = _one({o.material.shininess for c in flat for o in c.scene.objects})
+    if p is not None:
+        parts.append(f"p = {p:g}")
+    return " · ".join(parts)
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:
+        return ImageFont.load_default()
+
+
+def header_heights(panel_h: int) -> tuple[int, int]:
+    """(line, top): one text line's height, and the title plus column headers above the panels (three lines)."""
+    line = max(18, panel_h // 14)
+    return line, 3 * line
+
+
+def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
+    """uint8 panels (rows, cols, H, W, 3) as one labelled picture: the heading on top, then the column path and
+    each column's value, the row path and each row's value on the left; panels `GAP` pixels apart."""
+    from PIL import Image, ImageDraw
+
+    rows, cols, h, w = panels.shape[:4]
+    line, top = header_heights(h)
+    font = _font(max(12, int(line * 0.7)))
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    left = int(max(probe.textlength(t, font=font) for t in (grid.rows.path, *grid.rows.texts))) + 2 * GAP
+    grid_w = cols * w + (cols - 1) * GAP
+    image = Image.new("RGB", (left + grid_w, top + rows * h + (rows - 1) * GAP), BACKGROUND)
+    draw = ImageDraw.Draw(image)
+    pad = line * 0.12
+
+    def centred(text: str, x0: float, width: float, y: float) -> None:
+        draw.text((x0 + (width - draw.textlength(text, font=font)) / 2, y), text, fill=INK, font=font)
+
+    centred(heading, 0, image.width, pad)
+    centred(grid.columns.path, left, grid_w, line + pad)
+    draw.text((GAP, 2 * line + pad), grid.rows.path, fill=INK, font=font)
+    for c, text in enumerate(grid.columns.texts):
+        centred(text, left + c * (w + GAP), w, 2 * line + pad)
+    for r in range(rows):
+        y = top + r * (h + GAP)
+        centred(grid.rows.texts[r], 0, left, y + (h - line) / 2)
+        for c in range(cols):
+            image.paste(Image.fromarray(np.ascontiguousarray(panels[r, c]), "RGB"), (left + c * (w + GAP), y))
+    return np.asarray(image)
+
+
+def sidecar(grid: Grid, scene: Scene, specular: str | None, size: tuple[int, int]) -> str:
+    """The JSON beside an NPY grid: what each axis of (rows, cols, H, W, 3) holds."""
+    flat = _flat(grid)
+    data = {
+        "scene": str(scene.path) if scene.path else None,
+        "shape": [len(grid.cells), len(grid.cells[0]), size[1], size[0], 3],
+        "rows": {"path": grid.rows.path, "values": list(grid.rows.values)},
+        "columns": {"path": grid.columns.path, "values": list(grid.columns.values)},
+        "modes": [[c.mode or c.scene.render.mode for c in row] for row in grid.cells],
+        "specular": sorted({specular or c.scene.render.specular for c in flat}),
+    }
+    return json.dumps(data, indent=2, default=str) + "\n"
