@@ -12,24 +12,15 @@ most 1.5×.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
+
+from bench_reference import _median_seconds  # the house timing loop, beside this script
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (320, 240)
 VARY = ("objects[0].material.shininess=1,10,100,1000", "lights[0].color=[1,1,1],[1,0.3,0.3],[0.3,1,0.3],[0.3,0.3,1]")
 TARGET_RATIO = 1.5
-
-
-def _median_seconds(run, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main(argv: list[str] | None = None) -> int:

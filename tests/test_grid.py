@@ -25,18 +25,18 @@ size = [{W}, {H}]
 mode = "phong"
 
 [camera]
-position = [0.0, 0.5, 4.0]
+position = [0.3, 1.5, 3.5]
 
 [[lights]]
-type = "directional"
-direction = [-0.5, -0.6, -0.7]
-color = [1.0, 1.0, 1.0]
+type = "point"
+position = [1.5, 2.5, 2.0]
+color = [1.0, 0.9, 0.8]
 
 [[objects]]
-primitive = "icosphere"
-subdivisions = 2
+primitive = "uv_sphere"
 [objects.material]
-ks = [0.6, 0.6, 0.6]
+kd = [0.3, 0.4, 0.8]
+ks = [0.7, 0.7, 0.7]
 shininess = 40.0
 """
 SHININESS = "objects[0].material.shininess"

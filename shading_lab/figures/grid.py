@@ -195,7 +195,10 @@ def header_heights(panel_h: int) -> tuple[int, int]:
 
 def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
     """uint8 panels (rows, cols, H, W, 3) as one labelled picture: the heading on top, then the column path and
-    each column's value, the row path and each row's value on the left; panels `GAP` pixels apart."""
+    each column's value, the row path and each row's value on the left; panels `GAP` pixels apart.
+
+    The panels are copied in NumPy, the background filled only in the gaps, and only the header strips go
+    through Pillow: a sheet of 16 large panels would otherwise spend a good part of the drawing time on copies."""
     from PIL import Image, ImageDraw
 
     rows, cols, h, w = panels.shape[:4]
@@ -204,24 +207,33 @@ def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
     left = int(max(probe.textlength(t, font=font) for t in (grid.rows.path, *grid.rows.texts))) + 2 * GAP
     grid_w = cols * w + (cols - 1) * GAP
-    image = Image.new("RGB", (left + grid_w, top + rows * h + (rows - 1) * GAP), BACKGROUND)
-    draw = ImageDraw.Draw(image)
-    pad = line * 0.12
-
-    def centred(text: str, x0: float, width: float, y: float) -> None:
-        draw.text((x0 + (width - draw.textlength(text, font=font)) / 2, y), text, fill=INK, font=font)
-
-    centred(heading, 0, image.width, pad)
-    centred(grid.columns.path, left, grid_w, line + pad)
-    draw.text((GAP, 2 * line + pad), grid.rows.path, fill=INK, font=font)
-    for c, text in enumerate(grid.columns.texts):
-        centred(text, left + c * (w + GAP), w, 2 * line + pad)
+    out = np.empty((top + rows * h + (rows - 1) * GAP, left + grid_w, 3), np.uint8)
     for r in range(rows):
         y = top + r * (h + GAP)
-        centred(grid.rows.texts[r], 0, left, y + (h - line) / 2)
+        out[y + h:y + h + GAP] = BACKGROUND
         for c in range(cols):
-            image.paste(Image.fromarray(np.ascontiguousarray(panels[r, c]), "RGB"), (left + c * (w + GAP), y))
-    return np.asarray(image)
+            x = left + c * (w + GAP)
+            out[y:y + h, x:x + w] = panels[r, c]
+            out[y:y + h, x + w:x + w + GAP] = BACKGROUND
+    pad = line * 0.12
+
+    def centred(draw: ImageDraw.ImageDraw, text: str, x0: float, width: float, y: float) -> None:
+        draw.text((x0 + (width - draw.textlength(text, font=font)) / 2, y), text, fill=INK, font=font)
+
+    header = Image.new("RGB", (out.shape[1], top), BACKGROUND)
+    draw = ImageDraw.Draw(header)
+    centred(draw, heading, 0, header.width, pad)
+    centred(draw, grid.columns.path, left, grid_w, line + pad)
+    draw.text((GAP, 2 * line + pad), grid.rows.path, fill=INK, font=font)
+    for c, text in enumerate(grid.columns.texts):
+        centred(draw, text, left + c * (w + GAP), w, 2 * line + pad)
+    side = Image.new("RGB", (left, out.shape[0] - top), BACKGROUND)
+    draw = ImageDraw.Draw(side)
+    for r, text in enumerate(grid.rows.texts):
+        centred(draw, text, 0, left, r * (h + GAP) + (h - line) / 2)
+    out[:top] = np.asarray(header)
+    out[top:, :left] = np.asarray(side)
+    return out
 
 
 def sidecar(grid: Grid, scene: Scene, specular: str | None, size: tuple[int, int]) -> str:
