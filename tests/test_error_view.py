@@ -55,7 +55,7 @@ def test_map_against_truth_is_the_difference_of_separate_renders(egl_renderer, m
     assert np.array_equal(np.isnan(m.difference).any(axis=2), ~both)
     assert np.abs(m.difference[both] - expected[both]).max() <= 0.5
     # The GPU's exact surfaces (the live view's truth) give the same map within the same half level.
-    exact = ExactSurfaces(egl_renderer.ctx)
+    exact = ExactSurfaces(egl_renderer)
     try:
         live = error_map(egl_renderer, prepare(scene, mode=mode), "truth", exact=exact)
     finally:

@@ -39,7 +39,7 @@ def _scene(objects: list[dict], lights: list[dict], camera: dict = CAMERA, rende
 
 @pytest.fixture(scope="module")
 def exact(egl_renderer):
-    surfaces = ExactSurfaces(egl_renderer.ctx)
+    surfaces = ExactSurfaces(egl_renderer)
     yield surfaces
     surfaces.release()
 

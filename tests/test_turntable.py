@@ -16,7 +16,7 @@ from PIL import Image
 
 from shading_lab.cli import main
 from shading_lab.errors import LabError
-from shading_lab.figures.terminal_progress import TerminalProgress
+from shading_lab.progress import TerminalProgress
 from test_atomic import PAUSE_MID_WRITE, _interruptible, _previous_png, leftovers, wait_for_marker
 
 POSITION, TARGET, UP = (1.5, 1.2, 3.5), (0.3, -0.2, 0.1), (0.2, 1.0, -0.1)

@@ -24,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..figures.grid import build_grid, panel_size, parse_vary, render_grid, sheet, sidecar, title
-    from ..figures.terminal_progress import TerminalProgress
+    from ..progress import TerminalProgress
     from ..image import save_npy, save_png, save_text
 
     out: Path = args.output

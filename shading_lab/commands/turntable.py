@@ -45,7 +45,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..figures.terminal_progress import TerminalProgress
+    from ..progress import TerminalProgress
     from ..figures.turntable import check_format, render_turntable, save_animation
 
     with warnings.catch_warnings(record=True) as caught:

@@ -19,8 +19,8 @@ import numpy as np
 from ..errors import LabError
 from ..features import Features
 from ..frame import DrawItem, Frame
-from ..gpu.blocks import _pack, pack_camera, pack_lights, pack_object
-from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, compile_program
+from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object
+from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose, mode_features
 from ..truth import SURFACES, check_supported
@@ -94,17 +94,21 @@ def surface_shape(item: DrawItem) -> np.ndarray:
 def pack_surface(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> bytes:
     """The Surface block of one object: inverse model-view and projection (float64, then float32), viewport, shape."""
     cam = frame.scene.camera
-    return _pack(SURFACE, {"eye_to_object": np.linalg.inv(item.modelview),
+    return pack_block(SURFACE, {"eye_to_object": np.linalg.inv(item.modelview),
                            "inverse_projection": np.linalg.inv(frame.projection),
                            "viewport": np.array(viewport, float), "shape": surface_shape(item),
                            "limits": np.array([cam.near, cam.far, 1.0 if item.cull_back else 0.0, 0.0])})
 
 
-class ExactSurfaces:
-    """Draws a frame's exact surfaces into a framebuffer (with a depth attachment) of a live GL context."""
 
-    def __init__(self, ctx: moderngl.Context, shader_dir: Path = SHADER_DIR):
-        self.ctx = ctx
+class ExactSurfaces:
+    """Draws a frame's exact surfaces into a framebuffer (with a depth attachment) of a renderer's GL context,
+    made current before each use (several contexts may live in one process)."""
+
+    def __init__(self, renderer: Renderer, shader_dir: Path = SHADER_DIR):
+        self.renderer = renderer
+        renderer.make_current()
+        self.ctx = ctx = renderer.ctx
         self.shader_dir = shader_dir
         self._programs: OrderedDict[tuple[Features, str], tuple[moderngl.Program, moderngl.VertexArray]] = \
             OrderedDict()
@@ -143,6 +147,7 @@ class ExactSurfaces:
         """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
 
         Refuses (LabError naming the object) a frame with an object that has no exact surface."""
+        self.renderer.make_current()
         check_supported(frame.scene)
         viewport = viewport or (0, 0, *frame.size)
         fbo.use()
@@ -168,6 +173,7 @@ class ExactSurfaces:
     def render(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
         """float32 (H, W, 3) radiance of the exact surfaces (background filled in) and the coverage mask, drawn
         into this object's own float32 target (kept while the size stays)."""
+        self.renderer.make_current()
         from ..compare import SENTINEL
 
         if self._target is None or self._target[0] != frame.size:
@@ -194,6 +200,7 @@ class ExactSurfaces:
             self._target = None
 
     def release(self) -> None:
+        self.renderer.make_current()
         self._release_target()
         for prog, vao in self._programs.values():
             vao.release()

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..compare import SENTINEL
 from ..frame import Frame
-from ..gpu.blocks import _pack
+from ..gpu.blocks import pack_block
 from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose
@@ -55,8 +55,9 @@ class LiveErrorView:
 
     def __init__(self, renderer: Renderer, shader_dir: Path = SHADER_DIR):
         self.renderer = renderer
+        renderer.make_current()
         self.ctx: moderngl.Context = renderer.ctx
-        self.exact = ExactSurfaces(self.ctx, shader_dir)
+        self.exact = ExactSurfaces(renderer, shader_dir)
         sources = {}
         for stage, name in (("vertex", "fullscreen.vert"), ("fragment", "error_map.frag")):
             text, files = compose(shader_dir / name, {}, (shader_dir,))
@@ -69,7 +70,7 @@ class LiveErrorView:
         lut = colour_scale()
         self._scale = self.ctx.texture((len(lut), 1), 4, np.concatenate([lut, np.full((len(lut), 1), 255, np.uint8)],
                                                                         axis=1).tobytes())
-        self._block = self.ctx.buffer(reserve=len(_pack(ERROR_VIEW, self._settings(DEFAULT_SCALE, None))))
+        self._block = self.ctx.buffer(reserve=len(pack_block(ERROR_VIEW, self._settings(DEFAULT_SCALE, None))))
         self._size: tuple[int, int] | None = None
         self._parts: list = []
 
@@ -113,7 +114,7 @@ class LiveErrorView:
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self.map_fbo.use()
         self.map_fbo.viewport = (0, 0, *frame.size)
-        self._block.write(_pack(ERROR_VIEW, self._settings(scale, frame.scene.render.gamma)))
+        self._block.write(pack_block(ERROR_VIEW, self._settings(scale, frame.scene.render.gamma)))
         self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
         for unit, texture in enumerate((self.mode_texture, self.target_texture, self._scale)):
             texture.use(unit)
@@ -121,6 +122,7 @@ class LiveErrorView:
 
     def figures(self) -> LiveFigures:
         """RMSE, max and silhouette mismatch of the last map, summed from its per-pixel figures."""
+        self.renderer.make_current()
         w, h = self._size
         data = np.empty((h, w, 4), np.float32)
         self.map_fbo.read_into(data, components=4, attachment=1, dtype="f4")
@@ -132,6 +134,7 @@ class LiveErrorView:
 
     def read_heatmap(self) -> np.ndarray:
         """The last heatmap as uint8 (H, W, 3), row 0 at the top."""
+        self.renderer.make_current()
         w, h = self._size
         data = np.empty((h, w, 4), np.uint8)
         self.map_fbo.read_into(data, components=4, attachment=0)
@@ -143,6 +146,7 @@ class LiveErrorView:
         self._parts, self._size = [], None
 
     def release(self) -> None:
+        self.renderer.make_current()
         self._release_targets()
         self.exact.release()
         for thing in (self._vao, self.program, self._scale, self._block):

@@ -8,7 +8,7 @@ from ..frame import DrawItem, EyeLight, Frame
 from .std140 import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout  # noqa: F401
 
 
-def _pack(members: tuple[tuple[str, str], ...], values: dict[str, np.ndarray | float]) -> bytes:
+def pack_block(members: tuple[tuple[str, str], ...], values: dict[str, np.ndarray | float]) -> bytes:
     offsets, size = layout(members)
     buf = np.zeros(size // 4, np.float32)
     for name, kind in members:
@@ -25,14 +25,14 @@ def _pack(members: tuple[tuple[str, str], ...], values: dict[str, np.ndarray | f
 
 
 def pack_camera(projection: np.ndarray) -> bytes:
-    return _pack(CAMERA, {"projection": projection})
+    return pack_block(CAMERA, {"projection": projection})
 
 
 def pack_object(item: DrawItem) -> bytes:
     nm = np.eye(4)
     nm[:3, :3] = item.normal_matrix
     m = item.material
-    return _pack(OBJECT, {"modelview": item.modelview, "normal_matrix": nm, "material_ka": m.ka,
+    return pack_block(OBJECT, {"modelview": item.modelview, "normal_matrix": nm, "material_ka": m.ka,
                           "material_kd": m.kd, "material_ks": m.ks, "shininess": m.shininess})
 
 
@@ -44,7 +44,7 @@ def _light_values(light: EyeLight) -> dict[str, np.ndarray]:
 
 def pack_lights(frame: Frame) -> bytes:
     """The Lights block: ambient, then the arrays of each light type in the scene's order."""
-    parts = [_pack(LIGHTS_HEADER, {"ambient_light": frame.ambient})]
+    parts = [pack_block(LIGHTS_HEADER, {"ambient_light": frame.ambient})]
     for kind, members in (("directional", DIRECTIONAL_LIGHT), ("point", POINT_LIGHT), ("spot", SPOT_LIGHT)):
-        parts += [_pack(members, _light_values(l)) for l in frame.lights if l.type == kind]
+        parts += [pack_block(members, _light_values(l)) for l in frame.lights if l.type == kind]
     return b"".join(parts)
