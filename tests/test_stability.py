@@ -325,3 +325,16 @@ def test_study_stability_command(tmp_path: Path, capsys) -> None:
 
     assert Image.open(out / "stability-phong.png").size[0] >= 6 * THUMBNAIL_SCALE * 65
     assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+
+
+def test_p1e6_shows_the_error_float32_cannot_avoid(renderer, cases, expected_cache) -> None:
+    """The case named "one pixel that float32 cannot follow" does show it: its brightest pixel is off by well
+    over the 8-bit tolerance yet within the bound (with the mirror point on a pixel centre float32 rounds e·r
+    to exactly 1 there and the case would show nothing)."""
+    case = cases["specular_p1e6"]
+    frame = prepare(case.scene, mode="phong")
+    key = (case.name, "phong", "phong")
+    exp = expected_cache.get(key) or expected_cache.setdefault(key, expected(frame))
+    off = np.abs(gpu_image(renderer, frame) - exp.reference)
+    assert off.max() > 0.02
+    assert (off <= exp.bound).all()
