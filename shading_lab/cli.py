@@ -31,6 +31,7 @@ COMMANDS: dict[str, str] = {
     "lobe": "polar plots of the light a surface point sends in each direction (diffuse, Phong and Blinn lobes)",
     "grid": "a sheet of panels sweeping one or two scene values (--vary PATH=V1,V2,...), rows × columns",
     "turntable": "animate the camera orbiting the scene: animated PNG, lossless WebP, GIF or MP4",
+    "gallery": "draw every lecture figure of scenes/lecture/ into a folder, each by the command its scene names",
 }
 
 

@@ -103,12 +103,13 @@ def test_compare_finds_a_planted_bug_and_its_diff_shows_where(setup):
     back = _png(tmp / "other.png")[:, :, 0] > ambient_level + 8
     front = _png(tmp / "lit.png")[:, :, 0] > ambient_level + 2
 
-    diff = _png(tmp / "bad-out" / "phong" / "diff.png")
+    h, w = back.shape  # diff.png: the heatmap at the top left, its legend underneath
+    diff = _png(tmp / "bad-out" / "phong" / "diff.png")[:h, :w]
     red = (diff[:, :, 0] == 255) & (diff[:, :, 1] == 0) & (diff[:, :, 2] == 0)
     assert red.sum() > 0.25 * back.sum() > 0
     assert not (red & front).any(), "the planted bug changes nothing where n·l > 0"
     assert red[back].mean() > 0.8, "most of the n·l < 0 half is marked over tolerance"
-    good_diff = _png(tmp / "good-out" / "phong" / "diff.png")
+    good_diff = _png(tmp / "good-out" / "phong" / "diff.png")[:h, :w]
     assert not ((good_diff[:, :, 0] == 255) & (good_diff[:, :, 1] == 0) & (good_diff[:, :, 2] == 0)).any()
 
 

@@ -25,7 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..image import labelled_row, save_npy, save_png
+    from ..figures.labels import mode_sheet, variant_note
+    from ..image import save_npy, save_png
     from ..render_api import render_modes, render_modes_8bit
 
     out: Path = args.output
@@ -43,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
         save_npy(out, images[0] if len(images) == 1 else np.concatenate(images, axis=1))
     else:
         panels = render_modes_8bit(scene, modes, **options)
-        save_png(out, panels[0] if len(panels) == 1 else labelled_row(panels, [mode_label(m) for m in modes]))
+        save_png(out, panels[0] if len(panels) == 1 else mode_sheet(panels, [mode_label(m) for m in modes],
+                                                                     variant_note(scene, args.specular)))
     print(f"wrote {out}")
     return 0

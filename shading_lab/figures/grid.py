@@ -17,7 +17,8 @@ import numpy as np
 from ..errors import LabError, SceneError
 from ..frame import prepare
 from ..paths import SHADER_DIR
-from ..scene import Scene
+from ..scene import TERMS, Scene
+from .labels import terms_words
 
 GAP = 4
 BACKGROUND = (24, 24, 24)
@@ -170,11 +171,17 @@ def title(grid: Grid, name: str, specular: str | None) -> str:
     parts = [name]
     mode = _one({c.mode or c.scene.render.mode for c in flat})
     parts.append(f"{mode} mode" if mode else "modes by row" if grid.rows.path == MODE_PATH else "modes vary")
-    variant = _one({specular or c.scene.render.specular for c in flat})
-    parts.append(f"{variant} specular" if variant else "specular varies")
-    p = _one({o.material.shininess for c in flat for o in c.scene.objects})
-    if p is not None:
-        parts.append(f"p = {p:g}")
+    terms = _one({c.scene.render.terms for c in flat})
+    if terms is not None and "specular" not in terms:
+        parts.append("no specular term")
+    else:
+        variant = _one({specular or c.scene.render.specular for c in flat})
+        parts.append(f"{variant} specular" if variant else "specular varies")
+        p = _one({o.material.shininess for c in flat for o in c.scene.objects})
+        if p is not None:
+            parts.append(f"p = {p:g}")
+    if terms is not None and terms != TERMS:
+        parts.append(terms_words(terms))
     return " · ".join(parts)
 
 

@@ -19,10 +19,10 @@ from ..features import Features
 from ..frame import EyeLight
 from ..reference.lighting import shade
 from ..scene import Material
+from .labels import SPECULAR_NAMES
 
 SAMPLES = 721
 """Directions from −90° to 90° in steps of 0.25°; the mirror direction is added when it falls between."""
-MODEL_NAMES = {"phong": "Phong (e·r)", "blinn": "Blinn-Phong (n·h)"}
 
 
 @dataclass(frozen=True)
@@ -121,7 +121,7 @@ def plot_lobes(data: Lobes, path: str | Path) -> Path:
             ax.annotate("", xy=(angle, top * 0.95), xytext=(0, 0),
                         arrowprops={"arrowstyle": "->", "color": color, "linewidth": 1.0})
             ax.text(angle, top * 1.04, name, color=color, ha="center", va="center", fontsize=10, fontweight="bold")
-        ax.text(0.5, 1.0, f"{MODEL_NAMES[model]}, light at {data.incidence:g}° from n", transform=ax.transAxes,
+        ax.text(0.5, 1.0, f"{SPECULAR_NAMES[model]}, light at {data.incidence:g}° from n", transform=ax.transAxes,
                 ha="center", va="bottom", fontsize=9)
         ax.tick_params(labelsize=7)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.08), frameon=False, ncol=2)

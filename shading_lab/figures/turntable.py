@@ -22,9 +22,10 @@ import pyrr
 
 from ..errors import LabError
 from ..frame import prepare
-from ..image import atomic_write, labelled_row
+from ..image import atomic_write
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from .labels import mode_sheet, variant_note
 
 FORMATS = (".png", ".webp", ".gif", ".mp4")
 MAX_FRAME_BYTES = 4 * 2**30
@@ -100,7 +101,7 @@ def render_turntable(scene: Scene, modes: list[str], frames: int, degrees: float
             for mode in modes:
                 renderer.draw(prepare(turned, mode=mode, specular=specular, size=size))
                 panels.append(np.ascontiguousarray(renderer.read_rgb8(gamma)))
-            out.append(panels[0] if len(panels) == 1 else labelled_row(panels, labels or modes))
+            out.append(panels[0] if len(panels) == 1 else mode_sheet(panels, labels or modes, variant_note(scene, specular)))
             if progress is not None:
                 progress.step(f"frame {k + 1} at {angle:g}°")
     return out
