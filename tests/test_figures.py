@@ -202,3 +202,145 @@ def test_figure_outputs_that_are_folders_or_special_files_are_refused_before_dra
     assert main(["profile", "scenes/mach_bands.toml", "--row", "1", "-o", str(tmp_path / "pipe.png")]) == 2
     assert "not a regular file" in _paragraph(capsys.readouterr().err)
     assert not (tmp_path / "pipe.png").exists()
+
+
+# --------------------------------------------------------------------------------------------
+# labels of mode sheets (issue 11, item 8)
+
+SHEET_W, SHEET_H = 120, 90
+STRIP = 18
+"""`image.labelled_row`'s caption strip for panels SHEET_H high: max(18, H // 14)."""
+
+
+def _sheet(tmp_path: Path, name: str, *options: str, command: str = "render") -> np.ndarray:
+    out = tmp_path / f"{name}.png"
+    extra = ("--frames", "1") if command == "turntable" else ()
+    assert main([command, "scenes/default.toml", *extra, "--mode", "flat,phong", "--size", f"{SHEET_W}x{SHEET_H}",
+                 *options, "-o", str(out)]) == 0
+    return np.asarray(Image.open(out).convert("RGB"))
+
+
+def _expected_strip(text: str, width: int) -> np.ndarray:
+    """The caption drawn here, independently: Pillow's default font centred on the sheet's dark strip."""
+    from PIL import ImageDraw, ImageFont
+
+    strip = Image.new("RGB", (width, STRIP), (24, 24, 24))
+    draw = ImageDraw.Draw(strip)
+    font = ImageFont.load_default(size=max(12, int(STRIP * 0.7)))
+    draw.text(((width - draw.textlength(text, font=font)) / 2, STRIP * 0.12), text, fill=(235, 235, 235), font=font)
+    return np.asarray(strip)
+
+
+def test_a_sheet_of_the_lectures_model_says_only_the_modes(tmp_path: Path):
+    sheet = _sheet(tmp_path, "plain")
+    assert sheet.shape == (SHEET_H + STRIP, 2 * SHEET_W + 4, 3)
+
+
+def test_a_sheet_names_the_specular_variant_and_the_terms_when_they_are_not_the_default(tmp_path: Path):
+    width = 2 * SHEET_W + 4
+    blinn = _sheet(tmp_path, "blinn", "--specular", "blinn")
+    assert blinn.shape == (SHEET_H + 2 * STRIP, width, 3)
+    np.testing.assert_array_equal(blinn[:STRIP], _expected_strip("Blinn-Phong (n·h) specular", width))
+    for i, mode in enumerate(("flat", "phong")):
+        alone = tmp_path / f"{mode}.png"
+        assert main(["render", "scenes/default.toml", "--mode", mode, "--specular", "blinn", "--size",
+                     f"{SHEET_W}x{SHEET_H}", "-o", str(alone)]) == 0
+        x = i * (SHEET_W + 4)
+        np.testing.assert_array_equal(blinn[STRIP:STRIP + SHEET_H, x:x + SHEET_W],
+                                      np.asarray(Image.open(alone).convert("RGB")), err_msg=mode)
+    from_scene = _sheet(tmp_path, "blinn-scene", "--set", "render.specular=blinn")
+    np.testing.assert_array_equal(from_scene[:STRIP], blinn[:STRIP])
+
+    terms = _sheet(tmp_path, "terms", "--set", 'render.terms=["ambient", "diffuse"]')
+    np.testing.assert_array_equal(terms[:STRIP], _expected_strip("terms: ambient + diffuse", width))
+    without_specular = _sheet(tmp_path, "terms-blinn", "--specular", "blinn", "--set",
+                              'render.terms=["ambient", "diffuse"]')
+    np.testing.assert_array_equal(without_specular[:STRIP], terms[:STRIP], err_msg="no variant without the term")
+    both = _sheet(tmp_path, "both", "--specular", "blinn", "--set", 'render.terms=["diffuse", "specular"]')
+    inked = np.abs(both[:STRIP].astype(int) - 24).sum(axis=-1) > 100
+    assert inked[:, :SHEET_W // 2].any() and inked[:, -SHEET_W // 2:].any(), "the long note is shrunk to fit"
+    assert not inked[:, :4].any() and not inked[:, -4:].any()
+
+
+def test_turntable_frames_carry_the_same_labels(tmp_path: Path):
+    frame = _sheet(tmp_path, "turn", "--specular", "blinn", command="turntable")
+    np.testing.assert_array_equal(frame, _sheet(tmp_path, "still", "--specular", "blinn"))
+
+
+def test_grid_title_names_the_terms_and_drops_p_without_the_specular_term():
+    from shading_lab.figures.grid import build_grid, parse_vary, title
+
+    base = load_scene(ROOT / "scenes" / "default.toml")
+    diffuse = base.with_values({"render.terms": ["ambient", "diffuse"]})
+    g = build_grid(diffuse, [parse_vary("objects[0].material.kd=[1,1,1],[1,0,0]")], [None])
+    assert title(g, "d.toml", "blinn") == "d.toml · phong mode · no specular term · terms: ambient + diffuse"
+    g = build_grid(base.with_values({"render.terms": ["specular"]}), [parse_vary("objects[0].material.shininess=1,2")],
+                   ["phong"])
+    assert title(g, "d.toml", None) == "d.toml · phong mode · phong specular · terms: specular"
+    g = build_grid(base, [parse_vary('render.terms=["diffuse"],["specular"]')], [None])
+    assert title(g, "d.toml", None) == "d.toml · phong mode · phong specular · p = 40"
+
+
+# --------------------------------------------------------------------------------------------
+# compare's diff.png legend (issue 11, item 8)
+
+DW, DH = 40, 30
+
+
+def _comparison(delta_by_column: bool = True, tolerance=None):
+    """A synthetic comparison: reference red = k/255 in column k, GPU black, one object covering everything,
+    except a GPU-only pixel at (0, 0) and a reference-only pixel at (DH - 1, 0)."""
+    from shading_lab.compare import TOLERANCE, compare_images
+
+    reference = np.zeros((DH, DW, 3))
+    reference[:, :, 0] = np.arange(DW)[None, :] / 255.0
+    gpu = np.zeros((DH, DW, 3), np.float32)
+    owner = np.zeros((DH, DW), np.int32)
+    coverage = np.ones((DH, DW), bool)
+    owner[0, 0] = -1
+    coverage[DH - 1, 0] = False
+    return compare_images(gpu, coverage, reference, owner, tolerance=tolerance or TOLERANCE)
+
+
+def test_diff_png_is_the_heatmap_with_a_legend_underneath(tmp_path: Path):
+    from shading_lab.compare import diff_heatmap, write_images
+
+    c = _comparison()
+    write_images(c, tmp_path)
+    diff = np.asarray(Image.open(tmp_path / "diff.png").convert("RGB"))
+    np.testing.assert_array_equal(diff[:DH, :DW], diff_heatmap(c), err_msg="the heatmap's own pixels changed")
+    legend = diff[DH:]
+    assert legend.shape[0] > 100 and legend.shape[1] >= 300, "a legend big enough to read"
+    assert len(np.unique(legend.reshape(-1, 3), axis=0)) > 10
+
+
+def test_legend_colour_bar_maps_the_8_bit_scale_monotonically_to_the_heatmaps_greys():
+    from shading_lab.compare import LEGEND_LEVELS, Tolerance, diff_heatmap, diff_image, legend_entries
+
+    c = _comparison(tolerance=Tolerance(max_abs_diff=255))
+    heat, image = diff_heatmap(c), diff_image(c)
+    row = DH // 2
+    assert list(c.delta[row]) == list(range(DW)), "column k differs by k levels"
+    cells = legend_entries(c.tolerance)[:len(LEGEND_LEVELS)]
+    sampled = []
+    for k, cell in zip(LEGEND_LEVELS, cells):
+        x0, y0, x1, y1 = cell.box
+        colour = image[DH + (y0 + y1) // 2, (x0 + x1) // 2]
+        sampled.append(int(colour[0]))
+        covered = range(k, 256) if k == LEGEND_LEVELS[-1] else [k]
+        for level in (v for v in covered if v < DW):
+            np.testing.assert_array_equal(heat[row, level], colour, err_msg=f"|Δ| = {level}")
+    assert LEGEND_LEVELS[0] == 0 and cells[-1].text.endswith("+")
+    assert sampled == sorted(sampled) and len(set(sampled)) == len(sampled) and sampled[-1] == 255
+
+
+@pytest.mark.parametrize("words, pixel", [("GPU only", (0, 0)), ("reference only", (DH - 1, 0)),
+                                          ("over tolerance", (DH // 2, DW - 1))])
+def test_legend_swatches_are_the_colours_the_heatmap_gives_those_pixels(words: str, pixel: tuple[int, int]):
+    from shading_lab.compare import diff_heatmap, diff_image, legend_entries
+
+    c = _comparison()
+    image = diff_image(c)
+    entry = next(e for e in legend_entries(c.tolerance) if words in e.text)
+    x0, y0, x1, y1 = entry.box
+    np.testing.assert_array_equal(image[DH + (y0 + y1) // 2, (x0 + x1) // 2], diff_heatmap(c)[pixel])

@@ -46,15 +46,30 @@ def mode_labels(modes: list[str]) -> list[str]:
     return [registry.mode(m).label for m in modes]
 
 
+MIN_FONT = 8
+"""The smallest font a note shrinks to when it is wider than the sheet."""
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:
+        return ImageFont.load_default()
+
+
 def _caption_strip(text: str, width: int, height: int) -> np.ndarray:
-    from PIL import Image, ImageDraw, ImageFont
+    """The note centred on a strip `height` high, in the captions' font, smaller where it would not fit."""
+    from PIL import Image, ImageDraw
 
     strip = Image.new("RGB", (width, height), BACKGROUND)
     draw = ImageDraw.Draw(strip)
-    try:
-        font = ImageFont.load_default(size=max(12, int(height * 0.7)))
-    except TypeError:
-        font = ImageFont.load_default()
+    size = max(12, int(height * 0.7))
+    font = _font(size)
+    while size > MIN_FONT and draw.textlength(text, font=font) > width - 2 * GAP:
+        size -= 1
+        font = _font(size)
     draw.text((max(GAP, (width - draw.textlength(text, font=font)) / 2), height * 0.12), text, fill=INK, font=font)
     return np.asarray(strip)
 
