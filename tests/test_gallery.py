@@ -5,6 +5,7 @@ committed docs/gallery and docs/figures.md are the ones the commands make."""
 from __future__ import annotations
 
 import shlex
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -144,3 +145,15 @@ def test_readme_gallery_commands_are_the_figures_commands():
     for line in shown:
         name = line.rsplit("/", 1)[1]
         assert f"({GALLERY_FOLDER}/{name})" in text, f"the README shows {name}'s command without the picture"
+
+
+def test_shaders_reach_every_command_that_draws(tmp_path: Path):
+    planted = tmp_path / "planted"
+    shutil.copytree(ROOT / "shaders", planted)
+    source = (planted / "lighting.glsl").read_text(encoding="utf-8")
+    assert "max(0.0, n_dot_l)" in source
+    (planted / "lighting.glsl").write_text(source.replace("max(0.0, n_dot_l)", "abs(n_dot_l)"), encoding="utf-8")
+    for name, shaders in (("shipped", ()), ("planted", ("--shaders", str(planted)))):
+        assert main(["gallery", str(tmp_path / name), "--only", "dark-side", "--size", "32x24", *shaders]) == 0
+    png = lambda folder, name: np.asarray(Image.open(tmp_path / folder / f"{name}.png"))  # noqa: E731
+    assert not np.array_equal(png("shipped", "dark-side"), png("planted", "dark-side"))

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import LabError
-from .common import parse_size
+from .common import add_shaders, parse_size
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -24,9 +24,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--only", metavar="NAME[,NAME...]", help="draw only these figures (names as in --list)")
     p.add_argument("--list", action="store_true",
                    help="print the figures as docs/figures.md shows them (markdown) and draw nothing")
+    add_shaders(p)
 
 
-def _run_one(argv: list[str]) -> None:
+def _run_one(argv: list[str], shaders: Path | None = None) -> None:
+    """Parse and run one command as the command line would; `shaders` for every command that draws GLSL."""
     from ..cli import build_parser
 
     parser = build_parser(argv[0])
@@ -35,6 +37,8 @@ def _run_one(argv: list[str]) -> None:
     except SystemExit:
         raise LabError(f"the command '{' '.join(argv)}' is not accepted by its own parser (see the message above).") \
             from None
+    if shaders is not None and hasattr(args, "shaders"):
+        args.shaders = shaders
     messages = io.StringIO()
     try:
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(messages):
@@ -65,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     progress = TerminalProgress(len(chosen), "gallery")
     for figure in chosen:
         try:
-            _run_one(arguments(figure, out_dir, args.size))
+            _run_one(arguments(figure, out_dir, args.size), args.shaders)
         except LabError as exc:
             raise LabError(f"{figure.scene}: figure {figure.name}: {exc}") from None
         progress.step(figure.name)
