@@ -64,6 +64,7 @@ LEGEND_MARGIN = 6
 LEGEND_LINE = 16
 LEGEND_CELL = 30
 LEGEND_SWATCH = 12
+LEGEND_FONT = 11
 
 
 @dataclass(frozen=True)
@@ -389,16 +390,15 @@ def legend_entries(tolerance: Tolerance = TOLERANCE) -> list[LegendEntry]:
 
 def diff_legend(width: int, tolerance: Tolerance = TOLERANCE) -> np.ndarray:
     """uint8 (h, width, 3): the 8-bit |Δ| colour bar and the coverage colours, to put under the heatmap."""
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
+
+    from .figures.labels import font_of
 
     entries = legend_entries(tolerance)
     height = entries[-1].box[3] + LEGEND_MARGIN
     legend = Image.new("RGB", (width, height), LEGEND_PAPER)
     draw = ImageDraw.Draw(legend)
-    try:
-        font = ImageFont.load_default(size=11)
-    except TypeError:
-        font = ImageFont.load_default()
+    font = font_of(LEGEND_FONT)
     m, bar = LEGEND_MARGIN, len(LEGEND_LEVELS)
     # ASCII only: Pillow's built-in font has no Δ
     draw.text((m, m), f"|GPU - reference| in 8-bit levels (largest of R, G, B), grey = {DIFF_AMPLIFY} x level:",

@@ -120,10 +120,12 @@ def figures(folder: Path = LECTURE_DIR) -> list[Figure]:
 
 
 def _size_of(argv: list[str]) -> tuple[int, int] | None:
-    if "--size" not in argv:
+    """The command's own --size, or None (also when it is malformed: the command's parser then says so)."""
+    try:
+        w, h = argv[argv.index("--size") + 1].lower().split("x")
+        return int(w), int(h)
+    except (ValueError, IndexError):
         return None
-    w, h = argv[argv.index("--size") + 1].lower().split("x")
-    return int(w), int(h)
 
 
 def arguments(figure: Figure, out_dir: Path, size: tuple[int, int] | None = None,

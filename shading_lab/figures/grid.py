@@ -18,7 +18,7 @@ from ..errors import LabError, SceneError
 from ..frame import prepare
 from ..paths import SHADER_DIR
 from ..scene import TERMS, Scene
-from .labels import terms_words
+from .labels import font_of, terms_words
 
 GAP = 4
 BACKGROUND = (24, 24, 24)
@@ -185,15 +185,6 @@ def title(grid: Grid, name: str, specular: str | None) -> str:
     return " · ".join(parts)
 
 
-def _font(size: int):
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:
-        return ImageFont.load_default()
-
-
 def header_heights(panel_h: int) -> tuple[int, int]:
     """(line, top): one text line's height, and the title plus column headers above the panels (three lines)."""
     line = max(18, panel_h // 14)
@@ -210,7 +201,7 @@ def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
 
     rows, cols, h, w = panels.shape[:4]
     line, top = header_heights(h)
-    font = _font(max(12, int(line * 0.7)))
+    font = font_of(max(12, int(line * 0.7)))
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
     left = int(max(probe.textlength(t, font=font) for t in (grid.rows.path, *grid.rows.texts))) + 2 * GAP
     grid_w = cols * w + (cols - 1) * GAP

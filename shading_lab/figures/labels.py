@@ -50,7 +50,8 @@ MIN_FONT = 8
 """The smallest font a note shrinks to when it is wider than the sheet."""
 
 
-def _font(size: int):
+def font_of(size: int):
+    """Pillow's built-in font at `size` pixels (a fixed small bitmap font on Pillow < 10.1)."""
     from PIL import ImageFont
 
     try:
@@ -66,10 +67,10 @@ def _caption_strip(text: str, width: int, height: int) -> np.ndarray:
     strip = Image.new("RGB", (width, height), BACKGROUND)
     draw = ImageDraw.Draw(strip)
     size = max(12, int(height * 0.7))
-    font = _font(size)
+    font = font_of(size)
     while size > MIN_FONT and draw.textlength(text, font=font) > width - 2 * GAP:
         size -= 1
-        font = _font(size)
+        font = font_of(size)
     draw.text((max(GAP, (width - draw.textlength(text, font=font)) / 2), height * 0.12), text, fill=INK, font=font)
     return np.asarray(strip)
 
