@@ -51,6 +51,8 @@ COLOR_TRIANGLE_FLIP = (255, 160, 0)
 COLOR_GPU_ONLY = (0, 230, 255)
 COLOR_REFERENCE_ONLY = (255, 0, 230)
 COLOR_EDGE_BAND = (48, 48, 48)
+COLOR_BACKGROUND = (0, 0, 0)
+
 
 
 @dataclass(frozen=True)
@@ -324,12 +326,17 @@ def with_derived_bound(c: Comparison, frame: Frame) -> Comparison:
     return dataclasses.replace(c, within_bound=over & within)
 
 
+def delta_grey(delta: np.ndarray | int) -> np.ndarray:
+    """The heatmap's grey level for an 8-bit |Δ|: min(255, |Δ|·DIFF_AMPLIFY)."""
+    return np.clip(np.asarray(delta, np.int32) * DIFF_AMPLIFY, 0, 255).astype(np.uint8)
+
+
 def diff_heatmap(c: Comparison) -> np.ndarray:
     """uint8 (H, W, 3): |Δ|·DIFF_AMPLIFY in grey on compared pixels, red over tolerance, orange for pixels
     drawn from the triangle across an edge, cyan GPU-only coverage, magenta reference-only coverage, dark
     grey for the eroded band; black where both show the background."""
-    level = np.clip(c.delta.astype(np.int32) * DIFF_AMPLIFY, 0, 255).astype(np.uint8)
-    out = np.zeros(c.delta.shape + (3,), np.uint8)
+    level = delta_grey(c.delta)
+    out = np.full(c.delta.shape + (3,), COLOR_BACKGROUND, np.uint8)
     out[(c.reference_owner >= 0) | c.gpu_coverage] = COLOR_EDGE_BAND
     out[c.compared] = level[c.compared, None]
     out[c.over_mask] = COLOR_OVER
@@ -340,7 +347,10 @@ def diff_heatmap(c: Comparison) -> np.ndarray:
 
 
 def write_images(c: Comparison, folder: str | Path) -> list[Path]:
-    """Write gpu.png, reference.png and diff.png into `folder` (atomically); return their paths."""
+    """Write gpu.png, reference.png and diff.png (`figures.diff_legend.diff_image`: heatmap and legend) into `folder` (atomically);
+    return their paths."""
+    from .figures.diff_legend import diff_image
+
     folder = Path(folder)
     return [save_png(folder / "gpu.png", c.gpu8), save_png(folder / "reference.png", c.reference8),
-            save_png(folder / "diff.png", diff_heatmap(c))]
+            save_png(folder / "diff.png", diff_image(c))]

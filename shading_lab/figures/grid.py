@@ -17,7 +17,8 @@ import numpy as np
 from ..errors import LabError, SceneError
 from ..frame import prepare
 from ..paths import SHADER_DIR
-from ..scene import Scene
+from ..scene import TERMS, Scene
+from .labels import font_of, terms_words
 
 GAP = 4
 BACKGROUND = (24, 24, 24)
@@ -170,21 +171,18 @@ def title(grid: Grid, name: str, specular: str | None) -> str:
     parts = [name]
     mode = _one({c.mode or c.scene.render.mode for c in flat})
     parts.append(f"{mode} mode" if mode else "modes by row" if grid.rows.path == MODE_PATH else "modes vary")
-    variant = _one({specular or c.scene.render.specular for c in flat})
-    parts.append(f"{variant} specular" if variant else "specular varies")
-    p = _one({o.material.shininess for c in flat for o in c.scene.objects})
-    if p is not None:
-        parts.append(f"p = {p:g}")
+    terms = _one({c.scene.render.terms for c in flat})
+    if terms is not None and "specular" not in terms:
+        parts.append("no specular term")
+    else:
+        variant = _one({specular or c.scene.render.specular for c in flat})
+        parts.append(f"{variant} specular" if variant else "specular varies")
+        p = _one({o.material.shininess for c in flat for o in c.scene.objects})
+        if p is not None:
+            parts.append(f"p = {p:g}")
+    if terms is not None and terms != TERMS:
+        parts.append(terms_words(terms))
     return " · ".join(parts)
-
-
-def _font(size: int):
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:
-        return ImageFont.load_default()
 
 
 def header_heights(panel_h: int) -> tuple[int, int]:
@@ -203,7 +201,7 @@ def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
 
     rows, cols, h, w = panels.shape[:4]
     line, top = header_heights(h)
-    font = _font(max(12, int(line * 0.7)))
+    font = font_of(max(12, int(line * 0.7)))
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
     left = int(max(probe.textlength(t, font=font) for t in (grid.rows.path, *grid.rows.texts))) + 2 * GAP
     grid_w = cols * w + (cols - 1) * GAP
