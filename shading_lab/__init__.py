@@ -5,6 +5,9 @@
     scene = sl.load_scene("scenes/default.toml").with_values({"objects[0].material.shininess": 10})
     images = sl.render(scene, mode="all")                          # {mode: image}, the four modes
     sheet = sl.labelled_row([sl.to_8bit(im) for im in images.values()], list(images))   # uint8, as a PNG
+    sweep = sl.grid(scene, {"objects[0].material.shininess": [1, 10, 100]})       # the `grid` command's sheet
+
+In a notebook each of these shows itself as the PNG the command line writes (docs/notebook.md).
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ __version__ = "0.1.0"
 
 _PUBLIC: dict[str, str] = {
     "load_scene": "scene", "Scene": "scene", "MODES": "scene",
-    "render": "render_api",
+    "render": "render_api", "grid": "figures.grid",
     "Renderer": "gpu.renderer",
     "to_8bit": "image", "labelled_row": "image",
     "LabError": "errors", "SceneError": "errors", "SceneWarning": "errors",
@@ -27,6 +30,7 @@ __all__ = list(_PUBLIC)
 
 if TYPE_CHECKING:
     from .errors import LabError, SceneError, SceneWarning
+    from .figures.grid import grid
     from .gpu.renderer import Renderer
     from .image import labelled_row, to_8bit
     from .render_api import render

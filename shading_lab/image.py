@@ -221,12 +221,18 @@ def atomic_write_new(path: str | Path, write: Callable[[io.BufferedWriter], None
         _discard(tmp)
 
 
-def save_png(path: str | Path, rgb8: np.ndarray, overwrite: bool = True) -> Path:
-    """An 8-bit RGB PNG, written atomically; with overwrite=False a free numbered name is chosen."""
+def png_bytes(rgb8: np.ndarray) -> bytes:
+    """uint8 (H, W, 3) pixels encoded as an RGB PNG: what `save_png` writes and a notebook shows."""
     from PIL import Image
 
-    image = Image.fromarray(np.ascontiguousarray(rgb8), "RGB")
-    return (atomic_write if overwrite else atomic_write_new)(path, lambda fh: image.save(fh, format="PNG"))
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgb8), "RGB").save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def save_png(path: str | Path, rgb8: np.ndarray, overwrite: bool = True) -> Path:
+    """An 8-bit RGB PNG, written atomically; with overwrite=False a free numbered name is chosen."""
+    return (atomic_write if overwrite else atomic_write_new)(path, lambda fh: fh.write(png_bytes(rgb8)))
 
 
 def save_npy(path: str | Path, array: np.ndarray) -> Path:

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from . import modes as registry
+from .display import ModeImages, Radiance
 from .errors import LabError
 from .frame import prepare
 from .paths import SHADER_DIR
@@ -43,8 +44,11 @@ def render_modes_8bit(scene: Scene, modes: list[str], specular: str | None = Non
 
 def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specular: str | None = None,
            size: tuple[int, int] | None = None, backend: str = "auto",
-           shader_dir: Path = SHADER_DIR) -> np.ndarray | dict[str, np.ndarray]:
+           shader_dir: Path = SHADER_DIR) -> Radiance | ModeImages:
     """Render a scene (a `Scene`, or the path of a scene file) headless; float32 (H, W, 3) radiance, row 0 on top.
+
+    The image is a NumPy array (a `display.Radiance`) that a notebook shows as the PNG `render -o x.png`
+    writes (clamped, with the scene's gamma); several modes come as a dict a notebook shows as their sheet.
 
     `mode` is one of 'ambient', 'flat', 'gouraud', 'phong' (default: the scene's) and gives one image.
     Several modes, `mode="all"`, `"gouraud,phong"` or a list, give a dict mode -> image in that order,
@@ -69,5 +73,6 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
         modes = parse_modes(modes, every=registry.names(), known=registry.names())
     except ValueError as exc:
         raise LabError(f"render(mode={mode!r}): {exc}.") from None
-    images = render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)
-    return images[0] if single else dict(zip(modes, images))
+    images = [Radiance(image, scene.render.gamma) for image in
+              render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)]
+    return images[0] if single else ModeImages(zip(modes, images))

@@ -10,10 +10,11 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Mapping, Protocol, Sequence
 
 import numpy as np
 
+from ..display import Picture
 from ..errors import LabError, SceneError
 from ..frame import prepare
 from ..paths import SHADER_DIR
@@ -193,7 +194,7 @@ def header_heights(panel_h: int) -> tuple[int, int]:
     return line, 3 * line
 
 
-def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
+def sheet(panels: np.ndarray, grid: Grid, heading: str) -> Picture:
     """uint8 panels (rows, cols, H, W, 3) as one labelled picture: the heading on top, then the column path and
     each column's value, the row path and each row's value on the left; panels `GAP` pixels apart.
 
@@ -233,7 +234,38 @@ def sheet(panels: np.ndarray, grid: Grid, heading: str) -> np.ndarray:
         centred(draw, text, 0, left, r * (h + GAP) + (h - line) / 2)
     out[:top] = np.asarray(header)
     out[top:, :left] = np.asarray(side)
-    return out
+    return Picture(out)
+
+
+def value_text(value: Any) -> str:
+    """A header's text for a value given from Python: a word as it is, anything else as TOML/JSON writes it."""
+    return value if isinstance(value, str) else json.dumps(value)
+
+
+def grid(scene: Scene | str | Path, vary: Mapping[str, Sequence[Any]], mode: str | list[str] | None = None,
+         specular: str | None = None, size: tuple[int, int] | None = None, backend: str = "auto",
+         shader_dir: Path = SHADER_DIR) -> Picture:
+    """The labelled sheet `shading-lab grid` writes, from Python (a notebook shows it as that PNG).
+
+    `vary` maps one key path to its values (a row of panels; several modes: a row per mode), or two paths
+    (rows × columns, one mode): `grid("scene.toml", {"objects[0].material.shininess": [1, 10, 100]})`.
+    """
+    from ..scene import load_scene, parse_modes
+
+    if not isinstance(scene, Scene):
+        scene = load_scene(scene)
+    empty = [path for path, values in vary.items() if not len(values)]
+    if empty:
+        raise LabError(f"grid(vary=...): {empty[0]} has no values; one or more values per key path were expected.")
+    sweeps = [Sweep(path, tuple(values), tuple(value_text(v) for v in values)) for path, values in vary.items()]
+    try:
+        modes: list[str | None] = [None] if mode is None else list(parse_modes(mode))
+    except ValueError as exc:
+        raise LabError(f"grid(mode={mode!r}): {exc}.") from None
+    built = build_grid(scene, sweeps, modes)
+    panels = render_grid(built, eight_bit=True, specular=specular, size=size, backend=backend, shader_dir=shader_dir)
+    name = scene.path.name if scene.path else "scene"
+    return sheet(panels, built, title(built, name, specular))
 
 
 def sidecar(grid: Grid, scene: Scene, specular: str | None, size: tuple[int, int]) -> str:
