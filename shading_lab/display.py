@@ -1,8 +1,8 @@
 """Images that show themselves in a notebook: what `render` returns is still a NumPy array, and also a PNG.
 
 `Radiance` is the float32 (H, W, 3) radiance `render` returns, with the gamma of the scene it came from;
-`Picture` is a uint8 (H, W, 3) image (the labelled sheets); `ModeImages` is `render`'s {mode: image} for
-several modes. Each has `_repr_png_`, which IPython and Jupyter call to show an object, and it gives exactly
+`Picture` is a uint8 (H, W, 3) image (the labelled sheets, `labelled({label: image})`); `ModeImages` is
+`render`'s {mode: image} for several modes. Each has `_repr_png_`, which IPython and Jupyter call to show an object, and it gives exactly
 the bytes `shading-lab render -o x.png` (or the matching sheet) writes: the one conversion `image.to_8bit`
 and the one encoder `image.png_bytes`.
 
@@ -13,7 +13,7 @@ scalars, since a difference or a sum of radiance is no longer an image to show w
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -82,13 +82,26 @@ class Picture(_Shown):
         return self.view(np.ndarray)
 
 
+def _rgb8(image: np.ndarray) -> np.ndarray:
+    pixels = np.asarray(image)
+    return pixels if pixels.dtype == np.uint8 else to_8bit(pixels, getattr(image, "gamma", None))
+
+
+def labelled(images: Mapping[str, np.ndarray]) -> Picture:
+    """{label: image} side by side, each label on a strip underneath (`image.labelled_row`), as a Picture.
+
+    Radiance is converted with its own gamma, as `render -o x.png` would; uint8 images are taken as they are.
+    """
+    panels = [_rgb8(image) for image in images.values()]
+    return Picture(labelled_row(panels, [str(label) for label in images]))
+
+
 class ModeImages(dict):
     """`render`'s {mode: Radiance} for several modes, shown as the labelled sheet `render --mode ...` writes."""
 
     def sheet(self) -> Picture:
         """The modes side by side, each labelled ('Flat', 'Phong') on a strip underneath."""
-        panels = [to_8bit(np.asarray(image), getattr(image, "gamma", None)) for image in self.values()]
-        return Picture(labelled_row(panels, [registry.mode(m).label for m in self]))
+        return labelled({registry.mode(m).label: image for m, image in self.items()})
 
     def _repr_png_(self) -> bytes | None:
         return self.sheet()._repr_png_() if self else None

@@ -157,3 +157,13 @@ def test_a_missing_notebook_package_names_the_extra(monkeypatch):
         notebook.Probe
     with pytest.raises(AttributeError):
         notebook.NoSuchThing
+
+
+def test_labelled_converts_radiance_with_its_gamma_and_keeps_8bit_pixels(tmp_path):
+    from shading_lab.display import labelled
+
+    image = shading_lab.render(_scene(tmp_path, "gamma = 2.2"))
+    png = _cli_png(tmp_path, "render", str(_scene(tmp_path, "gamma = 2.2")))
+    sheet = labelled({"radiance": image, "png": png})
+    assert isinstance(sheet, Picture)
+    assert np.array_equal(sheet, shading_lab.labelled_row([png, png], ["radiance", "png"]))
