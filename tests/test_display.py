@@ -8,6 +8,7 @@ applied by the test to `render -o x.npy`, so no expectation comes from the displ
 from __future__ import annotations
 
 import io
+import json
 import pickle
 import sys
 from pathlib import Path
@@ -24,37 +25,21 @@ from shading_lab.scene import load_scene
 from shading_lab.scene.model import PREVIEW_WIDTH
 
 ROOT = Path(__file__).resolve().parent.parent
+SCENE = ROOT / "scenes/default.toml"
 W, H = 64, 48
-SCENE = f"""\
-[render]
-size = [{W}, {H}]
-background = [0.1, 0.1, 0.12]
-mode = "phong"
-{{gamma}}
-
-[camera]
-position = [0.0, 0.5, 4.0]
-
-[[lights]]
-type = "directional"
-direction = [-0.5, -0.6, -0.7]
-color = [1.5, 1.4, 1.3]
-
-[[objects]]
-primitive = "icosphere"
-subdivisions = 2
-[objects.material]
-kd = [0.3, 0.4, 0.9]
-ks = [0.8, 0.8, 0.8]
-shininess = 30.0
-"""
+BRIGHT = {"render.size": [W, H], "lights[0].color": [1.5, 1.4, 1.3]}
+"""The default scene, small, with a light bright enough that the PNG's clamp matters."""
+GAMMA = {**BRIGHT, "render.gamma": 2.2}
 SHININESS = "objects[0].material.shininess"
 
 
-def _scene(tmp_path: Path, gamma: str = "") -> Path:
-    path = tmp_path / "scene.toml"
-    path.write_text(SCENE.format(gamma=gamma))
-    return path
+def _scene(values: dict = BRIGHT):
+    return load_scene(SCENE).with_values(values)
+
+
+def _sets(values: dict = BRIGHT) -> list[str]:
+    """The same changes as `--set` arguments for the command line."""
+    return [a for path, value in values.items() for a in ("--set", f"{path}={json.dumps(value)}")]
 
 
 def _decode(png: bytes | None) -> np.ndarray:
@@ -70,28 +55,27 @@ def _cli_png(tmp_path: Path, *argv: str) -> np.ndarray:
     return np.asarray(Image.open(out).convert("RGB"))
 
 
-@pytest.mark.parametrize("gamma", ["", "gamma = 2.2"], ids=["no-gamma", "gamma-2.2"])
-def test_a_render_shows_the_png_render_writes(tmp_path, gamma):
-    scene = _scene(tmp_path, gamma)
-    image = shading_lab.render(scene)
+@pytest.mark.parametrize("values", [BRIGHT, GAMMA], ids=["no-gamma", "gamma-2.2"])
+def test_a_render_shows_the_png_render_writes(tmp_path, values):
+    image = shading_lab.render(_scene(values))
     shown = _decode(image._repr_png_())
-    assert np.array_equal(shown, _cli_png(tmp_path, "render", str(scene)))
-    assert main(["render", str(scene), "-o", str(tmp_path / "r.npy")]) == 0
+    assert np.array_equal(shown, _cli_png(tmp_path, "render", str(SCENE), *_sets(values)))
+    assert main(["render", str(SCENE), *_sets(values), "-o", str(tmp_path / "r.npy")]) == 0
     radiance = np.load(tmp_path / "r.npy").astype(np.float64)
     assert radiance.max() > 1.0, "the light is bright enough that clamping matters"
-    exponent = 1.0 / 2.2 if gamma else 1.0
+    exponent = 1.0 / 2.2 if "render.gamma" in values else 1.0
     assert np.array_equal(shown, np.round(np.clip(radiance, 0.0, 1.0) ** exponent * 255.0).astype(np.uint8))
 
 
 def test_the_gamma_changes_what_is_shown(tmp_path):
-    plain = _decode(shading_lab.render(_scene(tmp_path))._repr_png_())
-    with_gamma = _decode(shading_lab.render(_scene(tmp_path, "gamma = 2.2"))._repr_png_())
+    plain = _decode(shading_lab.render(_scene(BRIGHT))._repr_png_())
+    with_gamma = _decode(shading_lab.render(_scene(GAMMA))._repr_png_())
     mid = (plain > 20) & (plain < 200)
     assert mid.sum() > 100 and (with_gamma[mid].astype(int) > plain[mid]).all(), "gamma 2.2 lifts the mid-tones"
 
 
 def test_the_render_stays_an_array_and_views_keep_the_gamma(tmp_path):
-    image = shading_lab.render(_scene(tmp_path, "gamma = 2.2"))
+    image = shading_lab.render(_scene(GAMMA))
     assert isinstance(image, np.ndarray) and image.dtype == np.float32 and image.shape == (H, W, 3)
     assert image.gamma == 2.2
     crop = image[4:20, 8:40]
@@ -106,11 +90,10 @@ def test_the_render_stays_an_array_and_views_keep_the_gamma(tmp_path):
 
 
 def test_a_mode_sheet_shows_the_sheet_render_writes(tmp_path):
-    scene = _scene(tmp_path)
-    images = shading_lab.render(scene, mode="flat,phong")
+    images = shading_lab.render(_scene(), mode="flat,phong")
     assert isinstance(images, ModeImages) and list(images) == ["flat", "phong"]
     assert all(isinstance(im, Radiance) for im in images.values())
-    expected = _cli_png(tmp_path, "render", str(scene), "--mode", "flat,phong")
+    expected = _cli_png(tmp_path, "render", str(SCENE), *_sets(), "--mode", "flat,phong")
     assert np.array_equal(_decode(images._repr_png_()), expected)
     assert isinstance(images.sheet(), Picture) and np.array_equal(images.sheet(), expected)
 
@@ -121,23 +104,23 @@ def test_a_scene_shows_a_small_render_of_itself(tmp_path):
     shown = _decode(big._repr_png_())
     assert shown.shape == (h, w, 3)
     assert np.array_equal(shown, _cli_png(tmp_path, "render", str(ROOT / "scenes/default.toml"), "--size", f"{w}x{h}"))
-    assert _decode(load_scene(_scene(tmp_path))._repr_png_()).shape == (H, W, 3), "a small scene is not enlarged"
+    assert _decode(_scene()._repr_png_()).shape == (H, W, 3), "a small scene is not enlarged"
 
 
 def test_grid_from_python_shows_the_sheet_the_grid_command_writes(tmp_path):
-    scene = _scene(tmp_path)
-    sheet = shading_lab.grid(scene, {SHININESS: [1, 10, 100]}, mode="gouraud,phong")
+    sheet = shading_lab.grid(SCENE, {SHININESS: [1, 10, 100]}, mode="gouraud,phong", size=(W, H))
     assert isinstance(sheet, Picture) and sheet.dtype == np.uint8
-    expected = _cli_png(tmp_path, "grid", str(scene), "--vary", f"{SHININESS}=1,10,100", "--mode", "gouraud,phong")
+    expected = _cli_png(tmp_path, "grid", str(SCENE), "--size", f"{W}x{H}", "--vary", f"{SHININESS}=1,10,100",
+                        "--mode", "gouraud,phong")
     assert np.array_equal(_decode(sheet._repr_png_()), expected)
-    two = shading_lab.grid(load_scene(scene), {SHININESS: [5, 50], "lights[0].color": [[1, 1, 1], [0.5, 0.2, 0.2]]})
-    expected = _cli_png(tmp_path, "grid", str(scene), "--vary", f"{SHININESS}=5,50",
+    two = shading_lab.grid(_scene(), {SHININESS: [5, 50], "lights[0].color": [[1, 1, 1], [0.5, 0.2, 0.2]]})
+    expected = _cli_png(tmp_path, "grid", str(SCENE), *_sets(), "--vary", f"{SHININESS}=5,50",
                         "--vary", "lights[0].color=[1, 1, 1],[0.5, 0.2, 0.2]")
     assert np.array_equal(two, expected)
 
 
 def test_grid_from_python_refuses_bad_input_with_the_loaders_message(tmp_path):
-    scene = _scene(tmp_path)
+    scene = _scene()
     with pytest.raises(LabError, match="shininess"):
         shading_lab.grid(scene, {SHININESS: [10, -1]})
     with pytest.raises(LabError, match="has no values"):
@@ -162,8 +145,8 @@ def test_a_missing_notebook_package_names_the_extra(monkeypatch):
 def test_labelled_converts_radiance_with_its_gamma_and_keeps_8bit_pixels(tmp_path):
     from shading_lab.display import labelled
 
-    image = shading_lab.render(_scene(tmp_path, "gamma = 2.2"))
-    png = _cli_png(tmp_path, "render", str(_scene(tmp_path, "gamma = 2.2")))
+    image = shading_lab.render(_scene(GAMMA))
+    png = _cli_png(tmp_path, "render", str(SCENE), *_sets(GAMMA))
     sheet = labelled({"radiance": image, "png": png})
     assert isinstance(sheet, Picture)
     assert np.array_equal(sheet, shading_lab.labelled_row([png, png], ["radiance", "png"]))
