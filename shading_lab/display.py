@@ -2,9 +2,9 @@
 
 `Radiance` is the float32 (H, W, 3) radiance `render` returns, with the gamma of the scene it came from;
 `Picture` is a uint8 (H, W, 3) image (the labelled sheets, `labelled({label: image})`); `ModeImages` is
-`render`'s {mode: image} for several modes. Each has `_repr_png_`, which IPython and Jupyter call to show an object, and it gives exactly
-the bytes `shading-lab render -o x.png` (or the matching sheet) writes: the one conversion `image.to_8bit`
-and the one encoder `image.png_bytes`.
+`render`'s {mode: image} for several modes. Each has `_repr_png_`, which IPython and Jupyter call to show an
+object, and it gives exactly the bytes `shading-lab render -o x.png` (or the matching sheet) writes: the one
+conversion `image.to_8bit` and the one encoder `image.png_bytes`.
 
 The two array types are `np.ndarray` subclasses, so every existing use of an image works unchanged. Views
 (slices, crops, `copy`) keep the type and the gamma; arithmetic and reductions give plain arrays and NumPy

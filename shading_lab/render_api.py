@@ -54,8 +54,7 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
     Several modes, `mode="all"`, `"gouraud,phong"` or a list, give a dict mode -> image in that order,
     all drawn on one context; the labelled picture `render --mode all` writes is then
 
-        images = render("scene.toml", mode="all")
-        sheet = labelled_row([to_8bit(im, gamma) for im in images.values()], list(images))
+        sheet = render("scene.toml", mode="all").sheet()      # uint8 (H, W, 3), a `display.Picture`
 
     `shader_dir` is a folder of edited GLSL (a copy of shaders/) to render with instead of the shipped one.
     To change a value first, use `load_scene(path).with_values({"objects[0].material.shininess": 10})`.

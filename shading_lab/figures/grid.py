@@ -2,7 +2,8 @@
 
 One `Sweep` is a row of panels; two are rows × columns; several modes of a one-dimensional sweep give one
 row per mode. Every cell's scene is built first with `Scene.with_values` (the loader's rules and messages),
-so a bad value is refused before anything is drawn; then one `Renderer` draws every panel.
+so a bad value is refused before anything is drawn; then one `Renderer` draws every panel. `grid(...)` is the
+command's sheet from Python (`shading_lab.grid`), shown by a notebook as that PNG.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from ..display import Picture
 from ..errors import LabError, SceneError
 from ..frame import prepare
 from ..paths import SHADER_DIR
-from ..scene import Scene
+from ..scene import Scene, load_scene, parse_modes
 
 GAP = 4
 BACKGROUND = (24, 24, 24)
@@ -250,8 +251,6 @@ def grid(scene: Scene | str | Path, vary: Mapping[str, Sequence[Any]], mode: str
     `vary` maps one key path to its values (a row of panels; several modes: a row per mode), or two paths
     (rows × columns, one mode): `grid("scene.toml", {"objects[0].material.shininess": [1, 10, 100]})`.
     """
-    from ..scene import load_scene, parse_modes
-
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     empty = [path for path, values in vary.items() if not len(values)]
