@@ -28,6 +28,8 @@ KERNEL = "shading-lab-tests"
 CELL_TIMEOUT_S = 300
 TOLERANCE_8BIT = 2
 IMAGE_TAG = "image"
+WHICH_CODE = "import sys, shading_lab; print(sys.executable); print(shading_lab.__file__)"
+"""A cell the test appends: which interpreter the kernel is and which shading_lab it imported."""
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +56,7 @@ def executed(request, kernel_env):
     from nbclient import NotebookClient
 
     notebook = nbformat.read(request.param, as_version=4)
+    notebook.cells.append(nbformat.v4.new_code_cell(WHICH_CODE))
     NotebookClient(notebook, timeout=CELL_TIMEOUT_S, kernel_name=KERNEL,
                    resources={"metadata": {"path": str(request.param.parent)}}).execute()
     return notebook
@@ -70,6 +73,15 @@ def _pngs(cell) -> list[np.ndarray]:
 
 def _where(cell) -> str:
     return f"cell {cell.get('id', '?')} ({cell.source.splitlines()[0] if cell.source else 'empty'!r})"
+
+
+@pytest.mark.slow
+def test_the_kernel_is_this_interpreter_with_this_checkout(executed):
+    which = executed.cells[-1]
+    assert which.source == WHICH_CODE
+    executable, package = which.outputs[0]["text"].split()
+    assert Path(executable) == Path(sys.executable)
+    assert Path(package).resolve() == ROOT / "shading_lab" / "__init__.py", "the kernel imported another shading_lab"
 
 
 def test_there_is_the_lecture_notebook():
