@@ -1,7 +1,12 @@
 #version 330 core
 // The exact surfaces: each pixel casts its ray through the object's inverse model-view and lights the first visible
 // hit with shade() at the exact point and normal. The float64 twin is shading_lab/truth.py.
+// With ERROR_MAP defined (shading_lab/errorview/exact.py), a hit is not written as a colour but measured in place
+// against the mode's image: its heatmap colour and figures (error_pixel.glsl), so the live view needs no image of
+// the exact surfaces (misses are discarded either way: llvmpipe then skips the rest for blocks of pixels that all
+// miss, which it cannot do for a branch).
 #include "lighting.glsl"
+#include "error_pixel.glsl"
 
 // Surface kinds; their numbers are mirrored in shading_lab/errorview/exact.py (SURFACE_KINDS), which compiles one
 // program per kind with SURFACE_KIND defined, so the compiler drops the other kinds' code.
@@ -25,7 +30,12 @@ layout(std140) uniform Surface {
     vec4 limits;                // x: near, y: far (ray parameters, the eye-space depth), z: 1 where back faces are culled
 };
 
+#ifdef ERROR_MAP
+layout(location = 0) out vec4 heatmap;
+layout(location = 1) out vec4 figures;
+#else
 layout(location = 0) out vec4 frag_color;
+#endif
 
 // A root counts when it lies between the near and far planes and, with culling, on a face turned towards the eye
 // (dot(n, d) has the same sign in object and eye space: the normal matrix is the inverse transpose).
@@ -33,24 +43,20 @@ bool visible(float t, vec3 n, vec3 d) {
     return t >= limits.x && t <= limits.y && (limits.z == 0.0 || dot(n, d) < 0.0);
 }
 
-// |o + t d| = radius, solved from the ray's closest point to the centre so that no digits cancel.
+// |o + t d| = radius, solved from the ray's closest point to the centre so that no digits cancel. Both roots are
+// tried without a loop or a branch (llvmpipe pays for each in every pixel of a block).
 bool hit_sphere(vec3 o, vec3 d, float radius, out float t, out vec3 n) {
     float dd = dot(d, d);
     float tc = -dot(d, o) / dd;
     vec3 p = o + tc * d;
     float h = radius * radius - dot(p, p);
-    if (h < 0.0) {
-        return false;
-    }
-    float half_chord = sqrt(h / dd);
-    for (int i = 0; i < 2; ++i) {
-        t = i == 0 ? tc - half_chord : tc + half_chord;
-        n = (o + t * d) / radius;
-        if (visible(t, n, d)) {
-            return true;
-        }
-    }
-    return false;
+    float half_chord = sqrt(max(h, 0.0) / dd);
+    float t_near = tc - half_chord;
+    vec3 n_near = (o + t_near * d) / radius;
+    bool near_visible = visible(t_near, n_near, d);
+    t = near_visible ? t_near : tc + half_chord;
+    n = near_visible ? n_near : (o + t * d) / radius;
+    return h >= 0.0 && (near_visible || visible(t, n, d));
 }
 
 bool hit_plane(vec3 o, vec3 d, vec2 size, out float t, out vec3 n) {
@@ -195,7 +201,17 @@ void main() {
         N = -N;
     }
 #endif
+#ifdef WRITE_DEPTH
+    // Only where objects may overlap on screen: a depth written by the shader costs llvmpipe several times the
+    // rest of the program.
     vec4 clip = projection * vec4(P, 1.0);
     gl_FragDepth = 0.5 * (clip.z / clip.w) + 0.5;
-    frag_color = vec4(shade(P, N, safe_normalize(-P)), 1.0);
+#endif
+    vec3 color = shade(P, N, safe_normalize(-P));
+#ifdef ERROR_MAP
+    vec3 a = mode_value();
+    error_pixel(a, has_surface(a), color, true, heatmap, figures);
+#else
+    frag_color = vec4(color, 1.0);
+#endif
 }

@@ -16,11 +16,19 @@ LIGHTS = [{"type": "directional", "direction": [-0.5, -0.6, -0.7], "color": [1.0
           {"type": "point", "position": [0.4, 1.5, 0.8], "color": [0.8, 0.8, 0.8]}]
 
 
-def _scene(obj: dict, size=(120, 90), render: dict | None = None):
+def _scene(obj: dict | list[dict], size=(120, 90), render: dict | None = None):
+    objects = obj if isinstance(obj, list) else [obj]
     return make_scene({"render": {"size": list(size), "background": [0.05, 0.05, 0.05], **(render or {})},
                        "camera": {"position": [0.0, 0.6, 4.0], "target": [0.0, 0.0, 0.0], "fov_y": 40.0},
                        "ambient": {"color": [0.25, 0.25, 0.28]}, "lights": LIGHTS,
-                       "objects": [{**obj, "material": MATERIAL}]})
+                       "objects": [{**o, "material": MATERIAL} for o in objects]})
+
+
+OVERLAPPING = [{"primitive": "icosphere", "subdivisions": 2, "radius": 0.6, "translate": [0.3, 0.2, 0.8]},
+               {"primitive": "torus", "translate": [-0.2, 0.0, -0.4], "rotate": [60, 0, 0]},
+               {"primitive": "plane", "size": 4.0, "translate": [0.0, -0.8, 0.0]}]
+APART = [{"primitive": "icosphere", "subdivisions": 2, "radius": 0.5, "translate": [-1.0, 0.0, 0.0]},
+         {"primitive": "cube", "size": 0.6, "translate": [1.0, 0.0, 0.0], "rotate": [20, 30, 0]}]
 
 
 @pytest.fixture(scope="module")
@@ -35,6 +43,8 @@ def live(egl_renderer):
     ({"primitive": "torus"}, "flat", "truth", {"size": [100, 70]}),
     ({"primitive": "icosphere", "subdivisions": 1}, "gouraud", "truth", {"gamma": 2.2}),
     ({"primitive": "teapot", "subdivisions": 3}, "gouraud", "phong", None),
+    (OVERLAPPING, "flat", "truth", {"size": [140, 100]}),
+    (APART, "gouraud", "truth", {"size": [160, 80]}),
 ])
 def test_live_map_matches_the_headless_map(egl_renderer, live, obj, mode, target, render):
     scene = _scene(obj, render=render)
@@ -67,7 +77,7 @@ def test_live_refuses_the_reference(live):
 
 
 def test_error_view_block_layout_matches_the_compiled_program(live):
-    from shading_lab.errorview.live import ERROR_VIEW
+    from shading_lab.errorview.pixel import ERROR_VIEW
     from shading_lab.gpu.blocks import layout
 
     assert live.program["ErrorView"].size == layout(ERROR_VIEW)[1]

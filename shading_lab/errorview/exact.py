@@ -2,9 +2,12 @@
 
 The float32 twin of `truth.py` (which stays the float64 check): same rays (pixel centres, the plane z = −1 in eye
 space), same roots (first visible hit between near and far, back faces culled as the mesh is), same `shade()`.
-Each object is one full-screen draw that writes its depth, so several objects occlude each other as meshes do.
+Each object is one full-screen draw, scissored to its projected bounding box; where two boxes overlap, the
+objects' draws write their depth (WRITE_DEPTH), so they occlude each other as meshes do (elsewhere no depth is
+written: a shader-written depth costs llvmpipe several times the ray cast).
 The program is composed like the modes' programs (`shader_source.compose`, the scene's feature
-defines) and kept per feature set here, beside the renderer's own cache.
+defines) and kept per feature set here, beside the renderer's own cache. `draw(..., error_map=True)` draws the
+ERROR_MAP variant for the live view: each pixel measured in place against the mode's image (error_pixel.glsl).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Rende
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose, mode_features
 from ..truth import SURFACES, check_supported
+from .pixel import bind_error_pixel
 
 SURFACE_BINDING = 3
 SURFACE_KINDS: dict[str, int] = {"sphere": 0, "torus": 1, "plane": 2, "box": 3}
@@ -37,17 +41,22 @@ BOUND_MARGIN = 1e-3
 """Relative slack on an object's bounding sphere when scissoring: far above float32 rounding of the ray cast."""
 
 
-def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:
-    """The GLSL of the exact-surface program for a feature set and one kind of surface, as compiled.
+def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DIR, error_map: bool = False,
+                  write_depth: bool = True) -> dict[str, StageSource]:
+    """The GLSL of the exact-surface program for a feature set and one kind of surface, as compiled; with
+    `error_map` the variant that writes the error map, with `write_depth` the one that writes its depth.
 
-    SURFACE_KIND is defined beside the feature defines (right after #version, before the first #line, so
-    compiler messages still map to file:line); it is no feature, so `compose` is not asked to check it."""
+    SURFACE_KIND, ERROR_MAP and WRITE_DEPTH are defined beside the feature defines (right after #version,
+    before the first #line, so compiler messages still map to file:line); they are no features, so `compose`
+    is not asked to check them."""
     defines = features.defines()
+    extra = "".join([f"#define SURFACE_KIND {SURFACE_KINDS[surface]}\n", "#define ERROR_MAP\n" * error_map,
+                     "#define WRITE_DEPTH\n" * write_depth])
     out = {}
     for stage, name in STAGES.items():
         text, files = compose(shader_dir / name, defines, (shader_dir,))
         version, rest = text.split("\n", 1)
-        text = f"{version}\n#define SURFACE_KIND {SURFACE_KINDS[surface]}\n{rest}"
+        text = f"{version}\n{extra}{rest}"
         out[stage] = StageSource(stage, text, files)
     return out
 
@@ -73,6 +82,20 @@ def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int
     hi = np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) + 1
     lo, hi = np.clip(lo, 0, (w, h)), np.clip(hi, 0, (w, h))
     return (x + int(lo[0]), y + int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1]))
+
+
+def screen_rectangles(frame: Frame, viewport: tuple[int, int, int, int]) -> list[tuple[int, int, int, int]]:
+    """`screen_rectangle` of every object of the frame, in order."""
+    return [screen_rectangle(frame, item, viewport) for item in frame.items]
+
+
+def overlapping(rectangles: list[tuple[int, int, int, int]]) -> bool:
+    """Whether any two pixel rectangles (x, y, w, h) share a pixel: only then can the objects occlude each other."""
+    for i, (x, y, w, h) in enumerate(rectangles):
+        for u, v, s, t in rectangles[i + 1:]:
+            if x < u + s and u < x + w and y < v + t and v < y + h:
+                return True
+    return False
 
 
 def surface_shape(item: DrawItem) -> np.ndarray:
@@ -110,19 +133,22 @@ class ExactSurfaces:
         renderer.make_current()
         self.ctx = ctx = renderer.ctx
         self.shader_dir = shader_dir
-        self._programs: OrderedDict[tuple[Features, str], tuple[moderngl.Program, moderngl.VertexArray]] = \
-            OrderedDict()
+        self._programs: OrderedDict[tuple[Features, str, bool, bool],
+                                    tuple[moderngl.Program, moderngl.VertexArray]] = OrderedDict()
         self._buffers = {name: ctx.buffer(reserve=size) for name, size in
                          (("Camera", 64), ("Object", 256), ("Lights", 16), ("Surface", 256))}
         self._target: tuple | None = None
 
-    def _program(self, features: Features, surface: str) -> tuple[moderngl.Program, moderngl.VertexArray]:
-        key = (features, surface)
+    def _program(self, features: Features, surface: str, error_map: bool = False,
+                 write_depth: bool = True) -> tuple[moderngl.Program, moderngl.VertexArray]:
+        key = (features, surface, error_map, write_depth)
         entry = self._programs.get(key)
         if entry is not None:
             self._programs.move_to_end(key)
             return entry
-        prog = compile_program(self.ctx, exact_sources(features, surface, self.shader_dir))
+        prog = compile_program(self.ctx, exact_sources(features, surface, self.shader_dir, error_map,
+                                                         write_depth))
+        bind_error_pixel(prog)
         for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING),
                               ("Surface", SURFACE_BINDING)):
             if name in prog:
@@ -143,9 +169,12 @@ class ExactSurfaces:
         buf.bind_to_uniform_block(binding)
 
     def draw(self, frame: Frame, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
-             clear: bool = True) -> None:
+             clear: bool = True, error_map: bool = False) -> None:
         """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
 
+        With `error_map`, `fbo` is the live view's map (heatmap, figures, depth) and the caller has bound the
+        ErrorView block and the mode's image: each pixel the exact surfaces cover is measured in place against
+        the mode (the nearest surface wins, as in the image).
         Refuses (LabError naming the object) a frame with an object that has no exact surface."""
         self.renderer.make_current()
         check_supported(frame.scene)
@@ -156,17 +185,22 @@ class ExactSurfaces:
             fbo.scissor = viewport
             fbo.clear(*frame.scene.render.background, 1.0, depth=1.0)
             fbo.scissor = None
-        self.ctx.enable(moderngl.DEPTH_TEST)
+        rectangles = screen_rectangles(frame, viewport)
+        write_depth = overlapping(rectangles)
         self.ctx.disable(moderngl.CULL_FACE)
-        self.ctx.depth_func = "<"
+        if write_depth:
+            self.ctx.enable(moderngl.DEPTH_TEST)
+            self.ctx.depth_func = "<"
+        else:
+            self.ctx.disable(moderngl.DEPTH_TEST)
         features = mode_features(frame.mode, frame.features)
         self._write("Camera", pack_camera(frame.projection), CAMERA_BINDING)
         self._write("Lights", pack_lights(frame), LIGHTS_BINDING)
-        for item in frame.items:
-            _, vao = self._program(features, SURFACES[item.obj.primitive])
+        for item, rectangle in zip(frame.items, rectangles):
+            _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)
             self._write("Object", pack_object(item), OBJECT_BINDING)
             self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)
-            fbo.scissor = screen_rectangle(frame, item, viewport)
+            fbo.scissor = rectangle
             vao.render(moderngl.TRIANGLES, vertices=3)
         fbo.scissor = None
 

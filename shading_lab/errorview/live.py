@@ -1,11 +1,15 @@
-"""The error view at the window's frame rate: both images, their difference and the heatmap stay on the GPU.
+"""The error view at the window's frame rate: the mode's image, the map and its figures stay on the GPU.
 
-Per frame: the mode and the target (the exact surfaces of shaders/exact.frag, or per-pixel Phong) are drawn into
-float32 textures on the sentinel clear value, and shaders/error_map.frag turns each pixel into its heatmap colour
-and its share of the figures. Only the heatmap (RGBA8, or nothing when the caller draws the texture itself) and
-one float32 image of per-pixel sums come back, so NumPy adds up RMSE, max and the silhouette mismatch without a
-gather or a sort. The per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
+Per frame the mode is drawn into a float32 texture on the sentinel clear value. Against the truth, the map is
+cleared, shaders/mode_cover.frag marks the pixels the mode covers (a full-screen triangle on the far plane, depth
+test '>' against the mode's own depth buffer: no texture read), and the exact surfaces are ray-cast straight into
+the map (exact.frag's ERROR_MAP variant): each pixel they cover is compared with the mode's and written as its
+heatmap colour and its share of the figures, with no image of the exact surfaces in between. Against Phong, Phong is drawn into a second float32 texture and
+shaders/error_map.frag compares the two. shaders/error_reduce.frag then adds the figures up over tiles of
+`TILE` × `TILE` pixels, and only those tiles come back, so NumPy finishes RMSE, max and the silhouette mismatch
+on a few thousand numbers. The per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
 (tests hold the two to each other); the headless command and the study use `errormap`, float64 throughout.
+The textures are kept while the size stays, so a frame allocates nothing.
 """
 
 from __future__ import annotations
@@ -20,20 +24,20 @@ import numpy as np
 
 from ..compare import SENTINEL
 from ..frame import Frame
-from ..gpu.blocks import pack_block
 from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose
 from . import DEFAULT_SCALE
-from .exact import ExactSurfaces
-from .heatmap import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, colour_scale
+from .exact import ExactSurfaces, overlapping, screen_rectangles
+from .heatmap import COLOR_BACKGROUND, colour_scale
+from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
-ERROR_VIEW = (("settings", "vec4"), ("background_color", "vec4"), ("mode_only_color", "vec4"),
-              ("target_only_color", "vec4"))
-"""The std140 members of error_map.frag's ErrorView block."""
-ERROR_VIEW_BINDING = 4
 LIVE_TARGETS = ("truth", "phong")
 """What the live view can measure against at the frame rate (the float64 reference cannot be)."""
+TILE = 16
+"""Side in pixels of the tiles the figures are added up over on the GPU before they are read back."""
+NO_FIGURE = -1.0
+"""error_pixel.glsl's mark for a figure that does not exist (no |d| where not both images cover)."""
 
 
 @dataclass(frozen=True)
@@ -46,8 +50,14 @@ class LiveFigures:
     silhouette_mismatch: int
 
 
-def _rgba(colour: tuple[int, int, int]) -> np.ndarray:
-    return np.array([*colour, 255]) / 255.0
+def _program(ctx: moderngl.Context, fragment: str, shader_dir: Path) -> moderngl.Program:
+    sources = {}
+    for stage, name in (("vertex", "fullscreen.vert"), ("fragment", fragment)):
+        text, files = compose(shader_dir / name, {}, (shader_dir,))
+        sources[stage] = StageSource(stage, text, files)
+    program = compile_program(ctx, sources)
+    bind_error_pixel(program)
+    return program
 
 
 class LiveErrorView:
@@ -58,27 +68,17 @@ class LiveErrorView:
         renderer.make_current()
         self.ctx: moderngl.Context = renderer.ctx
         self.exact = ExactSurfaces(renderer, shader_dir)
-        sources = {}
-        for stage, name in (("vertex", "fullscreen.vert"), ("fragment", "error_map.frag")):
-            text, files = compose(shader_dir / name, {}, (shader_dir,))
-            sources[stage] = StageSource(stage, text, files)
-        self.program = compile_program(self.ctx, sources)
-        self.program["ErrorView"].binding = ERROR_VIEW_BINDING
-        for unit, name in enumerate(("mode_image", "target_image", "colour_scale")):
-            self.program[name].value = unit
-        self._vao = self.ctx.vertex_array(self.program, [])
+        self.program = _program(self.ctx, "error_map.frag", shader_dir)
+        self.reduce_program = _program(self.ctx, "error_reduce.frag", shader_dir)
+        self.cover_program = _program(self.ctx, "mode_cover.frag", shader_dir)
+        self._vao, self._reduce_vao, self._cover_vao = (self.ctx.vertex_array(p, []) for p in (
+            self.program, self.reduce_program, self.cover_program))
         lut = colour_scale()
         self._scale = self.ctx.texture((len(lut), 1), 4, np.concatenate([lut, np.full((len(lut), 1), 255, np.uint8)],
                                                                         axis=1).tobytes())
-        self._block = self.ctx.buffer(reserve=len(pack_block(ERROR_VIEW, self._settings(DEFAULT_SCALE, None))))
+        self._block = self.ctx.buffer(reserve=len(pack_error_view(DEFAULT_SCALE, None, TILE)))
         self._size: tuple[int, int] | None = None
         self._parts: list = []
-
-    @staticmethod
-    def _settings(scale: float, gamma: float | None) -> dict:
-        return {"settings": np.array([scale, 1.0 / gamma if gamma else 1.0, SENTINEL, 0.0]),
-                "background_color": _rgba(COLOR_BACKGROUND), "mode_only_color": _rgba(COLOR_MODE_ONLY),
-                "target_only_color": _rgba(COLOR_TARGET_ONLY)}
 
     def _targets(self, size: tuple[int, int]) -> None:
         if self._size == size:
@@ -88,49 +88,112 @@ class LiveErrorView:
         self.mode_texture = ctx.texture(size, 4, dtype="f4")
         self.target_texture = ctx.texture(size, 4, dtype="f4")
         self.heatmap_texture = ctx.texture(size, 4)
-        self.figures_texture = ctx.texture(size, 4, dtype="f4")
-        depths = [ctx.depth_renderbuffer(size), ctx.depth_renderbuffer(size)]
+        self.figures_texture = ctx.texture(size, 2, dtype="f4")
+        self.tiles = (-(-size[0] // TILE), -(-size[1] // TILE))
+        self.tiles_texture = ctx.texture(self.tiles, 4, dtype="f4")
+        depths = [ctx.depth_renderbuffer(size) for _ in range(3)]
         self.mode_fbo = ctx.framebuffer([self.mode_texture], depths[0])
         self.target_fbo = ctx.framebuffer([self.target_texture], depths[1])
-        self.map_fbo = ctx.framebuffer([self.heatmap_texture, self.figures_texture])
-        for texture in (self.mode_texture, self.target_texture):
+        self.map_fbo = ctx.framebuffer([self.heatmap_texture, self.figures_texture], depths[2])
+        self._cover_fbo = ctx.framebuffer([self.heatmap_texture, self.figures_texture], depths[0])
+        self._heatmap_only = ctx.framebuffer([self.heatmap_texture])
+        self._figures_only = ctx.framebuffer([self.figures_texture])
+        self.tiles_fbo = ctx.framebuffer([self.tiles_texture])
+        for texture in (self.mode_texture, self.target_texture, self.figures_texture):
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._parts = [self.mode_fbo, self.target_fbo, self.map_fbo, self.mode_texture, self.target_texture,
-                       self.heatmap_texture, self.figures_texture, *depths]
+        self._parts = [self.mode_fbo, self.target_fbo, self.map_fbo, self._cover_fbo, self._heatmap_only, self._figures_only,
+                       self.tiles_fbo, self.mode_texture, self.target_texture, self.heatmap_texture,
+                       self.figures_texture, self.tiles_texture, *depths]
+        self._tile_data = np.empty((self.tiles[1], self.tiles[0], 4), np.float32)
         self._size = size
 
+    @staticmethod
+    def _region(rectangles: list[tuple[int, int, int, int]], size: tuple[int, int]) -> tuple[int, int, int, int]:
+        """The part of the map the truth can touch, in whole tiles: the union of the exact surfaces' rectangles
+        (outside them neither the surfaces nor their meshes, whose vertices lie on them, cover a pixel)."""
+        w, h = size
+        if not rectangles:
+            return (0, 0, 0, 0)
+        x0 = min(x for x, _, _, _ in rectangles) // TILE * TILE
+        y0 = min(y for _, y, _, _ in rectangles) // TILE * TILE
+        x1 = min(w, -(-max(x + rw for x, _, rw, _ in rectangles) // TILE) * TILE)
+        y1 = min(h, -(-max(y + rh for _, y, _, rh in rectangles) // TILE) * TILE)
+        return (x0, y0, max(0, x1 - x0), max(0, y1 - y0))
+
+    def _start_map(self, size: tuple[int, int], region: tuple[int, int, int, int], depth: bool) -> None:
+        """Figures 0 (and, where objects may overlap, depth 1) in the region, the heatmap's background
+        everywhere, then the mode's pixels marked as covered by the mode alone."""
+        for fbo in (self.map_fbo if depth else self._figures_only,):
+            fbo.use()
+            fbo.scissor = region
+            fbo.clear(0.0, NO_FIGURE, 0.0, 0.0, depth=1.0)
+            fbo.scissor = None
+        self._heatmap_only.use()
+        self._heatmap_only.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = ">"
+        self._cover_fbo.use()
+        self._cover_fbo.viewport = (0, 0, *size)
+        self._cover_fbo.scissor = region
+        self._cover_fbo.depth_mask = False
+        self._cover_vao.render(moderngl.TRIANGLES, vertices=3)
+        self._cover_fbo.depth_mask = True
+        self._cover_fbo.scissor = None
+        self.ctx.depth_func = "<"
+
+    def _reduce(self, region: tuple[int, int, int, int]) -> None:
+        """The figures added up over the tiles of the region; the other tiles are 0."""
+        self.figures_texture.use(SAMPLER_UNITS["figures_image"])
+        self.tiles_fbo.use()
+        self.tiles_fbo.clear(0.0, NO_FIGURE, 0.0, 0.0)
+        x, y, w, h = region
+        self.tiles_fbo.scissor = (x // TILE, y // TILE, -(-w // TILE), -(-h // TILE))
+        self._full_screen(self.tiles_fbo, self._reduce_vao, self.tiles)
+        self.tiles_fbo.scissor = None
+
     def draw(self, frame: Frame, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
-        """Draw the mode, its target and the map into this view's textures (`heatmap_texture` holds the picture)."""
+        """Draw the mode and the map into this view's textures (`heatmap_texture` holds the picture) and add the
+        figures up over tiles (`figures()` reads them)."""
         if target not in LIVE_TARGETS:
             raise ValueError(f"the live error view measures against {LIVE_TARGETS}, not {target!r}")
         self.renderer.make_current()
         self._targets(frame.size)
         probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
         self.renderer.draw(probe, fbo=self.mode_fbo)
-        if target == "truth":
-            self.exact.draw(probe, self.target_fbo)
-        else:
-            self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)
-        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        self.map_fbo.use()
-        self.map_fbo.viewport = (0, 0, *frame.size)
-        self._block.write(pack_block(ERROR_VIEW, self._settings(scale, frame.scene.render.gamma)))
+        self._block.write(pack_error_view(scale, frame.scene.render.gamma, TILE))
         self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
-        for unit, texture in enumerate((self.mode_texture, self.target_texture, self._scale)):
-            texture.use(unit)
-        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        self.mode_texture.use(SAMPLER_UNITS["mode_image"])
+        self._scale.use(SAMPLER_UNITS["colour_scale"])
+        if target == "truth":
+            rectangles = screen_rectangles(frame, (0, 0, *frame.size))
+            region = self._region(rectangles, frame.size)
+            self._start_map(frame.size, region, overlapping(rectangles))
+            self.exact.draw(probe, self.map_fbo, clear=False, error_map=True)
+        else:
+            region = (0, 0, *frame.size)
+            self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)
+            self.target_texture.use(SAMPLER_UNITS["target_image"])
+            self._full_screen(self.map_fbo, self._vao, frame.size)
+        self._reduce(region)
+
+    def _full_screen(self, fbo: moderngl.Framebuffer, vao: moderngl.VertexArray, size: tuple[int, int]) -> None:
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        fbo.use()
+        fbo.viewport = (0, 0, *size)
+        vao.render(moderngl.TRIANGLES, vertices=3)
 
     def figures(self) -> LiveFigures:
-        """RMSE, max and silhouette mismatch of the last map, summed from its per-pixel figures."""
+        """RMSE, max and silhouette mismatch of the last map, from its tiles' sums."""
         self.renderer.make_current()
-        w, h = self._size
-        data = np.empty((h, w, 4), np.float32)
-        self.map_fbo.read_into(data, components=4, attachment=1, dtype="f4")
-        compared = int(np.count_nonzero(data[..., 2]))
+        data = self._tile_data
+        self.tiles_fbo.read_into(data, components=4, dtype="f4")
+        compared = int(round(float(np.sum(data[..., 2], dtype=np.float64))))
         squares = float(np.sum(data[..., 0], dtype=np.float64))
         rmse = math.sqrt(squares / (3 * compared)) if compared else math.nan
         largest = float(data[..., 1].max()) if compared else math.nan
-        return LiveFigures(rmse, largest, compared, int(np.count_nonzero(data[..., 3])))
+        mismatch = int(round(float(np.sum(data[..., 3], dtype=np.float64))))
+        return LiveFigures(rmse, largest, compared, mismatch)
 
     def read_heatmap(self) -> np.ndarray:
         """The last heatmap as uint8 (H, W, 3), row 0 at the top."""
@@ -149,5 +212,6 @@ class LiveErrorView:
         self.renderer.make_current()
         self._release_targets()
         self.exact.release()
-        for thing in (self._vao, self.program, self._scale, self._block):
+        for thing in (self._vao, self._reduce_vao, self._cover_vao, self.program, self.reduce_program,
+                      self.cover_program, self._scale, self._block):
             thing.release()
