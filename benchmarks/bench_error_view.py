@@ -1,14 +1,17 @@
 """Time the live error view against the exact surface: an icosphere (3 subdivisions) at 640×480 on llvmpipe.
 
-    .venv/bin/python benchmarks/bench_error_view.py [--repeats N] [--size WxH] [--backend egl|osmesa]
+    .venv/bin/python benchmarks/bench_error_view.py [--repeats R] [--frames N] [--size WxH] [--backend egl|osmesa]
 
-One error-view frame is what the window does each frame (`errorview.live.LiveErrorView`): draw the mode and
-the exact surfaces (shaders/exact.frag) into float32 textures, turn them into the heatmap and per-pixel figures
-on the GPU (shaders/error_map.frag), add up RMSE / max / silhouette mismatch and read the heatmap back (a window
-would draw it instead). The plain Phong frame (draw plus float32 read-back) is timed in the same run,
-alternating with it, so both see the same machine. `--numpy` times the headless path instead (both images read
-back, difference, full figures and heatmap in NumPy). Prints the medians, their ratio, the frame rate and the
-load average. The issue's target is ≥ 30 fps for the error view.
+One error-view frame is what the window does each frame (`errorview.live.LiveErrorView`): draw the mode into a
+float32 texture, ray-cast the exact surfaces straight into the heatmap and per-pixel figures (exact.frag's
+ERROR_MAP variant), add the figures up over tiles on the GPU, read back the tiles for RMSE / max / silhouette
+mismatch, and read the heatmap back (a window draws it instead, which costs less). The plain Phong frame (draw
+plus float32 read-back) is timed in the same run, alternating frame by frame, so both see the same machine.
+Each of R repeats times N frames of each; a repeat's figure is its median frame, and the result the median over
+the repeats (with their range). `--numpy` times the headless path instead (both images read back, difference,
+full figures and heatmap in NumPy). Prints the medians, their ratio, the frame rate, the GL renderer and the
+load average before and after (the machine is shared: quote them with the figures). The issue's target is
+≥ 30 fps for the error view.
 """
 
 from __future__ import annotations
@@ -27,7 +30,8 @@ SCENE = ROOT / "scenes" / "default.toml"
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=30)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--frames", type=int, default=20)
     parser.add_argument("--size", default="640x480")
     parser.add_argument("--mode", default="gouraud", choices=("flat", "gouraud", "phong"))
     parser.add_argument("--backend", default="auto", choices=("auto", "egl", "osmesa"))
@@ -64,21 +68,33 @@ def main(argv: list[str] | None = None) -> int:
 
         for run in (error_view, plain):
             run()
-        times: dict[str, list[float]] = {"error view": [], "phong": []}
+        load_before = os.getloadavg()
+        rounds: dict[str, list[float]] = {"error view": [], "phong": []}
+        ratios: list[float] = []
         for _ in range(args.repeats):
-            for name, run in (("error view", error_view), ("phong", plain)):
-                start = time.perf_counter()
-                run()
-                times[name].append(time.perf_counter() - start)
+            times: dict[str, list[float]] = {name: [] for name in rounds}
+            for _ in range(args.frames):
+                for name, run in (("error view", error_view), ("phong", plain)):
+                    start = time.perf_counter()
+                    run()
+                    times[name].append(time.perf_counter() - start)
+            for name, values in times.items():
+                rounds[name].append(statistics.median(values) * 1e3)
+            ratios.append(rounds["error view"][-1] / rounds["phong"][-1])
         print(f"scene {SCENE.name} (icosphere, {subdivisions} subdivisions), {size[0]}x{size[1]}, "
               f"{args.mode} against the exact surface ({'NumPy' if args.numpy else 'GPU'} map), "
               f"on {renderer.renderer_string}")
         live.release()
-    median = {k: statistics.median(v) * 1e3 for k, v in times.items()}
+    print(f"  {args.repeats} repeats of {args.frames} frames each, alternating; median over the repeats of each "
+          "repeat's median frame")
+    median = {k: statistics.median(v) for k, v in rounds.items()}
     for name, ms in median.items():
-        print(f"  {name:<11} median {ms:7.2f} ms over {args.repeats} frames ({1e3 / ms:5.1f} fps)")
-    print(f"  ratio error view / phong: {median['error view'] / median['phong']:.2f}")
-    print(f"  load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs")
+        lo, hi = min(rounds[name]), max(rounds[name])
+        print(f"  {name:<11} {ms:7.2f} ms ({1e3 / ms:5.1f} fps; repeats {lo:.2f} to {hi:.2f} ms)")
+    print(f"  ratio error view / phong: {statistics.median(ratios):.2f} (median of the repeats' ratios; "
+          f"{min(ratios):.2f} to {max(ratios):.2f})")
+    print(f"  load average {' '.join(f'{x:.2f}' for x in load_before)} before, "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} after, on {os.cpu_count()} CPUs")
     fps = 1e3 / median["error view"]
     print(f"  target ≥ {TARGET_FPS:g} fps: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
     return 0
