@@ -29,6 +29,7 @@ from ..geometry import clear_mesh_cache
 from ..gpu.renderer import Renderer
 from ..scene import Scene, load_scene
 from . import camera as orbit_camera
+from .error_layer import ErrorLayer
 from .keys import REPEATING, action_for_key, bindings, help_text
 from .overlay import Overlay
 from .panels import compare_title, panels
@@ -100,6 +101,7 @@ class View:
         self.ctx = moderngl.create_context(require=330)
         self.renderer = Renderer(ctx=self.ctx, shader_dir=shader_dir)
         self.overlay: Overlay | None = None
+        self.error_layer = ErrorLayer(self.ctx, glfw.post_empty_event)
         self.watcher = Watcher(shader_dir, self.scene_path)
         self.watcher.track_scene(self.file_scene)
         self._good: ViewState | None = None
@@ -285,6 +287,10 @@ class View:
 
     def _draw_state(self, state: ViewState, size: tuple[int, int]) -> None:
         scene = self.shown_scene(state)
+        if state.error is not None:
+            self.error_layer.draw(self.renderer, scene, state.error, panels(size, state.compare, state.mode),
+                                  self.ctx.screen, size)
+            return
         gamma = scene.render.gamma if self.overlay is not None else None
         target = self.overlay.radiance_target(size) if gamma is not None else self.ctx.screen
         if state.compare:
@@ -360,6 +366,8 @@ class View:
         if s.light is not None:
             parts.append(f"light {s.light + 1}/{s.light_count} ({self.file_scene.lights[s.light].type})")
         parts += [name for name, on in (("wireframe", s.wireframe), ("normals", s.normals)) if on]
+        if s.error is not None:
+            parts.append(" | ".join(self.error_layer.last_text) or f"error vs {s.error}")
         if self._fallback:
             parts.append("shader error: showing the last good program" if self._good else "shader error")
         return " · ".join(parts)
@@ -376,6 +384,7 @@ class View:
 
     def step(self, wait: float) -> None:
         """One turn of the loop: files, drawing, title, then events (waiting up to `wait` s when idle)."""
+        self._dirty |= self.error_layer.poll()
         if self._dirty:
             self._dirty = False
             self.draw()
@@ -395,6 +404,7 @@ class View:
         return 0
 
     def close(self) -> None:
+        self.error_layer.release()
         self.renderer.release()
         if self.overlay is not None:
             self.overlay.release()

@@ -32,6 +32,8 @@ _AFTER_MODES: tuple[Binding, ...] = (
     Binding(("W",), "W", "toggle_wireframe", "wireframe overlay"),
     Binding(("N",), "N", "toggle_normals", "draw the normals in use (face normals in flat mode, vertex normals otherwise)"),
     Binding(("C",), "C", "toggle_compare", "comparison view: the four modes side by side (2 × 2), same camera"),
+    Binding(("E",), "E", "cycle_error", "error view: off → against the exact surface → against Phong → against the "
+            "float64 reference (computed when the view stops changing) → off; colour bar, RMSE and max on screen"),
     Binding(("R",), "R", "reload", "reload shaders, scene and meshes now"),
     Binding(("P",), "P", "screenshot", "save the window's frame as a new numbered PNG in the current folder"),
     Binding(("H",), "H", "help", "print this table"),

@@ -10,6 +10,7 @@ from dataclasses import dataclass, replace
 from typing import Callable
 
 from .. import modes
+from ..errorview import TARGETS as ERROR_TARGETS
 from ..scene import TERMS, Camera, Scene
 
 MAX_P_STEPS = 16
@@ -18,7 +19,8 @@ MAX_P_STEPS = 16
 
 @dataclass(frozen=True)
 class ViewState:
-    """The window's toggles; `p_steps` scales every material's p by 2**p_steps, `light` None means all."""
+    """The window's toggles; `p_steps` scales every material's p by 2**p_steps, `light` None means all,
+    `error` the error view's target (`errorview.TARGETS`) or None for the image itself."""
 
     mode: str = "phong"
     specular: str = "phong"
@@ -29,6 +31,7 @@ class ViewState:
     wireframe: bool = False
     normals: bool = False
     compare: bool = False
+    error: str | None = None
 
     @classmethod
     def of(cls, scene: Scene) -> "ViewState":
@@ -57,6 +60,12 @@ def _next_mode(s: ViewState) -> ViewState:
     return replace(s, mode=names[(names.index(s.mode) + 1) % len(names)] if s.mode in names else names[0])
 
 
+def _cycle_error(s: ViewState) -> ViewState:
+    """E: off, then each error target in `errorview.TARGETS`' order (truth, phong, reference), then off."""
+    cycle = (None, *ERROR_TARGETS)
+    return replace(s, error=cycle[(cycle.index(s.error) + 1) % len(cycle)] if s.error in cycle else None)
+
+
 _FIXED_TRANSITIONS: dict[str, Callable[[ViewState], ViewState]] = {
     "next_mode": _next_mode,
     "toggle_blinn": lambda s: replace(s, specular="phong" if s.specular == "blinn" else "blinn"),
@@ -67,6 +76,7 @@ _FIXED_TRANSITIONS: dict[str, Callable[[ViewState], ViewState]] = {
     "toggle_wireframe": lambda s: replace(s, wireframe=not s.wireframe),
     "toggle_normals": lambda s: replace(s, normals=not s.normals),
     "toggle_compare": lambda s: replace(s, compare=not s.compare),
+    "cycle_error": _cycle_error,
 }
 
 

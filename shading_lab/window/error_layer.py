@@ -1,0 +1,322 @@
+"""The window's error view (E): each panel's error map, its colour bar and its figures, drawn into the window.
+
+Against the truth and Phong the map is `errorview.live.LiveErrorView`'s, at the frame rate. Against the float64
+reference it is computed off the GL thread: the mode's image is drawn here, and a worker thread runs the NumPy
+reference, the metric and the heatmap, one job at a time, and wakes the window when it is done; meanwhile the
+panel says "computing…" over the last map it had. A job is started only when none is running, so while the view
+keeps changing the latest view is computed as soon as the previous job ends, and the one the view stops on is
+always computed. A legend strip of `LEGEND_HEIGHT` pixels at the bottom of each panel holds the numbers (RMSE and
+max of |Δ| in 8-bit levels, the silhouette mismatch) and the colour bar labelled in 8-bit levels, drawn with
+Pillow's default font into a texture. No glfw here: the window passes its wake-up call in.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import OrderedDict
+import threading
+from concurrent.futures import Future
+from pathlib import Path
+from typing import Callable
+
+import moderngl
+import numpy as np
+
+from ..errors import LabError
+from ..errorview import DEFAULT_SCALE
+from ..errorview.heatmap import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
+from ..frame import Frame, prepare
+from ..gpu.blocks import pack_block
+from ..gpu.renderer import Renderer, compile_program
+from ..paths import SHADER_DIR
+from ..scene import Scene
+from ..shader_source import StageSource, compose
+
+LEGEND_HEIGHT = 30
+"""Rows at the bottom of each panel taken by the legend (numbers above the colour bar)."""
+FONT_SIZE = 10
+MARGIN = 3
+BAR_HEIGHT = 7
+COMPUTING = "computing…"
+PLACEMENT = (("origin", "vec4"),)
+PLACEMENT_BINDING = 5
+KEPT_REFERENCE_MAPS = 8
+"""Reference maps kept (most recent first), so flipping back to a view already computed shows it at once."""
+
+Viewport = tuple[int, int, int, int]
+
+
+def legend_rectangle(viewport: Viewport) -> Viewport:
+    """The legend's part of a panel (GL viewport): its bottom `LEGEND_HEIGHT` rows, or all of a smaller panel."""
+    x, y, w, h = viewport
+    return (x, y, w, min(h, LEGEND_HEIGHT))
+
+
+@dataclasses.dataclass(frozen=True)
+class PanelResult:
+    """What one panel shows: its heatmap (uint8, rows top-down) or none, and the legend's first line."""
+
+    heatmap: np.ndarray | None
+    text: str
+
+
+def _level(value: float) -> str:
+    """8-bit levels as the legend writes them: two decimals, or two significant digits below 0.01."""
+    return f"{value:.2f}" if value == 0.0 or abs(value) >= 0.01 else f"{value:.1e}"
+
+
+def figures_line(label: str, rmse: float, largest: float, mismatch: int) -> str:
+    """The legend's numbers: RMSE and max of |Δ| in 8-bit levels, and the silhouette mismatch."""
+    if not rmse == rmse:  # NaN: no pixel both images cover
+        return f"{label}: no pixel in common"
+    return f"{label}: RMSE {_level(rmse)}  max {_level(largest)}  silhouette {mismatch} px"
+
+
+def _shorter(text: str) -> list[str]:
+    """The line, then ever shorter forms of it for a narrow panel: without the silhouette, without the label."""
+    forms = [text]
+    if "  silhouette" in text:
+        forms.append(text.split("  silhouette")[0])
+    if ": " in forms[-1]:
+        forms.append(forms[-1].split(": ", 1)[1])
+    return forms
+
+
+def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray:
+    """uint8 (height, width, 3), rows top-down: the text line (shortened to fit), then the colour bar from 0 to
+    `scale` levels."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    sheet = Image.new("RGB", (width, height), SHEET)
+    draw = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default(size=FONT_SIZE)
+    fits = [t for t in _shorter(text) if draw.textlength(t, font=font) <= width - 2 * MARGIN]
+    draw.text((MARGIN, MARGIN - 1), (fits or _shorter(text))[0 if fits else -1], fill=TEXT, font=font)
+    low, high = "0", f"{scale:g}"
+    top = height - MARGIN - BAR_HEIGHT
+    left = MARGIN + round(draw.textlength(low, font=font)) + MARGIN
+    right = width - MARGIN - round(draw.textlength(high, font=font)) - MARGIN
+    if right > left:
+        levels = colour_scale()
+        bar = levels[np.linspace(0, len(levels) - 1, right - left).round().astype(np.intp)]
+        sheet.paste(Image.fromarray(np.repeat(bar[None], BAR_HEIGHT, axis=0), "RGB"), (left, top))
+        draw.text((MARGIN, top - 2), low, fill=TEXT, font=font)
+        draw.text((right + MARGIN, top - 2), high, fill=TEXT, font=font)
+    return np.asarray(sheet)
+
+
+def _reference_map(image: np.ndarray, covered: np.ndarray, frame: Frame, scale: float) -> tuple[np.ndarray, tuple]:
+    """The worker's job: the float64 reference of the frame, the metric, the heatmap (no GL)."""
+    from ..errorview.errormap import error_map_of
+    from ..errorview.heatmap import heatmap
+    from ..reference.render import render_frame
+
+    reference, owner = render_frame(frame, return_coverage=True)
+    m = error_map_of(image, covered, reference, owner >= 0, frame.mode, "reference", frame.scene.render.gamma)
+    f = m.figures
+    return heatmap(m, scale), (f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
+
+
+class ErrorLayer:
+    """Draws the error view of a window's panels into its screen; `poll()` says when a reference map arrived."""
+
+    def __init__(self, ctx: moderngl.Context, wake: Callable[[], None] = lambda: None):
+        self.ctx = ctx
+        self.wake = wake
+        self._live = None
+        self._live_for: Renderer | None = None
+        self._programs: dict[Path, tuple[moderngl.Program, moderngl.VertexArray]] = {}
+        self._placement = ctx.buffer(reserve=len(pack_block(PLACEMENT, {"origin": np.zeros(4)})))
+        self._textures: dict[tuple[str, int], moderngl.Texture] = {}
+        self._uploaded: dict[tuple[str, int], object] = {}
+        self._running: tuple[tuple, str, Future] | None = None
+        self._reference: OrderedDict[tuple, PanelResult] = OrderedDict()
+        self._arrived = False
+        self.computing = False
+        """Whether the last draw showed a panel still waiting for its reference map."""
+        self.last_text: list[str] = []
+        """Each panel's legend line of the last draw (the window's title shows the first)."""
+
+    # -- GL helpers ----------------------------------------------------------------------------
+
+    @staticmethod
+    def _shader_dir(renderer: Renderer) -> Path:
+        """The renderer's folder when it holds the error view's shaders (edited copies), else the shipped ones."""
+        folder = Path(renderer.shader_dir)
+        return folder if (folder / "exact.frag").is_file() and (folder / "panel_image.frag").is_file() else SHADER_DIR
+
+    def _blit_program(self, shader_dir: Path) -> tuple[moderngl.Program, moderngl.VertexArray]:
+        entry = self._programs.get(shader_dir)
+        if entry is None:
+            sources = {}
+            for stage, name in (("vertex", "fullscreen.vert"), ("fragment", "panel_image.frag")):
+                text, files = compose(shader_dir / name, {}, (shader_dir,))
+                sources[stage] = StageSource(stage, text, files)
+            program = compile_program(self.ctx, sources)
+            program["Placement"].binding = PLACEMENT_BINDING
+            program["image"].value = 0
+            entry = self._programs[shader_dir] = (program, self.ctx.vertex_array(program, []))
+        return entry
+
+    def _live_view(self, renderer: Renderer):
+        from ..errorview.live import LiveErrorView
+
+        if self._live_for is not renderer:
+            if self._live is not None:
+                self._live.release()
+            self._live, self._live_for = None, None
+            self._live = LiveErrorView(renderer, self._shader_dir(renderer))
+            self._live_for = renderer
+        return self._live
+
+    def _texture(self, slot: tuple[str, int], size: tuple[int, int]) -> moderngl.Texture:
+        texture = self._textures.get(slot)
+        if texture is None or texture.size != size:
+            if texture is not None:
+                texture.release()
+            texture = self._textures[slot] = self.ctx.texture(size, 3)
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._uploaded.pop(slot, None)
+        return texture
+
+    def _upload(self, slot: tuple[str, int], size: tuple[int, int], key: object,
+                image: Callable[[], np.ndarray]) -> moderngl.Texture:
+        """The slot's texture holding `image()` (8-bit RGB, rows top-down, `size` = (w, h)), made and written
+        only when `key` changed."""
+        texture = self._texture(slot, size)
+        if self._uploaded.get(slot) != key:
+            texture.write(np.ascontiguousarray(image()[::-1]).tobytes())
+            self._uploaded[slot] = key
+        return texture
+
+    def _blit(self, screen: moderngl.Framebuffer, texture: moderngl.Texture, rect: Viewport,
+              shader_dir: Path) -> None:
+        program, vao = self._blit_program(shader_dir)
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+        screen.use()
+        screen.viewport = rect
+        self._placement.write(pack_block(PLACEMENT, {"origin": np.array([rect[0], rect[1], 0.0, 0.0])}))
+        self._placement.bind_to_uniform_block(PLACEMENT_BINDING)
+        texture.use(0)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+
+    # -- the reference, off the GL thread ------------------------------------------------------
+
+    def _reference_result(self, renderer: Renderer, frame: Frame, key: tuple, scale: float,
+                          label: str) -> PanelResult | None:
+        """The panel's reference map if computed; else starts it when no job is running, and returns None."""
+        self._collect()
+        if key in self._reference:
+            self._reference.move_to_end(key)
+            return self._reference[key]
+        if self._running is None:
+            from ..compare import gpu_pass
+
+            try:
+                image, covered, _ = gpu_pass(renderer, frame)
+            except LabError as exc:
+                self._store(key, PanelResult(None, f"{label}: {exc}"))
+                return self._reference[key]
+            self._running = (key, label, self._start(_reference_map, image, covered, frame, scale))
+        return None
+
+    def _start(self, job: Callable, *args: object) -> Future:
+        """Runs `job` in a daemon thread (quitting the window does not wait for it), then wakes the window."""
+        future: Future = Future()
+
+        def run() -> None:
+            try:
+                future.set_result(job(*args))
+            except BaseException as exc:  # handed to the GL thread, which reports it
+                future.set_exception(exc)
+            self.wake()
+
+        threading.Thread(target=run, name="shading-lab-reference", daemon=True).start()
+        return future
+
+    def _store(self, key: tuple, result: PanelResult) -> None:
+        self._reference[key] = result
+        while len(self._reference) > KEPT_REFERENCE_MAPS:
+            self._reference.popitem(last=False)
+
+    def _collect(self) -> None:
+        if self._running is None or not self._running[2].done():
+            return
+        key, label, future = self._running
+        self._running = None
+        self._arrived = True
+        try:
+            heat, (rmse, largest, mismatch) = future.result()
+        except LabError as exc:
+            self._store(key, PanelResult(None, f"{label}: {exc}"))
+            return
+        self._store(key, PanelResult(heat, figures_line(label, rmse, largest, mismatch)))
+
+    def poll(self) -> bool:
+        """Whether a reference map arrived since the last call (the window should draw again)."""
+        self._collect()
+        arrived, self._arrived = self._arrived, False
+        return arrived
+
+    # -- drawing -------------------------------------------------------------------------------
+
+    def draw(self, renderer: Renderer, scene: Scene, target: str, panels: list[tuple[str, Viewport]],
+             screen: moderngl.Framebuffer, size: tuple[int, int], labels: dict[str, str] | None = None,
+             scale: float = DEFAULT_SCALE) -> None:
+        """Each panel's error map of `scene` in its mode against `target`, with its legend, into `screen`."""
+        shader_dir = self._shader_dir(renderer)
+        screen.use()
+        screen.viewport = (0, 0, *size)
+        screen.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0, depth=1.0)
+        self.computing = False
+        self.last_text = []
+        for index, (mode, viewport) in enumerate(panels):
+            frame = prepare(scene, mode=mode, size=viewport[2:])
+            label = f"{(labels or {}).get(mode, mode)} vs {target}"
+            map_texture, text = self._panel(renderer, frame, target, scale, label, index)
+            if map_texture is not None:
+                self._blit(screen, map_texture, viewport, shader_dir)
+            legend = legend_rectangle(viewport)
+            texture = self._upload(("legend", index), legend[2:], (text, scale),
+                                   lambda: legend_image(legend[2], legend[3], text, scale))
+            self._blit(screen, texture, legend, shader_dir)
+            self.last_text.append(text)
+
+    def _panel(self, renderer: Renderer, frame: Frame, target: str, scale: float, label: str,
+               index: int) -> tuple[moderngl.Texture | None, str]:
+        if target == "reference":
+            key = (frame.scene, frame.mode, frame.size, scale, label)
+            result = self._reference_result(renderer, frame, key, scale, label)
+            if result is None:
+                self.computing = True
+                shown = self._uploaded.get(("reference", index))
+                texture = self._textures.get(("reference", index))
+                keep = texture is not None and shown is not None and texture.size == tuple(frame.size)
+                return (texture if keep else None), f"{label}: {COMPUTING}"
+            if result.heatmap is None:
+                return None, result.text
+            heat = result.heatmap
+            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text
+        if target == "truth":
+            from ..errorview.exact import require_exact
+
+            try:
+                require_exact(frame)
+            except LabError as exc:
+                return None, f"{label}: {exc}"
+        live = self._live_view(renderer)
+        live.draw(frame, target, scale)
+        f = live.figures()
+        return live.heatmap_texture, figures_line(label, f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
+
+    def release(self) -> None:
+        """Frees the GL objects; a running job finishes on its own and wakes nothing."""
+        self.wake = lambda: None
+        if self._live is not None:
+            self._live.release()
+        for program, vao in self._programs.values():
+            vao.release()
+            program.release()
+        for texture in self._textures.values():
+            texture.release()
+        self._placement.release()

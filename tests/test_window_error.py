@@ -1,0 +1,174 @@
+"""The window's error view (E, issue 13 item 3), driven under the suite's Xvfb like tests/test_window.py: each
+map the window shows equals the headless error map of the same frame (`render --error ...`, or the `error_map`
+and `heatmap` it calls) within 2/255 outside each panel's legend strip, E cycles off → truth → phong →
+reference → off, the reference says "computing…" until its map is ready, the legend holds the colour bar, and the
+comparison view shows one map per mode panel. The expected maps come from the headless command and scene text
+written here, never from the window's code; only the legend's height (which rows to leave out) is taken from it.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shading_lab.errorview.heatmap import SHEET, colour_scale
+from shading_lab.window.error_layer import LEGEND_HEIGHT
+from test_window import TOLERANCE, _command, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+
+SIZE = (200, 150)
+SCENE = scene_text(size=SIZE, mode="gouraud", subdivisions=1, p=30.0)
+
+
+def _cli_maps(tmp_path: Path, text: str, target: str, modes: str, count: int) -> list[np.ndarray]:
+    """`render --error TARGET --mode MODES -o sheet.png`, cut into its maps (side by side, 4 pixels apart)."""
+    from PIL import Image
+
+    scene = write(tmp_path / f"cli-{target}-{count}.toml", text)
+    out = tmp_path / f"cli-{target}-{count}.png"
+    proc = subprocess.run(_command() + ["render", str(scene), "--error", target, "--mode", modes, "-o", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    sheet = np.asarray(Image.open(out).convert("RGB"))
+    w, h = (int(v) for v in re.search(r"size = \[(\d+), (\d+)\]", text).groups())
+    return [sheet[:h, i * (w + 4):i * (w + 4) + w] for i in range(count)]
+
+
+def _headless_map(egl_renderer, tmp_path: Path, text: str, mode: str, target: str) -> np.ndarray:
+    from shading_lab.errorview.errormap import error_map
+    from shading_lab.errorview.heatmap import heatmap
+    from shading_lab.frame import prepare
+    from shading_lab.scene import load_scene
+
+    frame = prepare(load_scene(write(tmp_path / f"headless-{mode}-{target}.toml", text)), mode=mode)
+    return heatmap(error_map(egl_renderer, frame, target))
+
+
+def _map_part(image: np.ndarray) -> np.ndarray:
+    """The rows of a panel above its legend strip."""
+    return image[:image.shape[0] - LEGEND_HEIGHT]
+
+
+def _wait_map(w, expected: list[np.ndarray], grid: tuple[int, int], what: str, max_bad: int = 0) -> np.ndarray:
+    """Poll screenshots until every panel's map part matches its expected map (at most `max_bad` pixels over
+    TOLERANCE in each); the screenshot."""
+    columns, rows = grid
+
+    def panels(shot: np.ndarray) -> list[np.ndarray]:
+        ph, pw = shot.shape[0] // rows, shot.shape[1] // columns
+        return [shot[(i // columns) * ph:(i // columns + 1) * ph, (i % columns) * pw:(i % columns + 1) * pw]
+                for i in range(len(expected))]
+
+    def bad(shot: np.ndarray) -> list[int]:
+        out = []
+        for got, want in zip(panels(shot), expected):
+            diff = np.abs(_map_part(got).astype(int) - _map_part(want)).max(axis=2) if got.shape == want.shape \
+                else np.full(1, 255)
+            out.append(int((diff > TOLERANCE).sum()))
+        return out
+
+    def matches():
+        shot = w.shot()
+        return [shot] if max(bad(shot)) <= max_bad else None
+
+    try:
+        return w.wait_for(matches, what, timeout=20)[0]
+    except pytest.fail.Exception:
+        shot = w.shot()
+        full = np.concatenate([np.concatenate(expected[r * columns:(r + 1) * columns], axis=1)
+                               for r in range(rows)], axis=0)
+        w.fail_image(shot, full, f"{what} (pixels over {TOLERANCE} per panel: {bad(shot)})")
+
+
+def _title_figure(title: str, name: str) -> float:
+    return float(re.search(rf"{name} ([0-9.]+)", title).group(1))
+
+
+def _legend_has_bar_and_text(shot: np.ndarray) -> None:
+    legend = shot[-LEGEND_HEIGHT:]
+    scale = colour_scale().astype(int)
+    for colour in (scale[0], scale[len(scale) // 2], scale[-1]):
+        assert (np.abs(legend.astype(int) - colour).max(axis=2) <= TOLERANCE).any(), f"bar colour {colour} missing"
+    assert (np.abs(legend.astype(int) - SHEET).max(axis=2) <= TOLERANCE).mean() > 0.3, "no legend sheet"
+    assert (legend.min(axis=2) > 200).sum() > 30, "no text in the legend"
+
+
+@pytest.mark.window
+def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, egl_renderer, tmp_path) -> None:
+    truth, phong = (_cli_maps(tmp_path, SCENE, target, "gouraud", 1)[0] for target in ("truth", "phong"))
+    reference = _headless_map(egl_renderer, tmp_path, SCENE, "gouraud", "reference")
+    assert max(np.abs(a.astype(int) - b).max() for a, b in ((truth, phong), (phong, reference))) > 40
+
+    w = launch(str(write(tmp_path / "scene.toml", SCENE)))
+    before = w.shot()
+    w.key("e")
+    # The window's truth is the GPU's float32 ray cast, the command's truth.py's float64: a few rim pixels may
+    # fall on the other side of the silhouette.
+    shot = _wait_map(w, [truth], (1, 1), "E: gouraud against the exact surface", max_bad=12)
+    assert "gouraud vs truth: RMSE" in w.title()
+    _legend_has_bar_and_text(shot)
+
+    w.key("e")
+    _wait_map(w, [phong], (1, 1), "E again: gouraud against per-pixel Phong")
+    title = w.wait_for(lambda: "vs phong: RMSE" in w.title() and w.title(), "the title's figures against Phong")
+    phong_figures = _phong_figures(egl_renderer, tmp_path)
+    assert _title_figure(title, "RMSE") == pytest.approx(phong_figures.rmse_8bit, abs=0.011)
+    assert _title_figure(title, "max") == pytest.approx(phong_figures.max_8bit, abs=0.051)
+
+    w.key("e")
+    w.wait_for(lambda: "vs reference" in w.title(), "E a third time: against the reference")
+    _wait_map(w, [reference], (1, 1), "the reference map, once computed")
+    assert "computing" not in w.title() and "vs reference: RMSE" in w.title()
+
+    w.key("e")
+    w.wait_image(before, "E a fourth time: the image again")
+    assert " vs " not in w.title()
+    assert w.quit() == 0
+
+
+def _phong_figures(egl_renderer, tmp_path: Path):
+    from shading_lab.errorview.errormap import error_map
+    from shading_lab.frame import prepare
+    from shading_lab.scene import load_scene
+
+    frame = prepare(load_scene(write(tmp_path / "figures.toml", SCENE)), mode="gouraud")
+    return error_map(egl_renderer, frame, "phong").figures
+
+
+@pytest.mark.window
+def test_comparison_view_shows_one_map_per_mode(launch, egl_renderer, tmp_path) -> None:
+    """One map per mode panel, against Phong (the command's `--mode all` sheet) and then against the reference,
+    which is computed panel after panel off the GL thread while the window says so."""
+    names = ("ambient", "flat", "gouraud", "phong")
+    small = scene_text(size=(SIZE[0] // 2, SIZE[1] // 2), subdivisions=3, p=30.0)
+    expected = _cli_maps(tmp_path, small, "phong", "all", len(names))
+    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=SIZE, subdivisions=3, p=30.0))))
+    w.key("c", "e", "e")
+    _wait_map(w, expected, (2, 2), "C, E, E: each mode's map against Phong in its panel")
+    title = w.title()
+    assert all(f"{name} vs phong: RMSE" in title for name in names), title
+
+    w.key("e")
+    w.wait_for(lambda: "computing…" in w.title(), "E: 'computing…' while the reference maps are computed")
+    references = [_headless_map(egl_renderer, tmp_path, small, name, "reference") for name in names]
+    _wait_map(w, references, (2, 2), "each mode's map against the reference, once computed")
+    w.wait_for(lambda: all(f"{name} vs reference: RMSE" in w.title() for name in names),
+               "every panel's figures against the reference")
+    assert "computing" not in w.title()
+    assert w.quit() == 0
+
+
+def test_e_cycles_off_truth_phong_reference_off() -> None:
+    from shading_lab.window.keys import action_for_key
+    from shading_lab.window.state import ViewState, transitions
+
+    step = transitions()[action_for_key()["E"]]
+    seen, state = [], ViewState()
+    for _ in range(5):
+        seen.append(state.error)
+        state = step(state)
+    assert seen == [None, "truth", "phong", "reference", None]
