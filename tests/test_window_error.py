@@ -172,3 +172,28 @@ def test_e_cycles_off_truth_phong_reference_off() -> None:
         seen.append(state.error)
         state = step(state)
     assert seen == [None, "truth", "phong", "reference", None]
+
+
+def test_a_mesh_without_exact_surface_says_so_in_its_panel(egl_renderer, tmp_path) -> None:
+    """The layer drawn into an offscreen framebuffer of the headless context: against the truth a teapot panel
+    has no map but the message naming the object, written into the panel above its legend."""
+    from shading_lab.scene import load_scene
+    from shading_lab.window.error_layer import ErrorLayer
+
+    text = scene_text(size=SIZE).replace('primitive = "icosphere"\nsubdivisions = 2',
+                                          'primitive = "teapot"\nsubdivisions = 2')
+    scene = load_scene(write(tmp_path / "teapot.toml", text))
+    egl_renderer.make_current()
+    ctx = egl_renderer.ctx
+    screen = ctx.simple_framebuffer(SIZE)
+    layer = ErrorLayer(ctx)
+    try:
+        layer.draw(egl_renderer, scene, "truth", [("phong", (0, 0, *SIZE))], screen, SIZE)
+        shot = np.frombuffer(screen.read(components=3), np.uint8).reshape(SIZE[1], SIZE[0], 3)[::-1]
+    finally:
+        layer.release()
+        screen.release()
+    assert "objects[0] is a 'teapot'" in layer.last_text[0] and "phong vs truth" in layer.last_text[0]
+    message = _map_part(shot)
+    assert (np.abs(message.astype(int) - SHEET).max(axis=2) <= TOLERANCE).mean() > 0.5, "no message sheet"
+    assert (message.min(axis=2) > 200)[:SIZE[1] // 3].sum() > 100, "no message text"

@@ -38,6 +38,7 @@ FONT_SIZE = 10
 MARGIN = 3
 BAR_HEIGHT = 7
 COMPUTING = "computing…"
+NO_MAP = "no map (the message above)"
 PLACEMENT = (("origin", "vec4"),)
 PLACEMENT_BINDING = 5
 KEPT_REFERENCE_MAPS = 8
@@ -54,7 +55,7 @@ def legend_rectangle(viewport: Viewport) -> Viewport:
 
 @dataclasses.dataclass(frozen=True)
 class PanelResult:
-    """What one panel shows: its heatmap (uint8, rows top-down) or none, and the legend's first line."""
+    """A computed reference map: its heatmap (uint8, rows top-down) and legend line, or None and the message."""
 
     heatmap: np.ndarray | None
     text: str
@@ -102,6 +103,23 @@ def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray
         sheet.paste(Image.fromarray(np.repeat(bar[None], BAR_HEIGHT, axis=0), "RGB"), (left, top))
         draw.text((MARGIN, top - 2), low, fill=TEXT, font=font)
         draw.text((right + MARGIN, top - 2), high, fill=TEXT, font=font)
+    return np.asarray(sheet)
+
+
+def message_image(width: int, height: int, text: str) -> np.ndarray:
+    """uint8 (height, width, 3), rows top-down: `text` wrapped to the width, for a panel that has no map."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    sheet = Image.new("RGB", (width, height), SHEET)
+    draw = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default(size=FONT_SIZE)
+    lines: list[str] = []
+    for word in text.split():
+        if lines and draw.textlength(f"{lines[-1]} {word}", font=font) <= width - 2 * MARGIN:
+            lines[-1] = f"{lines[-1]} {word}"
+        else:
+            lines.append(word)
+    draw.multiline_text((MARGIN, MARGIN), "\n".join(lines), fill=TEXT, font=font)
     return np.asarray(sheet)
 
 
@@ -215,7 +233,7 @@ class ErrorLayer:
             try:
                 image, covered, _ = gpu_pass(renderer, frame)
             except LabError as exc:
-                self._store(key, PanelResult(None, f"{label}: {exc}"))
+                self._store(key, PanelResult(None, str(exc)))
                 return self._reference[key]
             self._running = (key, label, self._start(_reference_map, image, covered, frame, scale))
         return None
@@ -248,7 +266,7 @@ class ErrorLayer:
         try:
             heat, (rmse, largest, mismatch) = future.result()
         except LabError as exc:
-            self._store(key, PanelResult(None, f"{label}: {exc}"))
+            self._store(key, PanelResult(None, str(exc)))
             return
         self._store(key, PanelResult(heat, figures_line(label, rmse, largest, mismatch)))
 
@@ -273,17 +291,23 @@ class ErrorLayer:
         for index, (mode, viewport) in enumerate(panels):
             frame = prepare(scene, mode=mode, size=viewport[2:])
             label = f"{(labels or {}).get(mode, mode)} vs {target}"
-            map_texture, text = self._panel(renderer, frame, target, scale, label, index)
+            map_texture, text, message = self._panel(renderer, frame, target, scale, label, index)
+            legend = legend_rectangle(viewport)
             if map_texture is not None:
                 self._blit(screen, map_texture, viewport, shader_dir)
-            legend = legend_rectangle(viewport)
+            elif message is not None and viewport[3] > legend[3]:
+                area = (viewport[0], viewport[1] + legend[3], viewport[2], viewport[3] - legend[3])
+                texture = self._upload(("message", index), area[2:], message,
+                                       lambda: message_image(area[2], area[3], message))
+                self._blit(screen, texture, area, shader_dir)
             texture = self._upload(("legend", index), legend[2:], (text, scale),
                                    lambda: legend_image(legend[2], legend[3], text, scale))
             self._blit(screen, texture, legend, shader_dir)
-            self.last_text.append(text)
+            self.last_text.append(f"{label}: {message}" if message is not None else text)
 
     def _panel(self, renderer: Renderer, frame: Frame, target: str, scale: float, label: str,
-               index: int) -> tuple[moderngl.Texture | None, str]:
+               index: int) -> tuple[moderngl.Texture | None, str, str | None]:
+        """The panel's map texture (or None), its legend line, and the message when there is no map."""
         if target == "reference":
             key = (frame.scene, frame.mode, frame.size, scale, label)
             result = self._reference_result(renderer, frame, key, scale, label)
@@ -292,22 +316,22 @@ class ErrorLayer:
                 shown = self._uploaded.get(("reference", index))
                 texture = self._textures.get(("reference", index))
                 keep = texture is not None and shown is not None and texture.size == tuple(frame.size)
-                return (texture if keep else None), f"{label}: {COMPUTING}"
+                return (texture if keep else None), f"{label}: {COMPUTING}", None
             if result.heatmap is None:
-                return None, result.text
+                return None, f"{label}: {NO_MAP}", result.text
             heat = result.heatmap
-            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text
+            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text, None
         if target == "truth":
             from ..errorview.exact import require_exact
 
             try:
                 require_exact(frame)
             except LabError as exc:
-                return None, f"{label}: {exc}"
+                return None, f"{label}: {NO_MAP}", str(exc)
         live = self._live_view(renderer)
         live.draw(frame, target, scale)
         f = live.figures()
-        return live.heatmap_texture, figures_line(label, f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
+        return live.heatmap_texture, figures_line(label, f.rmse_8bit, f.max_8bit, f.silhouette_mismatch), None
 
     def release(self) -> None:
         """Frees the GL objects; a running job finishes on its own and wakes nothing."""
