@@ -146,3 +146,18 @@ def test_scissor_rectangle_is_the_viewport_when_the_bound_reaches_the_near_plane
     inside = {"position": [0.0, 0.0, 0.0], "target": [0.0, 0.0, -1.0], "fov_y": 60.0, "near": 0.01}
     frame = prepare(_scene([{"primitive": "icosphere"}], LIGHTS["point"], camera=inside))
     assert screen_rectangle(frame, frame.items[0], (2, 3, 50, 40)) == (2, 3, 50, 40)
+
+
+@pytest.mark.parametrize("obj", OBJECTS)
+def test_proxy_polygon_loses_no_pixel(exact, egl_renderer, obj, monkeypatch):
+    """The rays cast in the polygon around each bounding sphere give the image cast over the whole viewport."""
+    import shading_lab.errorview.exact as exact_module
+
+    frame = prepare(_scene([OBJECTS[obj]], LIGHTS["directional"], CAMERAS.get(obj, CAMERA)))
+    egl_renderer.make_current()
+    polygon = exact_module.proxy_polygon(frame, frame.items[0], (0, 0, *frame.size))
+    image, covered = exact.render(frame)
+    monkeypatch.setattr(exact_module, "proxy_polygon", lambda *_: exact_module.FULL_SCREEN)
+    whole, whole_covered = exact.render(frame)
+    assert covered.sum() > 100 and np.array_equal(covered, whole_covered) and np.array_equal(image, whole)
+    assert len(polygon) == exact_module.PROXY_SIDES

@@ -1,10 +1,11 @@
-"""The exact surfaces on the GPU: shaders/exact.frag ray-casts each object's exact surface on a full-screen triangle.
+"""The exact surfaces on the GPU: shaders/exact.frag ray-casts each object's exact surface in a polygon around it.
 
 The float32 twin of `truth.py` (which stays the float64 check): same rays (pixel centres, the plane z = −1 in eye
 space), same roots (first visible hit between near and far, back faces culled as the mesh is), same `shade()`.
-Each object is one full-screen draw, scissored to its projected bounding box; where two boxes overlap, the
-objects' draws write their depth (WRITE_DEPTH), so they occlude each other as meshes do (elsewhere no depth is
-written: a shader-written depth costs llvmpipe several times the ray cast).
+Each object is one draw of a polygon around the outline of its bounding sphere (`proxy_polygon`; the whole
+viewport when the sphere reaches the near plane), scissored to its projected bounding box; where two boxes
+overlap, the objects' draws write their depth (WRITE_DEPTH), so they occlude each other as meshes do (elsewhere
+no depth is written: a depth written by the shader makes llvmpipe test depth late, for every pixel).
 The program is composed like the modes' programs (`shader_source.compose`, the scene's feature
 defines) and kept per feature set here, beside the renderer's own cache. `draw(..., error_map=True)` draws the
 ERROR_MAP variant for the live view: each pixel measured in place against the mode's image (error_pixel.glsl).
@@ -35,10 +36,16 @@ SURFACE_KINDS: dict[str, int] = {"sphere": 0, "torus": 1, "plane": 2, "box": 3}
 SURFACE = (("eye_to_object", "mat4"), ("inverse_projection", "mat4"), ("viewport", "vec4"), ("shape", "vec4"),
            ("limits", "vec4"))
 """The std140 members of exact.frag's Surface block."""
-STAGES = {"vertex": "fullscreen.vert", "fragment": "exact.frag"}
+STAGES = {"vertex": "exact_proxy.vert", "fragment": "exact.frag"}
 MAX_PROGRAMS = 16
 BOUND_MARGIN = 1e-3
 """Relative slack on an object's bounding sphere when scissoring: far above float32 rounding of the ray cast."""
+PROXY_SIDES = 16
+"""Sides of the polygon the rays are cast in around a bounding sphere's outline (area 1.3 % above the outline's)."""
+PROXY_PIXELS = 1.5
+"""How far, in pixels, the polygon's corners are pushed out beyond the outline, so rounding cannot cut a pixel."""
+FULL_SCREEN = np.array([[-1.0, -1.0], [3.0, -1.0], [-1.0, 3.0]], np.float32)
+"""A triangle over the whole viewport, in normalized device coordinates."""
 
 
 def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DIR, error_map: bool = False,
@@ -64,13 +71,8 @@ def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DI
 def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
     """A pixel rectangle (x, y, w, h) inside `viewport` that holds every pixel the object's exact surface can cover:
     the projection of an eye-space box around its bounding sphere (the whole viewport when that reaches the near
-    plane). The full-screen triangle is scissored to it, so pixels far from the object cast no ray."""
-    shape = surface_shape(item)
-    kind = {v: k for k, v in SURFACE_KINDS.items()}[int(shape[0])]
-    radius = {"sphere": shape[1], "torus": shape[1] + shape[2], "plane": float(np.hypot(shape[1], shape[2])) / 2.0,
-              "box": shape[1] * np.sqrt(3.0)}[kind]
-    centre = item.modelview[:3, 3]
-    reach = radius * float(np.linalg.norm(item.modelview[:3, :3], 2)) * (1.0 + BOUND_MARGIN)
+    plane). The object's polygon is scissored to it, and the live view's passes keep to the union of them."""
+    centre, reach = bounding_sphere(item)
     if centre[2] + reach >= -frame.scene.camera.near:
         return viewport
     corners = np.array([[centre[0] + sx * reach, centre[1] + sy * reach, centre[2] + sz * reach, 1.0]
@@ -82,6 +84,47 @@ def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int
     hi = np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) + 1
     lo, hi = np.clip(lo, 0, (w, h)), np.clip(hi, 0, (w, h))
     return (x + int(lo[0]), y + int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1]))
+
+
+def bounding_sphere(item: DrawItem) -> tuple[np.ndarray, float]:
+    """Eye-space centre and radius of a sphere holding the object's exact surface and its mesh (whose vertices
+    lie on the surface), with `BOUND_MARGIN` of slack."""
+    shape = surface_shape(item)
+    kind = {v: k for k, v in SURFACE_KINDS.items()}[int(shape[0])]
+    radius = {"sphere": shape[1], "torus": shape[1] + shape[2], "plane": float(np.hypot(shape[1], shape[2])) / 2.0,
+              "box": shape[1] * np.sqrt(3.0)}[kind]
+    reach = radius * float(np.linalg.norm(item.modelview[:3, :3], 2)) * (1.0 + BOUND_MARGIN)
+    return item.modelview[:3, 3], reach
+
+
+def proxy_polygon(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> np.ndarray:
+    """float32 (N, 2): the corners, in normalized device coordinates of `viewport`, of a convex polygon (a fan)
+    holding every pixel the object's surface can cover: `PROXY_SIDES` sides tangent to the circle along which the
+    eye's cone touches the bounding sphere (a polygon tangent to that circle projects to one tangent to the
+    sphere's outline on screen), corners pushed out by `PROXY_PIXELS`; the full-screen triangle when the sphere
+    or the polygon reaches the near plane."""
+    centre, reach = bounding_sphere(item)
+    near = frame.scene.camera.near
+    if centre[2] + reach >= -near:
+        return FULL_SCREEN
+    distance2 = float(centre @ centre)
+    axis = centre / np.sqrt(distance2)
+    ring_centre = centre * (1.0 - reach * reach / distance2)
+    ring_radius = reach * np.sqrt(distance2 - reach * reach) / np.sqrt(distance2) / np.cos(np.pi / PROXY_SIDES)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(axis, u)
+    angles = 2.0 * np.pi * np.arange(PROXY_SIDES) / PROXY_SIDES
+    ring = ring_centre + ring_radius * (np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v)
+    if ring[:, 2].max() >= -near:
+        return FULL_SCREEN
+    clip = np.concatenate([ring, np.ones((PROXY_SIDES, 1))], axis=1) @ frame.projection.T
+    ndc = clip[:, :2] / clip[:, 3:4]
+    per_pixel = 2.0 / np.array(viewport[2:], float)
+    outward = (ndc - ndc.mean(axis=0)) / per_pixel
+    outward /= np.maximum(np.linalg.norm(outward, axis=1, keepdims=True), 1e-12)
+    return (ndc + outward * PROXY_PIXELS * per_pixel).astype(np.float32)
 
 
 def screen_rectangles(frame: Frame, viewport: tuple[int, int, int, int]) -> list[tuple[int, int, int, int]]:
@@ -137,6 +180,7 @@ class ExactSurfaces:
                                     tuple[moderngl.Program, moderngl.VertexArray]] = OrderedDict()
         self._buffers = {name: ctx.buffer(reserve=size) for name, size in
                          (("Camera", 64), ("Object", 256), ("Lights", 16), ("Surface", 256))}
+        self._proxy = ctx.buffer(reserve=PROXY_SIDES * 2 * 4)
         self._target: tuple | None = None
 
     def _program(self, features: Features, surface: str, error_map: bool = False,
@@ -153,7 +197,7 @@ class ExactSurfaces:
                               ("Surface", SURFACE_BINDING)):
             if name in prog:
                 prog[name].binding = binding
-        entry = (prog, self.ctx.vertex_array(prog, []))
+        entry = (prog, self.ctx.vertex_array(prog, [(self._proxy, "2f", "in_ndc")]))
         self._programs[key] = entry
         while len(self._programs) > MAX_PROGRAMS:
             _, (old, vao) = self._programs.popitem(last=False)
@@ -200,8 +244,10 @@ class ExactSurfaces:
             _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)
             self._write("Object", pack_object(item), OBJECT_BINDING)
             self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)
+            polygon = proxy_polygon(frame, item, viewport)
+            self._proxy.write(polygon.tobytes())
             fbo.scissor = rectangle
-            vao.render(moderngl.TRIANGLES, vertices=3)
+            vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
         fbo.scissor = None
 
     def render(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
@@ -240,7 +286,7 @@ class ExactSurfaces:
             vao.release()
             prog.release()
         self._programs.clear()
-        for buf in self._buffers.values():
+        for buf in (*self._buffers.values(), self._proxy):
             buf.release()
 
 

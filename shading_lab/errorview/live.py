@@ -1,10 +1,11 @@
 """The error view at the window's frame rate: the mode's image, the map and its figures stay on the GPU.
 
 Per frame the mode is drawn into a float32 texture on the sentinel clear value. Against the truth, the map is
-cleared, shaders/mode_cover.frag marks the pixels the mode covers (a full-screen triangle on the far plane, depth
-test '>' against the mode's own depth buffer: no texture read), and the exact surfaces are ray-cast straight into
-the map (exact.frag's ERROR_MAP variant): each pixel they cover is compared with the mode's and written as its
-heatmap colour and its share of the figures, with no image of the exact surfaces in between. Against Phong, Phong is drawn into a second float32 texture and
+cleared, shaders/mode_cover.frag marks the pixels the mode covers (drawn in the objects' polygons of
+`exact.proxy_polygon` on the far plane, depth test '>' against the mode's own depth buffer: no texture read),
+and the exact surfaces are ray-cast straight into the map (exact.frag's ERROR_MAP variant): each pixel they
+cover is compared with the mode's and written as its heatmap colour and its share of the figures, with no image
+of the exact surfaces in between. Against Phong, Phong is drawn into a second float32 texture and
 shaders/error_map.frag compares the two. shaders/error_reduce.frag then adds the figures up over tiles of
 `TILE` × `TILE` pixels, and only those tiles come back, so NumPy finishes RMSE, max and the silhouette mismatch
 on a few thousand numbers. The per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
@@ -28,7 +29,7 @@ from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose
 from . import DEFAULT_SCALE
-from .exact import ExactSurfaces, overlapping, screen_rectangles
+from .exact import PROXY_SIDES, ExactSurfaces, overlapping, proxy_polygon, screen_rectangles
 from .heatmap import COLOR_BACKGROUND, colour_scale
 from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
@@ -50,9 +51,10 @@ class LiveFigures:
     silhouette_mismatch: int
 
 
-def _program(ctx: moderngl.Context, fragment: str, shader_dir: Path) -> moderngl.Program:
+def _program(ctx: moderngl.Context, fragment: str, shader_dir: Path,
+             vertex: str = "fullscreen.vert") -> moderngl.Program:
     sources = {}
-    for stage, name in (("vertex", "fullscreen.vert"), ("fragment", fragment)):
+    for stage, name in (("vertex", vertex), ("fragment", fragment)):
         text, files = compose(shader_dir / name, {}, (shader_dir,))
         sources[stage] = StageSource(stage, text, files)
     program = compile_program(ctx, sources)
@@ -70,9 +72,10 @@ class LiveErrorView:
         self.exact = ExactSurfaces(renderer, shader_dir)
         self.program = _program(self.ctx, "error_map.frag", shader_dir)
         self.reduce_program = _program(self.ctx, "error_reduce.frag", shader_dir)
-        self.cover_program = _program(self.ctx, "mode_cover.frag", shader_dir)
-        self._vao, self._reduce_vao, self._cover_vao = (self.ctx.vertex_array(p, []) for p in (
-            self.program, self.reduce_program, self.cover_program))
+        self.cover_program = _program(self.ctx, "mode_cover.frag", shader_dir, vertex="exact_proxy.vert")
+        self._vao, self._reduce_vao = (self.ctx.vertex_array(p, []) for p in (self.program, self.reduce_program))
+        self._polygon = self.ctx.buffer(reserve=PROXY_SIDES * 2 * 4)
+        self._cover_vao = self.ctx.vertex_array(self.cover_program, [(self._polygon, "2f", "in_ndc")])
         lut = colour_scale()
         self._scale = self.ctx.texture((len(lut), 1), 4, np.concatenate([lut, np.full((len(lut), 1), 255, np.uint8)],
                                                                         axis=1).tobytes())
@@ -101,8 +104,8 @@ class LiveErrorView:
         self.tiles_fbo = ctx.framebuffer([self.tiles_texture])
         for texture in (self.mode_texture, self.target_texture, self.figures_texture):
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._parts = [self.mode_fbo, self.target_fbo, self.map_fbo, self._cover_fbo, self._heatmap_only, self._figures_only,
-                       self.tiles_fbo, self.mode_texture, self.target_texture, self.heatmap_texture,
+        self._parts = [self.mode_fbo, self.target_fbo, self.map_fbo, self._cover_fbo, self._heatmap_only,
+                       self._figures_only, self.tiles_fbo, self.mode_texture, self.target_texture, self.heatmap_texture,
                        self.figures_texture, self.tiles_texture, *depths]
         self._tile_data = np.empty((self.tiles[1], self.tiles[0], 4), np.float32)
         self._size = size
@@ -120,9 +123,11 @@ class LiveErrorView:
         y1 = min(h, -(-max(y + rh for _, y, _, rh in rectangles) // TILE) * TILE)
         return (x0, y0, max(0, x1 - x0), max(0, y1 - y0))
 
-    def _start_map(self, size: tuple[int, int], region: tuple[int, int, int, int], depth: bool) -> None:
+    def _start_map(self, size: tuple[int, int], region: tuple[int, int, int, int], depth: bool,
+                   polygons: list[np.ndarray]) -> None:
         """Figures 0 (and, where objects may overlap, depth 1) in the region, the heatmap's background
-        everywhere, then the mode's pixels marked as covered by the mode alone."""
+        everywhere, then the mode's pixels marked as covered by the mode alone (inside the objects' polygons,
+        which hold their meshes too)."""
         for fbo in (self.map_fbo if depth else self._figures_only,):
             fbo.use()
             fbo.scissor = region
@@ -137,7 +142,9 @@ class LiveErrorView:
         self._cover_fbo.viewport = (0, 0, *size)
         self._cover_fbo.scissor = region
         self._cover_fbo.depth_mask = False
-        self._cover_vao.render(moderngl.TRIANGLES, vertices=3)
+        for polygon in polygons:
+            self._polygon.write(polygon.tobytes())
+            self._cover_vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
         self._cover_fbo.depth_mask = True
         self._cover_fbo.scissor = None
         self.ctx.depth_func = "<"
@@ -168,7 +175,8 @@ class LiveErrorView:
         if target == "truth":
             rectangles = screen_rectangles(frame, (0, 0, *frame.size))
             region = self._region(rectangles, frame.size)
-            self._start_map(frame.size, region, overlapping(rectangles))
+            polygons = [proxy_polygon(frame, item, (0, 0, *frame.size)) for item in frame.items]
+            self._start_map(frame.size, region, overlapping(rectangles), polygons)
             self.exact.draw(probe, self.map_fbo, clear=False, error_map=True)
         else:
             region = (0, 0, *frame.size)
@@ -213,5 +221,5 @@ class LiveErrorView:
         self._release_targets()
         self.exact.release()
         for thing in (self._vao, self._reduce_vao, self._cover_vao, self.program, self.reduce_program,
-                      self.cover_program, self._scale, self._block):
+                      self.cover_program, self._polygon, self._scale, self._block):
             thing.release()

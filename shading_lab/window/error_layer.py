@@ -13,8 +13,8 @@ Pillow's default font into a texture. No glfw here: the window passes its wake-u
 from __future__ import annotations
 
 import dataclasses
-from collections import OrderedDict
 import threading
+from collections import OrderedDict
 from concurrent.futures import Future
 from pathlib import Path
 from typing import Callable
@@ -42,7 +42,7 @@ NO_MAP = "no map (the message above)"
 PLACEMENT = (("origin", "vec4"),)
 PLACEMENT_BINDING = 5
 KEPT_REFERENCE_MAPS = 8
-"""Reference maps kept (most recent first), so flipping back to a view already computed shows it at once."""
+"""Reference maps kept (the least recently shown go first), so a view already computed shows at once."""
 
 Viewport = tuple[int, int, int, int]
 
@@ -150,10 +150,8 @@ class ErrorLayer:
         self._running: tuple[tuple, str, Future] | None = None
         self._reference: OrderedDict[tuple, PanelResult] = OrderedDict()
         self._arrived = False
-        self.computing = False
-        """Whether the last draw showed a panel still waiting for its reference map."""
         self.last_text: list[str] = []
-        """Each panel's legend line of the last draw (the window's title shows the first)."""
+        """Each panel's line of the last draw, the message whole where there is no map (the window's title)."""
 
     # -- GL helpers ----------------------------------------------------------------------------
 
@@ -182,7 +180,6 @@ class ErrorLayer:
         if self._live_for is not renderer:
             if self._live is not None:
                 self._live.release()
-            self._live, self._live_for = None, None
             self._live = LiveErrorView(renderer, self._shader_dir(renderer))
             self._live_for = renderer
         return self._live
@@ -286,7 +283,6 @@ class ErrorLayer:
         screen.use()
         screen.viewport = (0, 0, *size)
         screen.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0, depth=1.0)
-        self.computing = False
         self.last_text = []
         for index, (mode, viewport) in enumerate(panels):
             frame = prepare(scene, mode=mode, size=viewport[2:])
@@ -312,7 +308,6 @@ class ErrorLayer:
             key = (frame.scene, frame.mode, frame.size, scale, label)
             result = self._reference_result(renderer, frame, key, scale, label)
             if result is None:
-                self.computing = True
                 shown = self._uploaded.get(("reference", index))
                 texture = self._textures.get(("reference", index))
                 keep = texture is not None and shown is not None and texture.size == tuple(frame.size)
