@@ -143,9 +143,10 @@ def test_comparison_view_shows_one_map_per_mode(launch, egl_renderer, tmp_path) 
     """One map per mode panel, against Phong (the command's `--mode all` sheet) and then against the reference,
     which is computed panel after panel off the GL thread while the window says so."""
     names = ("ambient", "flat", "gouraud", "phong")
-    small = scene_text(size=(SIZE[0] // 2, SIZE[1] // 2), subdivisions=3, p=30.0)
+    size = (280, 210)  # with 5120 triangles, so the four reference maps take a while (about 0.6 s when idle)
+    small = scene_text(size=(size[0] // 2, size[1] // 2), subdivisions=4, p=30.0)
     expected = _cli_maps(tmp_path, small, "phong", "all", len(names))
-    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=SIZE, subdivisions=3, p=30.0))))
+    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, subdivisions=4, p=30.0))))
     w.key("c", "e", "e")
     _wait_map(w, expected, (2, 2), "C, E, E: each mode's map against Phong in its panel")
     title = w.title()
