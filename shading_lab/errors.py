@@ -19,6 +19,14 @@ class ShaderError(LabError):
     """GLSL that does not compile or link, with the message mapped to file:line."""
 
 
+class ArgumentError(LabError, ValueError):
+    """A Python API argument of the wrong type or out of range (`render(size=(0, 0))`, `specular="nope"`)."""
+
+
+class BudgetError(LabError):
+    """A request that would need more memory or triangles than the lab allows itself (`shading_lab.budget`)."""
+
+
 class ContextError(LabError):
     """No usable OpenGL 3.3 context (EGL, OSMesa or a window)."""
 

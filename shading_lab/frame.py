@@ -8,14 +8,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 import pyrr
 
-from .errors import MeshError
+from . import modes as registry
+from .errors import ArgumentError, MeshError
 from .features import Features, features_of
 from .geometry import Mesh, build_mesh, model_matrix, normal_matrix
-from .scene import Light, Material, Scene, SceneObject
+from .scene import SPECULAR_MODELS, Light, Material, Scene, SceneObject, limits
 
 
 def view_matrix(scene: Scene) -> np.ndarray:
@@ -96,10 +98,41 @@ def eye_light(light: Light, view: np.ndarray) -> EyeLight:
     )
 
 
+def checked_size(size: object) -> tuple[int, int]:
+    """`size` as (width, height), each an integer from 1 to `limits.MAX_SIZE` (the scene file's rule)."""
+    expected = f"(width, height), two integers from 1 to {limits.MAX_SIZE} (pixels), was expected"
+    if isinstance(size, (str, bytes)) or not hasattr(size, "__len__") or len(size) != 2:
+        raise ArgumentError(f"size={size!r}: {expected}.")
+    for v in size:
+        if isinstance(v, bool) or not isinstance(v, Integral) or not 1 <= v <= limits.MAX_SIZE:
+            raise ArgumentError(f"size={size!r}: {expected}.")
+    return (int(size[0]), int(size[1]))
+
+
+def check_overrides(mode: object = None, specular: object = None, size: object = None) -> dict:
+    """The Python API's `mode`, `specular` and `size` overrides (None: the scene's), checked by the rules the
+    scene file and the command line apply; an `ArgumentError` names the argument, its value and what was expected."""
+    changes: dict = {}
+    if mode is not None:
+        if not isinstance(mode, str) or mode not in registry.names():
+            raise ArgumentError(f"mode={mode!r}: one of {', '.join(map(repr, registry.names()))} was expected.")
+        changes["mode"] = mode
+    if specular is not None:
+        if not isinstance(specular, str) or specular not in SPECULAR_MODELS:
+            raise ArgumentError(f"specular={specular!r}: one of {', '.join(map(repr, SPECULAR_MODELS))} "
+                                "(or None: the scene's) was expected.")
+        changes["specular"] = specular
+    if size is not None:
+        changes["size"] = checked_size(size)
+    return changes
+
+
 def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
             size: tuple[int, int] | None = None, guards: bool = True) -> Frame:
-    """Resolve overrides, build meshes and matrices, and decide the feature set."""
-    changes = {k: v for k, v in (("mode", mode), ("specular", specular), ("size", size)) if v is not None}
+    """Resolve overrides (checked: `ArgumentError`), build meshes and matrices, and decide the feature set."""
+    if not isinstance(scene, Scene):
+        raise ArgumentError(f"a Scene was expected (load one with load_scene(path)), not {type(scene).__name__}.")
+    changes = check_overrides(mode, specular, size)
     if changes:
         scene = scene.with_render(**changes)
     r = scene.render

@@ -8,8 +8,8 @@ import numpy as np
 
 from . import modes as registry
 from .display import ModeImages, Radiance
-from .errors import LabError
-from .frame import prepare
+from .errors import ArgumentError
+from .frame import check_overrides, prepare
 from .paths import SHADER_DIR
 from .scene import Scene, load_scene, parse_modes
 
@@ -61,17 +61,21 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
     """
     if not isinstance(scene, Scene):
         if not isinstance(scene, (str, Path)):
-            raise TypeError(f"render() takes a Scene or the path of a scene file, not {type(scene).__name__}")
+            raise ArgumentError(f"render() takes a Scene or the path of a scene file, not {type(scene).__name__}.")
         scene = load_scene(scene)
     if mode is None or (isinstance(mode, str) and "," not in mode and mode != "all"):
         modes = [mode or scene.render.mode]
         single = True
     else:
         modes, single = mode, False
+    if not isinstance(modes, (str, list, tuple)) or not all(isinstance(m, str) for m in modes):
+        raise ArgumentError(f"render(mode={mode!r}): a mode name, a comma-separated string of them, a list of them "
+                            "or 'all' was expected.")
     try:
         modes = parse_modes(modes, every=registry.names(), known=registry.names())
     except ValueError as exc:
-        raise LabError(f"render(mode={mode!r}): {exc}.") from None
+        raise ArgumentError(f"render(mode={mode!r}): {exc}.") from None
+    check_overrides(specular=specular, size=size)
     images = [Radiance(image, scene.render.gamma) for image in
               render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)]
     return images[0] if single else ModeImages(zip(modes, images))

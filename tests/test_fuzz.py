@@ -520,7 +520,9 @@ def test_scenes_at_the_limits_render_finite_images():
 
     renderer = Renderer(backend="egl")
     try:
-        @settings(FUZZ, max_examples=400)
+        # 1000, not 400: most cameras here sit 1e15 from their target with near 0.1, which the loader refuses
+        # (their images were empty: docs/scenes.md, "near and far"), so fewer of the examples render
+        @settings(FUZZ, max_examples=1000)
         @given(EDGE_SCENE)
         def run(data):
             try:

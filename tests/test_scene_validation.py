@@ -196,7 +196,7 @@ def test_largest_allowed_numbers_give_finite_matrices(tmp_path: Path):
     from shading_lab.frame import prepare
 
     big = f"{MAX_MAGNITUDE:.0e}"
-    scene = load_text(tmp_path, f"[camera]\nposition = [{big}, 0, {big}]\nfar = {big}\nnear = 1e-15\n"
+    scene = load_text(tmp_path, f"[camera]\nposition = [{big}, 0, {big}]\nfar = {big}\nnear = 1e9\n"
                                 f"[[lights]]\ntype = 'spot'\nposition = [0, {big}, 0]\nexponent = {big}\n"
                                 f"attenuation = [{big}, {big}, {big}]\n[[objects]]\nprimitive = 'cube'\n"
                                 f"scale = [{big}, 1e-15, 1]\n[objects.material]\nshininess = {big}\n")

@@ -13,7 +13,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from ..errors import ContextError, ShaderError
+from ..errors import ArgumentError, ContextError, ShaderError
 from ..features import Features
 from ..frame import DrawItem, Frame, prepare
 from ..modes import POSITION, mode as mode_entry
@@ -65,8 +65,12 @@ class Renderer:
                  target: str = "float32"):
         """`target` is the headless framebuffer: "float32" keeps unclamped radiance (NPY, comparisons, studies);
         "rgba8" is what a PNG needs, clamped and rounded by GL on write, and costs a quarter of the bandwidth."""
-        if target not in TARGETS:
-            raise ValueError(f"target must be one of {tuple(TARGETS)}, not {target!r}")
+        if not isinstance(target, str) or target not in TARGETS:
+            raise ArgumentError(f"Renderer(target={target!r}): one of {', '.join(map(repr, TARGETS))} was expected.")
+        if not isinstance(shader_dir, (str, os.PathLike)):
+            raise ArgumentError(f"Renderer(shader_dir={shader_dir!r}): the path of a folder of GLSL (a copy of "
+                                "shaders/) was expected.")
+        self._released = False
         self.target = target
         self._pid = os.getpid()
         if ctx is None:
@@ -74,7 +78,7 @@ class Renderer:
             self._owns_ctx = True
         else:
             self.ctx, self.backend, self._owns_ctx = ctx, "window", False
-        self.shader_dir = shader_dir
+        self.shader_dir = Path(shader_dir)
         self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
         self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
         self._meshes = MeshBuffers(self.ctx)
@@ -85,8 +89,15 @@ class Renderer:
         self._fbo_parts: tuple = ()
         self.size: tuple[int, int] | None = None
 
+    def _check_alive(self) -> None:
+        if self._released:
+            raise ContextError("this Renderer has been released (release(), or the end of its 'with' block): its "
+                               "OpenGL context and objects are gone, so it cannot draw, read or compile any more; "
+                               "a new Renderer() was expected.")
+
     @property
     def renderer_string(self) -> str:
+        self._check_alive()
         return f"{self.ctx.info['GL_RENDERER']} / {self.ctx.info['GL_VERSION']} ({self.backend})"
 
     # -- programs -----------------------------------------------------------------------------
@@ -98,6 +109,7 @@ class Renderer:
         anything, until `clear_programs()` or `forget_failures()` (the shader files changed): moderngl
         5.13 leaks the program and the stages compiled before a stage that fails, and a window asks for
         the same broken program on every frame."""
+        self._check_alive()
         key = program_key(mode, features)
         prog = self._programs.get(key)
         if prog is not None:
@@ -178,6 +190,7 @@ class Renderer:
     def make_current(self) -> None:
         """Make this renderer's own headless context current: several may live in one process (EGL and OSMesa
         renderers side by side, a short-lived one beside a long-lived one), and GL calls go to the current one."""
+        self._check_alive()
         check_same_process(self._pid, self.backend)
         if self._owns_ctx:
             self.ctx.__enter__()
@@ -185,6 +198,9 @@ class Renderer:
     def draw(self, frame: Frame, fbo: moderngl.Framebuffer | None = None,
              viewport: tuple[int, int, int, int] | None = None, clear: bool = True) -> None:
         """Draw a prepared frame into `fbo` (default: the renderer's own float32 target)."""
+        if not isinstance(frame, Frame):
+            raise ArgumentError(f"draw() takes a Frame (prepare(scene, mode=...)), not {type(frame).__name__}; "
+                                "render(scene) draws a Scene.")
         self.make_current()
         ctx = self.ctx
         target = fbo if fbo is not None else self._target(frame.size)
@@ -239,8 +255,10 @@ class Renderer:
 
     def _read_raw(self, dtype: type, gl_dtype: str) -> np.ndarray:
         """Read RGBA as stored (the cheapest read-back) and return the flipped RGB view of it: no copy."""
-        assert self._fbo is not None and self.size is not None
         self.make_current()
+        if self._fbo is None or self.size is None:
+            raise ContextError("this Renderer has drawn no headless frame yet, so there is nothing to read; "
+                               "draw(frame) (without an fbo) or render(scene) was expected first.")
         w, h = self.size
         data = np.empty((h, w, 4), dtype)
         self._fbo.read_into(data, components=4, dtype=gl_dtype)
@@ -260,7 +278,10 @@ class Renderer:
         return count
 
     def release(self) -> None:
-        """Release every GL object, and the context if this renderer made it."""
+        """Release every GL object, and the context if this renderer made it. Releasing again does nothing; any
+        other use afterwards raises `ContextError` saying the renderer was released."""
+        if self._released:
+            return
         self.make_current()
         self.clear_programs()
         self._meshes.release()
@@ -269,6 +290,7 @@ class Renderer:
             buf.release()
         if self._owns_ctx:
             self.ctx.release()
+        self._released = True
 
     def __enter__(self) -> "Renderer":
         return self

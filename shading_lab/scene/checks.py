@@ -8,8 +8,8 @@ from typing import Any
 
 from . import limits
 from .context import Ctx, _suggest
-from .limits import MAX_MAGNITUDE, MIN_MAGNITUDE, MIN_POSITIVE
-from .model import RGB, TERMS, Vec3
+from .limits import MAX_DEPTH_RATIO, MAX_MAGNITUDE, MAX_VIEW_NEAR_RATIO, MIN_DEPTH_STEPS, MIN_MAGNITUDE, MIN_POSITIVE
+from .model import RGB, TERMS, Camera, Vec3
 
 MESH_FORMATS: tuple[str, ...] = ("obj", "stl", "ply", "off", "glb")
 
@@ -186,3 +186,20 @@ def _between(ctx: Ctx, key: str, value: Any, lo: float, hi: float, strict: bool,
         bounds = f"strictly between {lo:g} and {hi:g}" if strict else f"from {lo:g} to {hi:g}"
         raise ctx.fail(key, value, f"{what}, {bounds}, was expected" if strict else f"{what} {bounds} was expected")
     return x
+
+
+def _depth_range(ctx: Ctx, cam: Camera, written: dict) -> None:
+    """Refuse a near plane so close that the viewed point's depth rounds to the cleared 1.0 (an empty image);
+    warn when far/near is large enough to blur close surfaces. The target's distance stands for the scene's."""
+    distance = min(math.dist(cam.position, cam.target), cam.far)
+    if distance / cam.near > MAX_VIEW_NEAR_RATIO:
+        raise ctx.fail("camera.near", written.get("near", cam.near), f"the depth buffer cannot hold this camera: the target lies {distance:.3g} from the camera, "
+                       f"{distance / cam.near:.3g} times camera.near; beyond "
+                       f"{MAX_VIEW_NEAR_RATIO:,} times (which leaves {MIN_DEPTH_STEPS} steps of the 24-bit depth "
+                       "buffer) surfaces at that distance get the far plane's depth 1.0 and vanish; camera.near of "
+                       "at least "
+                       f"{distance / MAX_VIEW_NEAR_RATIO:.3g} (or camera.position closer to camera.target) was "
+                       "expected")
+    if cam.far / cam.near > MAX_DEPTH_RATIO:
+        ctx.warn("camera.near", f"far/near = {cam.far / cam.near:.3g}: the depth buffer cannot separate nearby "
+                                f"surfaces well beyond a ratio of {MAX_DEPTH_RATIO:g}")

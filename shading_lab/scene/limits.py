@@ -14,6 +14,15 @@ MAX_TRIANGLES = 2_000_000
 """The most triangles one primitive may be tessellated into."""
 MAX_DEPTH_RATIO = 1e6
 """far/near beyond this draws a warning: a 24-bit depth buffer can no longer separate close surfaces."""
+DEPTH_BUFFER_BITS = 24
+"""The depth buffer's precision (moderngl's depth renderbuffer, 24-bit unsigned normalized)."""
+MIN_DEPTH_STEPS = 16
+"""Depth steps (2^-24 each) the viewed point must keep below the cleared depth 1.0. A surface at distance d
+has window depth 1 - (near/d)(far - d)/(far - near); with near/d below 2^-24 it rounds to 1.0, fails the LESS
+test and vanishes (`near = 1e-8` drew an empty image). 16 steps leave room for float32's rounding of z/w
+(about one step) and keep 8 for surfaces at twice the distance."""
+MAX_VIEW_NEAR_RATIO = 2 ** DEPTH_BUFFER_BITS // MIN_DEPTH_STEPS
+"""|target - position| / near (the target's distance capped at far) beyond this is refused: 2^20 = 1,048,576."""
 MAX_NESTING = 64
 """Arrays and inline tables nested deeper than this are refused before the TOML parser recurses."""
 MAX_TESSELLATION = 4096

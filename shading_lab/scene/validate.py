@@ -11,9 +11,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError
-from .checks import _choice, _length, _mesh_path, _table
+from .checks import _choice, _depth_range, _length, _mesh_path, _table
 from .context import Ctx, _suggest
-from .limits import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_DEPTH_RATIO, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES
+from .limits import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES
 from .model import LIGHT_TYPES, Camera, Light, Material, RenderSettings, Scene, SceneObject
 from .schema import (AMBIENT, CAMERA, HOMES, LIGHTS, MATERIAL, OBJECTS, PRIMITIVE_PARAMS, PRIMITIVES, RENDER,
                      TOP_KEYS, Table, light_keys)
@@ -64,9 +64,6 @@ def _parse_camera(ctx: Ctx, t: dict) -> Camera:
         key = "camera.far" if "far" in t else "camera.near"
         shown = t.get("far", cam.far) if "far" in t else t["near"]
         raise ctx.fail(key, shown, f"the far plane ({cam.far:g}) must lie beyond the near plane ({cam.near:g})")
-    if cam.far / cam.near > MAX_DEPTH_RATIO:
-        ctx.warn("camera.near", f"far/near = {cam.far / cam.near:.3g}: the depth buffer cannot separate nearby "
-                                f"surfaces well beyond a ratio of {MAX_DEPTH_RATIO:g}")
     view = tuple(a - b for a, b in zip(cam.target, cam.position))
     if _length(view) <= 1e-12 * max(1.0, *map(abs, cam.position)):
         if "target" in t:
@@ -79,6 +76,7 @@ def _parse_camera(ctx: Ctx, t: dict) -> Camera:
     if _length(up) == 0 or _length(cross) <= 1e-9 * _length(view) * _length(up):
         raise ctx.fail("camera.up", list(up), "an up vector that is not zero and not parallel to the viewing "
                                                "direction (target - position) was expected")
+    _depth_range(ctx, cam, t)
     return cam
 
 

@@ -1,0 +1,169 @@
+"""Issue 15, items 3, 4, 8 and 13: oversized requests are refused before memory runs out, a scene's triangles are
+capped and its meshes built once per command, the Python API checks its arguments, and a near plane the depth
+buffer cannot hold is refused instead of drawing an empty image.
+
+`HOSTILE_ROWS` maps the rows of docs/errors.md these tests run (I40–I59) to their tests, as `OUTPUT_ROWS` does in
+tests/test_outputs.py.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import make_scene
+
+from shading_lab.errors import ArgumentError, BudgetError, ContextError, SceneError
+
+ROOT = Path(__file__).resolve().parent.parent
+
+HOSTILE_ROWS = {
+    "I40": ("test_hostile_limits::test_api_refuses_a_specular_model_it_does_not_know",),
+    "I41": ("test_hostile_limits::test_api_refuses_a_mode_it_does_not_know",),
+    "I42": ("test_hostile_limits::test_api_refuses_sizes_outside_the_scene_files_rule",),
+    "I43": ("test_hostile_limits::test_a_released_renderer_says_so_and_release_twice_is_harmless",),
+    "I44": ("test_hostile_limits::test_a_near_plane_the_depth_buffer_cannot_hold_is_refused",),
+}
+
+SPHERE = {
+    "render": {"size": [64, 48], "mode": "flat"},
+    "camera": {"position": [0.0, 0.0, 4.0]},
+    "lights": [{"type": "directional", "direction": [0.0, 0.0, -1.0]}],
+    "objects": [{"primitive": "icosphere", "subdivisions": 2}],
+}
+
+
+def _scene(**camera: float):
+    data = {**SPHERE, "camera": {**SPHERE["camera"], **camera}}
+    return make_scene(data)
+
+
+# --- item 8: the Python API checks its arguments with the CLI's rules -------------------------------------------
+
+def test_api_refuses_a_specular_model_it_does_not_know():
+    """render(specular="nope") used to render Phong without a word."""
+    from shading_lab.render_api import render
+
+    with pytest.raises(ArgumentError, match=r"specular='nope': one of 'phong', 'blinn'"):
+        render(_scene(), specular="nope", backend="egl")
+    with pytest.raises(ArgumentError, match=r"specular=3"):
+        render(_scene(), specular=3, backend="egl")
+
+
+def test_api_refuses_a_mode_it_does_not_know(egl_renderer):
+    from shading_lab.frame import prepare
+    from shading_lab.render_api import render
+
+    with pytest.raises(ArgumentError, match=r"'nope' is not a shading mode"):
+        render(_scene(), mode="nope", backend="egl")
+    with pytest.raises(ArgumentError, match=r"mode=\['phong', 3\]\): a mode name"):
+        render(_scene(), mode=["phong", 3], backend="egl")
+    with pytest.raises(ArgumentError, match=r"mode='nope': one of 'ambient', 'flat', 'gouraud', 'phong'"):
+        egl_renderer.render(_scene(), mode="nope")
+    with pytest.raises(ArgumentError, match="a Scene was expected"):
+        prepare("scenes/default.toml")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("size", [(0, 0), (-4, 4), (3.5, 4), (True, 4), ("64", 48), (64,), "64x48", 64,
+                                  (20000, 20000)], ids=repr)
+def test_api_refuses_sizes_outside_the_scene_files_rule(size, egl_renderer):
+    """size=(0, 0) raised ZeroDivisionError, (-4, 4) 'a smaller image size was expected'; the message now says
+    what the scene file's [render] size says."""
+    from shading_lab.reference.render import render_reference
+
+    expected = r"\(width, height\), two integers from 1 to 16384 \(pixels\), was expected"
+    with pytest.raises(ArgumentError, match=expected):
+        egl_renderer.render(_scene(), size=size)
+    with pytest.raises(ArgumentError, match=expected):
+        render_reference(_scene(), size=size)
+    assert egl_renderer.render(_scene(), size=[5, 3]).shape == (3, 5, 3)
+    assert egl_renderer.render(_scene(), size=(np.int64(5), 3)).shape == (3, 5, 3)
+
+
+def test_api_argument_errors_are_lab_errors_and_value_errors():
+    from shading_lab.errors import LabError
+
+    assert issubclass(ArgumentError, LabError) and issubclass(ArgumentError, ValueError)
+    from shading_lab.gpu.renderer import Renderer
+
+    with pytest.raises(ArgumentError, match=r"Renderer\(target='rgba16'\)"):
+        Renderer(backend="egl", target="rgba16")
+    with pytest.raises(ArgumentError, match=r"Renderer\(shader_dir=3\)"):
+        Renderer(backend="egl", shader_dir=3)  # type: ignore[arg-type]
+
+
+def test_a_released_renderer_says_so_and_release_twice_is_harmless():
+    """A released Renderer raised AttributeError about InvalidObject; release() twice raised too."""
+    from shading_lab.gpu.renderer import Renderer
+
+    scene = _scene()
+    renderer = Renderer(backend="egl")
+    with pytest.raises(ContextError, match="has drawn no headless frame yet"):
+        renderer.read()
+    assert renderer.render(scene).shape == (48, 64, 3)
+    renderer.release()
+    renderer.release()
+    for use in (lambda: renderer.render(scene), renderer.read, lambda: renderer.renderer_string,
+                lambda: renderer.draw(__import__("shading_lab.frame").frame.prepare(scene))):
+        with pytest.raises(ContextError, match=r"this Renderer has been released \(release\(\)"):
+            use()
+    with Renderer(backend="egl") as inner:
+        inner.release()
+
+
+# --- item 13: a near plane the 24-bit depth buffer cannot hold ---------------------------------------------------
+
+def _coverage(image: np.ndarray, background: tuple[float, float, float]) -> np.ndarray:
+    return np.abs(image - np.asarray(background, np.float32)).sum(axis=-1) > 1e-6
+
+
+def test_a_near_plane_the_depth_buffer_cannot_hold_is_refused(tmp_path: Path):
+    """near = 1e-8 drew an empty image with exit 0 (every depth rounded to the cleared 1.0)."""
+    scene_file = tmp_path / "scene.toml"
+    scene_file.write_text('[render]\nsize = [32, 24]\n[camera]\nposition = [0.0, 0.0, 4.0]\nnear = 1e-8\n'
+                          '[[lights]]\ntype = "directional"\ndirection = [0.0, 0.0, -1.0]\n'
+                          '[[objects]]\nprimitive = "icosphere"\n')
+    out = tmp_path / "out.png"
+    result = subprocess.run([sys.executable, "-m", "shading_lab.cli", "render", str(scene_file), "-o", str(out)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    flat = " ".join(result.stderr.split())
+    for part in ("scene.toml, line 5: key 'camera.near' is 1e-08", "the target lies 4 from the camera",
+                 "4e+08 times camera.near", "beyond 1,048,576 times", "24-bit depth buffer",
+                 "camera.near of at least 3.81e-06", "camera.position closer to camera.target"):
+        assert part in flat, (part, result.stderr)
+    assert not out.exists()
+    with pytest.raises(SceneError, match="camera.near of at least"):
+        _scene().with_values({"camera.near": 1e-8})
+
+
+def test_the_smallest_near_plane_allowed_draws_what_a_usual_one_draws(egl_renderer):
+    """At the limit (target 2^20 near-distances away) the sphere, whose far side lies beyond the target, covers
+    exactly the pixels it covers with near = 0.1: the limit leaves the depth buffer enough precision. Ten times
+    closer (which the loader now refuses, so the camera is replaced unchecked) the image came out partly or wholly
+    empty: the refusal is what keeps the image from being silently wrong."""
+    from dataclasses import replace
+
+    from shading_lab.scene.limits import MAX_VIEW_NEAR_RATIO
+
+    usual = _scene()
+    background = usual.render.background
+    expected = _coverage(egl_renderer.render(usual), background)
+    assert expected.sum() > 500
+    limit = _scene(near=4.0 / MAX_VIEW_NEAR_RATIO, far=100.0)
+    assert np.array_equal(_coverage(egl_renderer.render(limit), background), expected)
+    beyond = replace(usual, camera=replace(usual.camera, near=4.0 / MAX_VIEW_NEAR_RATIO / 100))
+    assert _coverage(egl_renderer.render(beyond), background).sum() < expected.sum()
+
+
+def test_a_far_near_ratio_the_buffer_can_hold_still_only_warns():
+    from shading_lab.errors import SceneWarning
+
+    with pytest.warns(SceneWarning, match=r"far/near = 1e\+07"):
+        scene = _scene(near=1e-5, far=100.0)
+    assert math.isclose(scene.camera.near, 1e-5)
