@@ -18,6 +18,7 @@ from .errors import ArgumentError, MeshError
 from .features import Features, features_of
 from .geometry import Mesh, build_mesh, model_matrix, normal_matrix
 from .scene import SPECULAR_MODELS, Light, Material, Scene, SceneObject, limits
+from .scene.checks import scene_triangles_error
 
 
 def view_matrix(scene: Scene) -> np.ndarray:
@@ -138,6 +139,8 @@ def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
     r = scene.render
     view = view_matrix(scene)
     items = []
+    counts: list[tuple[str, int]] = []
+    total = 0
     for i, obj in enumerate(scene.objects):
         try:
             mesh = build_mesh(obj, f"{scene.path or 'scene'}: objects[{i}]" if obj.primitive else "")
@@ -145,6 +148,10 @@ def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
             if obj.mesh is None or not obj.origin:
                 raise
             raise MeshError(f"{obj.origin}: {exc}") from None
+        counts.append((f"objects[{i}]", mesh.triangle_count))
+        total += mesh.triangle_count
+        if total > limits.MAX_SCENE_TRIANGLES:
+            raise scene_triangles_error(str(scene.path or "scene"), counts, complete=i + 1 == len(scene.objects))
         mv = view @ model_matrix(obj)
         cull_back = r.cull == "back" or (r.cull == "auto" and mesh.closed and not r.two_sided)
         items.append(DrawItem(obj, mesh, obj.material, mv, normal_matrix(mv), cull_back))

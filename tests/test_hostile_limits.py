@@ -28,6 +28,9 @@ HOSTILE_ROWS = {
     "I42": ("test_hostile_limits::test_api_refuses_sizes_outside_the_scene_files_rule",),
     "I43": ("test_hostile_limits::test_a_released_renderer_says_so_and_release_twice_is_harmless",),
     "I44": ("test_hostile_limits::test_a_near_plane_the_depth_buffer_cannot_hold_is_refused",),
+    "I45": ("test_hostile_limits::test_the_scenes_primitives_are_capped_together_before_any_is_built",
+            "test_hostile_limits::test_mesh_files_count_towards_the_scenes_triangles"),
+    "I46": ("test_hostile_limits::test_a_scene_holds_at_most_max_objects",),
 }
 
 SPHERE = {
@@ -167,3 +170,85 @@ def test_a_far_near_ratio_the_buffer_can_hold_still_only_warns():
     with pytest.warns(SceneWarning, match=r"far/near = 1e\+07"):
         scene = _scene(near=1e-5, far=100.0)
     assert math.isclose(scene.camera.near, 1e-5)
+
+
+# --- item 4: scene-wide totals, and each mesh built once per command ----------------------------------------------
+
+TORUS = {"primitive": "torus", "major_segments": 999, "minor_segments": 1000}
+
+
+def _refuse_builds(monkeypatch) -> None:
+    import shading_lab.meshes.build as build
+
+    def no_build(*_args):
+        raise AssertionError("a mesh was built before the scene's triangles were checked")
+
+    monkeypatch.setattr(build, "build", no_build)
+
+
+def test_the_scenes_primitives_are_capped_together_before_any_is_built(tmp_path: Path, monkeypatch):
+    """Each torus of 2,000,000 triangles is allowed; three of them (6 M) were too, and took minutes and gigabytes."""
+    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.scene import load_scene
+
+    clear_mesh_cache()
+    _refuse_builds(monkeypatch)
+    objects = "".join('[[objects]]\nprimitive = "torus"\nmajor_segments = 1000\nminor_segments = 1000\n'
+                      for _ in range(3))
+    (tmp_path / "scene.toml").write_text("[render]\nsize = [8, 8]\n" + objects)
+    with pytest.raises(SceneError) as caught:
+        load_scene(tmp_path / "scene.toml")
+    message = str(caught.value)
+    for part in ("scene.toml, line 3: [[objects]] would draw 6,000,000 triangles together",
+                 "objects[0]: 2,000,000, objects[1]: 2,000,000, objects[2]: 2,000,000",
+                 "at most 4,000,000 in all were expected"):
+        assert part in message, message
+    near_cap = make_scene({"objects": [TORUS, TORUS, {"primitive": "icosphere", "subdivisions": 1}]})
+    assert len(near_cap.objects) == 3
+    with pytest.raises(SceneError, match=r"would draw 4,016,480 triangles together \(objects\[0\]: 1,998,000"):
+        near_cap.with_values({"objects[2].subdivisions": 5})
+
+
+def test_mesh_files_count_towards_the_scenes_triangles(tmp_path: Path, monkeypatch):
+    """Mesh files' triangles are known once read: prepare stops at the object that passes the total."""
+    import shading_lab.scene.limits as limits
+    from shading_lab.frame import prepare
+
+    (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+    scene = make_scene({"objects": [{"mesh": str(tmp_path / "tri.obj"), "translate": [i, 0, 0]} for i in range(4)]})
+    monkeypatch.setattr(limits, "MAX_SCENE_TRIANGLES", 5)
+    with pytest.raises(SceneError, match=r"would draw at least 6 triangles together \(objects\[0\]: 2, objects\[1\]: "
+                                         r"2, objects\[2\]: 2\); at most 5 in all"):
+        prepare(scene)
+    monkeypatch.setattr(limits, "MAX_SCENE_TRIANGLES", 8)
+    assert len(prepare(scene).items) == 4
+
+
+def test_a_scene_holds_at_most_max_objects(monkeypatch):
+    from shading_lab.scene.limits import MAX_OBJECTS
+
+    _refuse_builds(monkeypatch)
+    with pytest.raises(SceneError, match=f"holds {MAX_OBJECTS + 1:,} objects; at most {MAX_OBJECTS:,} were expected"):
+        make_scene({"objects": [{"primitive": "cube"}] * (MAX_OBJECTS + 1)})
+
+
+def test_one_command_builds_each_mesh_once(tmp_path: Path, monkeypatch, capsys):
+    """40 different spheres drawn in the four modes: the cache held 32 meshes, so every mode rebuilt all 40."""
+    import shading_lab.meshes.build as build
+    from shading_lab.cli import main
+    from shading_lab.geometry import clear_mesh_cache
+
+    clear_mesh_cache()
+    built: list[tuple] = []
+    real = build.build
+
+    def counting(key, mirrored):
+        built.append((key, mirrored))
+        return real(key, mirrored)
+
+    monkeypatch.setattr(build, "build", counting)
+    objects = "".join(f'[[objects]]\nprimitive = "icosphere"\nsubdivisions = 0\nradius = {0.01 * (i + 1):.2f}\n'
+                      f"translate = [{i % 8 - 4}, {i // 8 - 2}, -4]\n" for i in range(40))
+    (tmp_path / "scene.toml").write_text("[render]\nsize = [32, 24]\n[[lights]]\ntype = 'directional'\n" + objects)
+    assert main(["render", str(tmp_path / "scene.toml"), "--mode", "all", "-o", str(tmp_path / "out.png")]) == 0
+    assert len(built) == len(set(built)) == 40

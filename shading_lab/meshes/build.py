@@ -19,13 +19,17 @@ import numpy as np
 
 from ..errors import MeshError, MeshReport, MeshWarning
 from ..scene import SceneObject
+from ..scene.limits import MAX_OBJECTS, MAX_SCENE_TRIANGLES
 from . import hygiene
 from .files import read_mesh_file
 from .normals import METHODS, face_normals, vertex_normals, weld
 from .primitives import PRIMITIVE_BUILDERS
 
-CACHE_CAPACITY = 32
-"""Meshes a cache keeps; the least recently used beyond this are dropped (and rebuilt when asked for again)."""
+CACHE_CAPACITY = MAX_OBJECTS
+"""Meshes a cache keeps: as many as a scene may have objects, so one command never builds a mesh twice."""
+CACHE_TRIANGLES = 2 * MAX_SCENE_TRIANGLES
+"""Triangles a cache keeps: twice what one scene may draw, so a scene's meshes always fit beside the last one's.
+Beyond either bound the least recently used meshes are dropped (and rebuilt when asked for again)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,13 +126,16 @@ class MeshCache:
     """Built meshes keyed by what identifies their triangles and normals (`SceneObject.source_key`) and whether
     the object mirrors them, so the same primitive in two places is built and uploaded once.
 
-    Bounded: beyond `capacity` the least recently used mesh is dropped. It also remembers which meshes' hygiene
-    reports it has told, so each mesh (whatever its normals method) is told once until `clear()`.
+    Bounded: beyond `capacity` meshes or `triangles` triangles the least recently used meshes are dropped (the
+    newest is always kept). It also remembers which meshes' hygiene reports it has told, so each mesh (whatever
+    its normals method) is told once until `clear()`.
     """
 
-    def __init__(self, capacity: int = CACHE_CAPACITY) -> None:
+    def __init__(self, capacity: int = CACHE_CAPACITY, triangles: int = CACHE_TRIANGLES) -> None:
         self.capacity = capacity
+        self.max_triangles = triangles
         self._meshes: OrderedDict[tuple, Mesh] = OrderedDict()
+        self._triangles = 0
         self._told: set[tuple] = set()
 
     def get(self, obj: SceneObject, where: str = "") -> Mesh:
@@ -152,13 +159,16 @@ class MeshCache:
             where_built = obj.source_key[0] or f"primitive '{obj.primitive}'"
             warnings.warn(MeshReport(f"{where_built}: {'; '.join(built.mesh.report)}."), stacklevel=3)
         self._meshes[key] = built.mesh
-        while len(self._meshes) > self.capacity:
-            self._meshes.popitem(last=False)
+        self._triangles += built.mesh.triangle_count
+        while len(self._meshes) > 1 and (len(self._meshes) > self.capacity or self._triangles > self.max_triangles):
+            _, old = self._meshes.popitem(last=False)
+            self._triangles -= old.triangle_count
         return built.mesh
 
     def clear(self) -> None:
         """Forget every built mesh and every told report, so mesh files edited on disk are read again."""
         self._meshes.clear()
+        self._triangles = 0
         self._told.clear()
 
     def __len__(self) -> int:

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..errors import SceneError
 from . import limits
 from .context import Ctx, _suggest
 from .limits import MAX_DEPTH_RATIO, MAX_MAGNITUDE, MAX_VIEW_NEAR_RATIO, MIN_DEPTH_STEPS, MIN_MAGNITUDE, MIN_POSITIVE
@@ -203,3 +204,17 @@ def _depth_range(ctx: Ctx, cam: Camera, written: dict) -> None:
     if cam.far / cam.near > MAX_DEPTH_RATIO:
         ctx.warn("camera.near", f"far/near = {cam.far / cam.near:.3g}: the depth buffer cannot separate nearby "
                                 f"surfaces well beyond a ratio of {MAX_DEPTH_RATIO:g}")
+
+
+def scene_triangles_error(where: str, counts: list[tuple[str, int]], complete: bool = True) -> SceneError | None:
+    """The error for a scene whose objects (`counts`: key, triangles) together pass MAX_SCENE_TRIANGLES, or None.
+
+    `complete`: the counts are every object's (the loader, primitives only: otherwise "at least")."""
+    total = sum(n for _, n in counts)
+    if total <= limits.MAX_SCENE_TRIANGLES:
+        return None
+    largest = sorted(counts, key=lambda c: -c[1])[:3]
+    shown = ", ".join(f"{key}: {n:,}" for key, n in largest) + (", …" if len(counts) > len(largest) else "")
+    return SceneError(f"{where}: [[objects]] would draw {'' if complete else 'at least '}"
+                      f"{total:,} triangles together ({shown}); at most {limits.MAX_SCENE_TRIANGLES:,} in all were expected "
+                      "(lower the tessellation, or draw fewer or smaller objects).")

@@ -12,6 +12,11 @@ MIN_POSITIVE = 1e-15
 """The smallest value of a quantity that must be positive (near, far, gamma, sizes, radii, |scale|)."""
 MAX_TRIANGLES = 2_000_000
 """The most triangles one primitive may be tessellated into."""
+MAX_SCENE_TRIANGLES = 4_000_000
+"""The most triangles a scene may draw, summed over its objects (an object drawn twice counts twice), primitives
+and mesh files alike: building a mesh peaks near 400 bytes per triangle, so two of the largest primitives."""
+MAX_OBJECTS = 10_000
+"""The most objects a scene may hold: each is a draw call and a mesh the caches must keep for one command."""
 MAX_DEPTH_RATIO = 1e6
 """far/near beyond this draws a warning: a 24-bit depth buffer can no longer separate close surfaces."""
 DEPTH_BUFFER_BITS = 24

@@ -11,9 +11,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError
-from .checks import _choice, _depth_range, _length, _mesh_path, _table
+from .checks import _choice, _depth_range, _length, _mesh_path, _table, scene_triangles_error
 from .context import Ctx, _suggest
-from .limits import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES
+from .limits import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_OBJECTS, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES
 from .model import LIGHT_TYPES, Camera, Light, Material, RenderSettings, Scene, SceneObject
 from .schema import (AMBIENT, CAMERA, HOMES, LIGHTS, MATERIAL, OBJECTS, PRIMITIVE_PARAMS, PRIMITIVES, RENDER,
                      TOP_KEYS, Table, light_keys)
@@ -219,8 +219,17 @@ def parse_scene(data: dict, path: Path, text: str = "", origins: Mapping[str, st
         _check_light_block(ctx, lights)
     objects = []
     if "objects" in data:
-        for i, ot in enumerate(_array_of_tables(ctx, data, "objects")):
+        tables = _array_of_tables(ctx, data, "objects")
+        if len(tables) > MAX_OBJECTS:
+            raise ctx.error("objects", f"[[objects]] holds {len(tables):,} objects; at most {MAX_OBJECTS:,} were "
+                                       "expected (each is a draw call and a mesh to keep)")
+        for i, ot in enumerate(tables):
             objects.append(_parse_object(ctx, _table(ctx, f"objects[{i}]", ot, OBJECTS.written), f"objects[{i}]"))
+        counts = [(f"objects[{i}]", _triangles(o.primitive, dict(o.params))) for i, o in enumerate(objects)
+                  if o.primitive is not None]
+        too_many = scene_triangles_error(ctx.where("objects[0]"), counts, complete=len(counts) == len(objects))
+        if too_many is not None:
+            raise too_many
     if not objects:
         ctx.warn("objects", "the scene has no objects; the image will show only the background")
     return Scene(render=render, camera=camera, ambient=ambient, lights=tuple(lights), objects=tuple(objects), path=path,
