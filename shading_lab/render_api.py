@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import budget
 from . import modes as registry
 from .display import ModeImages, Radiance
 from .errors import ArgumentError
@@ -76,6 +77,7 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
     except ValueError as exc:
         raise ArgumentError(f"render(mode={mode!r}): {exc}.") from None
     check_overrides(specular=specular, size=size)
+    budget.check(budget.Need("render()", size or scene.render.size, budget.NPY, len(modes)))
     images = [Radiance(image, scene.render.gamma) for image in
               render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)]
     return images[0] if single else ModeImages(zip(modes, images))

@@ -31,7 +31,19 @@ HOSTILE_ROWS = {
     "I45": ("test_hostile_limits::test_the_scenes_primitives_are_capped_together_before_any_is_built",
             "test_hostile_limits::test_mesh_files_count_towards_the_scenes_triangles"),
     "I46": ("test_hostile_limits::test_a_scene_holds_at_most_max_objects",),
+    "I47": ("test_hostile_limits::test_a_render_larger_than_memory_allows_is_refused_before_drawing",
+            "test_hostile_limits::test_every_sized_command_checks_its_memory_first"),
+    "I48": ("test_hostile_limits::test_a_memory_limit_that_is_not_a_size_is_a_paragraph",),
 }
+
+def test_every_row_names_tests_that_exist():
+    import importlib
+
+    for row, names in HOSTILE_ROWS.items():
+        for name in names:
+            module, test = name.split("::")
+            assert callable(getattr(importlib.import_module(module), test, None)), (row, name)
+
 
 SPHERE = {
     "render": {"size": [64, 48], "mode": "flat"},
@@ -252,3 +264,149 @@ def test_one_command_builds_each_mesh_once(tmp_path: Path, monkeypatch, capsys):
     (tmp_path / "scene.toml").write_text("[render]\nsize = [32, 24]\n[[lights]]\ntype = 'directional'\n" + objects)
     assert main(["render", str(tmp_path / "scene.toml"), "--mode", "all", "-o", str(tmp_path / "out.png")]) == 0
     assert len(built) == len(set(built)) == 40
+
+
+# --- item 3: the memory a command needs, estimated before anything is allocated ------------------------------------
+
+MEASURE = ("import contextlib, io, sys\n"
+           "from shading_lab.cli import main\n"
+           "with contextlib.redirect_stdout(io.StringIO()):\n"
+           "    rc = main(sys.argv[1:])\n"
+           "status = open('/proc/self/status').read().split('VmHWM:')[1].split()\n"
+           "print(rc, int(status[0]) * 1024)\n")
+"""Runs a command and prints its exit code and peak resident memory: VmHWM, this process's own high-water mark
+(ru_maxrss would keep the forking parent's peak across exec)."""
+FULL = ["--set", "camera.position=[0, 0, 1.3]"]
+"""The default scene's sphere filling the image: the reference's arrays are largest where every pixel is covered."""
+
+
+def _peak(args: list[str], cwd: Path) -> int:
+    result = subprocess.run([sys.executable, "-W", "ignore", "-c", MEASURE, *args], cwd=cwd, capture_output=True,
+                            text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    rc, peak = result.stdout.split()[-2:]
+    assert rc == "0", result.stderr
+    return int(peak)
+
+
+def _with_size(args: list[str], size: str) -> list[str]:
+    return [a if a != "SIZE" else size for a in args]
+
+
+MEASURED = {
+    "render --mode all to PNG": (["render", "SCENE", "--mode", "all", "--size", "SIZE", "-o", "o.png"],
+                                 lambda size: ("image", size, 4, False)),
+    "render --mode all to NPY": (["render", "SCENE", "--mode", "all", "--size", "SIZE", "-o", "o.npy"],
+                                 lambda size: ("image", size, 4, True)),
+    "compare, the object filling the image": (["compare", "SCENE", "--mode", "phong", "--size", "SIZE", "--out", "c",
+                                               *FULL], lambda size: ("reference", size, 1)),
+    "render --error reference": (["render", "SCENE", "--error", "reference", "--size", "SIZE", "-o", "e.png", *FULL],
+                                 lambda size: ("reference", size, 1)),
+    "grid of 2x2 panels": (["grid", "SCENE", "--vary", "objects[0].material.shininess=5,50",
+                            "--vary", "render.specular=phong,blinn", "--size", "SIZE", "-o", "g.png"],
+                           lambda size: ("image", size, 4, False)),
+    "turntable of 6 frames": (["turntable", "SCENE", "--frames", "6", "--size", "SIZE", "-o", "t.png"],
+                              lambda size: ("animation", size, 6)),
+}
+
+
+@pytest.mark.parametrize("name", list(MEASURED))
+def test_the_estimate_bounds_the_memory_the_command_then_uses(name: str, tmp_path: Path):
+    """The peak resident memory at 768x768 minus the same command's at 8x8 (Python, the driver, the meshes) stays
+    within the estimate the command checks first, and the estimate is not loose beyond use (at most 3 times)."""
+    from shading_lab import budget
+
+    args, shape = MEASURED[name]
+    args = [str(ROOT / "scenes" / "default.toml") if a == "SCENE" else a for a in args]
+    small, large = _peak(_with_size(args, "8x8"), tmp_path), _peak(_with_size(args, "768x768"), tmp_path)
+    kind, *rest = shape((768, 768))
+    if kind == "image":
+        need = budget.image_need(name, *rest)
+    else:
+        need = budget.Need(name, rest[0], budget.REFERENCE if kind == "reference" else budget.ANIMATION, rest[1])
+    used = large - small
+    assert used <= need.bytes <= 3 * used, (name, used, need.bytes)
+
+
+def test_a_render_larger_than_memory_allows_is_refused_before_drawing(tmp_path: Path):
+    """--mode all at 16384x16384 ended in MemoryError at 5.5–7 GB; with a 64 MiB limit 1024x1024 is refused alike."""
+    out = tmp_path / "out.png"
+    out.write_bytes(b"previous")
+    result = subprocess.run([sys.executable, "-m", "shading_lab.cli", "render", str(ROOT / "scenes" / "default.toml"),
+                             "--mode", "all", "--size", "1024x1024", "-o", str(out)], capture_output=True, text=True,
+                            timeout=120, env={**os.environ, "SHADING_LAB_MEMORY_LIMIT": "64M"})
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    flat = " ".join(result.stderr.split())
+    for part in ("render (4 panels) at 1024x1024 would need about 84 MiB of memory", "84 bytes per pixel",
+                 "the limit is 64 MiB ($SHADING_LAB_MEMORY_LIMIT=64M)",
+                 "the largest size of this shape that fits is 893x893", "a smaller --size"):
+        assert part in flat, (part, result.stderr)
+    assert out.read_bytes() == b"previous" and sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]
+
+
+SIZED_COMMANDS = {
+    "render": ["render", "SCENE", "--size", "2048x2048", "-o", "OUT/o.png"],
+    "render --error": ["render", "SCENE", "--error", "truth", "--size", "512x512", "-o", "OUT/o.png"],
+    "compare": ["compare", "SCENE", "--size", "512x512", "--out", "OUT/c"],
+    "grid": ["grid", "SCENE", "--vary", "objects[0].material.shininess=5,50", "--size", "1024x1024", "-o", "OUT/g.npy"],
+    "turntable": ["turntable", "SCENE", "--frames", "40", "--size", "512x512", "-o", "OUT/t.png"],
+    "profile": ["profile", "SCENE", "--row", "3", "--size", "2048x2048", "-o", "OUT/p.csv"],
+    "bench": ["bench", "SCENE", "--frames", "1", "--cold", "0", "--size", "1024x1024"],
+    "study error-vs-time": ["study", "error-vs-time", "--scene", "sphere", "--quick", "--size", "512x512", "--no-plot",
+                            "--out", "OUT/s"],
+}
+
+
+@pytest.mark.parametrize("command", list(SIZED_COMMANDS))
+def test_every_sized_command_checks_its_memory_first(command: str, tmp_path: Path, monkeypatch, capsys):
+    """Every command that takes a size refuses, before drawing or writing, what would pass a 32 MiB limit."""
+    import shading_lab.gpu.renderer as renderer
+    from shading_lab.cli import main
+
+    def no_renderer(*_args, **_kwargs):
+        raise AssertionError("a Renderer was made before the memory was checked")
+
+    monkeypatch.setattr(renderer.Renderer, "__init__", no_renderer)
+    monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "32M")
+    args = [str(ROOT / "scenes" / "default.toml") if a == "SCENE" else a.replace("OUT", str(tmp_path))
+            for a in SIZED_COMMANDS[command]]
+    assert main(args) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "would need about" in err and "the limit is 32 MiB" in err and "that fits is" in err, err
+    assert list(tmp_path.rglob("*.*")) == []
+
+
+def test_the_python_api_checks_its_memory_first(monkeypatch):
+    from shading_lab.render_api import render
+
+    monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "1M")
+    with pytest.raises(BudgetError, match=r"render\(\) \(4 panels\) at 1024x1024 would need about 165 MiB"):
+        render(_scene(), mode="all", size=(1024, 1024), backend="egl")
+
+
+def test_a_memory_limit_that_is_not_a_size_is_a_paragraph(capsys, monkeypatch):
+    from shading_lab.cli import main
+
+    monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "lots")
+    assert main(["render", str(ROOT / "scenes" / "default.toml"), "-o", "never.png"]) == 2
+    assert "$SHADING_LAB_MEMORY_LIMIT='lots': a number of bytes above 0" in capsys.readouterr().err
+
+
+def test_the_largest_size_that_fits_is_the_largest():
+    from shading_lab import budget
+
+    need = budget.image_need("render", (4000, 3000), 4, npy=False)
+    limit = 10 * 2**20
+    w, h = need.largest_size(limit)
+    assert budget.Need("r", (w, h), need.rate, 4).bytes <= limit
+    assert budget.Need("r", (w + 1, h + 1), need.rate, 4).bytes > limit
+    assert abs(w / h - 4 / 3) < 0.01
+    assert budget.parse_bytes("1.5G") == 3 * 2**29 and budget.parse_bytes("2048") == 2048
+
+
+def test_the_limit_is_a_share_of_what_is_available(monkeypatch):
+    from shading_lab import budget
+
+    monkeypatch.delenv("SHADING_LAB_MEMORY_LIMIT", raising=False)
+    monkeypatch.setattr(budget, "available_memory", lambda: 10 * 2**30)
+    limit, source = budget.memory_limit()
+    assert limit == int(budget.MEMORY_SHARE * 10 * 2**30) and "80% of the 10.0 GiB available now" in source

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from .. import budget
 from ..errors import LabError
+from ..modes import names as mode_names
 from .common import add_backend, add_set, add_shaders, apply_sets, parse_size, shader_dir
 
 
@@ -32,6 +34,7 @@ def run(args: argparse.Namespace) -> int:
         raise LabError(f"--cold {args.cold}: the number of cold-start runs cannot be negative.")
     name, scene = bench_scene(args.scene)
     scene = apply_sets(scene, args.set)
+    budget.check(budget.Need("bench", args.size or scene.render.size, budget.BENCH, len(mode_names())))
     print(report(name, scene, args.size or scene.render.size, args.frames, args.cold, args.backend, shader_dir(args)),
           flush=True)
     return 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .. import budget
 from ..errors import LabError
 from ..modes import reference_names
 from .common import add_backend, add_scene, add_shaders, add_variant, modes_of, scene_of, shader_dir
@@ -34,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
     scene = scene_of(args)
     modes = modes_of(args, scene, every=reference_names())
     require_reference(modes)
+    budget.check(budget.Need("compare", args.size or scene.render.size, budget.REFERENCE, len(modes)))
     out: Path = args.out or Path("compare-out") / args.scene.stem
     output_folder(out)
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .. import budget
 from ..errors import LabError
 from .common import add_backend, add_scene, add_shaders, add_variant, check_output, modes_of, scene_of, shader_dir
 
@@ -39,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
     csv = out.with_suffix(".csv")
     for path in dict.fromkeys((out, csv)):
         check_output(path, scene, shaders)
+    budget.check(budget.image_need("profile", args.size or scene.render.size, len(modes), npy=True))
     axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
     profile = render_profile(scene, modes, axis, index, specular=args.specular, size=args.size,
                              backend=args.backend, shader_dir=shaders)

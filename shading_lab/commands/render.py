@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .. import budget
 from ..errors import LabError
 from ..errorview.command import add_error_arguments, run_error
 from .common import (add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, modes_of, scene_of,
@@ -35,9 +36,12 @@ def run(args: argparse.Namespace) -> int:
     scene = scene_of(args)
     shaders = shader_dir(args)
     check_output(out, scene, shaders)
+    modes = modes_of(args, scene)
+    size, npy = args.size or scene.render.size, out.suffix.lower() == ".npy"
+    budget.check(budget.Need("render --error", size, budget.REFERENCE, len(modes)) if args.error else
+                 budget.image_need("render", size, len(modes), npy, scene.render.gamma is not None))
     if args.error:
         return run_error(args, scene, shaders)
-    modes = modes_of(args, scene)
     options = {"specular": args.specular, "size": args.size, "backend": args.backend, "shader_dir": shaders}
     if out.suffix.lower() == ".npy":
         images = render_modes(scene, modes, **options)

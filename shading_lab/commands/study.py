@@ -12,6 +12,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any, Callable
 
+from .. import budget
 from ..errors import LabError
 from .common import add_backend, add_shaders, parse_size, shader_dir
 
@@ -97,6 +98,9 @@ def _run_error_vs_time(args: argparse.Namespace) -> int:
     if args.size:
         changes["size"] = args.size
     config = ev.quick_config(scenes, **changes) if args.quick else ev.full_config(scenes, **changes)
+    for name, scene in config.scenes:
+        budget.check(budget.Need(f"study error-vs-time ({name})", config.size or scene.render.size, budget.REFERENCE,
+                                 len(config.speculars)))
     result = ev.run_sweep(config, Progress(ev.point_count(config), "error-vs-time"))
     for path in ev.write_outputs(result, args.out, plot=not args.no_plot):
         print(f"wrote {path}")
