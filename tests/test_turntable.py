@@ -121,7 +121,7 @@ def test_unknown_extension_is_refused(tmp_path: Path, capsys):
 def test_too_many_frames_for_memory_are_refused_before_drawing():
     from shading_lab.figures.turntable import check_memory
 
-    with pytest.raises(LabError, match="GiB in memory"):
+    with pytest.raises(LabError, match="turntable of 100000 frames \\(400000 panels\\) at 1024x768 would need about"):
         check_memory(100000, (1024, 768), 4)
 
 

@@ -9,7 +9,6 @@ import warnings
 from pathlib import Path
 from typing import Callable
 
-from .. import budget
 from .common import (add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, modes_of, scene_of,
                      shader_dir)
 
@@ -58,7 +57,6 @@ def run(args: argparse.Namespace) -> int:
     shaders = shader_dir(args)
     check_output(args.output, scene, shaders)
     modes = modes_of(args, scene)
-    budget.check(budget.Need("turntable", args.size or scene.render.size, budget.ANIMATION, args.frames * len(modes)))
     frames = render_turntable(scene, modes, args.frames, args.degrees, specular=args.specular, size=args.size,
                               backend=args.backend, progress=TerminalProgress(args.frames, "turntable"),
                               labels=[mode_label(m) for m in modes], shader_dir=shaders)

@@ -20,6 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 import pyrr
 
+from .. import budget
 from ..errors import LabError
 from ..frame import prepare
 from ..image import atomic_write
@@ -28,8 +29,6 @@ from ..scene import Scene
 from .labels import mode_sheet, variant_note
 
 FORMATS = (".png", ".webp", ".gif", ".mp4")
-MAX_FRAME_BYTES = 4 * 2**30
-"""All frames are held in memory until the file is written; more than this is refused before drawing."""
 GIF_WARNING = ("a GIF has 256 colours per frame, so the smooth gradients that tell Gouraud from Phong come out "
                "banded; .png (animated PNG) or .webp (lossless WebP) keeps every colour.")
 VIDEO_MISSING = ("writing .mp4 needs imageio with its ffmpeg plugin, the 'video' extra: "
@@ -71,11 +70,8 @@ def check_format(path: Path) -> None:
 
 
 def check_memory(frames: int, panel_size: tuple[int, int], panels: int) -> None:
-    need = frames * panel_size[0] * panel_size[1] * panels * 3
-    if need > MAX_FRAME_BYTES:
-        raise LabError(f"--frames {frames} of {panels} × {panel_size[0]}x{panel_size[1]} would hold "
-                       f"{need / 2**30:.1f} GiB in memory until the file is written; at most "
-                       f"{MAX_FRAME_BYTES / 2**30:.0f} GiB was expected: fewer frames, modes or a smaller --size.")
+    """All frames are held in memory until the file is written: refuse, before drawing, what would not fit."""
+    budget.check(budget.Need(f"turntable of {frames} frames", panel_size, budget.ANIMATION, frames * panels))
 
 
 def frame_angles(frames: int, degrees: float) -> list[float]:
