@@ -376,11 +376,13 @@ def test_every_sized_command_checks_its_memory_first(command: str, tmp_path: Pat
 
 
 def test_the_python_api_checks_its_memory_first(monkeypatch):
-    from shading_lab.render_api import render
+    import shading_lab as sl
 
     monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "1M")
     with pytest.raises(BudgetError, match=r"render\(\) \(4 panels\) at 1024x1024 would need about 165 MiB"):
-        render(_scene(), mode="all", size=(1024, 1024), backend="egl")
+        sl.render(_scene(), mode="all", size=(1024, 1024), backend="egl")
+    with pytest.raises(BudgetError, match=r"grid \(3 panels\) at 512x512 would need about 16 MiB"):
+        sl.grid(_scene(), {"objects[0].material.shininess": [1, 10, 100]}, size=(512, 512), backend="egl")
 
 
 def test_a_memory_limit_that_is_not_a_size_is_a_paragraph(capsys, monkeypatch):

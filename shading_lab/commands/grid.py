@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .. import budget
 from ..errors import LabError
 from .common import add_backend, add_scene, add_shaders, add_variant, check_output, modes_of, scene_of, shader_dir
 
@@ -41,8 +40,6 @@ def run(args: argparse.Namespace) -> int:
     grid = build_grid(scene, sweeps, modes_of(args, scene) if args.mode else [None])
     size = panel_size(grid, args.size)
     total = len(grid.cells) * len(grid.cells[0])
-    budget.check(budget.image_need("grid", size, total, npy, any(c.scene.render.gamma is not None
-                                                                  for row in grid.cells for c in row)))
     panels = render_grid(grid, eight_bit=not npy, specular=args.specular, size=size, backend=args.backend,
                          progress=TerminalProgress(total, "grid"), shader_dir=shaders)
     if npy:

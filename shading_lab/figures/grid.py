@@ -15,6 +15,7 @@ from typing import Any, Mapping, Protocol, Sequence
 
 import numpy as np
 
+from .. import budget
 from ..display import Picture
 from ..errors import LabError, SceneError
 from ..frame import prepare
@@ -151,6 +152,7 @@ def render_grid(grid: Grid, eight_bit: bool, specular: str | None = None, size: 
     size = panel_size(grid, size)
     flat = _flat(grid)
     float_target = not eight_bit or any(c.scene.render.gamma is not None for c in flat)
+    budget.check(budget.image_need("grid", size, len(flat), not eight_bit, float_target))
     panels = []
     with Renderer(backend=backend, target="float32" if float_target else "rgba8", shader_dir=shader_dir) as renderer:
         for i, c in enumerate(flat):
