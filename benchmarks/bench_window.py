@@ -4,8 +4,12 @@ Runs the real `View` (glfw window, default framebuffer, swap) under its own Xvfb
 one, with vsync off (`glfw.swap_interval(0)`), and draws frames back to back: each repeat times
 `--frames` frames ending in glFinish, and the table shows the median of `--repeats` repeats (min–max
 beside it). Under Xvfb the GL is Mesa's llvmpipe, so this measures the CPU rasterizer plus the copy of
-each frame to the X server; the last row, the same window with the objects removed, is that fixed cost
-(clear, Python per frame, swap).
+each frame to the X server; the row without objects is that fixed cost (clear, Python per frame, swap).
+
+The panel rows draw Phong with and without the ImGui layer (the control panel and the HUD line, built and
+drawn every frame as while a slider is dragged); their difference is what the panel costs a frame. The
+last line counts the GLSL programs built while p is dragged through 60 values with the panel open (only a
+change of features builds one: expect 0).
 
     .venv/bin/python benchmarks/bench_window.py [--size 1280x720] [--frames 60] [--repeats 5] [--json out.json]
 """
@@ -25,9 +29,10 @@ from pathlib import Path
 from shading_lab.window.xvfb import start_xvfb, stop_xvfb
 
 
-def measure(view, mode: str, compare: bool, frames: int, repeats: int) -> list[float]:
-    """Frames per second of each repeat, after a warm-up that compiles the programs."""
-    view.state = replace(view.state, mode=mode, compare=compare)
+def measure(view, mode: str, compare: bool, frames: int, repeats: int, gui=None) -> list[float]:
+    """Frames per second of each repeat, after a warm-up that compiles the programs; `gui` None: no ImGui layer."""
+    view.gui = gui
+    view.session.set_view(mode=mode, compare=compare)
     for _ in range(10):
         view.draw()
     view.ctx.finish()
@@ -39,6 +44,39 @@ def measure(view, mode: str, compare: bool, frames: int, repeats: int) -> list[f
         view.ctx.finish()
         rates.append(frames / (time.perf_counter() - start))
     return rates
+
+
+def program_builds_while_dragging_p(view, gui) -> int:
+    """GLSL programs compiled while the first material's p goes from 1 to 1000 in 60 frames, panel open."""
+    import shading_lab.gpu.renderer as gpu
+
+    view.gui = gui
+    view.session.set_view(mode="phong", compare=False)
+    view.draw()
+    builds, real = [], gpu.compile_program
+    gpu.compile_program = lambda *a, **k: builds.append(1) or real(*a, **k)
+    try:
+        for i in range(60):
+            view.session.set_value("objects[0].material.shininess", 1000.0 ** (i / 59))
+            view.draw()
+    finally:
+        gpu.compile_program = real
+    return len(builds)
+
+
+def panel_alone_ms(view, gui, frames: int) -> list[float]:
+    """Milliseconds of the ImGui layer alone per frame (build the panel and HUD, draw them, glFinish), no scene:
+    a figure less shaken by the machine's load than the difference of two frame rates."""
+    view.gui = gui
+    size = view.framebuffer_size()
+    times = []
+    for _ in range(frames):
+        start = time.perf_counter()
+        view._gui_frame(size)
+        gui.render(view.ctx.screen, size)
+        view.ctx.finish()
+        times.append(1000 * (time.perf_counter() - start))
+    return times
 
 
 def main() -> int:
@@ -66,15 +104,23 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as tmp:
             scene = args.scene or SCENE_DIR / "teapot.toml"
             view = View(scene, size=size, shader_dir=SHADER_DIR, out_dir=Path(tmp), vsync=False)
+            gui = view.gui
+            if gui is None:
+                parser.error("the panel rows need imgui-bundle (pip install 'shading-lab[panel]')")
             try:
                 view.draw()
                 info = view.ctx.info
                 rows = [(m, measure(view, m, False, args.frames, args.repeats)) for m in MODES]
                 rows.append(("compare (2x2)", measure(view, "phong", True, args.frames, args.repeats)))
+                for label, with_gui in (("phong, no panel", None), ("phong + panel", gui)):
+                    rows.append((label, measure(view, "phong", False, args.frames, args.repeats, with_gui)))
+                builds = program_builds_while_dragging_p(view, gui)
+                alone = panel_alone_ms(view, gui, args.frames * args.repeats)
                 triangles = view.triangles
-                view.file_scene = replace(view.file_scene, objects=())
+                view.session.edited = replace(view.session.edited, objects=())
                 rows.append(("no objects", measure(view, "phong", False, args.frames, args.repeats)))
             finally:
+                view.gui = gui
                 view.close()
     finally:
         if xvfb is not None:
@@ -89,11 +135,20 @@ def main() -> int:
     for mode, rates in rows:
         med = statistics.median(rates)
         print(f"{mode:<14} {med:8.1f} {1000 / med:9.2f}   {min(rates):.1f}-{max(rates):.1f}")
+    rates = dict(rows)
+    bare, panel = (statistics.median(rates[k]) for k in ("phong, no panel", "phong + panel"))
+    print(f"panel: {1000 / panel - 1000 / bare:+.2f} ms a frame (Phong {panel:.1f} fps with it, {bare:.1f} without, "
+          f"ratio {panel / bare:.3f})")
+    print(f"panel alone (build, draw, glFinish; no scene): median {statistics.median(alone):.2f} ms, "
+          f"range {min(alone):.2f}-{max(alone):.2f} ms over {len(alone)} frames")
+    print(f"programs built while p was dragged through 60 values: {builds}")
     if args.json:
         args.json.write_text(json.dumps({
             "scene": str(scene), "size": size, "triangles": triangles, "renderer": info["GL_RENDERER"], "vsync": False,
             "frames": args.frames, "repeats": args.repeats, "load_average": load,
             "fps": {mode: {"median": statistics.median(r), "all": r} for mode, r in rows},
+            "panel_ms": 1000 / panel - 1000 / bare, "program_builds_dragging_p": builds,
+            "panel_alone_ms": statistics.median(alone),
         }, indent=2))
     return 0
 

@@ -71,7 +71,8 @@ def test_key_table_covers_the_issue_and_has_no_duplicates() -> None:
     for key in ("1", "2", "3", "4", "TAB", "B", "A", "D", "S", "LEFT_BRACKET", "RIGHT_BRACKET", "L", "W", "N",
                 "C", "R", "P", "H", "ESCAPE", "Q"):
         assert key in table, key
-    app_actions = {"reload", "screenshot", "help", "quit"}
+    app_actions = {"reload", "screenshot", "help", "quit", "save_scene", "toggle_panel", "toggle_hud",
+                   "toggle_markers", "reset_camera"}
     assert {b.action for b in bindings()} <= set(transitions()) | app_actions
 
 
@@ -220,11 +221,12 @@ def xdisplay():
 class Window:
     """A running `shading-lab view` on the test's display, with keys, title and screenshots."""
 
-    def __init__(self, display: str, args: list[str], cwd: Path, artifacts: Path, env: dict | None = None):
+    def __init__(self, display: str, args: list[str], cwd: Path, artifacts: Path, env: dict | None = None,
+                 panel: bool = False):
         self.display, self.cwd, self.artifacts = display, cwd, artifacts
         self.env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": display} | (env or {})
         self.out, self.err = open(cwd / "view.out", "w+"), open(cwd / "view.err", "w+")
-        self.proc = subprocess.Popen(_command() + ["view", *args], cwd=cwd, env=self.env,
+        self.proc = subprocess.Popen(_command() + ["view", *args, *([] if panel else ["--no-panel"])], cwd=cwd, env=self.env,
                                      stdout=self.out, stderr=self.err)
         self.wid = self.wait_for(self._find, "the window to appear", timeout=30)
         self.wait_for(lambda: " fps" in self.title(), "the first frame (a title with fps)", timeout=30)
@@ -325,8 +327,8 @@ class Window:
 def launch(xdisplay, tmp_path, artifact_dir):
     windows: list[Window] = []
 
-    def start(*args: str, env: dict | None = None) -> Window:
-        windows.append(Window(xdisplay, list(args), tmp_path, artifact_dir, env))
+    def start(*args: str, env: dict | None = None, panel: bool = False) -> Window:
+        windows.append(Window(xdisplay, list(args), tmp_path, artifact_dir, env, panel))
         return windows[-1]
 
     yield start

@@ -12,6 +12,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_scene(p)
     add_variant(p, allow_all=False)
     add_shaders(p)
+    p.add_argument("--no-panel", dest="panel", action="store_false",
+                   help="start with the control panel and the HUD line hidden (G and I show them)")
     p.formatter_class = argparse.RawDescriptionHelpFormatter
     p.epilog = ("keys and mouse:\n" + help_text() + "\n\nChanges to the shaders, the scene file or its meshes "
                 "show within a second; a GLSL or scene error keeps the last good picture and prints the message.")
@@ -21,7 +23,7 @@ def run(args: argparse.Namespace) -> int:
     from ..window.app import View
 
     view = View(args.scene, mode=args.mode, specular=args.specular, size=args.size, shader_dir=shader_dir(args),
-                loader=scene_loader(args))
+                loader=scene_loader(args), panel=args.panel)
     try:
         return view.run()
     finally:

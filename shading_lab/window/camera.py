@@ -49,17 +49,29 @@ def orbit(camera: Camera, dx: float, dy: float, rad_per_px: float = ORBIT_RAD_PE
     return replace(camera, position=_vec(target + offset))
 
 
+def _view_plane_shift(camera: Camera, depth: float, dx: float, dy: float, height_px: int) -> np.ndarray:
+    """The world shift that moves a point `depth` in front of the camera by (dx, dy) pixels on screen (y down)."""
+    forward = _unit(np.array(camera.target, float) - np.array(camera.position, float))
+    right = _unit(np.cross(forward, np.array(camera.up, float)))
+    true_up = np.cross(right, forward)
+    per_px = 2.0 * depth * math.tan(math.radians(camera.fov_y) / 2.0) / max(1, height_px)
+    return (dx * right - dy * true_up) * per_px
+
+
 def pan(camera: Camera, dx: float, dy: float, height_px: int) -> Camera:
     """Shift camera and target in the view plane so the point at the target follows the cursor."""
     position, target = np.array(camera.position, float), np.array(camera.target, float)
-    forward = target - position
-    distance = float(np.linalg.norm(forward))
-    forward /= distance
-    right = _unit(np.cross(forward, np.array(camera.up, float)))
-    true_up = np.cross(right, forward)
-    per_px = 2.0 * distance * math.tan(math.radians(camera.fov_y) / 2.0) / max(1, height_px)
-    shift = (-dx * right + dy * true_up) * per_px
+    shift = -_view_plane_shift(camera, float(np.linalg.norm(target - position)), dx, dy, height_px)
     return replace(camera, position=_vec(position + shift), target=_vec(target + shift))
+
+
+def drag_point(camera: Camera, point: tuple[float, float, float], dx: float, dy: float,
+               height_px: int) -> tuple[float, float, float]:
+    """A point (a light) moved parallel to the view plane so that it follows the cursor by (dx, dy) pixels."""
+    p = np.array(point, float)
+    forward = _unit(np.array(camera.target, float) - np.array(camera.position, float))
+    depth = float((p - np.array(camera.position, float)) @ forward)
+    return _vec(p + _view_plane_shift(camera, depth, dx, dy, height_px))
 
 
 def zoom(camera: Camera, steps: float) -> Camera:

@@ -1,7 +1,8 @@
 """The window's key and mouse bindings, as one table: printed by `H`, in `view --help` and in the README.
 
-Keys are named as glfw names them without the `KEY_` prefix (`"LEFT_BRACKET"`), so this module needs
-no glfw and the table can be read and tested anywhere.
+Keys are named as glfw names them without the `KEY_` prefix (`"LEFT_BRACKET"`), with `CONTROL+` in front
+for a key pressed with Ctrl (`"CONTROL+S"`), so this module needs no glfw and the table can be read and
+tested anywhere.
 """
 
 from __future__ import annotations
@@ -35,7 +36,16 @@ _AFTER_MODES: tuple[Binding, ...] = (
     Binding(("E",), "E", "cycle_error", "error view: off → against the exact surface → against Phong → against the "
             "float64 reference (computed when the view stops changing) → off; colour bar, RMSE and max on screen"),
     Binding(("R",), "R", "reload", "reload shaders, scene and meshes now"),
-    Binding(("P",), "P", "screenshot", "save the window's frame as a new numbered PNG in the current folder"),
+    Binding(("P",), "P", "screenshot", "save the window's frame (without the panel and HUD) as a new numbered PNG "
+            "in the current folder, the shown scene in its PNG text"),
+    Binding(("CONTROL+S",), "Ctrl+S", "save_scene", "save what is shown as a new scene file NAME-edited-N.toml beside "
+            "the scene"),
+    Binding(("HOME",), "Home", "reset_camera", "reset the camera to the scene file's"),
+    Binding(("G",), "G", "toggle_panel", "show or hide the control panel"),
+    Binding(("I",), "I", "toggle_hud", "show or hide the HUD line (mode, variant, p, terms, light, triangles, fps) "
+            "and the comparison view's labels"),
+    Binding(("M",), "M", "toggle_markers", "light markers: point and spot positions, spot and directional "
+            "directions"),
     Binding(("H",), "H", "help", "print this table"),
     Binding(("ESCAPE", "Q"), "Esc, Q", "quit", "quit"),
 )
@@ -59,8 +69,16 @@ REPEATING: frozenset[str] = frozenset({"halve_p", "double_p", "next_mode", "next
 """Actions that repeat while their key is held down."""
 
 
+CONTROL = "CONTROL+"
+
+
+def split_key(name: str) -> tuple[str, bool]:
+    """'CONTROL+S' -> ('S', True): the glfw key name and whether Ctrl is part of the binding."""
+    return (name[len(CONTROL):], True) if name.startswith(CONTROL) else (name, False)
+
+
 def action_for_key() -> dict[str, str]:
-    """glfw key name → action name; a key bound twice is a mistake in the table."""
+    """glfw key name (with `CONTROL+` for Ctrl) → action name; a key bound twice is a mistake in the table."""
     table: dict[str, str] = {}
     for binding in bindings():
         for key in binding.keys:

@@ -54,11 +54,15 @@ class Session:
     # -- the key table --------------------------------------------------------------------------
 
     def actions(self) -> tuple[str, ...]:
-        """The action names `do` knows: those of the key table that change the state."""
-        return tuple(self._transitions)
+        """The action names `do` knows: those of the key table that change the state or the camera."""
+        return (*self._transitions, "reset_camera")
 
     def do(self, action: str) -> bool:
-        """Run a key-table action by name; True when the state changed (a redraw is due)."""
+        """Run a key-table action by name; True when the state or the camera changed (a redraw is due)."""
+        if action == "reset_camera":
+            before = self.camera
+            self.reset_camera()
+            return self.camera != before
         if action not in self._transitions:
             raise KeyError(f"no such action {action!r}; known: {', '.join(self._transitions)}")
         before = self.state

@@ -1,0 +1,238 @@
+"""The panel's controls, drawn with Dear ImGui each frame; every change goes through the `Session`.
+
+Each control sets one `--set` key path with `Session.set_value` (the loader's validation, so a value the
+file could not hold is refused and nothing changes) or a toggle with `Session.set_view`. A refused value
+leaves its message in `message`, shown in the panel until the next accepted change. Sliders and drags are
+clamped to the key's range; a value typed into a field (or Ctrl+click on a drag) is checked by the loader.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable
+
+from .. import modes
+from ..errors import SceneError
+from ..scene import LIGHT_TYPES, SPECULAR_MODELS, TERMS
+from ..scene.model import NORMAL_METHODS
+from ..scene.schema import LIGHTS, light_keys
+from .session import Session
+
+P_MIN, P_MAX = 0.1, 1.0e6
+"""The logarithmic slider's range for p (0 by its own button; any value 0 or more can be typed)."""
+FOV_RANGE = (1.0, 179.0)
+GAMMA_RANGE = (0.5, 4.0)
+DEFAULT_GAMMA = 2.2
+INTENSITY_MAX = 10.0
+CUTOFF_RANGE = (0.0, 90.0)
+EXPONENT_DRAG_MAX = 256.0
+"""Dragging stops here; a larger spot exponent can be typed (Ctrl+click)."""
+DRAG_SPEED = 0.01
+PANEL_WIDTH = 330
+ERROR_RGBA = (1.0, 0.45, 0.4, 1.0)
+NEW_LIGHT = {"type": "point", "position": [2.0, 2.0, 2.0], "color": [0.8, 0.8, 0.8]}
+
+
+def hue_and_intensity(color: list[float]) -> tuple[list[float], float]:
+    """A light's colour I as (colour with its largest channel 1, that largest channel), for a colour editor and
+    an intensity drag."""
+    peak = max(color)
+    return ([c / peak for c in color] if peak > 0 else [1.0, 1.0, 1.0]), peak
+
+
+def retyped_light(light: dict[str, Any], kind: str) -> dict[str, Any]:
+    """The light as a `kind` light: the keys both types have are kept, the others take their defaults."""
+    out: dict[str, Any] = {"type": kind}
+    for key in light_keys(kind)[1:]:
+        default = LIGHTS.default(key)
+        if key in light:
+            out[key] = light[key]
+        elif default is not dataclasses.MISSING:
+            out[key] = list(default) if isinstance(default, tuple) else default
+    return out
+
+
+class Controls:
+    """The panel's widgets; `draw(session)` returns True when the session changed (a redraw is due)."""
+
+    def __init__(self) -> None:
+        from imgui_bundle import imgui
+
+        self.imgui = imgui
+        self.message = ""
+        self.rects: dict[str, tuple[float, float, float, float]] = {}
+        self._changed = False
+
+    # -- helpers ----------------------------------------------------------------------------------
+
+    def _apply(self, change: Callable[[], None]) -> None:
+        try:
+            change()
+        except SceneError as exc:
+            self.message = str(exc)
+            return
+        self.message = ""
+        self._changed = True
+
+    def set(self, session: Session, key: str, value: Any) -> None:
+        """One validated edit; a refusal keeps the loader's message for the panel."""
+        self._apply(lambda: session.set_value(key, value))
+
+    def _note(self, name: str) -> None:
+        """Remember where the last widget is (window units), for tests that click it."""
+        lo, hi = self.imgui.get_item_rect_min(), self.imgui.get_item_rect_max()
+        self.rects[name] = (lo.x, lo.y, hi.x, hi.y)
+
+    # -- sections ---------------------------------------------------------------------------------
+
+    def draw(self, session: Session, height: float) -> bool:
+        imgui = self.imgui
+        self._changed = False
+        imgui.set_next_window_pos(imgui.ImVec2(0, 0), imgui.Cond_.always)
+        imgui.set_next_window_size(imgui.ImVec2(PANEL_WIDTH, height), imgui.Cond_.always)
+        flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
+        imgui.begin("shading-lab", None, flags)
+        pos, size = imgui.get_window_pos(), imgui.get_window_size()
+        self.rects["panel"] = (pos.x, pos.y, pos.x + size.x, pos.y + size.y)
+        if self.message:
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text_colored(imgui.ImVec4(*ERROR_RGBA), self.message)
+            imgui.pop_text_wrap_pos()
+            self._note("message")
+        self._view(session)
+        if imgui.collapsing_header("Materials", imgui.TreeNodeFlags_.default_open):
+            for i, _ in enumerate(session.edited.objects):
+                self._object(session, i)
+        if imgui.collapsing_header("Lights", imgui.TreeNodeFlags_.default_open):
+            self._lights(session)
+        if imgui.collapsing_header("Camera and image"):
+            self._camera(session)
+        imgui.end()
+        return self._changed
+
+    def _view(self, session: Session) -> None:
+        imgui, s = self.imgui, session.state
+        names = list(modes.names())
+        changed, index = imgui.combo("mode", names.index(s.mode) if s.mode in names else 0, names)
+        self._note("mode")
+        if changed:
+            self._apply(lambda: session.set_view(mode=names[index]))
+        variants = list(SPECULAR_MODELS)
+        changed, index = imgui.combo("specular", variants.index(s.specular), variants)
+        if changed:
+            self._apply(lambda: session.set_view(specular=variants[index]))
+        terms = set(s.terms)
+        for term in TERMS:
+            changed, on = imgui.checkbox(term, term in terms)
+            self._note(f"term {term}")
+            if changed:
+                new = (terms | {term}) if on else (terms - {term})
+                self._apply(lambda new=new: session.set_view(terms=tuple(new)))
+            if term != TERMS[-1]:
+                imgui.same_line()
+
+    def _object(self, session: Session, i: int) -> None:
+        imgui = self.imgui
+        obj = session.edited.objects[i]
+        key = f"objects[{i}]"
+        imgui.push_id(key)
+        imgui.separator_text(obj.name or f"object {i + 1}")
+        for name in ("ka", "kd", "ks"):
+            changed, rgb = imgui.color_edit3(name, list(getattr(obj.material, name)), imgui.ColorEditFlags_.float)
+            if changed:
+                self.set(session, f"{key}.material.{name}", [float(c) for c in rgb])
+        scale = 2.0 ** session.state.p_steps
+        p = obj.material.shininess * scale
+        changed, value = imgui.slider_float("p", min(max(p, P_MIN), P_MAX), P_MIN, P_MAX, "%.4g",
+                                            imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.always_clamp)
+        self._note(f"{key} p slider")
+        if changed:
+            self.set(session, f"{key}.material.shininess", float(value) / scale)
+        changed, typed = imgui.input_float("p typed", p, 0.0, 0.0, "%.6g", imgui.InputTextFlags_.enter_returns_true)
+        self._note(f"{key} p field")
+        if changed:
+            self.set(session, f"{key}.material.shininess", float(typed) / scale)
+        if imgui.button("p = 0"):
+            self.set(session, f"{key}.material.shininess", 0.0)
+        methods = list(NORMAL_METHODS)
+        changed, index = imgui.combo("normals", methods.index(obj.normals), methods)
+        if changed:
+            self.set(session, f"{key}.normals", methods[index])
+        imgui.pop_id()
+
+    def _lights(self, session: Session) -> None:
+        imgui = self.imgui
+        lights = session.value("lights")
+        for i, light in enumerate(lights):
+            imgui.push_id(f"lights[{i}]")
+            imgui.separator_text(f"light {i + 1} ({light['type']})")
+            self._light(session, i, light)
+            if imgui.button("duplicate"):
+                self._apply(lambda i=i: session.duplicate_light(i))
+            imgui.same_line()
+            if imgui.button("remove"):
+                self._apply(lambda i=i: session.remove_light(i))
+            imgui.pop_id()
+        if imgui.button("add a light"):
+            self._apply(lambda: session.add_light(dict(NEW_LIGHT)))
+
+    def _light(self, session: Session, i: int, light: dict[str, Any]) -> None:
+        imgui = self.imgui
+        key = f"lights[{i}]"
+        types = list(LIGHT_TYPES)
+        changed, index = imgui.combo("type", types.index(light["type"]), types)
+        if changed:
+            self.set(session, key, retyped_light(light, types[index]))
+            return
+        hue, intensity = hue_and_intensity(light["color"])
+        changed, rgb = imgui.color_edit3("colour", hue, imgui.ColorEditFlags_.float)
+        if changed:
+            self.set(session, f"{key}.color", [float(c) * intensity for c in rgb])
+        changed, value = imgui.drag_float("intensity", intensity, DRAG_SPEED, 0.0, INTENSITY_MAX, "%.3f",
+                                          imgui.SliderFlags_.always_clamp)
+        if changed:
+            self.set(session, f"{key}.color", [c * float(value) for c in hue])
+        for name in ("position", "direction", "attenuation"):
+            if name in light:
+                changed, v = imgui.drag_float3(name, list(light[name]), DRAG_SPEED)
+                self._note(f"{key} {name}")
+                if changed:
+                    self.set(session, f"{key}.{name}", [float(c) for c in v])
+        if "cutoff" in light:
+            changed, v = imgui.drag_float("cutoff", light["cutoff"], 0.1, *CUTOFF_RANGE, "%.2f",
+                                          imgui.SliderFlags_.always_clamp)
+            if changed:
+                self.set(session, f"{key}.cutoff", float(v))
+            changed, v = imgui.drag_float("exponent", light["exponent"], 0.1, 0.0, EXPONENT_DRAG_MAX, "%.2f")
+            if changed:
+                self.set(session, f"{key}.exponent", float(v))
+
+    def _camera(self, session: Session) -> None:
+        imgui = self.imgui
+        changed, rgb = imgui.color_edit3("ambient Ia", list(session.edited.ambient), imgui.ColorEditFlags_.float)
+        if changed:
+            self.set(session, "ambient.color", [float(c) for c in rgb])
+        cam = session.camera
+        changed, v = imgui.slider_float("fov y", cam.fov_y, *FOV_RANGE, "%.1f", imgui.SliderFlags_.always_clamp)
+        self._note("fov")
+        if changed:
+            self.set(session, "camera.fov_y", float(v))
+        for name in ("near", "far"):
+            changed, v = imgui.input_float(name, getattr(cam, name), 0.0, 0.0, "%.4g",
+                                           imgui.InputTextFlags_.enter_returns_true)
+            self._note(name)
+            if changed:
+                self.set(session, f"camera.{name}", float(v))
+        if imgui.button("reset camera"):
+            self._apply(session.reset_camera)
+        gamma = session.edited.render.gamma
+        changed, on = imgui.checkbox("gamma", gamma is not None)
+        if changed:
+            render = dict(session.value("render"))
+            render.pop("gamma", None)
+            self.set(session, "render", {**render, "gamma": DEFAULT_GAMMA} if on else render)
+        if gamma is not None:
+            imgui.same_line()
+            changed, v = imgui.slider_float("##gamma", gamma, *GAMMA_RANGE, "%.2f", imgui.SliderFlags_.always_clamp)
+            if changed:
+                self.set(session, "render.gamma", float(v))

@@ -1,0 +1,250 @@
+"""The window's Dear ImGui layer (imgui-bundle, optional): the control panel, the HUD line, the comparison
+view's labels and the light markers, inside the lab's own glfw loop.
+
+The lab keeps its glfw callbacks and forwards each event here (the bundled glfw backend would replace
+them, and its renderer needs PyOpenGL); `wants_mouse` / `wants_keyboard` tell the window when ImGui owns
+an event, so a drag on a slider does not orbit and typing into a field does not fire the key table.
+ImGui takes queued input one event per frame, so the window keeps drawing while its queue holds events
+and for `SETTLE_FRAMES` after. With `SHADING_LAB_PANEL_RECTS=FILE` the rectangles of the panel, the HUD and the panel's named controls
+(window units; a "text input" entry while a field has the keyboard) are written to FILE as JSON whenever they
+change: the window tests click through them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import glfw  # before imgui_bundle, which otherwise points pyGLFW at its own bundled library
+import moderngl
+
+from ..image import save_text
+from .controls import Controls
+from .hud import Marker
+from .imgui_gl import ImguiRenderer
+from .session import Session
+
+MISSING_HINT = ("shading-lab: view: the control panel needs imgui-bundle (pip install 'shading-lab[panel]'); "
+                "the window works without it, with its keys and mouse.")
+RECTS_ENV = "SHADING_LAB_PANEL_RECTS"
+SETTLE_FRAMES = 2
+HUD_MARGIN = 6.0
+HUD_SEPARATOR = " | "
+HUD_TEXT = (1.0, 1.0, 1.0, 1.0)
+HUD_BACK = (0.0, 0.0, 0.0, 0.6)
+DIVIDER = (1.0, 1.0, 1.0, 0.8)
+MARKER = (1.0, 0.85, 0.2, 1.0)
+MARKER_ACTIVE = (0.3, 1.0, 0.4, 1.0)
+MARKER_RADIUS = 5.0
+MARKER_LINE = 2.0
+
+
+def imgui_available() -> bool:
+    try:
+        import imgui_bundle  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _keys(imgui) -> dict[int, object]:
+    """glfw key → ImGui key, for what text fields and navigation need (letters for Ctrl+A/C/V/X/Z)."""
+    names = {"TAB": "tab", "LEFT": "left_arrow", "RIGHT": "right_arrow", "UP": "up_arrow", "DOWN": "down_arrow",
+             "PAGE_UP": "page_up", "PAGE_DOWN": "page_down", "HOME": "home", "END": "end", "INSERT": "insert",
+             "DELETE": "delete", "BACKSPACE": "backspace", "SPACE": "space", "ENTER": "enter", "ESCAPE": "escape",
+             "KP_ENTER": "keypad_enter", "MINUS": "minus", "PERIOD": "period", "LEFT_CONTROL": "left_ctrl",
+             "RIGHT_CONTROL": "right_ctrl", "LEFT_SHIFT": "left_shift", "RIGHT_SHIFT": "right_shift",
+             "LEFT_ALT": "left_alt", "RIGHT_ALT": "right_alt"}
+    names |= {c: c.lower() for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZ"} | {d: f"_{d}" for d in "0123456789"}
+    return {getattr(glfw, f"KEY_{g}"): getattr(imgui.Key, k) for g, k in names.items()}
+
+
+def _rgba(imgui, color: tuple[float, float, float, float]) -> int:
+    return imgui.get_color_u32(imgui.ImVec4(*color))
+
+
+class Gui:
+    """ImGui context, renderer and controls for one window; draw with `frame(...)` then `render(...)`."""
+
+    def __init__(self, ctx: moderngl.Context):
+        from imgui_bundle import imgui
+
+        self.imgui = imgui
+        self.context = imgui.create_context()
+        io = imgui.get_io()
+        io.set_ini_filename(None)
+        self.renderer = ImguiRenderer(ctx)
+        self.controls = Controls()
+        self._keymap = _keys(imgui)
+        self._mods = {glfw.KEY_LEFT_CONTROL: imgui.Key.mod_ctrl, glfw.KEY_RIGHT_CONTROL: imgui.Key.mod_ctrl,
+                      glfw.KEY_LEFT_SHIFT: imgui.Key.mod_shift, glfw.KEY_RIGHT_SHIFT: imgui.Key.mod_shift,
+                      glfw.KEY_LEFT_ALT: imgui.Key.mod_alt, glfw.KEY_RIGHT_ALT: imgui.Key.mod_alt}
+        self.panel = True
+        self.hud = True
+        self.markers = False
+        self._due = SETTLE_FRAMES
+        self._mouse: list[tuple[str, float, float]] = []
+        self._time = glfw.get_time()
+        self._rects_file = Path(os.environ[RECTS_ENV]) if os.environ.get(RECTS_ENV) else None
+        self._rects_written: dict = {}
+        self.hud_rect: tuple[float, float, float, float] | None = None
+
+    # -- input ------------------------------------------------------------------------------------
+
+    def _event(self) -> None:
+        self._due = SETTLE_FRAMES
+
+    def key(self, key: int, action: int) -> None:
+        imgui_key = self._keymap.get(key)
+        if imgui_key is None:
+            return
+        down = action != glfw.RELEASE
+        io = self.imgui.get_io()
+        io.add_key_event(imgui_key, down)
+        if key in self._mods:
+            io.add_key_event(self._mods[key], down)
+        self._event()
+
+    def char(self, codepoint: int) -> None:
+        if 0 < codepoint < 0x10000:
+            self.imgui.get_io().add_input_character(codepoint)
+            self._event()
+
+    def cursor(self, x: float, y: float) -> None:
+        self._mouse.append(("pos", x, y))
+        self._event()
+
+    def button(self, button: int, action: int) -> None:
+        if button < 5:
+            self._mouse.append(("button", button, action == glfw.PRESS))
+            self._event()
+
+    def _feed_mouse(self) -> None:
+        """Give ImGui the mouse events, once it has taken the last ones, up to a release that follows a move:
+        ImGui would take both in one frame, and a slider let go in the frame it moved keeps its old value
+        (a fast drag, xdotool)."""
+        io, moved = self.imgui.get_io(), False
+        if self.context.input_events_queue.size() > 0:
+            return
+        while self._mouse:
+            kind, a, b = self._mouse[0]
+            if kind == "button" and not b and moved:
+                return
+            self._mouse.pop(0)
+            if kind == "pos":
+                io.add_mouse_pos_event(a, b)
+                moved = True
+            else:
+                io.add_mouse_button_event(a, b)
+
+    def scroll(self, dx: float, dy: float) -> None:
+        self.imgui.get_io().add_mouse_wheel_event(dx, dy)
+        self._event()
+
+    def on_panel(self, x: float, y: float) -> bool:
+        rect = self.controls.rects.get("panel")
+        return self.panel and rect is not None and rect[0] <= x < rect[2] and rect[1] <= y < rect[3]
+
+    def wants_mouse(self, x: float, y: float) -> bool:
+        """Whether a press at (x, y) (window units) is ImGui's: over the panel, or ImGui holds the mouse."""
+        return self.on_panel(x, y) or (self.panel and self.imgui.get_io().want_capture_mouse)
+
+    def wants_keyboard(self) -> bool:
+        """Whether a text field has the keyboard (the key table then stays quiet)."""
+        return self.panel and self.imgui.get_io().want_text_input
+
+    @property
+    def settling(self) -> bool:
+        """ImGui still has queued input to take, or took some a frame ago (another frame is due)."""
+        return self._due > 0 or bool(self._mouse) or self.context.input_events_queue.size() > 0
+
+    # -- one frame --------------------------------------------------------------------------------
+
+    def frame(self, session: Session, window_size: tuple[int, int], fb_size: tuple[int, int], hud_parts: list[str],
+              labels: list | None, markers: list[Marker]) -> bool:
+        """Build this frame's panel, HUD, labels and markers; True when a control changed the session."""
+        imgui = self.imgui
+        io = imgui.get_io()
+        io.display_size = imgui.ImVec2(*window_size)
+        io.display_framebuffer_scale = imgui.ImVec2(fb_size[0] / max(1, window_size[0]),
+                                                    fb_size[1] / max(1, window_size[1]))
+        now = glfw.get_time()
+        io.delta_time = max(1e-4, now - self._time)
+        self._time = now
+        self._due = max(0, self._due - 1)
+        self._feed_mouse()
+        imgui.new_frame()
+        changed = self.controls.draw(session, window_size[1]) if self.panel else False
+        if not self.panel:
+            self.controls.rects.pop("panel", None)
+        draw = imgui.get_foreground_draw_list()
+        if self.markers:
+            self._draw_markers(draw, markers, session.state.light)
+        if labels and self.hud:
+            self._draw_labels(draw, labels)
+        self.hud_rect = self._draw_hud(draw, hud_parts, window_size) if self.hud else None
+        imgui.render()
+        self._write_rects()
+        return changed
+
+    def _draw_hud(self, draw, parts: list[str], window_size: tuple[int, int]) -> tuple[float, float, float, float]:
+        """The HUD at the bottom left of the scene (right of the panel), wrapped between its parts."""
+        imgui = self.imgui
+        x0 = (self.controls.rects["panel"][2] if self.panel and "panel" in self.controls.rects else 0.0) + HUD_MARGIN
+        room = window_size[0] - x0 - HUD_MARGIN
+        lines = [""]
+        for part in parts:
+            joined = f"{lines[-1]}{HUD_SEPARATOR}{part}" if lines[-1] else part
+            if lines[-1] and imgui.calc_text_size(joined).x > room:
+                lines.append(part)
+            else:
+                lines[-1] = joined
+        text = "\n".join(lines)
+        size = imgui.calc_text_size(text)
+        y1 = window_size[1] - HUD_MARGIN
+        rect = (x0 - 2, y1 - size.y - 2, x0 + size.x + 2, y1 + 2)
+        draw.add_rect_filled(imgui.ImVec2(*rect[:2]), imgui.ImVec2(*rect[2:]), _rgba(imgui, HUD_BACK))
+        draw.add_text(imgui.ImVec2(x0, y1 - size.y), _rgba(imgui, HUD_TEXT), text)
+        return rect
+
+    def _draw_labels(self, draw, labels: list) -> None:
+        imgui = self.imgui
+        for text, (x0, y0, x1, y1) in labels:
+            draw.add_rect(imgui.ImVec2(x0, y0), imgui.ImVec2(x1, y1), _rgba(imgui, DIVIDER), 0.0, 1.0)
+            size = imgui.calc_text_size(text)
+            draw.add_rect_filled(imgui.ImVec2(x0 + 1, y0 + 1), imgui.ImVec2(x0 + size.x + 7, y0 + size.y + 5),
+                                 _rgba(imgui, HUD_BACK))
+            draw.add_text(imgui.ImVec2(x0 + 4, y0 + 3), _rgba(imgui, HUD_TEXT), text)
+
+    def _draw_markers(self, draw, markers: list[Marker], active: int | None) -> None:
+        imgui = self.imgui
+        for m in markers:
+            color = _rgba(imgui, MARKER_ACTIVE if m.index == active else MARKER)
+            if m.arrow is not None:
+                a, b = imgui.ImVec2(*m.arrow[0]), imgui.ImVec2(*m.arrow[1])
+                draw.add_line(a, b, color, MARKER_LINE)
+                draw.add_circle_filled(b, MARKER_LINE * 1.5, color)
+            if m.at is not None:
+                draw.add_circle(imgui.ImVec2(*m.at), MARKER_RADIUS, color, 0, MARKER_LINE)
+                draw.add_text(imgui.ImVec2(m.at[0] + MARKER_RADIUS + 2, m.at[1] - MARKER_RADIUS), color,
+                              str(m.index + 1))
+
+    def _write_rects(self) -> None:
+        if self._rects_file is None:
+            return
+        rects = dict(self.controls.rects) if self.panel else {}
+        if self.hud_rect is not None:
+            rects["hud"] = self.hud_rect
+        if self.wants_keyboard():
+            rects["text input"] = (0.0, 0.0, 0.0, 0.0)
+        if rects != self._rects_written:
+            save_text(self._rects_file, json.dumps(rects))
+            self._rects_written = rects
+
+    def render(self, target: moderngl.Framebuffer, fb_size: tuple[int, int]) -> None:
+        self.renderer.render(self.imgui.get_draw_data(), target, fb_size)
+
+    def release(self) -> None:
+        self.renderer.release()
+        self.imgui.destroy_context(self.context)

@@ -1,0 +1,92 @@
+"""Live editing for the window: the scene, its meshes and the shaders are reloaded when they change (or on R),
+into fresh objects that replace the running ones only if they build, so an error keeps the last good
+picture while its message (mapped to file:line) is printed once."""
+
+from __future__ import annotations
+
+from .. import modes
+from ..errors import LabError, ShaderError
+from ..features import Features, features_of
+from ..frame import prepare
+from ..geometry import clear_mesh_cache
+from ..gpu.renderer import Renderer
+from .glfw_window import glfw, say
+from .overlay import Overlay
+from .state import ViewState
+
+
+class LiveEditing:
+    """The reloading half of `View` (a mixin: it reads and replaces the view's session, renderer and overlay)."""
+
+    def _report(self, exc: LabError, keeping: str) -> None:
+        from ..cli import format_error
+
+        text = format_error(exc)
+        if text != self._last_error:
+            say(f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.", err=True)
+            self._last_error = text
+
+    def reload(self) -> None:
+        """R: read the scene, its meshes and the shaders again, changed or not."""
+        clear_mesh_cache()
+        self._reload_scene()
+        self._reload_shaders()
+
+    def _reload_scene(self) -> None:
+        try:
+            new = self.load(self.scene_path)
+            prepare(new, size=(1, 1))
+        except LabError as exc:
+            self._report(exc, "the last good scene")
+            return
+        old = self.session.file_scene
+        dropped = self.session.reload(new)
+        self.watcher.track_scene(new)
+        if self.size_override is None and new.render.size != old.render.size:
+            glfw.set_window_size(self.window, *new.render.size)
+        self._last_error = ""
+        self._dirty = True
+        say(f"shading-lab: view: reloaded {self.scene_path}")
+        if dropped:
+            say(f"shading-lab: view: {dropped}", err=True)
+
+    def _programs_needed(self, state: ViewState) -> list[tuple[str, Features]]:
+        """(mode, features) of every program a state draws with, as `Renderer.program` takes them."""
+        features = features_of(self.session.shown(state))
+        return [(m, features) for m in (modes.names() if state.compare else (state.mode,))]
+
+    def _reload_shaders(self) -> None:
+        fresh = Renderer(ctx=self.ctx, shader_dir=self.shader_dir)
+        try:
+            for mode, features in self._programs_needed(self.state):
+                fresh.program(mode, features)
+        except ShaderError as exc:
+            fresh.release()
+            self._report(exc, "the last good program")
+            self.renderer.forget_failures()
+        else:
+            self.renderer.release()
+            self.renderer = fresh
+            self._last_error = ""
+            say(f"shading-lab: view: reloaded shaders from {self.shader_dir}")
+        self._build_overlay()
+        self._dirty = True
+
+    def _build_overlay(self) -> None:
+        try:
+            fresh = Overlay(self.ctx, self.shader_dir)
+        except ShaderError as exc:
+            self._report(exc, "the last good overlay programs" if self.overlay else "the window without overlays")
+            return
+        if self.overlay is not None:
+            self.overlay.release()
+        self.overlay = fresh
+
+    def poll_files(self) -> None:
+        changes = self.watcher.poll()
+        if changes.meshes:
+            clear_mesh_cache()
+        if changes.scene or changes.meshes:
+            self._reload_scene()
+        if changes.shaders:
+            self._reload_shaders()

@@ -1,0 +1,425 @@
+"""The playground: the ImGui panel driven with real X input under the suite's Xvfb, Ctrl+S scenes, PNG metadata,
+light markers, and the plain parts (TOML writer, HUD words and geometry, HiDPI arithmetic, program reuse).
+
+The window runs with `SHADING_LAB_PANEL_RECTS`, so the test knows where each control is (the panel writes
+its rectangles); every expected image is a headless render of scene text the test wrote or of the file the
+window saved, compared outside the panel's rectangle.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shading_lab.errors import SceneError
+from shading_lab.scene import load_scene
+from shading_lab.scene.edit import to_data
+from shading_lab.scene.write import scene_toml
+from shading_lab.window.session import Session
+
+from test_window import LIGHTS, TOLERANCE, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+
+ROOT = Path(__file__).resolve().parent.parent
+SIZE = (700, 400)
+RIGHT = ("position = [0.0, 0.5, 3.6]\ntarget = [0.0, 0.0, 0.0]", "position = [-1.2, 0.5, 3.6]\ntarget = [-1.2, 0.0, 0.0]")
+"""The camera moved so the sphere sits right of the panel."""
+
+
+POINT = (-0.8, 0.45, 1.8)
+LIGHTS_IN_VIEW = (LIGHTS[0], LIGHTS[1].replace("[2.0, 1.5, 2.0]", "[%g, %g, %g]" % POINT))
+
+
+def playground_text(**kw) -> str:
+    text = scene_text(size=SIZE, subdivisions=3, lights=LIGHTS_IN_VIEW, **kw)
+    assert RIGHT[0] in text
+    return text.replace(*RIGHT)
+
+
+# ------------------------------------------------------------------------------------------------
+# Plain units
+
+
+@pytest.mark.parametrize("name", ["teapot.toml", "spotlight.toml", "torus.toml"])
+def test_saved_scene_text_loads_back_to_the_session_scene(name: str, tmp_path: Path) -> None:
+    path = ROOT / "scenes" / name
+    if not path.is_file():
+        pytest.fail(f"scenes/{name} is missing")
+    session = Session(load_scene(path))
+    session.do("double_p")
+    session.do("toggle_blinn")
+    session.set_value("ambient.color", [0.25, 0.125, 0.5])
+    session.add_light({"type": "spot", "position": [1, 2, 3], "direction": [0, -1, 0], "cutoff": 20.0})
+    saved = session.saved()
+    out = tmp_path / "sub" / "copy.toml"
+    out.parent.mkdir()
+    out.write_text(scene_toml(saved, out.parent, "a comment\nof two lines"))
+    assert to_data(load_scene(out)) == to_data(saved)
+
+
+def test_saved_mesh_paths_are_relative_to_the_new_file(tmp_path: Path) -> None:
+    import tomllib
+
+    (tmp_path / "meshes").mkdir()
+    write(tmp_path / "meshes" / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scene = load_scene(write(tmp_path / "s.toml", scene_text(extra='[[objects]]\nmesh = "meshes/tri.obj"\n')))
+    (tmp_path / "out").mkdir()
+    text = scene_toml(scene, tmp_path / "out")
+    assert tomllib.loads(text)["objects"][1]["mesh"] == "../meshes/tri.obj"
+    assert to_data(load_scene(write(tmp_path / "out" / "copy.toml", text))) == to_data(scene)
+
+
+def test_toml_writer_quotes_keys_and_strings_and_refuses_nan() -> None:
+    import tomllib
+
+    from shading_lab.scene.write import to_toml
+
+    data = {"a": [], "odd key": 'say "hi"\n', "t": {"x": [1, 2.5, True], "deep": {"y": "z"}},
+            "arr": [{"n": 1, "sub": {"m": 2}}, {"n": 3}]}
+    assert tomllib.loads(to_toml(data)) == data
+    with pytest.raises(ValueError):
+        to_toml({"x": math.nan})
+
+
+def test_save_as_is_numbered_and_never_overwrites(tmp_path: Path) -> None:
+    from shading_lab.window.screenshot import save_scene_as
+
+    scene = tmp_path / "demo.toml"
+    scene.write_text("x")
+    (tmp_path / "demo-edited-2.toml").write_text("mine")
+    first, second = save_scene_as(scene, "a = 1\n"), save_scene_as(scene, "a = 2\n")
+    assert (first.name, second.name) == ("demo-edited-3.toml", "demo-edited-4.toml")
+    assert (tmp_path / "demo-edited-2.toml").read_text() == "mine" and first.read_text() == "a = 1\n"
+
+
+def test_panel_helpers_retype_lights_and_split_intensity() -> None:
+    from shading_lab.window.controls import hue_and_intensity, retyped_light
+
+    spot = retyped_light({"type": "directional", "color": [0.5, 0.5, 0.5], "direction": [0, -1, 0]}, "spot")
+    assert spot["type"] == "spot" and spot["direction"] == [0, -1, 0] and spot["color"] == [0.5, 0.5, 0.5]
+    assert {"position", "attenuation", "cutoff", "exponent"} <= set(spot)
+    assert set(retyped_light(spot, "directional")) == {"type", "color", "direction"}
+    assert hue_and_intensity([2.0, 1.0, 0.0]) == ([1.0, 0.5, 0.0], 2.0)
+    assert hue_and_intensity([0.0, 0.0, 0.0])[1] == 0.0
+
+
+def test_hidpi_scale_maps_window_units_to_framebuffer_pixels() -> None:
+    from shading_lab.window.hud import framebuffer_scale, quadrant_labels
+    from shading_lab.window.imgui_gl import scissor_box
+    from shading_lab.window.panels import panels
+
+    assert framebuffer_scale((640, 360), (1280, 720)) == (2.0, 2.0)
+    assert framebuffer_scale((0, 0), (10, 10)) == (1.0, 1.0)
+    # An ImGui clip rect in window units (y down) → a GL scissor box in framebuffer pixels (y up).
+    assert scissor_box((10.0, 20.0, 110.0, 70.0), (2.0, 2.0), 720) == (20, 580, 200, 100)
+    labels = quadrant_labels(panels((1280, 720), True, "phong"), 720, (2.0, 2.0))
+    assert [rect for _, rect in labels] == [(0, 0, 320, 180), (320, 0, 640, 180), (0, 180, 320, 360),
+                                           (320, 180, 640, 360)]
+    assert [text for text, _ in labels] == ["ambient", "flat", "Gouraud", "Phong"]
+
+
+def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
+    from shading_lab.frame import prepare
+    from shading_lab.window.camera import drag_point
+
+    scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
+    frame = prepare(scene, size=(200, 100))
+
+    def screen(p):
+        clip = frame.projection @ (frame.view @ np.array([*p, 1.0]))
+        return np.array([(clip[0] / clip[3] + 1) / 2 * 200, (1 - clip[1] / clip[3]) / 2 * 100])
+
+    for point in ((0.3, 0.2, 0.1), (2.0, 1.5, 2.0), (-1.0, 0.0, -2.0)):
+        moved = drag_point(scene.camera, point, 12.0, -7.0, 100)
+        assert np.allclose(screen(moved) - screen(point), (12.0, -7.0), atol=1e-9)
+
+
+def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> None:
+    from shading_lab.frame import prepare
+    from shading_lab.window.hud import light_markers
+
+    scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
+    markers = light_markers(scene, (100, 50), (200, 100))
+    assert [m.type for m in markers] == ["directional", "point"]
+    frame = prepare(scene, size=(200, 100))
+    eye = frame.view @ np.array([2.0, 1.5, 2.0, 1.0])
+    clip = frame.projection @ eye
+    expected = ((clip[0] / clip[3] + 1) / 2 * 100, (1 - clip[1] / clip[3]) / 2 * 50)
+    assert np.allclose(markers[1].at, expected) and markers[1].arrow is None
+    assert markers[0].at is None and np.allclose(markers[0].arrow[1], (50, 25), atol=0.6)
+
+
+def test_only_feature_changes_build_programs(egl_renderer, tmp_path: Path, monkeypatch) -> None:
+    """Dragging p re-uses the program and the mesh buffers; a light type or a term builds one program each."""
+    import shading_lab.gpu.renderer as gpu
+    from shading_lab.frame import prepare
+
+    builds: list[int] = []
+    real = gpu.compile_program
+    monkeypatch.setattr(gpu, "compile_program", lambda *a, **k: builds.append(1) or real(*a, **k))
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text(p=1.0))))
+    egl_renderer.clear_programs()
+
+    def draw() -> None:
+        egl_renderer.draw(prepare(session.shown(), size=(32, 24)))
+
+    draw()
+    assert len(builds) == 1
+    meshes = egl_renderer.gl_object_count()
+    for p in np.geomspace(1.0, 1000.0, 12):
+        session.set_value("objects[0].material.shininess", float(p))
+        session.set_value("lights[1].position", [2.0, 1.5, float(p) / 500])
+        draw()
+    assert len(builds) == 1 and egl_renderer.gl_object_count() == meshes
+    session.set_value("lights[1]", {"type": "spot", "position": [2, 1.5, 2], "direction": [-1, -1, -1]})
+    draw()
+    session.set_view(terms=("ambient", "diffuse"))
+    draw()
+    assert len(builds) == 3
+
+
+def test_a_refused_value_keeps_the_message_and_changes_nothing(tmp_path: Path) -> None:
+    from shading_lab.window.controls import Controls
+
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
+    controls = Controls()
+    before = (session.edited, session.state)
+    controls.set(session, "objects[0].material.shininess", -5.0)
+    assert "shininess" in controls.message and "0 or more" in controls.message
+    assert (session.edited, session.state) == before
+    controls.set(session, "objects[0].material.shininess", 5.0)
+    assert controls.message == "" and session.edited.objects[0].material.shininess == 5.0
+    with pytest.raises(SceneError):
+        session.set_value("camera.far", 0.001)
+
+
+# ------------------------------------------------------------------------------------------------
+# The real window with the panel
+
+
+class Rects:
+    """The panel's rectangles as the window last wrote them."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def get(self) -> dict:
+        try:
+            return json.loads(self.path.read_text())
+        except (OSError, ValueError):
+            return {}
+
+    def centre(self, name: str, dx: float = 0.0) -> tuple[str, str]:
+        x0, y0, x1, y1 = self.get()[name]
+        return str(int(x0 + 8 + dx if dx else (x0 + x1) / 2)), str(int((y0 + y1) / 2))
+
+
+def _outside(shot: np.ndarray, expected: np.ndarray, rects: list) -> float:
+    """The largest difference outside the rectangles (window units = pixels under Xvfb)."""
+    mask = np.ones(shot.shape[:2], bool)
+    for x0, y0, x1, y1 in rects:
+        mask[int(y0):int(math.ceil(y1)) + 1, int(x0):int(math.ceil(x1)) + 1] = False
+    assert mask.mean() > 0.3
+    return float(np.abs(shot.astype(int) - expected)[mask].max())
+
+
+def _wait_outside(w, expected: np.ndarray, rects: list, what: str, timeout: float = 8.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        shot = w.shot()
+        if shot.shape == expected.shape and _outside(shot, expected, rects) <= TOLERANCE:
+            return
+        time.sleep(0.05)
+    w.fail_image(w.shot(), expected, what)
+
+
+@pytest.mark.window
+def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) -> None:
+    from PIL import Image
+
+    from shading_lab.window.screenshot import SCENE_KEY
+
+    text = playground_text()
+    scene = write(tmp_path / "scene.toml", text)
+    rects = Rects(tmp_path / "rects.json")
+    w = launch(str(scene), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w.wait_for(lambda: {"panel", "hud", "objects[0] p field"} <= set(rects.get()), "the panel's rectangles")
+    panel, hud = rects.get()["panel"], rects.get()["hud"]
+    start = headless(text)
+    _wait_outside(w, start, [panel, hud], "the scene outside the panel and HUD")
+    inside = w.shot()[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]
+    assert (np.abs(inside.astype(int) - start[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]) > 8).mean() > 0.2
+
+    w.key("i")
+    w.wait_for(lambda: "hud" not in rects.get(), "I to hide the HUD")
+    _wait_outside(w, start, [panel], "the HUD hidden, the panel alone covers the scene")
+    w.key("g")
+    w.wait_image(start, "G hides the panel: the window is the headless render")
+    w.key("g")
+    w.wait_for(lambda: "panel" in rects.get(), "G to show the panel again")
+
+    # Typing into the p field: '1' and '0' are keys of the table (ambient mode), but not while a field has them.
+    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
+    w.key("ctrl+a")
+    w.xdotool("windowfocus", w.wid, "type", "--delay", "40", "100")
+    w.key("Return")
+    _wait_outside(w, headless(playground_text(p=100.0)), [panel], "p = 100 typed into the field")
+    assert "· phong ·" in w.title() and "p 100 " in w.title()
+
+    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard again")
+    w.key("ctrl+a")
+    w.key("minus", "5")
+    w.key("Return")
+    w.wait_for(lambda: "message" in rects.get() and "refused" in w.stderr(), "the refusal of p = -5 in the panel")
+    assert "shininess" in w.stderr() and "0 or more" in " ".join(w.stderr().split())
+    time.sleep(0.3)
+    _wait_outside(w, headless(playground_text(p=100.0)), [rects.get()["panel"]], "a refused p changes nothing",
+                  timeout=1.0)
+
+    # Dragging the logarithmic p slider to the right raises p; the camera does not orbit.
+    x, y = rects.centre("objects[0] p slider", dx=1)
+    w.mouse("mousemove", x, y, "mousedown", "1", "mousemove", str(int(x) + 40), y, "mousemove", str(int(x) + 120), y,
+            "mouseup", "1")
+    w.wait_for(lambda: (m := re.search(r"· p ([\d.e+]+) ·", w.title())) and float(m.group(1)) > 100,
+               "the slider drag to raise p")
+    (tmp_path / "scene-edited-1.toml").write_text("not yours")
+    time.sleep(0.3)
+    w.key("ctrl+s")
+    saved = tmp_path / "scene-edited-2.toml"
+    w.wait_for(lambda: f"saved {saved}" in w.stdout(), "Ctrl+S to save scene-edited-2.toml")
+    assert (tmp_path / "scene-edited-1.toml").read_text() == "not yours"
+    loaded = load_scene(saved)
+    assert loaded.camera == load_scene(scene).camera, "the slider drag orbited the camera"
+    assert loaded.objects[0].material.shininess > 100 and loaded.render.size == SIZE
+    after = headless(saved.read_text())
+    _wait_outside(w, after, [rects.get()["panel"]], "the window equals a headless render of the saved scene")
+    assert np.abs(after.astype(int) - headless(playground_text(p=100.0))).max() > TOLERANCE
+
+    w.key("p")
+    shot = w.wait_for(lambda: (tmp_path / "shading-lab-0001.png").exists() and "saved" in w.stdout().split(
+        "scene-edited-2.toml")[-1] and tmp_path / "shading-lab-0001.png", "P to save a screenshot")
+    png = Image.open(shot)
+    assert np.abs(np.asarray(png.convert("RGB")).astype(int) - after).max() <= TOLERANCE, "P left the panel in"
+    assert np.abs(headless(png.text[SCENE_KEY]).astype(int) - after).max() <= TOLERANCE
+    assert "phong" in png.text["shading-lab:view"]
+
+    # Light markers: M draws the point light where the renderer projects it.
+    from shading_lab.frame import prepare
+
+    frame = prepare(loaded, size=SIZE)
+    clip = frame.projection @ (frame.view @ np.array([*POINT, 1.0]))
+    assert -0.9 < clip[0] / clip[3] < 0.9 and -0.9 < clip[1] / clip[3] < 0.9
+    px, py = (clip[0] / clip[3] + 1) / 2 * SIZE[0], (1 - clip[1] / clip[3]) / 2 * SIZE[1]
+    w.key("g")
+    w.wait_image(after, "G hides the panel before the markers")
+    w.key("m")
+    marked = w.wait_change(after, "M to draw the light markers")
+    ys, xs = np.nonzero(np.abs(marked.astype(int) - after).max(axis=2) > 40)
+    near = np.hypot(xs - px, ys - py) < 25
+    assert near.sum() > 10, f"no marker around the point light at ({px:.0f}, {py:.0f})"
+    # A left drag from the marker moves the light 30 px to the right on screen (parallel to the view plane).
+    start_x, start_y = str(round(px)), str(round(py))
+    w.mouse("mousemove", start_x, start_y, "mousedown", "1", "mousemove", str(round(px) + 10), start_y,
+            "mousemove", str(round(px) + 30), start_y, "mouseup", "1")
+    moved_shot = w.wait_change(marked, "dragging the point light's marker", by=TOLERANCE)
+    w.key("m", "ctrl+s")
+    third = tmp_path / "scene-edited-3.toml"
+    w.wait_for(lambda: f"saved {third}" in w.stdout(), "Ctrl+S after the light drag")
+    dragged = load_scene(third)
+    assert dragged.camera == loaded.camera, "the marker drag orbited the camera"
+    clip = frame.projection @ (frame.view @ np.array([*dragged.lights[1].position, 1.0]))
+    moved = ((clip[0] / clip[3] + 1) / 2 * SIZE[0] - px, (1 - clip[1] / clip[3]) / 2 * SIZE[1] - py)
+    assert np.allclose(moved, (30, 0), atol=0.01), moved
+    w.wait_image(headless(third.read_text()), "the light where it was dragged to")
+    assert np.abs(moved_shot.astype(int) - marked).max() > TOLERANCE
+    w.key("Home")
+    w.wait_image(headless(third.read_text()), "Home keeps the file's camera (it was not moved)", timeout=1.0)
+    assert w.quit() == 0
+
+
+@pytest.mark.window
+def test_comparison_labels_and_dividers(launch, headless, tmp_path) -> None:
+    text = scene_text(size=(320, 240))
+    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True)
+    w.key("g", "c")
+    quads = [headless(text, m, size=(160, 120)) for m in ("ambient", "flat", "gouraud", "phong")]
+    bare = np.concatenate([np.concatenate(quads[:2], axis=1), np.concatenate(quads[2:], axis=1)], axis=0)
+    shot = w.wait_change(bare, "C with the HUD: labels over the grid", by=0, settle=0.5)
+    diff = np.abs(shot.astype(int) - bare).max(axis=2) > TOLERANCE
+    assert diff[:, 160].mean() > 0.9 or diff[:, 159].mean() > 0.9, "no divider between the columns"
+    assert diff[120].mean() > 0.9 or diff[119].mean() > 0.9, "no divider between the rows"
+    for y0, x0 in ((0, 0), (0, 160), (120, 0), (120, 160)):
+        assert diff[y0 + 3:y0 + 15, x0 + 3:x0 + 40].mean() > 0.2, f"no label in the quadrant at {(x0, y0)}"
+    w.key("i")
+    w.wait_image(bare, "I hides the labels: the bare grid")
+    assert w.quit() == 0
+
+
+@pytest.mark.window
+def test_without_imgui_bundle_the_window_says_so_and_works(launch, headless, tmp_path) -> None:
+    import os
+
+    fake = tmp_path / "no-imgui"
+    (fake / "imgui_bundle").mkdir(parents=True)
+    write(fake / "imgui_bundle" / "__init__.py", "raise ImportError('imgui_bundle is not installed (test)')\n")
+    text = scene_text()
+    path = os.pathsep.join(p for p in (str(fake), os.environ.get("PYTHONPATH", "")) if p)
+    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, env={"PYTHONPATH": path})
+    w.wait_image(headless(text), "the window without the panel")
+    assert "pip install 'shading-lab[panel]'" in w.stderr() and "Traceback" not in w.stderr()
+    w.key("g", "3")
+    w.wait_image(headless(text, "gouraud"), "keys work without the panel")
+    assert "G, I and M need the control panel" in w.stderr()
+    assert w.quit() == 0
+
+
+def test_the_panel_draws_offscreen_inside_its_rectangle_only(egl_renderer, tmp_path: Path) -> None:
+    """The moderngl renderer of ImGui's draw lists, headless: the panel's pixels lie inside the rectangle the
+    panel reports, at a 2x framebuffer scale too (HiDPI), and a frame without the panel draws nothing."""
+    from imgui_bundle import imgui
+
+    from shading_lab.window.controls import Controls
+    from shading_lab.window.imgui_gl import ImguiRenderer
+
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
+    egl_renderer.make_current()
+    ctx = egl_renderer.ctx
+    context = imgui.create_context()
+    try:
+        imgui.get_io().set_ini_filename(None)
+        renderer, controls = ImguiRenderer(ctx), Controls()
+        for scale, show in ((1, True), (2, True), (1, False)):
+            window = (640, 300)
+            fb = (window[0] * scale, window[1] * scale)
+            target = ctx.framebuffer([ctx.texture(fb, 4)])
+            for _ in range(3):
+                io = imgui.get_io()
+                io.display_size = imgui.ImVec2(*window)
+                io.display_framebuffer_scale = imgui.ImVec2(scale, scale)
+                imgui.new_frame()
+                if show:
+                    controls.draw(session, window[1])
+                imgui.render()
+                target.use()
+                target.clear(0.0, 0.0, 0.0, 0.0)
+                renderer.render(imgui.get_draw_data(), target, fb)
+            pixels = np.frombuffer(target.read(components=4), np.uint8).reshape(fb[1], fb[0], 4)[::-1]
+            drawn = pixels.max(axis=2) > 0
+            target.color_attachments[0].release()
+            target.release()
+            if not show:
+                assert not drawn.any()
+                continue
+            x0, y0, x1, y1 = (round(v * scale) for v in controls.rects["panel"])
+            assert (x1 - x0, y1 - y0) == (330 * scale, 300 * scale)
+            assert drawn[y0:y1, x0:x1].mean() > 0.9 and not drawn[:, x1:].any()
+        renderer.release()
+    finally:
+        imgui.destroy_context(context)
