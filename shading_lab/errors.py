@@ -1,10 +1,42 @@
-"""The one error type for user mistakes: caught once by the CLI and printed as a paragraph."""
+"""The one error type for user mistakes: caught once by the CLI and printed as a paragraph.
+
+Messages quote what a user's files hold (file names, keys, values), and a crafted file may hold control
+characters: an escape sequence can clear a terminal or forge a second "error:" line, a bidi override can
+reorder what is shown. Every message and warning is therefore made printable when it is created
+(`printable`): such characters are shown as Python writes them in a string (`\x1b`, `\n`, `\u202e`).
+"""
 
 from __future__ import annotations
 
 
+def _escaped(char: str) -> str:
+    code = ord(char)
+    if char in "\n\r\t":
+        return repr(char)[1:-1]
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
+
+
+def printable(text: str, keep: str = "") -> str:
+    """`text` with every character Python does not call printable (controls, format and bidi characters, line
+    and paragraph separators, surrogates, unassigned code points) escaped, except those in `keep`."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c in keep else _escaped(c) for c in text)
+
+
 class LabError(Exception):
-    """A mistake in the user's input or environment (scene, mesh, shader, GL stack), with a readable message."""
+    """A mistake in the user's input or environment (scene, mesh, shader, GL stack), with a readable message.
+
+    The message is made `printable` (one line: a newline in it is shown as `\n`); a subclass whose messages
+    have several lines by design (compiler logs) sets `multiline`.
+    """
+
+    multiline = False
+
+    def __init__(self, *args: object):
+        if args and isinstance(args[0], str):
+            args = (printable(args[0], "\n\t" if self.multiline else ""), *args[1:])
+        super().__init__(*args)
 
 
 class SceneError(LabError):
@@ -17,6 +49,8 @@ class MeshError(LabError):
 
 class ShaderError(LabError):
     """GLSL that does not compile or link, with the message mapped to file:line."""
+
+    multiline = True
 
 
 class ContextError(LabError):
@@ -31,6 +65,11 @@ class LabWarning(UserWarning):
     """Something the user should hear about while the work goes on; the CLI prints it as `shading-lab: PREFIX: …`."""
 
     prefix = "warning"
+
+    def __init__(self, *args: object):
+        if args and isinstance(args[0], str):
+            args = (printable(args[0]), *args[1:])
+        super().__init__(*args)
 
 
 class MeshWarning(LabWarning):

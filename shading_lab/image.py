@@ -20,6 +20,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .errors import LabError
+from .safe_files import KINDS as _KINDS
 
 
 def to_8bit(radiance: np.ndarray, gamma: float | None = None) -> np.ndarray:
@@ -46,9 +47,6 @@ NAME_MAX = 255
 """The longest file name (in bytes) the common Linux file systems allow."""
 _TMP_EXTRA = len(".") + len(".") + 8 + len(".tmp")
 """What mkstemp's temporary name adds around the target's name: '.NAME.' + 8 random characters + '.tmp'."""
-
-_KINDS = {stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device", stat.S_IFIFO: "a FIFO (named pipe)",
-          stat.S_IFSOCK: "a socket"}
 
 
 def _temporary_prefix(name: str) -> str:
@@ -235,9 +233,18 @@ def save_png(path: str | Path, rgb8: np.ndarray, overwrite: bool = True) -> Path
     return (atomic_write if overwrite else atomic_write_new)(path, lambda fh: fh.write(png_bytes(rgb8)))
 
 
+class _PlainWrites:
+    """A file seen only through `write`, so that numpy writes with Python's file calls, whose errors carry the
+    system's reason ("No space left on device"), rather than its C `tofile`, which reports a short write on a
+    full disk as "49152 requested and 16352 written"."""
+
+    def __init__(self, fh: io.BufferedWriter):
+        self.write = fh.write
+
+
 def save_npy(path: str | Path, array: np.ndarray) -> Path:
     """float32 radiance as .npy, written atomically."""
-    return atomic_write(path, lambda fh: np.save(fh, np.asarray(array, np.float32)))
+    return atomic_write(path, lambda fh: np.save(_PlainWrites(fh), np.asarray(array, np.float32)))
 
 
 def save_text(path: str | Path, text: str) -> Path:

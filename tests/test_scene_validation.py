@@ -174,7 +174,7 @@ def test_unknown_keys_suggest_the_right_one(tmp_path: Path, text: str, expected:
     ("[[objects]]\nmesh = ''\n", "a path to a mesh file"),
     ("[[objects]]\nmesh = 3\n", "key 'objects[0].mesh' is 3"),
     ("[camera]\nfov_y = 1000000000000000000000000000000000000000000\n", "magnitude at most 1e+15"),
-    ("[camera]\nposition = [1e16, 0, 0]\n", "key 'camera.position[0]' is 1e+16, but a number of magnitude"),
+    ("[camera]\nposition = [1e16, 0, 0]\n", "key 'camera.position[0]' is 1e16, but a number of magnitude"),
     ("[camera]\nposition = [0, 1, 4]\nup = [0, 0, 0]\n", "an up vector that is not zero"),
     ("[camera]\nnear = 500\n", "key 'camera.near' is 500, but the far plane (100) must lie beyond the near plane"),
     ("[camera]\ndate = 1979-05-27\n", "key 'camera.date' = 1979-05-27 is not a key of [camera]"),

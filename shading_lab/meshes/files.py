@@ -11,12 +11,17 @@ in the file, never ones trimesh computed.
 
 from __future__ import annotations
 
+import io
+import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import MeshError
+from ..safe_files import UnusableFile, read_regular
+from ..scene.limits import MAX_MESH_BYTES
 
 LOADER_OPTIONS: dict[str, dict] = {
     "obj": {"maintain_order": False, "skip_materials": True, "group_material": False},
@@ -41,14 +46,52 @@ class MeshData:
     """True when some parts of the file supply normals and others do not (then `normals` is None)."""
 
 
-def _check_readable(path: Path) -> None:
-    if not path.is_file():
-        raise MeshError(f"{path}: mesh file not found; a path relative to the scene file was expected.")
+def _read(path: Path, what: str = "a mesh file") -> bytes:
+    """A mesh file's bytes, or those of a file it pulls in: regular files only, at most MAX_MESH_BYTES."""
     try:
-        with open(path, "rb") as fh:
-            fh.read(1)
-    except OSError as exc:
-        raise MeshError(f"{path}: cannot be read ({exc.strerror}).") from None
+        return read_regular(path, MAX_MESH_BYTES, what)
+    except UnusableFile as exc:
+        if exc.kind == "missing":
+            raise MeshError(f"{path}: mesh file not found; a path relative to the scene file was expected.") from None
+        raise MeshError(f"{exc}; {what} (a regular file of at most {MAX_MESH_BYTES >> 20} MiB, MAX_MESH_BYTES) was "
+                        "expected.") from None
+
+
+def _side_file_resolver(path: Path):
+    """A trimesh resolver for the files a mesh names (a glTF buffer's `uri`): only files in the mesh's folder
+    or below it (after following links), each read as `_read` reads the mesh itself, never trimesh's
+    fallback of trying the bare file name, and never a walk over the folder."""
+    from trimesh.resolvers import FilePathResolver
+
+    class SideFiles(FilePathResolver):
+        def get(self, name: str) -> bytes:
+            try:
+                side = self.absolute(name)
+            except (ValueError, OSError, RuntimeError):
+                raise MeshError(f"{path}: names the file '{name}', which lies outside the mesh's folder "
+                                f"{self.parent}; files a mesh pulls in must lie in its folder or below.") from None
+            return _read(side, f"a file that {path.name} pulls in")
+
+        def keys(self):
+            return iter(())
+
+        def namespaced(self, namespace: str):
+            return SideFiles(os.path.join(self.parent, namespace))
+
+    return SideFiles(str(path))
+
+
+_OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t](?:[^\n#]*?[ \t/])?[-+]?0+(?=[ \t/\r\n#]|\Z)", re.MULTILINE)
+"""An OBJ face line with an index of 0 (vertex, texture or normal): OBJ counts from 1, negatives from the end."""
+
+
+def _check_obj_indices(data: bytes, path: Path) -> None:
+    zero = _OBJ_ZERO_INDEX.search(data)
+    if zero is not None:
+        line = data.count(b"\n", 0, zero.start()) + 1
+        raise MeshError(f"{path}, line {line}: a face uses index 0, which names no vertex: OBJ numbers vertices "
+                        "(and texture coordinates and normals) from 1, and negative indices count back from the "
+                        "last; indices of 1 or more were expected.")
 
 
 def _load_kwargs(path: Path, ext: str) -> dict:
@@ -59,9 +102,14 @@ def _load_kwargs(path: Path, ext: str) -> dict:
     if loader is None:
         raise MeshError(f"{path}: the extension '.{ext}' is not a mesh format trimesh reads; a triangle mesh in "
                         "OBJ, STL, PLY, OFF or GLB format was expected.")
+    data = _read(path)
+    if ext == "obj":
+        _check_obj_indices(data, path)
     try:
-        with open(path, "rb") as fh:
-            return loader(fh, file_type=ext, **LOADER_OPTIONS.get(ext, {}))
+        return loader(io.BytesIO(data), file_type=ext, resolver=_side_file_resolver(path),
+                      **LOADER_OPTIONS.get(ext, {}))
+    except MeshError:
+        raise
     except Exception as exc:  # trimesh raises many types for corrupt files
         raise _unreadable(path, ext, exc) from None
 
@@ -164,7 +212,6 @@ def _pieces(kwargs: dict, path: Path) -> list[tuple[np.ndarray, np.ndarray, np.n
 
 def read_mesh_file(path: Path) -> MeshData:
     """The triangles of a mesh file, every part placed and concatenated, with the normals the file supplies."""
-    _check_readable(path)
     ext = path.suffix.lower().lstrip(".")
     kwargs = _load_kwargs(path, ext)
     try:

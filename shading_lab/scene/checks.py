@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..safe_files import UnusableFile, probe_regular
 from . import limits
 from .context import Ctx, _suggest
 from .limits import MAX_MAGNITUDE, MIN_MAGNITUDE, MIN_POSITIVE
@@ -113,20 +114,19 @@ def _mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
         raise ctx.fail(key, value, f"a mesh file ending in {', '.join('.' + f for f in MESH_FORMATS)} was expected")
     try:
         path = (ctx.path.parent / value).resolve()
-        is_dir, is_file = path.is_dir(), path.is_file()
-    except (OSError, ValueError, RuntimeError) as exc:
+    except RuntimeError:  # a symlink loop, named by probe_regular
+        path = ctx.path.parent / value
+    except (OSError, ValueError) as exc:
         raise ctx.fail(key, value, f"{expected} was expected ({exc})") from None
-    if is_dir:
-        raise ctx.fail(key, value, f"{expected} was expected, and {path} is a folder")
-    if not is_file:
-        raise ctx.fail(key, value, f"an existing mesh file was expected; there is no file {path} "
-                                   f"(paths are relative to the scene file's folder)")
     try:
-        with open(path, "rb") as fh:
-            empty = fh.read(1) == b""
-    except OSError as exc:
-        raise ctx.fail(key, value, f"a readable mesh file was expected; {path} cannot be read "
-                                   f"({exc.strerror})") from None
+        empty = probe_regular(path, limits.MAX_MESH_BYTES, "a mesh file")
+    except UnusableFile as exc:
+        if exc.kind == "missing":
+            raise ctx.fail(key, value, f"an existing mesh file was expected; there is no file {path} "
+                                       f"(paths are relative to the scene file's folder)") from None
+        if exc.kind == "unreadable":
+            raise ctx.fail(key, value, f"a readable mesh file was expected; {exc}") from None
+        raise ctx.fail(key, value, f"{expected} was expected, and {exc}") from None
     if empty:
         raise ctx.fail(key, value, f"a mesh file with triangles in it was expected; {path} is empty")
     return path

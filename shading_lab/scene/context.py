@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError, SceneWarning
-from .toml_lines import _key_lines, _show
+from .prescan import Scan, scan
+from .toml_lines import _show
 
 
 def _related(a: str, b: str) -> bool:
@@ -25,16 +26,20 @@ class Ctx:
         self.path = path
         self.text = text
         self.origins = dict(origins or {})
-        self._lines: dict[str, int] | None = None
+        self._scan: Scan | None = None
+
+    def _scanned(self) -> Scan:
+        if self._scan is None:
+            self._scan = scan(self.text)
+        return self._scan
 
     def line_of(self, key: str) -> int | None:
         """The line of `key`, or of the nearest enclosing key or table header the text shows."""
-        if self._lines is None:
-            self._lines = _key_lines(self.text)
+        lines = self._scanned().lines
         k = key
         while k:
-            if k in self._lines:
-                return self._lines[k]
+            if k in lines:
+                return lines[k]
             m = re.match(r"^(.*?)(\[\d+\]|\.[^.\[\]]*)$", k, re.DOTALL)
             if m is None:
                 break
@@ -52,9 +57,18 @@ class Ctx:
         line = self.line_of(key)
         return f"{self.path}" + (f", line {line}" if line else "")
 
+    def shown(self, key: str, value: Any) -> str:
+        """The value of `key` as the file writes it (`1e-31`, not `0.0`) when it is written on one line in the
+        file, holds no string (strings are shown in one quoting, escapes visible) and was not given elsewhere;
+        else as TOML would write `value`."""
+        written = self._scanned().written.get(key) if self.origin_of(key) is None else None
+        if written is None or len(written) > 80 or any(c in written for c in "\n\"'"):
+            return _show(value)
+        return written
+
     def fail(self, key: str, value: Any, expected: str) -> SceneError:
-        """A value that cannot be used: file, line, key, the value as TOML writes it, and what was expected."""
-        return SceneError(f"{self.where(key)}: key '{key}' is {_show(value)}, but {expected}.")
+        """A value that cannot be used: file, line, key, the value as written, and what was expected."""
+        return SceneError(f"{self.where(key)}: key '{key}' is {self.shown(key, value)}, but {expected}.")
 
     def error(self, key: str, message: str) -> SceneError:
         return SceneError(f"{self.where(key)}: {message}.")

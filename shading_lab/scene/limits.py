@@ -16,6 +16,22 @@ MAX_DEPTH_RATIO = 1e6
 """far/near beyond this draws a warning: a 24-bit depth buffer can no longer separate close surfaces."""
 MAX_NESTING = 64
 """Arrays and inline tables nested deeper than this are refused before the TOML parser recurses."""
+MAX_SCENE_BYTES = 1 << 20
+"""The largest scene file (1 MiB): scenes are a few KB, and a thousand objects take about 100 KB."""
+MAX_MESH_BYTES = 256 << 20
+"""The largest mesh file, and the largest file a mesh pulls in (a glTF buffer): 256 MiB, about 2 million
+triangles in binary form (MAX_TRIANGLES), a quarter of that as OBJ text; trimesh needs several times the
+file's size in memory while it reads."""
+MAX_KEY_PARTS = 16
+"""The most parts of one dotted key or table header (a scene needs 3: `objects.material.kd`); tomllib's
+memory grows with the square of the parts (40,000 parts took 2.7 GB)."""
+MAX_STRING_CHARS = 4096
+"""The longest string (a mesh path is the longest a scene needs: PATH_MAX is 4096 bytes)."""
+MAX_ARRAY_ITEMS = 4096
+"""The most items of one array (a vector has 3; an inline array of objects may have some thousands)."""
+MAX_VALUE_CHARS = 100
+"""The longest number, boolean or date as written: a float needs 17 significant digits; Python refuses to
+read integers of more than 4300 digits, and nothing in a scene may pass 1e15."""
 MAX_TESSELLATION = 4096
 """The most segments, rings or subdivisions along one direction of a primitive."""
 MAX_ICO_SUBDIVISIONS = 8
