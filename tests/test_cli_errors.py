@@ -148,7 +148,7 @@ CASES: dict[str, Case] = {
                 scene=BASE.replace("size = [32, 24]", "size = [16385, 24]"), max_size=32768),
     "E22": Case(["scene.toml, line 5", "key 'camera.position[0]' is nan", "a finite number was expected"],
                 scene=BASE.replace("position = [0.0, 0.0, 4.0]", "position = [nan, 0.0, 4.0]")),
-    "E23": Case(["scene.toml, line 5", "key 'camera.position[2]' is 1e+300", "magnitude at most 1e+15"],
+    "E23": Case(["scene.toml, line 5", "key 'camera.position[2]' is 1e300", "magnitude at most 1e+15"],
                 scene=BASE.replace("position = [0.0, 0.0, 4.0]", "position = [0.0, 0.0, 1e300]")),
     "E24": Case(["scene.toml, line 5", "key 'camera.position' is [0.0, 0.0, 0.0]",
                  "a position different from the target [0.0, 0.0, 0.0] (the default)"],

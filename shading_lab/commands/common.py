@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Callable
 from .. import modes
 from ..errors import LabError, SceneError
 from ..scene import MAX_SIZE, parse_modes
+from ..scene.prescan import scan
 
 if TYPE_CHECKING:
     from ..scene import Scene
@@ -49,6 +50,9 @@ def parse_set(argument: str) -> tuple[str, object]:
         raise SceneError(f"--set {argument!r}: PATH=VALUE was expected (e.g. --set objects[0].material.shininess=10), "
                          f"but {'there is no' if not eq else 'nothing stands before the'} '='.")
     text = text.strip()
+    overrun = scan(f"v = {text}").overrun
+    if overrun is not None:
+        raise SceneError(f"--set {path.strip()}=...: the value holds {overrun[1]}.")
     try:
         parsed = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError as exc:

@@ -126,7 +126,7 @@ def _mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
                                        f"(paths are relative to the scene file's folder)") from None
         if exc.kind == "unreadable":
             raise ctx.fail(key, value, f"a readable mesh file was expected; {exc}") from None
-        raise ctx.fail(key, value, f"{expected} was expected, and {exc}") from None
+        raise ctx.fail(key, value, f"{expected} was expected, and {exc.path} {exc.reason}") from None
     if empty:
         raise ctx.fail(key, value, f"a mesh file with triangles in it was expected; {path} is empty")
     return path
