@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
+from test_hostile_files import HOSTILE_ROWS
 from test_outputs import OUTPUT_ROWS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -312,6 +313,6 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     """docs/errors.md and this file name the same row ids."""
     text = (ROOT / "docs" / "errors.md").read_text()
     documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
-    # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py
-    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS)
+    # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py; I20-I30: tests/test_hostile_files.py
+    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(HOSTILE_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))

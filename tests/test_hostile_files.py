@@ -108,8 +108,9 @@ def _scene_error(path: Path, text: str | bytes) -> str:
     return message
 
 
-def _glb(folder: Path, name: str, uri: str) -> Path:
-    """A one-triangle GLB whose buffer is the external file `uri` (written as `tri.bin` beside it)."""
+def _glb(folder: Path, name: str, uri: str, image: str | None = None) -> Path:
+    """A one-triangle GLB whose buffer is the external file `uri` (written as `tri.bin` beside it), and with
+    an image file `image` if given."""
     data = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes() + np.array([0, 1, 2, 0], np.uint16).tobytes()
     header = {"asset": {"version": "2.0"}, "buffers": [{"uri": uri, "byteLength": len(data)}],
               "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
@@ -119,6 +120,10 @@ def _glb(folder: Path, name: str, uri: str) -> Path:
                             {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}],
               "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
               "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0}
+    if image is not None:
+        header |= {"images": [{"uri": image}], "textures": [{"source": 0}],
+                   "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]}
+        header["meshes"][0]["primitives"][0]["material"] = 0
     chunk = json.dumps(header).encode()
     chunk += b" " * (-len(chunk) % 4)
     path = folder / name
@@ -236,6 +241,26 @@ def test_a_gltf_buffer_larger_than_the_cap_is_refused(tmp_path: Path):
         fh.truncate(MAX_MESH_BYTES + 1)
     with pytest.raises(MeshError, match="more than the 256 MiB a file that model.glb pulls in may have"):
         read_mesh_file(path)
+
+
+def test_a_gltf_image_is_never_opened(tmp_path: Path):
+    """The lab draws no textures, so a glTF's image files are not read at all (a huge or special file there
+    costs nothing)."""
+    path = _glb(tmp_path, "model.glb", "tri.bin", image="image.png")
+    (tmp_path / "image.png").write_bytes(b"\x89PNG not really")
+    opened: list[str] = []
+    watching = [True]
+
+    def hook(event: str, args: tuple) -> None:
+        if watching and event == "open" and isinstance(args[0], (str, bytes, os.PathLike)):
+            opened.append(os.fsdecode(args[0]))
+
+    sys.addaudithook(hook)
+    try:
+        read_mesh_file(path)
+    finally:
+        watching.clear()
+    assert {Path(name).name for name in opened} == {"model.glb", "tri.bin"}, opened
 
 
 def test_an_obj_material_library_that_is_a_fifo_is_not_opened(tmp_path: Path):

@@ -26,11 +26,11 @@ from ..scene.limits import MAX_MESH_BYTES
 LOADER_OPTIONS: dict[str, dict] = {
     "obj": {"maintain_order": False, "skip_materials": True, "group_material": False},
     "ply": {"fix_texture": False, "skip_materials": True},
-    "glb": {"merge_primitives": False},
+    "glb": {"merge_primitives": False, "skip_materials": True},
 }
 """Per format: what trimesh's loader is told. OBJ: split corners (and read no material files); PLY: keep the
 vertices as written, so per-vertex normals stay aligned (texture coordinates are not drawn); GLB: keep each
-primitive as written."""
+primitive as written (and read no images). The lab draws no materials, so no format opens a texture file."""
 MAX_GRAPH_DEPTH = 256
 """Scene graphs (glTF nodes) nested deeper than this are refused rather than walked."""
 

@@ -42,7 +42,7 @@ def load_scene(path: str | Path) -> Scene:
     found = scan(text)
     if found.overrun is not None:
         line, what = found.overrun
-        raise SceneError(f"{path}, line {line}: {what}; the file was not parsed.")
+        raise SceneError(f"{path}, line {line}: {what}.")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
