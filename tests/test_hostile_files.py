@@ -37,6 +37,7 @@ from shading_lab.scene import load_scene
 from shading_lab.scene.limits import (MAX_ARRAY_ITEMS, MAX_KEY_PARTS, MAX_MESH_BYTES, MAX_SCENE_BYTES,
                                       MAX_STRING_CHARS, MAX_VALUE_CHARS)
 from shading_lab.scene.prescan import scan
+from test_atomic import SCENE as ATOMIC_SCENE
 
 HOSTILE_ROWS = {
     "I20": ("test_hostile_files::test_a_fifo_as_the_scene_is_refused_at_once",
@@ -54,20 +55,8 @@ HOSTILE_ROWS = {
 }
 """docs/errors.md's rows for hostile files and the tests here that run them (test_cli_errors checks the ids)."""
 
-SCENE = """\
-[render]
-size = [16, 12]
-
-[camera]
-position = [0.0, 0.0, 4.0]
-
-[[lights]]
-type = "directional"
-direction = [0.0, 0.0, -1.0]
-
-[[objects]]
-{object}
-"""
+SCENE = ATOMIC_SCENE.format(w=16, h=12).replace('primitive = "torus"', "{object}")
+"""A small scene whose object line (line 7) each test fills in."""
 CUBE = 'primitive = "cube"'
 TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 MEMORY_LIMIT = 1 << 30
@@ -189,7 +178,7 @@ def test_a_fifo_or_device_as_the_mesh_is_refused_at_load(tmp_path: Path):
     (tmp_path / "zero.obj").symlink_to("/dev/zero")
     (tmp_path / "scene.toml").write_text(SCENE.format(object='mesh = "pipe.obj"'))
     _refused(_cli("render", "scene.toml", "-o", "out.png", cwd=tmp_path),
-             "scene.toml, line 12: key 'objects[0].mesh' is \"pipe.obj\"", "pipe.obj is a FIFO (named pipe), not a "
+             "scene.toml, line 7: key 'objects[0].mesh' is \"pipe.obj\"", "pipe.obj is a FIFO (named pipe), not a "
              "regular file")
     message = _scene_error(tmp_path / "scene.toml", SCENE.format(object='mesh = "zero.obj"'))
     assert "/dev/zero is a character device, not a regular file" in message
@@ -291,7 +280,7 @@ def test_a_long_string_is_refused_with_its_line(tmp_path: Path):
     name = "x" * (MAX_STRING_CHARS + 1)
     (tmp_path / "scene.toml").write_text(SCENE.format(object=f'{CUBE}\nname = "{name}"'))
     _refused(_cli("render", "scene.toml", "-o", "out.png", cwd=tmp_path),
-             f"scene.toml, line 13: a string of {MAX_STRING_CHARS + 1:,} characters", "(MAX_STRING_CHARS)")
+             f"scene.toml, line 8: a string of {MAX_STRING_CHARS + 1:,} characters", "(MAX_STRING_CHARS)")
 
 
 def test_a_long_multiline_string_or_quoted_key_is_refused(tmp_path: Path):
@@ -302,16 +291,16 @@ def test_a_long_multiline_string_or_quoted_key_is_refused(tmp_path: Path):
 
 def test_a_long_array_is_refused_with_its_line(tmp_path: Path):
     items = ", ".join(["1"] * (MAX_ARRAY_ITEMS + 1))
-    (tmp_path / "scene.toml").write_text(SCENE.replace("size = [16, 12]", f"size = [16, 12]\nbackground = [{items}]"))
+    (tmp_path / "scene.toml").write_text(SCENE.format(object=CUBE).replace("size = [16, 12]", f"size = [16, 12]\nbackground = [{items}]"))
     _refused(_cli("render", "scene.toml", "-o", "out.png", cwd=tmp_path),
              f"scene.toml, line 3: an array of more than {MAX_ARRAY_ITEMS:,} items", "(MAX_ARRAY_ITEMS)")
 
 
 def test_a_5000_digit_integer_is_refused_with_its_line(tmp_path: Path):
     """Python's int() refuses more than 4300 digits; the message was tomllib's, cut mid-word, with no line."""
-    (tmp_path / "scene.toml").write_text(SCENE.replace("position = [0.0, 0.0, 4.0]", "fov_y = " + "7" * 5000))
+    (tmp_path / "scene.toml").write_text(SCENE.format(object=CUBE) + "[camera]\nfov_y = " + "7" * 5000 + "\n")
     flat = _refused(_cli("render", "scene.toml", "-o", "out.png", cwd=tmp_path),
-                    "scene.toml, line 5: a value written with 5,000 characters",
+                    "scene.toml, line 9: a value written with 5,000 characters",
                     f"numbers of at most {MAX_VALUE_CHARS} characters were expected")
     assert "set_int_max_str_digits" not in flat
 
