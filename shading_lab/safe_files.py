@@ -78,8 +78,9 @@ def check_regular(path: Path, limit: int, what: str) -> os.stat_result:
     return info
 
 
-def _open_checked(path: Path, limit: int, what: str) -> int:
-    """A descriptor for reading `path`, opened without blocking and checked to be the regular file stat'ed."""
+def _open_checked(path: Path, limit: int, what: str) -> tuple[int, int]:
+    """A descriptor for reading `path`, opened without blocking and checked to be the regular file stat'ed,
+    and the file's size."""
     before = check_regular(path, limit, what)
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY | os.O_CLOEXEC)
@@ -89,7 +90,7 @@ def _open_checked(path: Path, limit: int, what: str) -> int:
     if not stat.S_ISREG(info.st_mode) or (info.st_dev, info.st_ino) != (before.st_dev, before.st_ino):
         os.close(fd)
         raise UnusableFile(path, "was replaced by another file while it was opened; a regular file was expected")
-    return fd
+    return fd, info.st_size
 
 
 def read_regular(path: str | Path, limit: int, what: str) -> bytes:
@@ -99,12 +100,12 @@ def read_regular(path: str | Path, limit: int, what: str) -> bytes:
     refused as soon as the limit is passed, so memory never grows beyond it.
     """
     path = Path(path)
-    fd = _open_checked(path, limit, what)
+    fd, size = _open_checked(path, limit, what)
     chunks, total = [], 0
     try:
         while True:
-            try:
-                chunk = os.read(fd, min(_READ_CHUNK, limit + 1 - total))
+            try:  # the stated size in one read (one copy in memory), then chunks if the file says less
+                chunk = os.read(fd, min(limit + 1 - total, max(size + 1 - total, _READ_CHUNK)))
             except OSError as exc:
                 raise _oserror(path, exc) from None
             if not chunk:
@@ -120,7 +121,7 @@ def read_regular(path: str | Path, limit: int, what: str) -> bytes:
 def probe_regular(path: str | Path, limit: int, what: str) -> bool:
     """Check that `path` is a regular file of at most `limit` bytes that can be read; True if it is empty."""
     path = Path(path)
-    fd = _open_checked(path, limit, what)
+    fd, _ = _open_checked(path, limit, what)
     try:
         return os.read(fd, 1) == b""
     except OSError as exc:

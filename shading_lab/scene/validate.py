@@ -29,7 +29,7 @@ def _unknown_key(ctx: Ctx, table: dict, key: Any, prefix: str, allowed: tuple[st
         homes = [name for name, keys in HOMES.items() if key in keys and set(keys) != set(allowed)]
         if homes:
             hint = f" ('{key}' belongs in {' or '.join(homes)})"
-    return ctx.error(full, f"key '{full}' = {_show(table[key])} is not a key of {where}{hint}; "
+    return ctx.error(full, f"key '{full}' = {ctx.shown(full, table[key])} is not a key of {where}{hint}; "
                            f"the keys of {where} are: {', '.join(sorted(allowed))}")
 
 
