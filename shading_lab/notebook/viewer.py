@@ -1,0 +1,190 @@
+"""`Viewer`: the lab's interactive view in a notebook, rendered headless (EGL) in the kernel.
+
+A `jupyter_rfb.RemoteFrameBuffer` whose frames are drawn by one `FrameMaker` (a context, a `Renderer` and an
+offscreen framebuffer of the widget's size), from a `window.session.Session`, the same state and actions the
+glfw window uses: the mouse orbits, pans and zooms, keys run the window's key table, and ipywidgets controls
+beside the picture edit the session (see `controls.py`). Displayed, it shows the picture and the controls
+side by side, with a PNG of the current frame as the static snapshot a saved notebook keeps.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import LabError
+from ..paths import SHADER_DIR
+from ..scene import Scene, load_scene
+from ..window.keys import action_for_key, help_text
+from ..window.session import Session
+
+try:
+    import ipywidgets
+    from jupyter_rfb import RemoteFrameBuffer
+except ImportError as exc:
+    raise LabError(f"the notebook viewer needs the notebook extra, which is not installed ({exc}); install it "
+                   "with pip install 'shading-lab[notebook]' and restart the kernel.") from None
+
+from PIL import Image
+
+from .controls import Controls
+from .events import Pointer, key_action
+from .frames import FrameMaker
+
+POINTER_EVENTS = frozenset({"pointer_down", "pointer_move", "pointer_up", "wheel"})
+VIEWER_ACTIONS = {"reload": "R", "help": "H"}
+"""Key-table actions the viewer runs itself (the others that are not the session's need a window: P, Q, Esc)."""
+
+
+class Viewer(RemoteFrameBuffer):
+    """`Viewer("scenes/teapot.toml", mode="phong", size=(640, 480))`: the scene, interactive, in a notebook cell.
+
+    `session` is the viewing state (toggles, camera, edits), `controls` the widgets beside the picture,
+    `frame()` the current picture as uint8 (H, W, 3)."""
+
+    def __init__(self, scene_or_path: Scene | str | Path, mode: str | None = None, specular: str | None = None,
+                 size: tuple[int, int] | None = None, backend: str = "auto", shader_dir: Path = SHADER_DIR,
+                 **kwargs: Any):
+        if isinstance(scene_or_path, Scene):
+            scene, self.path = scene_or_path, scene_or_path.path
+        elif isinstance(scene_or_path, (str, Path)):
+            self.path = Path(scene_or_path)
+            scene = load_scene(self.path)
+        else:
+            raise TypeError(f"Viewer() takes a Scene or the path of a scene file, not {type(scene_or_path).__name__}")
+        self.session = Session(scene, mode=mode, specular=specular)
+        width, height = size or scene.render.size
+        super().__init__(css_width=f"{width}px", css_height=f"{height}px", **kwargs)
+        self.size: tuple[int, int] = (int(width), int(height))
+        """The frame's size in device pixels: the widget's, as its last resize event gave it."""
+        self._css_height = float(height)
+        self._frames: FrameMaker | None = FrameMaker(backend=backend, shader_dir=shader_dir)
+        self._frame: np.ndarray | None = None
+        self._pointer = Pointer()
+        self._keys = action_for_key()
+        self.render_seconds = 0.0
+        """How long drawing and reading back the last new frame took (the benchmark reads it)."""
+        self.controls = Controls(self.session, self.changed)
+        self.box = ipywidgets.HBox([self, self.controls.widget])
+
+    # -- events ---------------------------------------------------------------------------------
+
+    def handle_event(self, event: dict[str, Any]) -> None:
+        """One browser event (jupyter-rfb's renderview spec): resize, pointer, wheel or key_down."""
+        kind = event.get("type") or event.get("event_type")
+        if kind == "resize":
+            size = (int(event.get("pwidth") or event["width"]), int(event.get("pheight") or event["height"]))
+            self._css_height = float(event.get("height", size[1]))
+            if size[0] > 0 and size[1] > 0 and size != self.size:
+                self.size = size
+                self.changed(controls=False)
+        elif kind in POINTER_EVENTS:
+            if self._pointer.apply(event, self.session, max(1, round(self._css_height))):
+                self.changed(controls=False)
+        elif kind == "key_down":
+            self.press(event.get("key", ""))
+        elif kind == "close":
+            self._release()
+
+    def press(self, browser_key: str) -> None:
+        """A key of the window's key table, named as the browser names it ('1', 'Tab', 'b', '[')."""
+        action = key_action(browser_key, self._keys)
+        if action is None:
+            return
+        if action in self.session.actions():
+            if self.session.do(action):
+                self.changed()
+        elif action == "reload":
+            self.reload()
+        elif action == "help":
+            self.controls.say(help_text())
+        else:
+            self.controls.say(f"{browser_key!r} ({action}) needs the window (shading-lab view); "
+                              "in a notebook use viewer.frame() or the snapshot.")
+
+    def reload(self) -> None:
+        """R: read the scene file again; the toggles, camera and edits stay where they still fit."""
+        if self.path is None:
+            self.controls.say("this viewer was given a Scene, not a file: there is nothing to reload.")
+            return
+        try:
+            note = self.session.reload(load_scene(self.path))
+        except LabError as exc:
+            self.controls.say(f"{exc}\nkeeping the last good scene.", refused=True)
+            return
+        self.controls.say(note or "")
+        self.changed()
+
+    def changed(self, controls: bool = True) -> None:
+        """The session changed: the frame is drawn again (on the next draw), the controls show the new state."""
+        self._frame = None
+        if controls:
+            self.controls.sync()
+        self.request_draw()
+
+    # -- frames ---------------------------------------------------------------------------------
+
+    def frame(self) -> np.ndarray:
+        """The picture of the current state as uint8 (H, W, 3), drawn only when something changed."""
+        if self._frame is None:
+            if self._frames is None:
+                raise LabError("this viewer was closed; make a new Viewer to draw again.")
+            start = time.perf_counter()
+            self._frame = self._frames.draw(self.session.shown(), self.session.state, self.size)
+            self.render_seconds = time.perf_counter() - start
+            if self.session.state.wireframe or self.session.state.normals:
+                error = self._frames.overlay_error
+                if error:
+                    self.controls.say(f"the overlays did not build, so W and N draw nothing:\n{error}", refused=True)
+        return self._frame
+
+    def get_frame(self) -> np.ndarray | None:
+        """jupyter-rfb asks for the next frame; a scene or shader error keeps the last picture, with its message."""
+        try:
+            return self.frame()
+        except LabError as exc:
+            self.controls.say(str(exc), refused=True)
+            return None
+
+    def snapshot(self, pixel_ratio: float | None = None):
+        """The current frame as jupyter-rfb's snapshot (an IPython display object holding the array)."""
+        snap = super().snapshot()
+        snap.data = self.frame()
+        return snap
+
+    def snapshot_html(self) -> str:
+        """The current frame as an HTML <img> (a lossless PNG): what a saved notebook shows without a kernel."""
+        buffer = io.BytesIO()
+        Image.fromarray(self.frame()).save(buffer, format="PNG")
+        data = base64.b64encode(buffer.getvalue()).decode("ascii")
+        name = html.escape(self.path.name if self.path else "scene")
+        return (f"<div class='snapshot-shading-lab'><img src='data:image/png;base64,{data}' width='{self.size[0]}' "
+                f"height='{self.size[1]}' alt='shading-lab viewer: {name} ({self.session.state.mode})'/></div>")
+
+    def _repr_mimebundle_(self, **kwargs: Any):
+        """Shown in a cell: the picture and its controls side by side, and the snapshot for saved notebooks."""
+        bundle = self.box._repr_mimebundle_(**kwargs)
+        data = bundle[0] if isinstance(bundle, tuple) else bundle
+        if isinstance(data, dict):
+            data["text/html"] = self.snapshot_html()
+        return bundle
+
+    # -- lifetime -------------------------------------------------------------------------------
+
+    def _release(self) -> None:
+        if self._frames is not None:
+            self._frames.release()
+            self._frames = None
+
+    def close(self, *args: Any, **kwargs: Any) -> None:
+        """Close the widget and its controls and release the GL context."""
+        super().close(*args, **kwargs)
+        self._release()
+        self.controls.widget.close()
+        self.box.close()
