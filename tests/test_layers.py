@@ -1,7 +1,7 @@
-"""Layers point one way: the core never imports the studies or the window; the command line imports them
+"""Layers point one way: the core never imports the studies, the window or the notebook; the command line imports them
 only for the command that is chosen.
 
-The core is every module under shading_lab/ except study/, window/, commands/ and cli.py. Its imports are
+The core is every module under shading_lab/ except study/, window/, notebook/, commands/ and cli.py. Its imports are
 read with `ast` (lazy imports inside functions included, relative ones resolved), so a new module is
 checked as soon as it exists.
 """
@@ -19,9 +19,9 @@ import shading_lab
 from shading_lab.cli import COMMANDS
 
 PACKAGE = Path(shading_lab.__file__).resolve().parent
-UPPER = ("shading_lab.study", "shading_lab.window")
+UPPER = ("shading_lab.study", "shading_lab.window", "shading_lab.notebook")
 """The layers above the core."""
-FRONTS = ("study", "window", "commands", "cli.py")
+FRONTS = ("study", "window", "notebook", "commands", "cli.py")
 """What is not core: the two upper layers and the command line in front of them."""
 
 
