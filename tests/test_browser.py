@@ -202,23 +202,15 @@ def test_the_viewer_in_chromium_answers_a_key_and_a_drag(jupyter_lab, chromium, 
 
 
 def test_lab_installs_chromium_and_its_driver_for_test_and_shell_only(tmp_path: Path):
-    """`./lab`'s browser_deps with apt and dpkg replaced by fakes (those of test_lab_script.py): both packages are
-    installed when missing, and only the `test` and `shell` commands ask for them."""
-    from test_lab_script import FAKES
+    """`./lab`'s browser_deps with apt and dpkg replaced by test_lab_script.py's fakes: both packages are installed
+    when missing, and only the `test` and `shell` commands ask for them."""
+    from test_lab_script import _system_deps
 
-    for name, body in FAKES.items():
-        fake = tmp_path / name
-        fake.write_text(f"#!/usr/bin/env bash\n{body}\n")
-        fake.chmod(0o755)
-    script = (ROOT / "lab").read_text()
-    functions = script[script.index("log() {"):script.index("python_env() {")]
-    env = {**os.environ, "PATH": f"{tmp_path}:{os.environ['PATH']}", "FAKE_DIR": str(tmp_path),
-           "FAKE_INSTALLED": "", "FAKE_CANDIDATES": "chromium chromium-driver", "FAKE_NEEDS_UPDATE": ""}
-    done = subprocess.run(["bash", "-c", f"set -euo pipefail\n{functions}\nbrowser_deps"], env=env,
-                          capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stderr
-    calls = (tmp_path / "apt-get.log").read_text().splitlines()
+    result, calls = _system_deps(tmp_path, installed="", candidates="chromium chromium-driver",
+                                 function="browser_deps")
+    assert result.returncode == 0, result.stderr
     assert any(c.startswith("install") and {"chromium", "chromium-driver"} <= set(c.split()) for c in calls), calls
+    script = (ROOT / "lab").read_text()
     commands = script[script.index('case "$cmd" in'):]
     for command in ("test", "shell", "render"):
         branch = commands[commands.index(f"  {command})"):].split(";;")[0]

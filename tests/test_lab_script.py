@@ -25,7 +25,8 @@ FAKES = {
 }
 
 
-def _system_deps(tmp_path: Path, installed: str, candidates: str, needs_update: bool = False):
+def _system_deps(tmp_path: Path, installed: str, candidates: str, needs_update: bool = False,
+                 function: str = "system_deps"):
     for name, body in FAKES.items():
         fake = tmp_path / name
         fake.write_text(f"#!/usr/bin/env bash\n{body}\n")
@@ -35,7 +36,7 @@ def _system_deps(tmp_path: Path, installed: str, candidates: str, needs_update: 
     env = {**os.environ, "PATH": f"{tmp_path}:{os.environ['PATH']}", "FAKE_DIR": str(tmp_path),
            "FAKE_INSTALLED": installed, "FAKE_CANDIDATES": candidates,
            "FAKE_NEEDS_UPDATE": "1" if needs_update else ""}
-    result = subprocess.run(["bash", "-c", f"set -euo pipefail\n{functions}\nsystem_deps"], env=env,
+    result = subprocess.run(["bash", "-c", f"set -euo pipefail\n{functions}\n{function}"], env=env,
                             capture_output=True, text=True, timeout=60)
     log = tmp_path / "apt-get.log"
     return result, log.read_text().splitlines() if log.exists() else []
