@@ -37,6 +37,9 @@ CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
                   "--disable-dev-shm-usage", "--window-size=1400,1000")
 WAIT_S = 60
+SERVER_EXTENSIONS_OFF = ("--ServerApp.jpserver_extensions="
+                         "{'jupyter_lsp': False, 'notebook_shim': False, 'jupyter_server_terminals': False}")
+"""Server extensions the test does not use, left out to start faster."""
 
 CELL = f"""from shading_lab.notebook import Viewer
 viewer = Viewer({str(TEAPOT)!r}, size={SIZE!r})
@@ -99,7 +102,7 @@ def jupyter_lab(tmp_path: Path):
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={port}", "--ip=127.0.0.1",
          f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={dirs['root']}", "--allow-root",
-         "--ServerApp.terminals_enabled=False", "--LabApp.expose_app_in_browser=True", "--LabApp.news_url=",
+         "--ServerApp.terminals_enabled=False", SERVER_EXTENSIONS_OFF, "--LabApp.expose_app_in_browser=True", "--LabApp.news_url=",
          "--LabApp.extension_manager=readonly", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
         env=env, stdout=log, stderr=subprocess.STDOUT)
 
@@ -113,6 +116,13 @@ def jupyter_lab(tmp_path: Path):
 
     try:
         _until("JupyterLab to answer", up)
+        # The notebook's kernel starts now, while the page loads: JupyterLab joins the session of the same path.
+        request = urllib.request.Request(
+            f"http://127.0.0.1:{port}/api/sessions?token={token}", method="POST",
+            data=json.dumps({"path": "viewer.ipynb", "type": "notebook", "name": "viewer.ipynb",
+                             "kernel": {"name": "python3"}}).encode(), headers={"Content-Type": "application/json"})
+        with urllib.request.urlopen(request, timeout=WAIT_S) as r:
+            assert r.status == 201, r.status
         yield {"url": f"http://127.0.0.1:{port}/lab/tree/viewer.ipynb?token={token}", "runtime": dirs["runtime"],
                "log": tmp_path / "jupyter.log"}
     finally:

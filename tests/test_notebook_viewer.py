@@ -20,7 +20,7 @@ from PIL import Image
 from shading_lab import render
 from shading_lab.image import to_8bit
 from shading_lab.modes import names as mode_names
-from shading_lab.notebook.events import BROWSER_TO_GLFW, key_action
+from shading_lab.notebook.events import BROWSER_TO_GLFW, CONTROL, key_action
 from shading_lab.scene import load_scene
 from shading_lab.window import camera as moves
 from shading_lab.window.keys import bindings
@@ -108,10 +108,14 @@ def test_every_session_key_of_the_table_is_reached_from_its_browser_name():
     assert all(BROWSER_TO_GLFW[browser] == glfw for glfw, browser in typed.items())
     for binding in bindings():
         for key in binding.keys:
+            control = key.startswith(CONTROL)
+            key = key[len(CONTROL):] if control else key
             browser = typed.get(key, key.lower())
-            assert key_action(browser) == binding.action, (key, browser)
+            assert key_action(browser, ("Control",) if control else ()) == binding.action, (key, browser)
     assert key_action("Tab") == "next_mode" and key_action("[") == "halve_p" and key_action("1") == "mode_ambient"
     assert key_action("F7") is None
+    assert key_action("b", ("Control",)) is None, "Ctrl+B is not B"
+    assert key_action("b", ("Shift",)) == "toggle_blinn"
 
 
 def test_overlays_and_the_comparison_grid_draw_headless(viewer):

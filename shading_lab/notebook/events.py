@@ -26,14 +26,19 @@ WHEEL_PX_PER_STEP = 100.0
 """One wheel notch scrolls 100 CSS pixels in Chromium and Firefox: one zoom step, as one glfw scroll unit."""
 
 
-def glfw_key(browser_key: str) -> str:
-    """The glfw name (without `KEY_`) of a browser key name."""
-    return BROWSER_TO_GLFW.get(browser_key, browser_key.upper())
+CONTROL = "CONTROL+"
+"""How the key table writes a key pressed with Ctrl (`CONTROL+S`)."""
 
 
-def key_action(browser_key: str, table: dict[str, str] | None = None) -> str | None:
-    """The key table's action for a browser key, or None when the key is not bound."""
-    return (table if table is not None else action_for_key()).get(glfw_key(browser_key))
+def glfw_key(browser_key: str, modifiers: tuple[str, ...] = ()) -> str:
+    """The key table's name of a browser key (glfw's, without `KEY_`; `CONTROL+` in front when Ctrl is held)."""
+    name = BROWSER_TO_GLFW.get(browser_key, browser_key.upper())
+    return CONTROL + name if "Control" in modifiers else name
+
+
+def key_action(browser_key: str, modifiers: tuple[str, ...] = (), table: dict[str, str] | None = None) -> str | None:
+    """The key table's action for a browser key, or None when the key is not bound (Ctrl+B is not B)."""
+    return (table if table is not None else action_for_key()).get(glfw_key(browser_key, modifiers))
 
 
 @dataclass

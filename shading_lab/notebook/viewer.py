@@ -88,13 +88,14 @@ class Viewer(RemoteFrameBuffer):
             if self._pointer.apply(event, self.session, max(1, round(self._css_height))):
                 self.changed(controls=False)
         elif kind == "key_down":
-            self.press(event.get("key", ""))
+            self.press(event.get("key", ""), tuple(event.get("modifiers", ())))
         elif kind == "close":
             self._release()
 
-    def press(self, browser_key: str) -> None:
-        """A key of the window's key table, named as the browser names it ('1', 'Tab', 'b', '[')."""
-        action = key_action(browser_key, self._keys)
+    def press(self, browser_key: str, modifiers: tuple[str, ...] = ()) -> None:
+        """A key of the window's key table, named as the browser names it ('1', 'Tab', 'b', '['), with the
+        modifiers held ('Control', 'Shift', ...)."""
+        action = key_action(browser_key, modifiers, self._keys)
         if action is None:
             return
         if action in self.session.actions():
