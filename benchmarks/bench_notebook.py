@@ -94,8 +94,8 @@ def main() -> int:
 
     def hook(msg: dict) -> None:
         content = msg["content"]
-        if msg["msg_type"] == "comm_msg" and content.get("data", {}).get("content", {}).get("type") == "framebufferdata":
-            frame = content["data"]["content"]
+        frame = content.get("data", {}).get("content", {}) if msg["msg_type"] == "comm_msg" else {}
+        if frame.get("type") == "framebufferdata":
             arrivals[frame["index"]] = time.time() - frame["timestamp"]
         elif msg["msg_type"] == "stream":
             printed.append(content["text"])

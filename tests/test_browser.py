@@ -102,7 +102,8 @@ def jupyter_lab(tmp_path: Path):
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={port}", "--ip=127.0.0.1",
          f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={dirs['root']}", "--allow-root",
-         "--ServerApp.terminals_enabled=False", SERVER_EXTENSIONS_OFF, "--LabApp.expose_app_in_browser=True", "--LabApp.news_url=",
+         "--ServerApp.terminals_enabled=False", SERVER_EXTENSIONS_OFF, "--LabApp.expose_app_in_browser=True",
+         "--LabApp.news_url=",
          "--LabApp.extension_manager=readonly", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
         env=env, stdout=log, stderr=subprocess.STDOUT)
 

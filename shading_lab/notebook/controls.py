@@ -52,10 +52,11 @@ class Controls:
         wide = {"style": {"description_width": "90px"}}
         self.mode = w.Dropdown(options=list(modes.names()), description="mode", **wide)
         self.specular = w.Dropdown(options=list(SPECULAR_MODELS), description="specular", **wide)
-        self.terms = {t: w.Checkbox(description=t, indent=False) for t in TERMS}
+        self.terms = {t: w.Checkbox(description=t, indent=False, layout=w.Layout(width="auto")) for t in TERMS}
         self.p_steps = w.IntSlider(min=-MAX_P_STEPS, max=MAX_P_STEPS, description="p × 2^k", **wide)
         self.light = w.Dropdown(description="lights shown", **wide)
-        self.overlays = {name: w.Checkbox(description=name, indent=False) for name in ("wireframe", "normals",
+        self.overlays = {name: w.Checkbox(description=name, indent=False, layout=w.Layout(width="auto"))
+                         for name in ("wireframe", "normals",
                                                                                         "compare")}
         self.edit_light = w.Dropdown(description="edit light", **wide)
         self.edit_object = w.Dropdown(description="edit object", **wide)
