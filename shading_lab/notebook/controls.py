@@ -56,8 +56,7 @@ class Controls:
         self.p_steps = w.IntSlider(min=-MAX_P_STEPS, max=MAX_P_STEPS, description="p × 2^k", **wide)
         self.light = w.Dropdown(description="lights shown", **wide)
         self.overlays = {name: w.Checkbox(description=name, indent=False, layout=w.Layout(width="auto"))
-                         for name in ("wireframe", "normals",
-                                                                                        "compare")}
+                         for name in ("wireframe", "normals", "compare")}
         self.edit_light = w.Dropdown(description="edit light", **wide)
         self.edit_object = w.Dropdown(description="edit object", **wide)
         self.duplicate = w.Button(description="duplicate light")
