@@ -17,29 +17,23 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from PIL import Image
 
 from ..errors import LabError
 from ..paths import SHADER_DIR
 from ..scene import Scene, load_scene
 from ..window.keys import action_for_key, help_text
 from ..window.session import Session
+from . import require
 
-try:
-    import ipywidgets
-    from jupyter_rfb import RemoteFrameBuffer
-except ImportError as exc:
-    raise LabError(f"the notebook viewer needs the notebook extra, which is not installed ({exc}); install it "
-                   "with pip install 'shading-lab[notebook]' and restart the kernel.") from None
+ipywidgets = require("ipywidgets")
+RemoteFrameBuffer = require("jupyter_rfb").RemoteFrameBuffer
 
-from PIL import Image
-
-from .controls import Controls
-from .events import Pointer, key_action
-from .frames import FrameMaker
+from .controls import Controls  # noqa: E402  (imports ipywidgets: after the extra's check)
+from .events import Pointer, key_action  # noqa: E402
+from .frames import FrameMaker  # noqa: E402
 
 POINTER_EVENTS = frozenset({"pointer_down", "pointer_move", "pointer_up", "wheel"})
-VIEWER_ACTIONS = {"reload": "R", "help": "H"}
-"""Key-table actions the viewer runs itself (the others that are not the session's need a window: P, Q, Esc)."""
 
 
 class Viewer(RemoteFrameBuffer):
