@@ -250,3 +250,29 @@ def test_every_mode_opens(viewer):
         viewer.press(key)
         assert viewer.session.state.mode == name
         assert_shows_session(viewer)
+
+
+def test_e_shows_the_window_error_view_and_the_reference_map_arrives_on_the_loop(viewer):
+    plain = viewer.get_frame()
+    for _ in range(3):
+        viewer.press("e")
+        assert viewer.session.state.error is not None
+        assert not np.array_equal(viewer.get_frame(), plain), viewer.session.state.error
+    assert viewer.session.state.error == "reference"
+    drawn: list = []
+    viewer.send = lambda msg, buffers: drawn.append(msg) if msg["mimetype"] == "image/jpeg" else None
+    viewer._has_visible_views = True
+
+    async def wait_for_the_map():
+        viewer.changed(controls=False)
+        for _ in range(600):
+            await asyncio.sleep(0.05)
+            viewer._frame_feedback = {"index": viewer._rfb_frame_index, "timestamp": 0.0, "localtime": 0.0}
+            if len(drawn) >= 2:
+                return
+
+    asyncio.run(wait_for_the_map())
+    assert len(drawn) >= 2, "the reference map's arrival did not draw again"
+    viewer.press("e")
+    assert viewer.session.state.error is None
+    assert np.array_equal(viewer.get_frame(), plain)

@@ -10,6 +10,7 @@ gamma it is float32 and `to_8bit` applies it on the CPU, exactly as the PNG writ
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 import moderngl
 import numpy as np
@@ -21,6 +22,7 @@ from ..gpu.renderer import TARGETS, Renderer
 from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from ..window.error_layer import ErrorLayer
 from ..window.overlay import Overlay
 from ..window.panels import panels
 from ..window.state import ViewState
@@ -29,8 +31,11 @@ from ..window.state import ViewState
 class FrameMaker:
     """Draws `(scene, state)` at a size; owns its context, renderer, overlay programs and framebuffer."""
 
-    def __init__(self, backend: str = "auto", shader_dir: Path = SHADER_DIR):
+    def __init__(self, backend: str = "auto", shader_dir: Path = SHADER_DIR, wake: Callable[[], None] = lambda: None):
+        """`wake` is called (from a worker thread) when an error view's reference map is ready to be drawn."""
         self.renderer = Renderer(backend=backend, shader_dir=shader_dir)
+        self._wake = wake
+        self._errors: ErrorLayer | None = None
         self.shader_dir = shader_dir
         self._overlay: Overlay | None = None
         self.overlay_error: str | None = None
@@ -72,6 +77,8 @@ class FrameMaker:
         layout and overlays."""
         gamma = scene.render.gamma
         self.renderer.make_current()
+        if state.error is not None:
+            return self._error_view(scene, state, size)
         fbo = self._target(size, "rgba8" if gamma is None else "float32")
         if state.compare:
             fbo.use()
@@ -83,14 +90,30 @@ class FrameMaker:
             self.renderer.draw(frame, fbo=fbo, viewport=viewport)
             if overlay is not None:
                 overlay.draw(frame, fbo, viewport, state.wireframe, state.normals)
-        w, h = size
         if gamma is None:
-            data = np.empty((h, w, 4), np.uint8)
-            fbo.read_into(data, components=4, dtype="f1")
-            return np.ascontiguousarray(data[::-1, :, :3])
+            return self._read_rgb8(fbo, size)
+        w, h = size
         data = np.empty((h, w, 4), np.float32)
         fbo.read_into(data, components=4, dtype="f4")
         return to_8bit(data[::-1, :, :3], gamma)
+
+    @staticmethod
+    def _read_rgb8(fbo: moderngl.Framebuffer, size: tuple[int, int]) -> np.ndarray:
+        data = np.empty((size[1], size[0], 4), np.uint8)
+        fbo.read_into(data, components=4, dtype="f1")
+        return np.ascontiguousarray(data[::-1, :, :3])
+
+    def _error_view(self, scene: Scene, state: ViewState, size: tuple[int, int]) -> np.ndarray:
+        """E: the window's error view (maps, colour bars, figures), already 8-bit colours: no gamma."""
+        if self._errors is None:
+            self._errors = ErrorLayer(self.ctx, self._wake)
+        fbo = self._target(size, "rgba8")
+        self._errors.draw(self.renderer, scene, state.error, panels(size, state.compare, state.mode), fbo, size)
+        return self._read_rgb8(fbo, size)
+
+    def error_map_arrived(self) -> bool:
+        """Whether a reference map computed off the thread arrived since the last call (draw again)."""
+        return self._errors is not None and self._errors.poll()
 
     def _release_target(self) -> None:
         for part in (self._fbo, *self._parts):
@@ -103,4 +126,6 @@ class FrameMaker:
         self._release_target()
         if self._overlay is not None:
             self._overlay.release()
+        if self._errors is not None:
+            self._errors.release()
         self.renderer.release()

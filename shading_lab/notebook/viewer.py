@@ -9,6 +9,7 @@ side by side, with a PNG of the current frame as the static snapshot a saved not
 
 from __future__ import annotations
 
+import asyncio
 import base64
 import html
 import io
@@ -58,7 +59,8 @@ class Viewer(RemoteFrameBuffer):
         self.size: tuple[int, int] = (int(width), int(height))
         """The frame's size in device pixels: the widget's, as its last resize event gave it."""
         self._css_height = float(height)
-        self._frames: FrameMaker | None = FrameMaker(backend=backend, shader_dir=shader_dir)
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._frames: FrameMaker | None = FrameMaker(backend=backend, shader_dir=shader_dir, wake=self._wake)
         self._frame: np.ndarray | None = None
         self._pointer = Pointer()
         self._keys = action_for_key()
@@ -139,8 +141,21 @@ class Viewer(RemoteFrameBuffer):
                     self.controls.say(f"the overlays did not build, so W and N draw nothing:\n{error}", refused=True)
         return self._frame
 
+    def _wake(self) -> None:
+        """From the error view's worker thread: a reference map is ready, so draw again on the kernel's loop."""
+        if self._loop is not None and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(self._error_map_arrived)
+
+    def _error_map_arrived(self) -> None:
+        if self._frames is not None and self._frames.error_map_arrived():
+            self.changed(controls=False)
+
     def get_frame(self) -> np.ndarray | None:
         """jupyter-rfb asks for the next frame; a scene or shader error keeps the last picture, with its message."""
+        try:
+            self._loop = asyncio.get_running_loop()
+        except RuntimeError:
+            self._loop = None
         try:
             return self.frame()
         except LabError as exc:
