@@ -254,10 +254,11 @@ def test_every_mode_opens(viewer):
 
 def test_e_shows_the_window_error_view_and_the_reference_map_arrives_on_the_loop(viewer):
     plain = viewer.get_frame()
-    for _ in range(3):
+    for _ in range(2):
         viewer.press("e")
         assert viewer.session.state.error is not None
         assert not np.array_equal(viewer.get_frame(), plain), viewer.session.state.error
+    viewer.press("e")  # its first draw starts the reference job: inside the loop, as in a kernel
     assert viewer.session.state.error == "reference"
     drawn: list = []
     viewer.send = lambda msg, buffers: drawn.append(msg) if msg["mimetype"] == "image/jpeg" else None
