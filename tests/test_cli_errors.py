@@ -23,7 +23,8 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
-from test_hostile_limits import HOSTILE_ROWS
+from test_hostile_files import HOSTILE_ROWS as FILE_ROWS
+from test_hostile_limits import HOSTILE_ROWS as LIMIT_ROWS
 from test_outputs import OUTPUT_ROWS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -149,7 +150,7 @@ CASES: dict[str, Case] = {
                 scene=BASE.replace("size = [32, 24]", "size = [16385, 24]"), max_size=32768),
     "E22": Case(["scene.toml, line 5", "key 'camera.position[0]' is nan", "a finite number was expected"],
                 scene=BASE.replace("position = [0.0, 0.0, 4.0]", "position = [nan, 0.0, 4.0]")),
-    "E23": Case(["scene.toml, line 5", "key 'camera.position[2]' is 1e+300", "magnitude at most 1e+15"],
+    "E23": Case(["scene.toml, line 5", "key 'camera.position[2]' is 1e300", "magnitude at most 1e+15"],
                 scene=BASE.replace("position = [0.0, 0.0, 4.0]", "position = [0.0, 0.0, 1e300]")),
     "E24": Case(["scene.toml, line 5", "key 'camera.position' is [0.0, 0.0, 0.0]",
                  "a position different from the target [0.0, 0.0, 0.0] (the default)"],
@@ -313,6 +314,7 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     """docs/errors.md and this file name the same row ids."""
     text = (ROOT / "docs" / "errors.md").read_text()
     documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
-    # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py
-    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(HOSTILE_ROWS)
+    # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py; I20-I30: tests/test_hostile_files.py;
+    # I40-I48: tests/test_hostile_limits.py
+    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))
