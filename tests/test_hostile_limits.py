@@ -148,7 +148,7 @@ def test_a_near_plane_the_depth_buffer_cannot_hold_is_refused(tmp_path: Path):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
     flat = " ".join(result.stderr.split())
-    for part in ("scene.toml, line 5: key 'camera.near' is 1e-08", "the target lies 4 from the camera",
+    for part in ("scene.toml, line 5: key 'camera.near' is 1e-8", "the target lies 4 from the camera",
                  "4e+08 times camera.near", "beyond 1,048,576 times", "24-bit depth buffer",
                  "camera.near of at least 3.81e-06", "camera.position closer to camera.target"):
         assert part in flat, (part, result.stderr)
