@@ -205,6 +205,15 @@ def test_controls_change_the_frame(viewer):
     assert len(viewer.session.edited.lights) == 4 and len(c.light.options) == 5
     c.remove.click()
     assert len(viewer.session.edited.lights) == 3
+    c.add.click()
+    assert len(viewer.session.edited.lights) == 4 and viewer.session.edited.lights[3].type == "point"
+    c.edit_light.value = 3
+    c.light_type.value = "spot"
+    spot = viewer.session.edited.lights[3]
+    assert spot.type == "spot" and spot.position == (2.0, 2.0, 2.0)
+    assert "lights[3].cutoff" in c.fields and c.fields["lights[3].cutoff"] in c._light_box.children
+    c.light.value = 3
+    assert_shows_session(viewer)
 
 
 @pytest.mark.parametrize("key,text,word", [("objects[0].material.shininess", "-5", "shininess"),

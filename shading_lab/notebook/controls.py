@@ -12,7 +12,8 @@ import ipywidgets as w
 
 from .. import modes
 from ..errors import LabError
-from ..scene import SPECULAR_MODELS, TERMS
+from ..scene import LIGHT_TYPES, SPECULAR_MODELS, TERMS
+from ..window.controls import NEW_LIGHT, retyped_light
 from ..window.session import Session
 from ..window.state import MAX_P_STEPS
 
@@ -59,6 +60,8 @@ class Controls:
                          for name in ("wireframe", "normals", "compare")}
         self.edit_light = w.Dropdown(description="edit light", **wide)
         self.edit_object = w.Dropdown(description="edit object", **wide)
+        self.light_type = w.Dropdown(options=list(LIGHT_TYPES), description="light type", **wide)
+        self.add = w.Button(description="add light")
         self.duplicate = w.Button(description="duplicate light")
         self.remove = w.Button(description="remove light")
         self.fields: dict[str, w.Text] = {}
@@ -72,12 +75,15 @@ class Controls:
         self.light.observe(lambda c: self._view(light=None if c["new"] == ALL_LIGHTS else c["new"]), names="value")
         self.edit_light.observe(lambda _: self.sync(), names="value")
         self.edit_object.observe(lambda _: self.sync(), names="value")
+        self.light_type.observe(lambda c: None if self._syncing else self._edit(lambda: self._retype(c["new"])),
+                                names="value")
+        self.add.on_click(lambda _: self._edit(lambda: self.session.add_light(dict(NEW_LIGHT))))
         self.duplicate.on_click(lambda _: self._edit(lambda: self.session.duplicate_light(self.edit_light.value)))
         self.remove.on_click(lambda _: self._edit(lambda: self.session.remove_light(self.edit_light.value)))
         self.widget = w.VBox([
             self.mode, self.specular, w.HBox(list(self.terms.values())), self.p_steps, self.light,
-            w.HBox(list(self.overlays.values())), self.edit_light, self._light_box,
-            w.HBox([self.duplicate, self.remove]), self.edit_object, self._object_box, self.message])
+            w.HBox(list(self.overlays.values())), self.edit_light, self.light_type, self._light_box,
+            w.HBox([self.add, self.duplicate, self.remove]), self.edit_object, self._object_box, self.message])
         self.sync()
 
     # -- changes in -----------------------------------------------------------------------------
@@ -96,6 +102,11 @@ class Controls:
             return
         self.say("")
         self._changed()
+
+    def _retype(self, kind: str) -> None:
+        """The edited light becomes a `kind` light (the window panel's rule: shared keys kept, others defaulted)."""
+        key = f"lights[{self.edit_light.value}]"
+        self.session.set_value(key, retyped_light(self.session.value(key), kind))
 
     def _field(self, key: str, label: str) -> w.Text:
         field = self.fields.get(key)
@@ -136,7 +147,9 @@ class Controls:
                                                   lambda light: LIGHT_FIELDS[light.type])
             self._object_box.children = self._rows("objects", self.edit_object.value, scene.objects,
                                                    lambda _: MATERIAL_FIELDS, "material.")
-            self.remove.disabled = self.duplicate.disabled = not scene.lights
+            self.remove.disabled = self.duplicate.disabled = self.light_type.disabled = not scene.lights
+            if scene.lights and self.edit_light.value is not None:
+                self.light_type.value = scene.lights[self.edit_light.value].type
         finally:
             self._syncing = False
 
