@@ -28,6 +28,7 @@ from PIL import Image
 from shading_lab import render
 from shading_lab.image import to_8bit
 from shading_lab.scene import load_scene
+from shading_lab.window.xvfb import stop_process
 
 ROOT = Path(__file__).resolve().parents[1]
 TEAPOT = ROOT / "scenes" / "teapot.toml"
@@ -127,11 +128,7 @@ def jupyter_lab(tmp_path: Path):
         yield {"url": f"http://127.0.0.1:{port}/lab/tree/viewer.ipynb?token={token}", "runtime": dirs["runtime"],
                "log": tmp_path / "jupyter.log"}
     finally:
-        server.terminate()
-        try:
-            server.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            server.kill()
+        stop_process(server, timeout=20)
         log.close()
 
 

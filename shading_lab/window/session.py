@@ -131,20 +131,17 @@ class Session:
         light = self.state.light if self.state.light is not None and self.state.light < count else None
         self.state = replace(self.state, light_count=count, light=light)
 
-    def _set_lights(self, lights: list[dict]) -> None:
-        self.set_value("lights", lights)
-
     def add_light(self, light: dict) -> None:
         """Append a light given as its TOML table (`{"type": "point", "position": [...], ...}`)."""
-        self._set_lights([*self.value("lights"), light])
+        self.set_value("lights", [*self.value("lights"), light])
 
     def duplicate_light(self, index: int) -> None:
         lights = self.value("lights")
-        self._set_lights([*lights[:index + 1], dict(lights[index]), *lights[index + 1:]])
+        self.set_value("lights", [*lights[:index + 1], dict(lights[index]), *lights[index + 1:]])
 
     def remove_light(self, index: int) -> None:
         lights = self.value("lights")
-        self._set_lights(lights[:index] + lights[index + 1:])
+        self.set_value("lights", lights[:index] + lights[index + 1:])
 
     # -- the file changed -----------------------------------------------------------------------
 

@@ -44,10 +44,15 @@ def start_xvfb(size: tuple[int, int] = (1280, 1024)) -> tuple[subprocess.Popen, 
     return proc, f":{number.decode().strip()}"
 
 
-def stop_xvfb(proc: subprocess.Popen) -> None:
+def stop_process(proc: subprocess.Popen, timeout: float = 5.0) -> None:
+    """Terminate a helper process (Xvfb, a test's server), killing it if it has not gone within `timeout` s."""
     proc.terminate()
     try:
-        proc.wait(timeout=5)
+        proc.wait(timeout=timeout)
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait()
+
+
+def stop_xvfb(proc: subprocess.Popen) -> None:
+    stop_process(proc)
