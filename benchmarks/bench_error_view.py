@@ -1,6 +1,7 @@
 """Time the live error view against the exact surface: an icosphere (3 subdivisions) at 640×480 on llvmpipe.
 
     .venv/bin/python benchmarks/bench_error_view.py [--repeats R] [--frames N] [--size WxH] [--backend egl|osmesa]
+    .venv/bin/python benchmarks/bench_error_view.py --window [--repeats R] [--frames N] [--size WxH]
 
 One error-view frame is what the window does each frame (`errorview.live.LiveErrorView`): draw the mode into a
 float32 texture, ray-cast the exact surfaces straight into the heatmap and per-pixel figures (exact.frag's
@@ -12,6 +13,11 @@ the repeats (with their range). `--numpy` times the headless path instead (both 
 full figures and heatmap in NumPy). Prints the medians, their ratio, the frame rate, the GL renderer and the
 load average before and after (the machine is shared: quote them with the figures). The issue's target is
 ≥ 30 fps for the error view.
+
+`--window` times the real window instead (`View` under its own Xvfb, vsync off, the default framebuffer and the
+swap): E set to the truth, the camera orbited by one pixel before every frame (so the map, its figures and its
+legend change each frame, as while a user orbits), with the panel hidden and shown; and plain Phong, orbited the
+same way, in the same run. Each repeat times N frames back to back ending in glFinish.
 """
 
 from __future__ import annotations
@@ -36,8 +42,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mode", default="gouraud", choices=("flat", "gouraud", "phong"))
     parser.add_argument("--backend", default="auto", choices=("auto", "egl", "osmesa"))
     parser.add_argument("--numpy", action="store_true", help="time the NumPy error map instead of the GPU one")
+    parser.add_argument("--window", action="store_true", help="time the real window (Xvfb) while it orbits")
     args = parser.parse_args(argv)
     sys.path.insert(0, str(ROOT))
+    if args.window:
+        return window_main(args)
     from shading_lab.commands.common import parse_size
     from shading_lab.errorview.errormap import error_map
     from shading_lab.errorview.heatmap import heatmap
@@ -98,6 +107,74 @@ def main(argv: list[str] | None = None) -> int:
     fps = 1e3 / median["error view"]
     print(f"  target ≥ {TARGET_FPS:g} fps: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
     return 0
+
+
+def window_main(args: argparse.Namespace) -> int:
+    """The `--window` rows: frames per second of the window's error view and of plain Phong, orbiting."""
+    import dataclasses
+    import tempfile
+
+    from shading_lab.commands.common import parse_size
+    from shading_lab.window.xvfb import start_xvfb, stop_xvfb
+
+    size = parse_size(args.size)
+    xvfb, os.environ["DISPLAY"] = start_xvfb(size)
+    os.environ.pop("WAYLAND_DISPLAY", None)
+    rows: list[tuple[str, list[float]]] = []
+    try:
+        from shading_lab.paths import SHADER_DIR
+        from shading_lab.window.app import View
+
+        with tempfile.TemporaryDirectory() as tmp:
+            view = View(SCENE, size=size, shader_dir=SHADER_DIR, out_dir=Path(tmp), vsync=False)
+            gui = view.gui
+            try:
+                load_before = os.getloadavg()
+                for label, mode, error in ((f"error view, {args.mode}", args.mode, "truth"),
+                                           ("phong, no error view", "phong", None)):
+                    for shown, with_gui in (("panel hidden", None), ("panel shown", gui)):
+                        if shown == "panel shown" and gui is None:
+                            continue
+                        view.gui = with_gui
+                        view.session.set_view(mode=args.mode if error else mode, compare=False)
+                        view.session.state = dataclasses.replace(view.session.state, error=error)
+                        rows.append((f"{label} ({shown})", _window_rates(view, args.frames, args.repeats)))
+                text = " | ".join(view.error_layer.last_text)
+                info = view.ctx.info
+            finally:
+                view.gui = gui
+                view.close()
+    finally:
+        stop_xvfb(xvfb)
+    print(f"the window: scene {SCENE.name}, {size[0]}x{size[1]}, vsync off, orbiting 1 px a frame, on "
+          f"{info['GL_RENDERER']} ({info['GL_VERSION']})")
+    print(f"  median of {args.repeats} repeats of {args.frames} frames each; last map: {text}")
+    for label, rates in rows:
+        med = statistics.median(rates)
+        print(f"  {label:<36} {med:6.1f} fps ({1e3 / med:6.2f} ms; repeats {min(rates):.1f} to {max(rates):.1f} fps)")
+    print(f"  load average {' '.join(f'{x:.2f}' for x in load_before)} before, "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} after, on {os.cpu_count()} CPUs")
+    for label, rates in rows[:2]:
+        fps = statistics.median(rates)
+        print(f"  target ≥ {TARGET_FPS:g} fps, {label}: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
+    return 0
+
+
+def _window_rates(view, frames: int, repeats: int) -> list[float]:
+    """Frames per second of each repeat; the first frames (programs, the exact surface's programs) are not timed."""
+    for _ in range(10):
+        view.session.orbit(1, 0)
+        view.draw()
+    view.ctx.finish()
+    rates = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(frames):
+            view.session.orbit(1, 0)
+            view.draw()
+        view.ctx.finish()
+        rates.append(frames / (time.perf_counter() - start))
+    return rates
 
 
 if __name__ == "__main__":

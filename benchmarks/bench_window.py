@@ -6,10 +6,12 @@ one, with vsync off (`glfw.swap_interval(0)`), and draws frames back to back: ea
 beside it). Under Xvfb the GL is Mesa's llvmpipe, so this measures the CPU rasterizer plus the copy of
 each frame to the X server; the row without objects is that fixed cost (clear, Python per frame, swap).
 
-The panel rows draw Phong with and without the ImGui layer (the control panel and the HUD line, built and
-drawn every frame as while a slider is dragged); their difference is what the panel costs a frame. The
-last line counts the GLSL programs built while p is dragged through 60 values with the panel open (only a
-change of features builds one: expect 0).
+The panel rows draw Phong with and without the ImGui layer (the control panel and the HUD line, built every
+frame); their difference is what the panel costs a frame. "phong + panel" is the window's way: the panel's
+windows come from their cached layer (drawn again only when their lists change; here they do not, as while
+the view is orbited or a key is pressed), "phong + panel redrawn" draws the panel afresh every frame, as
+while a slider is dragged. The last line counts the GLSL programs built while p is dragged through 60 values
+with the panel open (only a change of features builds one: expect 0).
 
     .venv/bin/python benchmarks/bench_window.py [--size 1280x720] [--frames 60] [--repeats 5] [--json out.json]
 """
@@ -29,9 +31,12 @@ from pathlib import Path
 from shading_lab.window.xvfb import start_xvfb, stop_xvfb
 
 
-def measure(view, mode: str, compare: bool, frames: int, repeats: int, gui=None) -> list[float]:
-    """Frames per second of each repeat, after a warm-up that compiles the programs; `gui` None: no ImGui layer."""
+def measure(view, mode: str, compare: bool, frames: int, repeats: int, gui=None, cached: bool = True) -> list[float]:
+    """Frames per second of each repeat, after a warm-up that compiles the programs; `gui` None: no ImGui layer;
+    `cached` False: the panel drawn afresh every frame."""
     view.gui = gui
+    if gui is not None:
+        gui.cache_layer = cached
     view.session.set_view(mode=mode, compare=compare)
     for _ in range(10):
         view.draw()
@@ -64,10 +69,11 @@ def program_builds_while_dragging_p(view, gui) -> int:
     return len(builds)
 
 
-def panel_alone_ms(view, gui, frames: int) -> list[float]:
+def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
     """Milliseconds of the ImGui layer alone per frame (build the panel and HUD, draw them, glFinish), no scene:
     a figure less shaken by the machine's load than the difference of two frame rates."""
     view.gui = gui
+    gui.cache_layer = cached
     size = view.framebuffer_size()
     times = []
     for _ in range(frames):
@@ -112,10 +118,13 @@ def main() -> int:
                 info = view.ctx.info
                 rows = [(m, measure(view, m, False, args.frames, args.repeats)) for m in MODES]
                 rows.append(("compare (2x2)", measure(view, "phong", True, args.frames, args.repeats)))
-                for label, with_gui in (("phong, no panel", None), ("phong + panel", gui)):
-                    rows.append((label, measure(view, "phong", False, args.frames, args.repeats, with_gui)))
+                for label, with_gui, cached in (("phong, no panel", None, True), ("phong + panel", gui, True),
+                                                ("phong + panel redrawn", gui, False)):
+                    rows.append((label, measure(view, "phong", False, args.frames, args.repeats, with_gui, cached)))
                 builds = program_builds_while_dragging_p(view, gui)
                 alone = panel_alone_ms(view, gui, args.frames * args.repeats)
+                alone_redrawn = panel_alone_ms(view, gui, args.frames * args.repeats, cached=False)
+                gui.cache_layer = True
                 triangles = view.triangles
                 view.session.edited = replace(view.session.edited, objects=())
                 rows.append(("no objects", measure(view, "phong", False, args.frames, args.repeats)))
@@ -136,19 +145,22 @@ def main() -> int:
         med = statistics.median(rates)
         print(f"{mode:<14} {med:8.1f} {1000 / med:9.2f}   {min(rates):.1f}-{max(rates):.1f}")
     rates = dict(rows)
-    bare, panel = (statistics.median(rates[k]) for k in ("phong, no panel", "phong + panel"))
+    bare, panel, redrawn = (statistics.median(rates[k]) for k in ("phong, no panel", "phong + panel",
+                                                                   "phong + panel redrawn"))
     print(f"panel: {1000 / panel - 1000 / bare:+.2f} ms a frame (Phong {panel:.1f} fps with it, {bare:.1f} without, "
-          f"ratio {panel / bare:.3f})")
-    print(f"panel alone (build, draw, glFinish; no scene): median {statistics.median(alone):.2f} ms, "
-          f"range {min(alone):.2f}-{max(alone):.2f} ms over {len(alone)} frames")
+          f"ratio {panel / bare:.3f}); redrawn every frame {1000 / redrawn - 1000 / bare:+.2f} ms")
+    for label, values in (("panel alone", alone), ("panel alone, redrawn", alone_redrawn)):
+        print(f"{label} (build, draw, glFinish; no scene): median {statistics.median(values):.2f} ms, "
+              f"range {min(values):.2f}-{max(values):.2f} ms over {len(values)} frames")
     print(f"programs built while p was dragged through 60 values: {builds}")
     if args.json:
         args.json.write_text(json.dumps({
             "scene": str(scene), "size": size, "triangles": triangles, "renderer": info["GL_RENDERER"], "vsync": False,
             "frames": args.frames, "repeats": args.repeats, "load_average": load,
             "fps": {mode: {"median": statistics.median(r), "all": r} for mode, r in rows},
-            "panel_ms": 1000 / panel - 1000 / bare, "program_builds_dragging_p": builds,
-            "panel_alone_ms": statistics.median(alone),
+            "panel_ms": 1000 / panel - 1000 / bare, "panel_redrawn_ms": 1000 / redrawn - 1000 / bare,
+            "program_builds_dragging_p": builds, "panel_alone_ms": statistics.median(alone),
+            "panel_alone_redrawn_ms": statistics.median(alone_redrawn),
         }, indent=2))
     return 0
 

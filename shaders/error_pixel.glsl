@@ -11,6 +11,7 @@ layout(std140) uniform ErrorView {
 };
 
 uniform sampler2D mode_image;
+uniform sampler2D mode_depth;    // the mode's depth (cleared to 1: the far plane), where its colour is not cleared
 uniform sampler2D colour_scale;  // LEVELS x 1, RGBA8
 
 const float LEVELS_8BIT = 255.0;
@@ -27,9 +28,15 @@ bool has_surface(vec3 radiance) {
     return radiance != vec3(settings.z);
 }
 
-// The mode's value at this pixel (the sentinel where it has no surface).
+// The mode's value at this pixel (the sentinel where it has no surface, if its image was cleared to it).
 vec3 mode_value() {
     return texelFetch(mode_image, ivec2(gl_FragCoord.xy), 0).rgb;
+}
+
+// Whether the mode drew this pixel, from its depth: the live map against the truth clears only the mode's depth
+// (a float32 colour clear costs llvmpipe several times more), as mode_cover.frag's depth test decides it too.
+bool mode_covers() {
+    return texelFetch(mode_depth, ivec2(gl_FragCoord.xy), 0).r < 1.0;
 }
 
 // heatmap: the pixel's colour; figures (two channels, so that clearing, writing and adding them up moves half the

@@ -209,8 +209,7 @@ void main() {
 #endif
     vec3 color = shade(P, N, safe_normalize(-P));
 #ifdef ERROR_MAP
-    vec3 a = mode_value();
-    error_pixel(a, has_surface(a), color, true, heatmap, figures);
+    error_pixel(mode_value(), mode_covers(), color, true, heatmap, figures);
 #else
     frag_color = vec4(color, 1.0);
 #endif

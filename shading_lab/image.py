@@ -10,6 +10,7 @@ failure or Ctrl-C never leaves a partial file and never destroys the previous on
 
 from __future__ import annotations
 
+import functools
 import io
 import os
 import stat
@@ -252,6 +253,18 @@ def save_text(path: str | Path, text: str) -> Path:
     return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
 
 
+@functools.lru_cache(maxsize=32)
+def font_of(size: int):
+    """Pillow's built-in font at `size` pixels (a fixed small bitmap font on Pillow < 10.1), loaded once per size:
+    loading it parses the embedded TrueType font, which costs more than drawing a line of text."""
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:
+        return ImageFont.load_default()
+
+
 def labelled_row(panels: list[np.ndarray], labels: list[str], gap: int = 4,
                  background: tuple[int, int, int] = (24, 24, 24)) -> np.ndarray:
     """uint8 (H, W, 3) panels side by side, `gap` pixels apart, each with its label centred on a strip underneath.
@@ -259,16 +272,13 @@ def labelled_row(panels: list[np.ndarray], labels: list[str], gap: int = 4,
     The sheet `render --mode all` writes (the lecture's comparison slide); all panels must have one size.
     Returns a uint8 (H + strip, N·W + (N-1)·gap, 3) image.
     """
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
 
     h, w = panels[0].shape[:2]
     strip = max(18, h // 14)
     sheet = Image.new("RGB", (len(panels) * w + (len(panels) - 1) * gap, h + strip), background)
     draw = ImageDraw.Draw(sheet)
-    try:
-        font = ImageFont.load_default(size=max(12, int(strip * 0.7)))
-    except TypeError:
-        font = ImageFont.load_default()
+    font = font_of(max(12, int(strip * 0.7)))
     for i, (panel, label) in enumerate(zip(panels, labels)):
         x = i * (w + gap)
         sheet.paste(Image.fromarray(panel, "RGB"), (x, 0))

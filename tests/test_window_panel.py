@@ -97,6 +97,31 @@ def test_save_as_is_numbered_and_never_overwrites(tmp_path: Path) -> None:
     assert (tmp_path / "demo-edited-2.toml").read_text() == "mine" and first.read_text() == "a = 1\n"
 
 
+def test_cached_glyph_text_matches_pillow_and_the_hud_counts_lights(tmp_path: Path) -> None:
+    """The error view's legend text, put together from cached glyphs, is Pillow's text to one level, as wide;
+    the HUD says how many lights it shows."""
+    from PIL import Image, ImageDraw
+
+    from shading_lab.image import font_of
+    from shading_lab.window.glyphs import draw_text, text_width
+    from shading_lab.window.hud import status_parts
+
+    text = "gouraud vs truth: RMSE 7.00  max 63.70  silhouette 49 px"
+    ours = np.full((16, 300, 3), 24, np.uint8)
+    draw_text(ours, (3, 2), text, 10, (235, 235, 235))
+    pillow = Image.new("RGB", (300, 16), (24, 24, 24))
+    ImageDraw.Draw(pillow).text((3, 2), text, fill=(235, 235, 235), font=font_of(10))
+    assert np.abs(ours.astype(int) - np.asarray(pillow)).max() <= 1
+    assert (ours > 100).sum() > 200
+    assert text_width(text, 10) == font_of(10).getlength(text)
+    cut = np.full((16, 40, 3), 24, np.uint8)
+    draw_text(cut, (-5, -3), text, 10, (235, 235, 235))  # off the sheet's edges: cut, no error
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
+    assert "all 2 lights" in status_parts(session, 10, 60.0, long=True)
+    session.remove_light(1)
+    assert "1 light" in status_parts(session, 10, 60.0, long=True)
+
+
 def test_panel_helpers_retype_lights_and_split_intensity() -> None:
     from shading_lab.window.controls import hue_and_intensity, retyped_light
 
@@ -363,6 +388,30 @@ def test_comparison_labels_and_dividers(launch, headless, tmp_path) -> None:
 
 
 @pytest.mark.window
+def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -> None:
+    """With the panel open over the two left quadrants, their names sit at the panel's edge and nothing of the
+    labels or dividers is drawn over the panel: I (labels off) changes no pixel of the panel."""
+    text = scene_text(size=(720, 400))
+    rects = Rects(tmp_path / "rects.json")
+    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
+    x0, y0, x1, y1 = (int(v) for v in rects.get()["panel"])
+    assert x1 < 360, "the panel should cover only part of the left quadrants"
+    _wait_outside(w, headless(text), [rects.get()["panel"], rects.get()["hud"]], "the scene beside the panel")
+    w.key("c")
+    labelled = w.wait_change(w.shot(), "C: the comparison view", by=TOLERANCE, settle=0.5)
+    w.key("i")
+    w.wait_for(lambda: "hud" not in rects.get(), "I to hide the HUD and the labels")
+    plain = w.wait_change(labelled, "I: the labels hidden", by=TOLERANCE, settle=0.3)
+    assert np.array_equal(labelled[y0:y1, x0:x1], plain[y0:y1, x0:x1]), "the labels drew over the panel"
+    diff = np.abs(labelled.astype(int) - plain).max(axis=2) > TOLERANCE
+    for top in (0, 200):
+        assert diff[top + 3:top + 15, x1 + 3:x1 + 40].mean() > 0.2, f"no label at the panel's edge at y = {top}"
+        assert diff[top + 3:top + 15, 363:400].mean() > 0.2, f"no label in the right quadrant at y = {top}"
+    assert w.quit() == 0
+
+
+@pytest.mark.window
 def test_without_imgui_bundle_the_window_says_so_and_works(launch, headless, tmp_path) -> None:
     import os
 
@@ -420,6 +469,67 @@ def test_the_panel_draws_offscreen_inside_its_rectangle_only(egl_renderer, tmp_p
             x0, y0, x1, y1 = (round(v * scale) for v in controls.rects["panel"])
             assert (x1 - x0, y1 - y0) == (330 * scale, 300 * scale)
             assert drawn[y0:y1, x0:x1].mean() > 0.9 and not drawn[:, x1:].any()
+        renderer.release()
+    finally:
+        imgui.destroy_context(context)
+
+
+def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_change(egl_renderer,
+                                                                                      tmp_path: Path) -> None:
+    """The window's way (`cached=True`): over a scene-like background the composited layer gives the pixels that
+    drawing the lists gives (premultiplied "over", to 8-bit rounding), outside the panel not one pixel changes, and
+    the layer is drawn again only when the panel's lists change (a typed p), not for a frame that repeats."""
+    from imgui_bundle import imgui
+
+    from shading_lab.window.controls import Controls
+    from shading_lab.window.imgui_gl import ImguiRenderer
+
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
+    egl_renderer.make_current()
+    ctx = egl_renderer.ctx
+    size = (640, 300)
+    yy, xx = np.mgrid[0:size[1], 0:size[0]]
+    background = np.stack([xx * 255 // size[0], yy * 255 // size[1], (xx ^ yy) & 255, np.full_like(xx, 255)],
+                          axis=2).astype(np.uint8)
+    context = imgui.create_context()
+    try:
+        imgui.get_io().set_ini_filename(None)
+        renderer, controls = ImguiRenderer(ctx), Controls()
+        target = ctx.framebuffer([ctx.texture(size, 4)])
+
+        def frame(cached: bool) -> np.ndarray:
+            io = imgui.get_io()
+            io.display_size = imgui.ImVec2(*size)
+            imgui.new_frame()
+            controls.draw(session, size[1])
+            imgui.get_foreground_draw_list().add_text(imgui.ImVec2(400, 250), 0xFFFFFFFF, "HUD text")
+            imgui.render()
+            target.color_attachments[0].write(background.tobytes())
+            renderer.render(imgui.get_draw_data(), target, size, cached=cached)
+            return np.frombuffer(target.read(components=4), np.uint8).reshape(size[1], size[0], 4)[..., :3]
+
+        for _ in range(3):
+            drawn = frame(cached=False)
+        draws = renderer.layer_draws
+        cached = frame(cached=True)
+        assert renderer.layer_draws == draws + 1
+        x1 = int(controls.rects["panel"][2])
+        assert np.abs(cached.astype(int) - drawn).max() <= 2
+        assert np.array_equal(cached[:, x1 + 1:], drawn[:, x1 + 1:])
+        assert np.abs(cached[:, x1 + 1:].astype(int) - background[:, x1 + 1:, :3]).max() > 0, "no HUD drawn"
+        assert np.array_equal(frame(cached=True), cached) and renderer.layer_draws == draws + 1
+        session.set_value("objects[0].material.shininess", 7.0)
+        changed = frame(cached=True)
+        assert renderer.layer_draws == draws + 2
+        assert np.abs(changed.astype(int) - frame(cached=False)).max() <= 2
+        assert not np.array_equal(changed[:, :x1], cached[:, :x1])
+        style = imgui.get_style()
+        style.set_color_(imgui.Col_.window_bg, imgui.ImVec4(0.2, 0.3, 0.4, 0.5))  # see-through: blended copy
+        see_through = frame(cached=True)
+        assert np.abs(see_through.astype(int) - frame(cached=False)).max() <= 2
+        assert np.abs(see_through[:, :x1].astype(int) - changed[:, :x1]).max() > 8
+        target.color_attachments[0].release()
+        target.release()
         renderer.release()
     finally:
         imgui.destroy_context(context)

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import LabError
 from ..features import Features
 from ..frame import DrawItem, Frame
-from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object
+from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
 from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose, mode_features
@@ -207,18 +207,19 @@ class ExactSurfaces:
 
     def _write(self, name: str, data: bytes, binding: int) -> None:
         buf = self._buffers[name]
-        if buf.size < len(data):
-            buf.orphan(len(data))
-        buf.write(data)
+        write_fresh(buf, data)
         buf.bind_to_uniform_block(binding)
 
     def draw(self, frame: Frame, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
-             clear: bool = True, error_map: bool = False) -> None:
+             clear: bool = True, error_map: bool = False, rectangles: list | None = None,
+             polygons: list[np.ndarray] | None = None) -> None:
         """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
 
         With `error_map`, `fbo` is the live view's map (heatmap, figures, depth) and the caller has bound the
         ErrorView block and the mode's image: each pixel the exact surfaces cover is measured in place against
         the mode (the nearest surface wins, as in the image).
+        `rectangles` and `polygons` (`screen_rectangles`, `proxy_polygon` of each object) may be passed by a
+        caller that has them for this frame and viewport already.
         Refuses (LabError naming the object) a frame with an object that has no exact surface."""
         self.renderer.make_current()
         check_supported(frame.scene)
@@ -229,7 +230,9 @@ class ExactSurfaces:
             fbo.scissor = viewport
             fbo.clear(*frame.scene.render.background, 1.0, depth=1.0)
             fbo.scissor = None
-        rectangles = screen_rectangles(frame, viewport)
+        rectangles = rectangles if rectangles is not None else screen_rectangles(frame, viewport)
+        if polygons is None:
+            polygons = [proxy_polygon(frame, item, viewport) for item in frame.items]
         write_depth = overlapping(rectangles)
         self.ctx.disable(moderngl.CULL_FACE)
         if write_depth:
@@ -240,12 +243,11 @@ class ExactSurfaces:
         features = mode_features(frame.mode, frame.features)
         self._write("Camera", pack_camera(frame.projection), CAMERA_BINDING)
         self._write("Lights", pack_lights(frame), LIGHTS_BINDING)
-        for item, rectangle in zip(frame.items, rectangles):
+        for item, rectangle, polygon in zip(frame.items, rectangles, polygons):
             _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)
             self._write("Object", pack_object(item), OBJECT_BINDING)
             self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)
-            polygon = proxy_polygon(frame, item, viewport)
-            self._proxy.write(polygon.tobytes())
+            write_fresh(self._proxy, polygon.tobytes())
             fbo.scissor = rectangle
             vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
         fbo.scissor = None

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..compare import COLOR_GPU_ONLY
+from ..image import font_of
 from ..metrics import ErrorFigures
 from . import DEFAULT_SCALE
 from .errormap import ErrorMap
@@ -47,15 +48,6 @@ def figures_text(f: ErrorFigures, rmse: bool = True) -> str:
             f"silhouette mismatch {f.silhouette_mismatch} px")
 
 
-def _font(size: int):
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:
-        return ImageFont.load_default()
-
-
 def error_sheet(maps: list[ErrorMap], titles: list[str], scale: float = DEFAULT_SCALE, gap: int = 4) -> np.ndarray:
     """uint8 sheet: the heatmaps side by side, each titled with its RMSE and figures, above one colour bar."""
     from PIL import Image, ImageDraw
@@ -68,7 +60,7 @@ def error_sheet(maps: list[ErrorMap], titles: list[str], scale: float = DEFAULT_
     height = h + 2 * line + 6 + bar_h + 2 * line + 6
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = _font(size)
+    font = font_of(size)
     for i, (m, title) in enumerate(zip(maps, titles)):
         x = i * (w + gap)
         sheet.paste(Image.fromarray(heatmap(m, scale), "RGB"), (x, 0))

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..compare import SENTINEL
 from ..frame import Frame
+from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose
@@ -35,7 +36,7 @@ from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_err
 
 LIVE_TARGETS = ("truth", "phong")
 """What the live view can measure against at the frame rate (the float64 reference cannot be)."""
-TILE = 16
+TILE = 4
 """Side in pixels of the tiles the figures are added up over on the GPU before they are read back."""
 NO_FIGURE = -1.0
 """error_pixel.glsl's mark for a figure that does not exist (no |d| where not both images cover)."""
@@ -82,6 +83,7 @@ class LiveErrorView:
         self._block = self.ctx.buffer(reserve=len(pack_error_view(DEFAULT_SCALE, None, TILE)))
         self._size: tuple[int, int] | None = None
         self._parts: list = []
+        self.region: tuple[int, int, int, int] = (0, 0, 0, 0)
 
     def _targets(self, size: tuple[int, int]) -> None:
         if self._size == size:
@@ -94,7 +96,10 @@ class LiveErrorView:
         self.figures_texture = ctx.texture(size, 2, dtype="f4")
         self.tiles = (-(-size[0] // TILE), -(-size[1] // TILE))
         self.tiles_texture = ctx.texture(self.tiles, 4, dtype="f4")
-        depths = [ctx.depth_renderbuffer(size) for _ in range(3)]
+        self.mode_depth = ctx.depth_texture(size)
+        self.mode_depth.compare_func = ""
+        self.mode_depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        depths = [self.mode_depth] + [ctx.depth_renderbuffer(size) for _ in range(2)]
         self.mode_fbo = ctx.framebuffer([self.mode_texture], depths[0])
         self.target_fbo = ctx.framebuffer([self.target_texture], depths[1])
         self.map_fbo = ctx.framebuffer([self.heatmap_texture, self.figures_texture], depths[2])
@@ -143,7 +148,7 @@ class LiveErrorView:
         self._cover_fbo.scissor = region
         self._cover_fbo.depth_mask = False
         for polygon in polygons:
-            self._polygon.write(polygon.tobytes())
+            write_fresh(self._polygon, polygon.tobytes())
             self._cover_vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
         self._cover_fbo.depth_mask = True
         self._cover_fbo.scissor = None
@@ -161,25 +166,39 @@ class LiveErrorView:
 
     def draw(self, frame: Frame, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
         """Draw the mode and the map into this view's textures (`heatmap_texture` holds the picture) and add the
-        figures up over tiles (`figures()` reads them)."""
+        figures up over tiles (`figures()` reads them). `region` (x, y, w, h) is then the part of the map that can
+        differ from the background colour: a window need copy only that."""
         if target not in LIVE_TARGETS:
             raise ValueError(f"the live error view measures against {LIVE_TARGETS}, not {target!r}")
         self.renderer.make_current()
         self._targets(frame.size)
         probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
-        self.renderer.draw(probe, fbo=self.mode_fbo)
-        self._block.write(pack_error_view(scale, frame.scene.render.gamma, TILE))
-        self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
-        self.mode_texture.use(SAMPLER_UNITS["mode_image"])
-        self._scale.use(SAMPLER_UNITS["colour_scale"])
         if target == "truth":
             rectangles = screen_rectangles(frame, (0, 0, *frame.size))
             region = self._region(rectangles, frame.size)
             polygons = [proxy_polygon(frame, item, (0, 0, *frame.size)) for item in frame.items]
-            self._start_map(frame.size, region, overlapping(rectangles), polygons)
-            self.exact.draw(probe, self.map_fbo, clear=False, error_map=True)
+            # Outside the region the mode covers nothing and no pass reads it; inside, its depth says where it
+            # covers (exact.frag's mode_covers), so only the depth is cleared.
+            self.mode_fbo.use()
+            self.mode_fbo.scissor = region
+            self.mode_fbo.color_mask = (False, False, False, False)
+            self.mode_fbo.clear(depth=1.0)
+            self.mode_fbo.color_mask = (True, True, True, True)
+            self.mode_fbo.scissor = None
+            self.renderer.draw(probe, fbo=self.mode_fbo, clear=False)
         else:
             region = (0, 0, *frame.size)
+            self.renderer.draw(probe, fbo=self.mode_fbo)
+        self.region = region
+        write_fresh(self._block, pack_error_view(scale, frame.scene.render.gamma, TILE))
+        self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
+        self.mode_texture.use(SAMPLER_UNITS["mode_image"])
+        self.mode_depth.use(SAMPLER_UNITS["mode_depth"])
+        self._scale.use(SAMPLER_UNITS["colour_scale"])
+        if target == "truth":
+            self._start_map(frame.size, region, overlapping(rectangles), polygons)
+            self.exact.draw(probe, self.map_fbo, clear=False, error_map=True, rectangles=rectangles, polygons=polygons)
+        else:
             self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)
             self.target_texture.use(SAMPLER_UNITS["target_image"])
             self._full_screen(self.map_fbo, self._vao, frame.size)

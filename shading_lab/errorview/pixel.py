@@ -14,7 +14,7 @@ ERROR_VIEW = (("settings", "vec4"), ("background_color", "vec4"), ("mode_only_co
               ("target_only_color", "vec4"))
 """The std140 members of error_pixel.glsl's ErrorView block."""
 ERROR_VIEW_BINDING = 4
-SAMPLER_UNITS = {"mode_image": 0, "colour_scale": 1, "target_image": 2, "figures_image": 3}
+SAMPLER_UNITS = {"mode_image": 0, "colour_scale": 1, "target_image": 2, "figures_image": 3, "mode_depth": 4}
 """Texture unit of each sampler the error programs declare (a program sets those it uses)."""
 
 

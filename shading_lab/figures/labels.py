@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import modes as registry
-from ..image import labelled_row
+from ..image import font_of, labelled_row
 from ..scene import TERMS, RenderSettings, Scene
 
 SPECULAR_NAMES = {"phong": "Phong (e·r)", "blinn": "Blinn-Phong (n·h)"}
@@ -48,16 +48,6 @@ def mode_labels(modes: list[str]) -> list[str]:
 
 MIN_FONT = 8
 """The smallest font a note shrinks to when it is wider than the sheet."""
-
-
-def font_of(size: int):
-    """Pillow's built-in font at `size` pixels (a fixed small bitmap font on Pillow < 10.1)."""
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:
-        return ImageFont.load_default()
 
 
 def _caption_strip(text: str, width: int, height: int) -> np.ndarray:

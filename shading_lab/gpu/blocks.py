@@ -1,11 +1,21 @@
-"""Packing of the uniform blocks whose std140 layout `gpu/std140.py` declares (re-exported here for the tests)."""
+"""Packing of the uniform blocks whose std140 layout `gpu/std140.py` declares (re-exported here for the tests), and
+the one way the lab writes a per-draw buffer."""
 
 from __future__ import annotations
 
+import moderngl
 import numpy as np
 
 from ..frame import DrawItem, EyeLight, Frame
 from .std140 import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout  # noqa: F401
+
+
+def write_fresh(buffer: moderngl.Buffer, data: bytes) -> None:
+    """Write `data` into new storage for `buffer` (glBufferData, then the bytes): a draw still queued keeps the old
+    contents, and the write does not wait for it. Overwriting storage a queued draw reads makes llvmpipe finish
+    every queued draw first, so a frame of several passes would run one pass at a time with Python in between."""
+    buffer.orphan(max(len(data), buffer.size))
+    buffer.write(data)
 
 
 def pack_block(members: tuple[tuple[str, str], ...], values: dict[str, np.ndarray | float]) -> bytes:

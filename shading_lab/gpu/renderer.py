@@ -20,7 +20,7 @@ from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
-from .blocks import pack_camera, pack_lights, pack_object
+from .blocks import pack_camera, pack_lights, pack_object, write_fresh
 from .context import check_same_process, check_target_size, create_context
 from .mesh_buffers import GpuMesh, MeshBuffers
 
@@ -216,12 +216,9 @@ class Renderer:
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
         prog = self.program(frame.mode, frame.features)
-        self._camera.write(pack_camera(frame.projection))
+        write_fresh(self._camera, pack_camera(frame.projection))
         self._camera.bind_to_uniform_block(CAMERA_BINDING)
-        lights = pack_lights(frame)
-        if self._lights.size < len(lights):
-            self._lights.orphan(len(lights))
-        self._lights.write(lights)
+        write_fresh(self._lights, pack_lights(frame))
         self._lights.bind_to_uniform_block(LIGHTS_BINDING)
         self._object.bind_to_uniform_block(OBJECT_BINDING)
         for item in frame.items:
@@ -232,7 +229,7 @@ class Renderer:
             self.ctx.enable(moderngl.CULL_FACE)
         else:
             self.ctx.disable(moderngl.CULL_FACE)
-        self._object.write(pack_object(item))
+        write_fresh(self._object, pack_object(item))
         self._vao(self._meshes.get(item.mesh), prog, mode).render(moderngl.TRIANGLES)
 
     def read(self) -> np.ndarray:

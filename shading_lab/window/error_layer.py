@@ -13,6 +13,7 @@ Pillow's default font into a texture. No glfw here: the window passes its wake-u
 from __future__ import annotations
 
 import dataclasses
+import functools
 import threading
 from collections import OrderedDict
 from concurrent.futures import Future
@@ -26,8 +27,10 @@ from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
 from ..errorview.heatmap import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
 from ..frame import Frame, prepare
-from ..gpu.blocks import pack_block
+from ..gpu.blocks import pack_block, write_fresh
 from ..gpu.renderer import Renderer, compile_program
+from ..image import font_of
+from .glyphs import draw_text, text_width
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..shader_source import StageSource, compose
@@ -83,16 +86,15 @@ def _shorter(text: str) -> list[str]:
     return forms
 
 
-def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray:
-    """uint8 (height, width, 3), rows top-down: the text line (shortened to fit), then the colour bar from 0 to
-    `scale` levels."""
-    from PIL import Image, ImageDraw, ImageFont
+@functools.lru_cache(maxsize=16)
+def _legend_base(width: int, height: int, scale: float) -> np.ndarray:
+    """The legend without its text line: the colour bar from 0 to `scale` levels with its two ends written. It
+    depends on the panel's width and the scale only, so it is drawn once, not at every frame the numbers change."""
+    from PIL import Image, ImageDraw
 
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default(size=FONT_SIZE)
-    fits = [t for t in _shorter(text) if draw.textlength(t, font=font) <= width - 2 * MARGIN]
-    draw.text((MARGIN, MARGIN - 1), (fits or _shorter(text))[0 if fits else -1], fill=TEXT, font=font)
+    font = font_of(FONT_SIZE)
     low, high = "0", f"{scale:g}"
     top = height - MARGIN - BAR_HEIGHT
     left = MARGIN + round(draw.textlength(low, font=font)) + MARGIN
@@ -103,16 +105,28 @@ def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray
         sheet.paste(Image.fromarray(np.repeat(bar[None], BAR_HEIGHT, axis=0), "RGB"), (left, top))
         draw.text((MARGIN, top - 2), low, fill=TEXT, font=font)
         draw.text((right + MARGIN, top - 2), high, fill=TEXT, font=font)
-    return np.asarray(sheet)
+    base = np.asarray(sheet)
+    base.flags.writeable = False
+    return base
+
+
+def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray:
+    """uint8 (height, width, 3), rows top-down: the text line (shortened to fit), then the colour bar from 0 to
+    `scale` levels."""
+    sheet = _legend_base(width, height, scale).copy()
+    forms = _shorter(text)
+    fits = [t for t in forms if text_width(t, FONT_SIZE) <= width - 2 * MARGIN]
+    draw_text(sheet, (MARGIN, MARGIN - 1), fits[0] if fits else forms[-1], FONT_SIZE, TEXT)
+    return sheet
 
 
 def message_image(width: int, height: int, text: str) -> np.ndarray:
     """uint8 (height, width, 3), rows top-down: `text` wrapped to the width, for a panel that has no map."""
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
 
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default(size=FONT_SIZE)
+    font = font_of(FONT_SIZE)
     lines: list[str] = []
     for word in text.split():
         if lines and draw.textlength(f"{lines[-1]} {word}", font=font) <= width - 2 * MARGIN:
@@ -205,12 +219,18 @@ class ErrorLayer:
         return texture
 
     def _blit(self, screen: moderngl.Framebuffer, texture: moderngl.Texture, rect: Viewport,
-              shader_dir: Path) -> None:
+              shader_dir: Path, part: Viewport | None = None) -> None:
+        """The texture into `rect` of the screen, pixel for pixel; `part` (in the texture's pixels) copies only that."""
         program, vao = self._blit_program(shader_dir)
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         screen.use()
+        origin = rect[:2]
+        if part is not None:
+            rect = (rect[0] + part[0], rect[1] + part[1], part[2], part[3])
+            if rect[2] <= 0 or rect[3] <= 0:
+                return
         screen.viewport = rect
-        self._placement.write(pack_block(PLACEMENT, {"origin": np.array([rect[0], rect[1], 0.0, 0.0])}))
+        write_fresh(self._placement, pack_block(PLACEMENT, {"origin": np.array([origin[0], origin[1], 0.0, 0.0])}))
         self._placement.bind_to_uniform_block(PLACEMENT_BINDING)
         texture.use(0)
         vao.render(moderngl.TRIANGLES, vertices=3)
@@ -287,10 +307,12 @@ class ErrorLayer:
         for index, (mode, viewport) in enumerate(panels):
             frame = prepare(scene, mode=mode, size=viewport[2:])
             label = f"{(labels or {}).get(mode, mode)} vs {target}"
-            map_texture, text, message = self._panel(renderer, frame, target, scale, label, index)
+            map_texture, text, message, part = self._panel(renderer, frame, target, scale, label, index)
             legend = legend_rectangle(viewport)
             if map_texture is not None:
-                self._blit(screen, map_texture, viewport, shader_dir)
+                self._blit(screen, map_texture, viewport, shader_dir, part)
+            if callable(text):
+                text = text()
             elif message is not None and viewport[3] > legend[3]:
                 area = (viewport[0], viewport[1] + legend[3], viewport[2], viewport[3] - legend[3])
                 texture = self._upload(("message", index), area[2:], message,
@@ -302,8 +324,11 @@ class ErrorLayer:
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
     def _panel(self, renderer: Renderer, frame: Frame, target: str, scale: float, label: str,
-               index: int) -> tuple[moderngl.Texture | None, str, str | None]:
-        """The panel's map texture (or None), its legend line, and the message when there is no map."""
+               index: int) -> tuple[moderngl.Texture | None, str | Callable[[], str], str | None, Viewport | None]:
+        """The panel's map texture (or None), its legend line, the message when there is no map, and the part of
+        the map that differs from the background the screen was cleared to (None: all of it). The live map's
+        line is a call that reads its figures back, made after the map is queued to the screen: the read-back
+        waits for the GPU, and the copy of the map then runs while the legend is drawn."""
         if target == "reference":
             key = (frame.scene, frame.mode, frame.size, scale, label)
             result = self._reference_result(renderer, frame, key, scale, label)
@@ -311,22 +336,25 @@ class ErrorLayer:
                 shown = self._uploaded.get(("reference", index))
                 texture = self._textures.get(("reference", index))
                 keep = texture is not None and shown is not None and texture.size == tuple(frame.size)
-                return (texture if keep else None), f"{label}: {COMPUTING}", None
+                return (texture if keep else None), f"{label}: {COMPUTING}", None, None
             if result.heatmap is None:
-                return None, f"{label}: {NO_MAP}", result.text
+                return None, f"{label}: {NO_MAP}", result.text, None
             heat = result.heatmap
-            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text, None
+            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text, None, None
         if target == "truth":
             from ..errorview.exact import require_exact
 
             try:
                 require_exact(frame)
             except LabError as exc:
-                return None, f"{label}: {NO_MAP}", str(exc)
+                return None, f"{label}: {NO_MAP}", str(exc), None
         live = self._live_view(renderer)
         live.draw(frame, target, scale)
-        f = live.figures()
-        return live.heatmap_texture, figures_line(label, f.rmse_8bit, f.max_8bit, f.silhouette_mismatch), None
+        def line() -> str:
+            f = live.figures()
+            return figures_line(label, f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
+
+        return live.heatmap_texture, line, None, live.region
 
     def release(self) -> None:
         """Frees the GL objects; a running job finishes on its own and wakes nothing."""

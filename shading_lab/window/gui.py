@@ -89,6 +89,7 @@ class Gui:
         self._rects_file = Path(os.environ[RECTS_ENV]) if os.environ.get(RECTS_ENV) else None
         self._rects_written: dict = {}
         self.hud_rect: tuple[float, float, float, float] | None = None
+        self.cache_layer = True
 
     # -- input ------------------------------------------------------------------------------------
 
@@ -182,7 +183,7 @@ class Gui:
         if self.markers:
             self._draw_markers(draw, markers, session.state.light)
         if labels and self.hud:
-            self._draw_labels(draw, labels)
+            self._draw_labels(draw, labels, self._panel_right(), window_size)
         self.hud_rect = self._draw_hud(draw, hud_parts, window_size) if self.hud else None
         imgui.render()
         self._write_rects()
@@ -191,7 +192,7 @@ class Gui:
     def _draw_hud(self, draw, parts: list[str], window_size: tuple[int, int]) -> tuple[float, float, float, float]:
         """The HUD at the bottom left of the scene (right of the panel), wrapped between its parts."""
         imgui = self.imgui
-        x0 = (self.controls.rects["panel"][2] if self.panel and "panel" in self.controls.rects else 0.0) + HUD_MARGIN
+        x0 = self._panel_right() + HUD_MARGIN
         room = window_size[0] - x0 - HUD_MARGIN
         lines = [""]
         for part in parts:
@@ -208,14 +209,26 @@ class Gui:
         draw.add_text(imgui.ImVec2(x0, y1 - size.y), _rgba(imgui, HUD_TEXT), text)
         return rect
 
-    def _draw_labels(self, draw, labels: list) -> None:
+    def _panel_right(self) -> float:
+        """The panel's right edge (window units), 0 when it is hidden: the HUD and the labels start there."""
+        rect = self.controls.rects.get("panel")
+        return rect[2] if self.panel and rect is not None else 0.0
+
+    def _draw_labels(self, draw, labels: list, left: float, window_size: tuple[int, int]) -> None:
+        """Each quadrant's divider and name, clipped to the scene right of the panel; a quadrant the panel
+        covers the left of has its name at the panel's edge, not under the panel."""
         imgui = self.imgui
+        draw.push_clip_rect(imgui.ImVec2(left, 0.0), imgui.ImVec2(*window_size), False)
         for text, (x0, y0, x1, y1) in labels:
             draw.add_rect(imgui.ImVec2(x0, y0), imgui.ImVec2(x1, y1), _rgba(imgui, DIVIDER), 0.0, 1.0)
             size = imgui.calc_text_size(text)
-            draw.add_rect_filled(imgui.ImVec2(x0 + 1, y0 + 1), imgui.ImVec2(x0 + size.x + 7, y0 + size.y + 5),
+            x = max(x0, left)
+            if x + size.x + 7 > x1:
+                continue
+            draw.add_rect_filled(imgui.ImVec2(x + 1, y0 + 1), imgui.ImVec2(x + size.x + 7, y0 + size.y + 5),
                                  _rgba(imgui, HUD_BACK))
-            draw.add_text(imgui.ImVec2(x0 + 4, y0 + 3), _rgba(imgui, HUD_TEXT), text)
+            draw.add_text(imgui.ImVec2(x + 4, y0 + 3), _rgba(imgui, HUD_TEXT), text)
+        draw.pop_clip_rect()
 
     def _draw_markers(self, draw, markers: list[Marker], active: int | None) -> None:
         imgui = self.imgui
@@ -243,7 +256,9 @@ class Gui:
             self._rects_written = rects
 
     def render(self, target: moderngl.Framebuffer, fb_size: tuple[int, int]) -> None:
-        self.renderer.render(self.imgui.get_draw_data(), target, fb_size)
+        """Draw this frame's ImGui layer over `target` (the panel from its cached layer unless `cache_layer` is
+        off: the benchmark's worst case, a panel that changes every frame)."""
+        self.renderer.render(self.imgui.get_draw_data(), target, fb_size, cached=self.cache_layer)
 
     def release(self) -> None:
         self.renderer.release()

@@ -46,7 +46,7 @@ def status_parts(session: Session, triangles: int, fps: float, long: bool = Fals
     if s.light is not None:
         parts.append(f"light {s.light + 1}/{s.light_count} ({session.edited.lights[s.light].type})")
     elif long:
-        parts.append(f"lights all {s.light_count}")
+        parts.append({0: "no lights", 1: "1 light"}.get(s.light_count, f"all {s.light_count} lights"))
     parts += [f"{triangles} triangles", f"{fps:.0f} fps"]
     return parts
 

@@ -5,22 +5,37 @@ context: the font atlas and any other ImGui texture (ImGui ≥ 1.92 asks the ren
 destroy them), one vertex and index buffer, scissored indexed draws with alpha blending. It draws into any
 framebuffer, so tests can draw the panel offscreen. The shaders are the shipped `shaders/panel.*`, not the
 `--shaders` folder: the panel is the lab's own interface, and a broken edit must not take the controls away.
+
+On llvmpipe the panel's cost is its area (some 400 000 blended, textured pixels at 1280 × 720), not its few
+draws, so `render(..., cached=True)` (the window's way) keeps the windows' lists drawn in a layer texture and
+draws them again only when their bytes change: a frame in which the panel did not change costs one
+texel copy of its rectangle. The lists are drawn into a renderbuffer and copied into the texture the frames
+sample: on llvmpipe, sampling a texture that is attached to a framebuffer waits until every queued draw is done
+(the scene under the panel included), which cost a 640 × 480 window about 3 ms a frame. The layer holds premultiplied colour (the lists blended onto transparent black with
+the usual ImGui blend), which composited with (ONE, ONE_MINUS_SRC_ALPHA) gives what drawing them over the scene
+gives, to the rounding of 8 bits. The foreground list (HUD, labels, markers: small, and changing as the view
+moves) is drawn straight over the scene every frame.
 """
 
 from __future__ import annotations
 
 import ctypes
+import hashlib
 
 import moderngl
 import numpy as np
 
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, compose
+from ..gpu.blocks import write_fresh
 from ..gpu.renderer import compile_program
 
 PANEL_BINDING = 5
 """Uniform block binding of the Panel block (0-2 the lab's programs, 3-4 the error view)."""
 ATLAS_UNIT = 0
+FOREGROUND = "##Foreground"
+"""ImGui's name for the foreground draw list (drawn over every window)."""
+Box = tuple[int, int, int, int]
 _FORMAT = "2f 2f 4f1"
 """ImDrawVert: position, uv, colour as four normalized bytes (imgui.VERTEX_SIZE = 20)."""
 
@@ -37,6 +52,22 @@ def scissor_box(clip: tuple[float, float, float, float], scale: tuple[float, flo
     return int(x0), int(fb_height - y1), int(x1 - x0), int(y1 - y0)
 
 
+def box_triangles(box: Box, fb_size: tuple[int, int]) -> np.ndarray:
+    """float32 (6, 2): a framebuffer box (x, y, w, h; y up) as two triangles in normalized device coordinates."""
+    x, y, w, h = box
+    x0, x1 = 2.0 * x / fb_size[0] - 1.0, 2.0 * (x + w) / fb_size[0] - 1.0
+    y0, y1 = 2.0 * y / fb_size[1] - 1.0, 2.0 * (y + h) / fb_size[1] - 1.0
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y0], [x1, y1], [x0, y1]], np.float32)
+
+
+def _shipped_program(ctx: moderngl.Context, vertex: str, fragment: str) -> moderngl.Program:
+    sources = {}
+    for stage, name in (("vertex", vertex), ("fragment", fragment)):
+        text, used = compose(SHADER_DIR / name, {}, (SHADER_DIR,))
+        sources[stage] = StageSource(stage, text, used)
+    return compile_program(ctx, sources)
+
+
 class ImguiRenderer:
     """Draws `imgui.get_draw_data()` into a framebuffer; create it after `imgui.create_context()`."""
 
@@ -45,11 +76,7 @@ class ImguiRenderer:
 
         self.imgui = imgui
         self.ctx = ctx
-        sources = {}
-        for stage, name in (("vertex", "panel.vert"), ("fragment", "panel.frag")):
-            text, used = compose(SHADER_DIR / name, {}, (SHADER_DIR,))
-            sources[stage] = StageSource(stage, text, used)
-        self.program = compile_program(ctx, sources)
+        self.program = _shipped_program(ctx, "panel.vert", "panel.frag")
         self.program["Panel"].binding = PANEL_BINDING
         self.program["atlas"].value = ATLAS_UNIT
         self._block = ctx.buffer(reserve=64)
@@ -58,6 +85,17 @@ class ImguiRenderer:
         self._vao = ctx.vertex_array(self.program, [(self._vbo, _FORMAT, "in_position", "in_uv", "in_color")],
                                      index_buffer=self._ibo, index_element_size=imgui.INDEX_SIZE)
         self._textures: dict[int, moderngl.Texture] = {}
+        self._texture_version = 0
+        self._copy_program = _shipped_program(ctx, "panel_layer.vert", "panel_layer.frag")
+        self._copy_program["layer"].value = ATLAS_UNIT
+        self._box_corners = ctx.buffer(reserve=6 * 2 * 4)
+        self._copy_vao = ctx.vertex_array(self._copy_program, [(self._box_corners, "2f", "in_ndc")])
+        self._layer: moderngl.Texture | None = None
+        self._layer_fbo: moderngl.Framebuffer | None = None
+        self._layer_key: bytes | None = None
+        self._layer_box: Box | None = None
+        self.layer_draws = 0
+        """How many times the layer was drawn (the rest of the frames copied it)."""
         io = imgui.get_io()
         io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
         limit = ctx.info["GL_MAX_TEXTURE_SIZE"]
@@ -81,6 +119,7 @@ class ImguiRenderer:
                 else:
                     texture.write(pixels.tobytes())
                 tex.status = status.ok
+                self._texture_version += 1
             elif tex.status == status.want_destroy:
                 texture = self._textures.pop(tex.tex_id, None)
                 if texture is not None:
@@ -91,49 +130,143 @@ class ImguiRenderer:
     # -- drawing ----------------------------------------------------------------------------------
 
     def _upload(self, buffer: moderngl.Buffer, address: int, size: int) -> None:
-        if buffer.size < size:
-            buffer.orphan(max(size, 2 * buffer.size))
-        buffer.write(ctypes.string_at(address, size))
+        write_fresh(buffer, ctypes.string_at(address, size))
 
-    def render(self, draw_data, target: moderngl.Framebuffer, fb_size: tuple[int, int]) -> None:
-        """Draw the lists over what `target` holds; `fb_size` in pixels, the display size in window units."""
-        imgui = self.imgui
+    def render(self, draw_data, target: moderngl.Framebuffer, fb_size: tuple[int, int], cached: bool = False) -> None:
+        """Draw the lists over what `target` holds; `fb_size` in pixels, the display size in window units.
+        `cached`: the windows' lists come from the layer texture, drawn again only when they changed."""
         self._update_textures()
         width, height = draw_data.display_size.x, draw_data.display_size.y
         if width <= 0 or height <= 0 or fb_size[0] <= 0 or fb_size[1] <= 0:
             return
         scale = (fb_size[0] / width, fb_size[1] / height)
+        lists = list(draw_data.cmd_lists)
+        write_fresh(self._block, pixels_to_clip(width, height).tobytes())
+        try:
+            if cached:
+                windows = [c for c in lists if c._owner_name != FOREGROUND]
+                lists = [c for c in lists if c._owner_name == FOREGROUND]
+                self._composite(windows, target, fb_size, scale)
+            self._begin(target, fb_size)
+            self._draw(lists, scale, fb_size)
+        finally:
+            self.ctx.scissor = None
+            self.ctx.disable(moderngl.BLEND)
+
+    def _begin(self, target: moderngl.Framebuffer, fb_size: tuple[int, int]) -> None:
         ctx = self.ctx
         target.use()
         target.viewport = (0, 0, *fb_size)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-        self._block.write(pixels_to_clip(width, height).tobytes())
         self._block.bind_to_uniform_block(PANEL_BINDING)
-        try:
-            for commands in draw_data.cmd_lists:
-                self._upload(self._vbo, commands.vtx_buffer.data_address(),
-                             commands.vtx_buffer.size() * imgui.VERTEX_SIZE)
-                self._upload(self._ibo, commands.idx_buffer.data_address(),
-                             commands.idx_buffer.size() * imgui.INDEX_SIZE)
-                for command in commands.cmd_buffer:
-                    texture = self._textures.get(command.tex_ref.get_tex_id())
-                    if texture is None or command.elem_count == 0:
-                        continue
-                    box = scissor_box(tuple(command.clip_rect), scale, fb_size[1])
-                    if box[2] <= 0 or box[3] <= 0:
-                        continue
-                    texture.use(location=ATLAS_UNIT)
-                    ctx.scissor = box
-                    self._vao.render(moderngl.TRIANGLES, vertices=command.elem_count, first=command.idx_offset)
-        finally:
+
+    def _draw(self, lists: list, scale: tuple[float, float], fb_size: tuple[int, int]) -> None:
+        imgui = self.imgui
+        for commands in lists:
+            self._upload(self._vbo, commands.vtx_buffer.data_address(), commands.vtx_buffer.size() * imgui.VERTEX_SIZE)
+            self._upload(self._ibo, commands.idx_buffer.data_address(), commands.idx_buffer.size() * imgui.INDEX_SIZE)
+            for command in commands.cmd_buffer:
+                texture = self._textures.get(command.tex_ref.get_tex_id())
+                if texture is None or command.elem_count == 0:
+                    continue
+                box = scissor_box(tuple(command.clip_rect), scale, fb_size[1])
+                if box[2] <= 0 or box[3] <= 0:
+                    continue
+                texture.use(location=ATLAS_UNIT)
+                self.ctx.scissor = box
+                self._vao.render(moderngl.TRIANGLES, vertices=command.elem_count, first=command.idx_offset)
+
+    # -- the layer of the windows' lists ----------------------------------------------------------
+
+    def _fingerprint(self, lists: list, fb_size: tuple[int, int], scale: tuple[float, float]) -> bytes:
+        """A digest of everything the lists draw: vertices, indices, commands (clip, texture, range)."""
+        digest = hashlib.blake2b(repr((fb_size, scale, self._texture_version)).encode(), digest_size=16)
+        imgui = self.imgui
+        for commands in lists:
+            digest.update(ctypes.string_at(commands.vtx_buffer.data_address(),
+                                           commands.vtx_buffer.size() * imgui.VERTEX_SIZE))
+            digest.update(ctypes.string_at(commands.idx_buffer.data_address(),
+                                           commands.idx_buffer.size() * imgui.INDEX_SIZE))
+            for c in commands.cmd_buffer:
+                digest.update(repr((tuple(c.clip_rect), c.tex_ref.get_tex_id(), c.elem_count, c.idx_offset)).encode())
+        return digest.digest()
+
+    def _bounds(self, lists: list, scale: tuple[float, float], fb_size: tuple[int, int]) -> Box | None:
+        """The framebuffer box (x, y, w, h; GL's y up) around every vertex of the lists, or None for none."""
+        lo, hi = np.array([np.inf, np.inf]), np.array([-np.inf, -np.inf])
+        for commands in lists:
+            n = commands.vtx_buffer.size()
+            if n == 0:
+                continue
+            raw = np.frombuffer(ctypes.string_at(commands.vtx_buffer.data_address(), n * self.imgui.VERTEX_SIZE),
+                                np.float32).reshape(n, -1)[:, :2]
+            lo, hi = np.minimum(lo, raw.min(axis=0)), np.maximum(hi, raw.max(axis=0))
+        if not np.all(np.isfinite(lo)):
+            return None
+        x0, y0 = max(0, int(np.floor(lo[0] * scale[0]))), max(0, int(np.floor(lo[1] * scale[1])))
+        x1, y1 = min(fb_size[0], int(np.ceil(hi[0] * scale[0]))), min(fb_size[1], int(np.ceil(hi[1] * scale[1])))
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return x0, fb_size[1] - y1, x1 - x0, y1 - y0
+
+    def _composite(self, lists: list, target: moderngl.Framebuffer, fb_size: tuple[int, int],
+                   scale: tuple[float, float]) -> None:
+        """Draw the lists into the layer if they changed since it was drawn, then the layer's box over `target`."""
+        ctx = self.ctx
+        if self._layer is None or self._layer.size != tuple(fb_size):
+            self._release_layer()
+            self._layer_fbo = ctx.framebuffer([ctx.renderbuffer(fb_size, 4)])
+            self._layer_fbo.clear(0.0, 0.0, 0.0, 0.0)
+            self._layer = ctx.texture(fb_size, 4)
+        fingerprint = self._fingerprint(lists, fb_size, scale)
+        if fingerprint != self._layer_key:
+            box = self._bounds(lists, scale, fb_size)
+            for old in (self._layer_box, box):
+                if old is not None:
+                    self._layer_fbo.scissor = old
+                    self._layer_fbo.clear(0.0, 0.0, 0.0, 0.0)
+            self._layer_fbo.scissor = None
+            self._begin(self._layer_fbo, fb_size)
+            self._draw(lists, scale, fb_size)
             ctx.scissor = None
+            ctx.copy_framebuffer(self._layer, self._layer_fbo)
+            self._layer_key, self._layer_box = fingerprint, box
+            self.layer_draws += 1
+        if self._layer_box is None:
+            return
+        target.use()
+        target.viewport = (0, 0, *fb_size)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        if self._opaque(lists):
             ctx.disable(moderngl.BLEND)
+        else:
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        write_fresh(self._box_corners, box_triangles(self._layer_box, fb_size).tobytes())
+        self._layer.use(location=ATLAS_UNIT)
+        self._copy_vao.render(moderngl.TRIANGLES, vertices=6)
+
+    def _opaque(self, lists: list) -> bool:
+        """Whether the layer covers its box: one window (the panel; no popup beside it) with an opaque background,
+        whose box is its rectangle. Copying it then needs no blending, which costs llvmpipe half the copy."""
+        imgui = self.imgui
+        return len(lists) == 1 and imgui.get_style().color_(imgui.Col_.window_bg).w >= 1.0
+
+    def _release_layer(self) -> None:
+        attachments = self._layer_fbo.color_attachments if self._layer_fbo is not None else ()
+        for obj in (self._layer_fbo, *attachments, self._layer):
+            if obj is not None:
+                obj.release()
+        self._layer = self._layer_fbo = None
+        self._layer_key = self._layer_box = None
 
     def release(self) -> None:
+        self._release_layer()
         for texture in self._textures.values():
             texture.release()
         self._textures.clear()
-        for obj in (self._vao, self._vbo, self._ibo, self._block, self.program):
+        for obj in (self._vao, self._vbo, self._ibo, self._block, self.program, self._copy_vao, self._copy_program,
+                    self._box_corners):
             obj.release()

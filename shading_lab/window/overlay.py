@@ -16,7 +16,7 @@ import numpy as np
 
 from ..frame import DrawItem, Frame
 from ..modes import mode as mode_entry
-from ..gpu.blocks import pack_camera, pack_object
+from ..gpu.blocks import pack_camera, pack_object, write_fresh
 from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
 from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
 from ..shader_source import StageSource, compose
@@ -100,11 +100,11 @@ class Overlay:
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = "<="
-        self._camera.write(pack_camera(frame.projection))
+        write_fresh(self._camera, pack_camera(frame.projection))
         self._camera.bind_to_uniform_block(CAMERA_BINDING)
         self._object.bind_to_uniform_block(OBJECT_BINDING)
         for item in frame.items:
-            self._object.write(pack_object(item))
+            write_fresh(self._object, pack_object(item))
             bufs = self._meshes.get(item.mesh)
             for name in passes:
                 prog = self.programs[name]
