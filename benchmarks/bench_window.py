@@ -140,10 +140,10 @@ def main() -> int:
     load = os.getloadavg()[0]
     print(f"median of {args.repeats} repeats of {args.frames} frames each; "
           f"load average {load:.2f} on {os.cpu_count()} cores")
-    print(f"{'mode':<14} {'fps':>8} {'ms/frame':>9}   range (fps)")
+    print(f"{'mode':<22} {'fps':>8} {'ms/frame':>9}   range (fps)")
     for mode, rates in rows:
         med = statistics.median(rates)
-        print(f"{mode:<14} {med:8.1f} {1000 / med:9.2f}   {min(rates):.1f}-{max(rates):.1f}")
+        print(f"{mode:<22} {med:8.1f} {1000 / med:9.2f}   {min(rates):.1f}-{max(rates):.1f}")
     rates = dict(rows)
     bare, panel, redrawn = (statistics.median(rates[k]) for k in ("phong, no panel", "phong + panel",
                                                                    "phong + panel redrawn"))

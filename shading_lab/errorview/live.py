@@ -1,6 +1,8 @@
 """The error view at the window's frame rate: the mode's image, the map and its figures stay on the GPU.
 
-Per frame the mode is drawn into a float32 texture on the sentinel clear value. Against the truth, the map is
+Per frame the mode is drawn into a float32 texture. Against the truth only its depth is cleared, and only in the
+region the objects can reach (where it covers is read from that depth: a float32 colour clear costs llvmpipe far
+more); against Phong its colour is cleared to the sentinel. Against the truth, the map is
 cleared, shaders/mode_cover.frag marks the pixels the mode covers (drawn in the objects' polygons of
 `exact.proxy_polygon` on the far plane, depth test '>' against the mode's own depth buffer: no texture read),
 and the exact surfaces are ray-cast straight into the map (exact.frag's ERROR_MAP variant): each pixel they
