@@ -129,6 +129,31 @@ def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, egl_re
     assert w.quit() == 0
 
 
+@pytest.mark.window
+def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path) -> None:
+    """The panel covers the left of the legend strip, so the HUD takes the figures (one more part of it, wrapped
+    between the numbers) and moves up off the strip; without the error view it sits at the bottom."""
+    from test_window_panel import Rects
+
+    size = (720, 400)
+    rects = Rects(tmp_path / "rects.json")
+    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, mode="gouraud", subdivisions=1))),
+               panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w.wait_for(lambda: "hud" in rects.get(), "the HUD's rectangle")
+    plain = rects.get()["hud"]
+    assert plain[3] > size[1] - LEGEND_HEIGHT
+    w.key("e")
+    w.wait_for(lambda: "gouraud vs truth: RMSE" in w.title(), "E: the figures in the title")
+    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - LEGEND_HEIGHT and h,
+                     "the HUD lifted above the legend strip")
+    assert hud[3] - hud[1] > plain[3] - plain[1], "no lines for the figures in the HUD"
+    assert hud[0] >= rects.get()["panel"][2], "the HUD under the panel"
+    w.key("e", "e", "e")
+    w.wait_for(lambda: " vs " not in w.title() and rects.get().get("hud", (0, 0, 0, 0))[3] > size[1] - LEGEND_HEIGHT,
+               "E off: the HUD back at the bottom")
+    assert w.quit() == 0
+
+
 def _phong_figures(egl_renderer, tmp_path: Path):
     from shading_lab.errorview.errormap import error_map
     from shading_lab.frame import prepare

@@ -26,7 +26,7 @@ from ..gpu.renderer import Renderer
 from ..scene import Scene, load_scene
 from .glfw_window import glfw, open_window, say
 from .camera import drag_point
-from .error_layer import ErrorLayer
+from .error_layer import LEGEND_HEIGHT, ErrorLayer
 from .hud import Marker, framebuffer_scale, light_markers, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .live import LiveEditing
@@ -76,6 +76,7 @@ class View(LiveEditing, Saving):
         self._drag: tuple[int, float, float] | None = None
         self._cursor: tuple[float, float] = glfw.get_cursor_pos(self.window)
         self.triangles = 0
+        self._hud_figures: list[str] = []
         self._fallback = False
         self._refused = ""
         self._markers: list[Marker] = []
@@ -241,6 +242,9 @@ class View(LiveEditing, Saving):
         if state.error is not None:
             self.error_layer.draw(self.renderer, scene, state.error, panels(size, state.compare, state.mode),
                                   self.ctx.screen, size)
+            self.triangles = self.error_layer.triangles
+            if self.gui is not None and self.error_layer.last_text != self._hud_figures:
+                self._dirty = True  # the HUD was built before this frame's figures: one more frame shows them
             return
         gamma = scene.render.gamma if self.overlay is not None else None
         target = self.overlay.radiance_target(size) if gamma is not None else self.ctx.screen
@@ -267,7 +271,10 @@ class View(LiveEditing, Saving):
             replace(self.session.shown(), lights=self.session.edited.lights), window_size, size)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
-        if self.gui.frame(self.session, window_size, size, hud, labels, markers):
+        self._hud_figures = list(self.error_layer.last_text) if s.error is not None else []
+        figures = [part for line in self._hud_figures for part in line.split("  ")]  # wrapped between numbers
+        lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
+        if self.gui.frame(self.session, window_size, size, hud + figures, labels, markers, lift):
             self._dirty = True
         message = self.gui.controls.message
         if message and message != self._refused:

@@ -165,7 +165,9 @@ class ErrorLayer:
         self._reference: OrderedDict[tuple, PanelResult] = OrderedDict()
         self._arrived = False
         self.last_text: list[str] = []
-        """Each panel's line of the last draw, the message whole where there is no map (the window's title)."""
+        """Each panel's line of the last draw, the message whole where there is no map (the title and the HUD)."""
+        self.triangles = 0
+        """The triangles of the last panel drawn (every panel draws the same scene)."""
 
     # -- GL helpers ----------------------------------------------------------------------------
 
@@ -306,6 +308,7 @@ class ErrorLayer:
         self.last_text = []
         for index, (mode, viewport) in enumerate(panels):
             frame = prepare(scene, mode=mode, size=viewport[2:])
+            self.triangles = sum(item.mesh.triangle_count for item in frame.items)
             label = f"{(labels or {}).get(mode, mode)} vs {target}"
             map_texture, text, message, part = self._panel(renderer, frame, target, scale, label, index)
             legend = legend_rectangle(viewport)

@@ -163,8 +163,9 @@ class Gui:
     # -- one frame --------------------------------------------------------------------------------
 
     def frame(self, session: Session, window_size: tuple[int, int], fb_size: tuple[int, int], hud_parts: list[str],
-              labels: list | None, markers: list[Marker]) -> bool:
-        """Build this frame's panel, HUD, labels and markers; True when a control changed the session."""
+              labels: list | None, markers: list[Marker], lift: float = 0.0) -> bool:
+        """Build this frame's panel, HUD, labels and markers; True when a control changed the session. The HUD
+        sits `lift` window units above the bottom (the error view's legend strip is there)."""
         imgui = self.imgui
         io = imgui.get_io()
         io.display_size = imgui.ImVec2(*window_size)
@@ -184,13 +185,15 @@ class Gui:
             self._draw_markers(draw, markers, session.state.light)
         if labels and self.hud:
             self._draw_labels(draw, labels, self._panel_right(), window_size)
-        self.hud_rect = self._draw_hud(draw, hud_parts, window_size) if self.hud else None
+        self.hud_rect = self._draw_hud(draw, hud_parts, window_size, lift) if self.hud else None
         imgui.render()
         self._write_rects()
         return changed
 
-    def _draw_hud(self, draw, parts: list[str], window_size: tuple[int, int]) -> tuple[float, float, float, float]:
-        """The HUD at the bottom left of the scene (right of the panel), wrapped between its parts."""
+    def _draw_hud(self, draw, parts: list[str], window_size: tuple[int, int],
+                  lift: float = 0.0) -> tuple[float, float, float, float]:
+        """The HUD at the bottom left of the scene (right of the panel, `lift` above the bottom), wrapped between
+        its parts."""
         imgui = self.imgui
         x0 = self._panel_right() + HUD_MARGIN
         room = window_size[0] - x0 - HUD_MARGIN
@@ -203,7 +206,7 @@ class Gui:
                 lines[-1] = joined
         text = "\n".join(lines)
         size = imgui.calc_text_size(text)
-        y1 = window_size[1] - HUD_MARGIN
+        y1 = window_size[1] - HUD_MARGIN - lift
         rect = (x0 - 2, y1 - size.y - 2, x0 + size.x + 2, y1 + 2)
         draw.add_rect_filled(imgui.ImVec2(*rect[:2]), imgui.ImVec2(*rect[2:]), _rgba(imgui, HUD_BACK))
         draw.add_text(imgui.ImVec2(x0, y1 - size.y), _rgba(imgui, HUD_TEXT), text)
