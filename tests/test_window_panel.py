@@ -179,6 +179,30 @@ def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> No
     assert markers[0].at is None and np.allclose(markers[0].arrow[1], (50, 25), atol=0.6)
 
 
+def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path) -> None:
+    """In the comparison view every quadrant is its own projection of the scene (the quadrant's aspect), so each
+    gets its own markers, placed where that quadrant's renderer projects the light (at a 2x framebuffer scale too)."""
+    from shading_lab.frame import prepare
+    from shading_lab.window.hud import panel_markers
+    from shading_lab.window.panels import panels
+
+    scene = load_scene(write(tmp_path / "s.toml", playground_text()))
+    for scale in (1.0, 2.0):
+        fb = (int(SIZE[0] * scale), int(SIZE[1] * scale))
+        viewports = [v for _, v in panels(fb, True, "phong")]
+        markers, height = panel_markers(scene, viewports, fb[1], (scale, scale))
+        assert len(markers) == 2 * len(viewports) and height == viewports[0][3] / scale
+        points = [m for m in markers if m.type == "point"]
+        for (x, y, w, h), m in zip(viewports, points):
+            frame = prepare(scene, size=(w, h))
+            clip = frame.projection @ (frame.view @ np.array([*POINT, 1.0]))
+            expected = ((x + (clip[0] / clip[3] + 1) / 2 * w) / scale,
+                        (fb[1] - y - h + (1 - clip[1] / clip[3]) / 2 * h) / scale)
+            assert np.allclose(m.at, expected), (m.at, expected)
+            x0, y0 = x / scale, (fb[1] - y - h) / scale
+            assert x0 <= m.at[0] < x0 + w / scale and y0 <= m.at[1] < y0 + h / scale
+
+
 def test_only_feature_changes_build_programs(egl_renderer, tmp_path: Path, monkeypatch) -> None:
     """Dragging p re-uses the program and the mesh buffers; a light type or a term builds one program each."""
     import shading_lab.gpu.renderer as gpu
@@ -384,6 +408,30 @@ def test_comparison_labels_and_dividers(launch, headless, tmp_path) -> None:
         assert diff[y0 + 3:y0 + 15, x0 + 3:x0 + 40].mean() > 0.2, f"no label in the quadrant at {(x0, y0)}"
     w.key("i")
     w.wait_image(bare, "I hides the labels: the bare grid")
+    assert w.quit() == 0
+
+
+@pytest.mark.window
+def test_m_marks_the_lights_in_every_quadrant_of_the_comparison_view(launch, headless, tmp_path) -> None:
+    from shading_lab.window.hud import panel_markers
+    from shading_lab.window.panels import panels
+
+    text = playground_text()
+    w = launch(str(write(tmp_path / "scene.toml", text)))
+    start = headless(text)
+    w.wait_image(start, "the scene (no panel, no HUD)")
+    w.key("c")
+    bare = w.wait_change(start, "C: the comparison view", by=TOLERANCE, settle=0.3)
+    w.key("m")
+    marked = w.wait_change(bare, "M: the light markers", by=TOLERANCE, settle=0.3)
+    diff = np.abs(marked.astype(int) - bare).max(axis=2) > TOLERANCE
+    markers, _ = panel_markers(load_scene(write(tmp_path / "expected.toml", text)),
+                               [v for _, v in panels(SIZE, True, "phong")], SIZE[1], (1.0, 1.0))
+    points = [m.at for m in markers if m.type == "point"]
+    assert len(points) == 4
+    for x, y in points:
+        ring = diff[int(y) - 7:int(y) + 8, int(x) - 7:int(x) + 8]
+        assert ring.sum() >= 10, f"no marker ring at {(round(x), round(y))}"
     assert w.quit() == 0
 
 

@@ -27,7 +27,7 @@ from ..scene import Scene, load_scene
 from .glfw_window import glfw, open_window, say
 from .camera import drag_point
 from .error_layer import LEGEND_HEIGHT, ErrorLayer
-from .hud import Marker, framebuffer_scale, light_markers, marker_at, quadrant_labels, status_parts
+from .hud import Marker, framebuffer_scale, marker_at, panel_markers, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .live import LiveEditing
 from .saving import Saving
@@ -81,6 +81,7 @@ class View(LiveEditing, Saving):
         self._refused = ""
         self._markers: list[Marker] = []
         self._light_drag: int | None = None
+        self._marker_height = 1.0
         self.gui = self._open_gui(panel)
         self._build_overlay()
         self._actions = self._action_table()
@@ -206,8 +207,8 @@ class View(LiveEditing, Saving):
         dx, dy = x - x0, y - y0
         if self._light_drag is not None:
             key = f"lights[{self._light_drag}].position"
-            height = glfw.get_window_size(window)[1]
-            self.session.set_value(key, list(drag_point(self.session.camera, self.session.value(key), dx, dy, height)))
+            point = drag_point(self.session.camera, self.session.value(key), dx, dy, self._marker_height)
+            self.session.set_value(key, list(point))
         elif button == glfw.MOUSE_BUTTON_LEFT:
             self.session.orbit(dx, dy)
         else:
@@ -267,8 +268,12 @@ class View(LiveEditing, Saving):
         scale = framebuffer_scale(window_size, size)
         s = self.state
         labels = quadrant_labels(panels(size, True, s.mode), size[1], scale) if s.compare else None
-        markers = [] if s.compare or not self.gui.markers else light_markers(
-            replace(self.session.shown(), lights=self.session.edited.lights), window_size, size)
+        markers: list[Marker] = []
+        if self.gui.markers:
+            # Every light, also those the shown picture leaves out (L), so each can be grabbed.
+            scene = replace(self.session.shown(), lights=self.session.edited.lights)
+            viewports = [viewport for _, viewport in panels(size, s.compare, s.mode)]
+            markers, self._marker_height = panel_markers(scene, viewports, size[1], scale)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
         self._hud_figures = list(self.error_layer.last_text) if s.error is not None else []

@@ -182,7 +182,9 @@ class Gui:
             self.controls.rects.pop("panel", None)
         draw = imgui.get_foreground_draw_list()
         if self.markers:
+            draw.push_clip_rect(imgui.ImVec2(self._panel_right(), 0.0), imgui.ImVec2(*window_size), False)
             self._draw_markers(draw, markers, session.state.light)
+            draw.pop_clip_rect()
         if labels and self.hud:
             self._draw_labels(draw, labels, self._panel_right(), window_size)
         self.hud_rect = self._draw_hud(draw, hud_parts, window_size, lift) if self.hud else None

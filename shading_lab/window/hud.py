@@ -6,7 +6,7 @@ No glfw, no GL, no ImGui: the words and the geometry are tested without a displa
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -123,3 +123,24 @@ def light_markers(scene: Scene, window_size: tuple[float, float], fb_size: tuple
         arrow = (got[0], got[1]) if len(got) == 2 and got[0] and got[1] else None
         out.append(Marker(i, light.type, got[0], arrow))
     return out
+
+
+def _shift(point: tuple[float, float] | None, dx: float, dy: float) -> tuple[float, float] | None:
+    return None if point is None else (point[0] + dx, point[1] + dy)
+
+
+def panel_markers(scene: Scene, viewports: list[Viewport], fb_height: int,
+                  scale: tuple[float, float]) -> tuple[list[Marker], float]:
+    """The light markers of every panel (the comparison view's quadrants, each its own projection of the scene),
+    in window units, and the height in window units of one panel (a drag of a marker moves the light as far as
+    that panel's projection says)."""
+    out: list[Marker] = []
+    height = 0.0
+    for x, y, w, h in viewports:
+        size = (w / scale[0], h / scale[1])
+        dx, dy = x / scale[0], (fb_height - (y + h)) / scale[1]
+        for m in light_markers(scene, size, (w, h)):
+            arrow = None if m.arrow is None else (_shift(m.arrow[0], dx, dy), _shift(m.arrow[1], dx, dy))
+            out.append(replace(m, at=_shift(m.at, dx, dy), arrow=arrow))
+        height = size[1]
+    return out, height
