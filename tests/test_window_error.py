@@ -144,9 +144,9 @@ def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, 
     assert plain[3] > size[1] - LEGEND_HEIGHT
     w.key("e")
     w.wait_for(lambda: "gouraud vs truth: RMSE" in w.title(), "E: the figures in the title")
-    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - LEGEND_HEIGHT and h,
-                     "the HUD lifted above the legend strip")
-    assert hud[3] - hud[1] > plain[3] - plain[1], "no lines for the figures in the HUD"
+    # The frame E is pressed in lifts the HUD; the figures join it a frame later (the HUD is built first).
+    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - LEGEND_HEIGHT
+                     and h[3] - h[1] > plain[3] - plain[1] and h, "the HUD, lifted above the legend, with the figures")
     assert hud[0] >= rects.get()["panel"][2], "the HUD under the panel"
     w.key("e", "e", "e")
     w.wait_for(lambda: " vs " not in w.title() and rects.get().get("hud", (0, 0, 0, 0))[3] > size[1] - LEGEND_HEIGHT,
