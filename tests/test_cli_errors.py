@@ -92,6 +92,11 @@ def _escape_include(shaders: Path) -> None:
     _edit(shaders / "phong.frag", '#include "lighting.glsl"', f'#include "lighting.glsl"\n#include "{target}"')
 
 
+def _stray_endif(shaders: Path) -> None:
+    with (shaders / "phong.frag").open("a") as f:
+        f.write("#endif\n")
+
+
 def _line_of(path: Path, needle: str) -> int:
     return next(i for i, line in enumerate(path.read_text().splitlines(), 1) if needle in line)
 
@@ -220,6 +225,13 @@ CASES: dict[str, Case] = {
     "E43": Case(["shaders/phong.frag", "etc/passwd", "names no file inside the shader folders",
                  "includes may only reach files there"],
                 shaders=_escape_include),
+    "E44": Case([f"shaders/phong.frag:{len((ROOT / 'shaders/phong.frag').read_text().splitlines()) + 1}: ",
+                 "#endif without an #if, #ifdef or #ifndef before it"],
+                shaders=_stray_endif),
+    "E45": Case(["scene.toml: objects[0] is the mesh file", "model.obj", "the analytic ground truth knows only",
+                 "needs the exact surface of every object", "'--error phong' works for any mesh"],
+                scene=MESH_SCENE.format(ext="obj"), files={"model.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"},
+                args=["--error", "truth"]),
     # --- warnings: the image is written, the warning goes to stderr
     "W01": Case(["warning:", "scene.toml, line 15", "key 'objects[0].material.kd'",
                  "a coefficient above 1 reflects more light than arrives"],
