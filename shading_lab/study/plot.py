@@ -32,13 +32,18 @@ def _pyplot():
     return plt
 
 
+MIN_WIDTH_INCHES = 6.0
+
+
 def plot_error_vs_time(result: "SweepResult", path: Path) -> Path:
     """Draw RMSE (8-bit) against median render time, log-log, mark the Pareto front, write the PNG atomically."""
     plt = _pyplot()
     rows = result.rows
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     speculars = list(dict.fromkeys(r["specular"] for r in rows))
-    fig, axes = plt.subplots(len(speculars), len(scenes), figsize=(4.2 * len(scenes), 3.6 * len(speculars) + 0.6),
+    # One scene alone would be 4.2 inches wide: too narrow for the legend's row and the footer's lines.
+    width = max(4.2 * len(scenes), MIN_WIDTH_INCHES)
+    fig, axes = plt.subplots(len(speculars), len(scenes), figsize=(width, 3.6 * len(speculars) + 0.6),
                              squeeze=False)
     for i, specular in enumerate(speculars):
         for j, scene in enumerate(scenes):
@@ -48,10 +53,10 @@ def plot_error_vs_time(result: "SweepResult", path: Path) -> Path:
     fig.legend(handles, labels, loc="upper center", ncol=len(labels), frameon=False, fontsize=9)
     m = result.meta
     size = f"{rows[0]['width']}×{rows[0]['height']}" if rows else ""
-    fig.text(0.5, 0.005, f"{m['renderer']}\n{m['machine']['cpu']} × {m['machine']['cpus']} · {size} · median of "
+    fig.text(0.5, 0.005, f"{m['renderer']}\n{m['machine']['cpu']} × {m['machine']['cpus']}\n{size} · median of "
                          f"{m['frames']} frames · numbers beside points: tessellation level",
-             ha="center", va="bottom", fontsize=7, color="#555555")
-    fig.tight_layout(rect=(0, 0.05, 1, 0.94))
+             ha="center", va="bottom", fontsize=7, color="#555555", wrap=True)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.94))
 
     def write(fh: Any) -> None:
         fig.savefig(fh, format="png", dpi=110)
