@@ -49,6 +49,11 @@ REFERENCE = Rate(520, 40, "the GPU image and the float64 reference rasterizer's 
 ANIMATION = Rate(8, 20, "the framebuffer and every frame's panels, held until the file is written, with the "
                         "encoder's copies")
 BENCH = Rate(10, 60, "a float32 framebuffer and read-back per program, and the bare moderngl baseline's")
+WINDOW = Rate(140, 0, "the window's framebuffer and depth, the X server's and the client's copies, the error "
+                      "view's float32 images, heatmap, figures and depth buffers, the gamma pass's float32 target, the "
+                      "panel's layer and a screenshot's read-back")
+"""`view`: counted from what the window allocates per pixel (about 110 bytes) plus 25 %, not measured like the
+rates above; the error view against the float64 reference checks `REFERENCE` when it starts."""
 
 
 @dataclass(frozen=True)

@@ -351,6 +351,7 @@ SIZED_COMMANDS = {
     "turntable": ["turntable", "SCENE", "--frames", "40", "--size", "512x512", "-o", "OUT/t.png"],
     "profile": ["profile", "SCENE", "--row", "3", "--size", "2048x2048", "-o", "OUT/p.csv"],
     "bench": ["bench", "SCENE", "--frames", "1", "--cold", "0", "--size", "1024x1024"],
+    "view": ["view", "SCENE", "--size", "2048x2048"],
     "study error-vs-time": ["study", "error-vs-time", "--scene", "sphere", "--quick", "--size", "512x512", "--no-plot",
                             "--out", "OUT/s"],
 }

@@ -222,3 +222,25 @@ def test_a_mesh_without_exact_surface_says_so_in_its_panel(egl_renderer, tmp_pat
     message = _map_part(shot)
     assert (np.abs(message.astype(int) - SHEET).max(axis=2) <= TOLERANCE).mean() > 0.5, "no message sheet"
     assert (message.min(axis=2) > 200)[:SIZE[1] // 3].sum() > 100, "no message text"
+
+
+def test_the_reference_map_beyond_memory_is_refused_in_its_panel(egl_renderer, tmp_path, monkeypatch) -> None:
+    """The window's error view against the float64 reference checks its memory before it starts the job (the
+    reference rasterizer needs about 520 bytes a pixel): beyond the limit the panel says so, and no job runs."""
+    from shading_lab.scene import load_scene
+    from shading_lab.window.error_layer import ErrorLayer
+
+    monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "1K")
+    scene = load_scene(write(tmp_path / "scene.toml", SCENE))
+    egl_renderer.make_current()
+    screen = egl_renderer.ctx.simple_framebuffer(SIZE)
+    layer = ErrorLayer(egl_renderer.ctx)
+    try:
+        layer.draw(egl_renderer, scene, "reference", [("gouraud", (0, 0, *SIZE))], screen, SIZE)
+        assert layer._running is None
+    finally:
+        layer.release()
+        screen.release()
+    line = layer.last_text[0]
+    assert "gouraud vs reference: the error view against the reference at 200x150 would need about" in line, line
+    assert "($SHADING_LAB_MEMORY_LIMIT=1K)" in line and "the largest size of this shape that fits" in line, line

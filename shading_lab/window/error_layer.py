@@ -247,9 +247,11 @@ class ErrorLayer:
             self._reference.move_to_end(key)
             return self._reference[key]
         if self._running is None:
+            from .. import budget
             from ..compare import gpu_pass
 
             try:
+                budget.check(budget.Need("the error view against the reference", frame.size, budget.REFERENCE))
                 image, covered, _ = gpu_pass(renderer, frame)
             except LabError as exc:
                 self._store(key, PanelResult(None, str(exc)))
