@@ -435,6 +435,98 @@ def test_m_marks_the_lights_in_every_quadrant_of_the_comparison_view(launch, hea
     assert w.quit() == 0
 
 
+_HIDPI_SCRIPT = """
+import json, sys
+from pathlib import Path
+
+import glfw
+import numpy as np
+
+from shading_lab.paths import SHADER_DIR
+from shading_lab.window.app import View
+
+scene, out, w, h = Path(sys.argv[1]), Path(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+view = View(scene, size=(w, h), shader_dir=SHADER_DIR, out_dir=out, vsync=False)
+fb = (2 * w, 2 * h)
+view.screen = view.ctx.framebuffer([view.ctx.renderbuffer(fb, 4)], view.ctx.depth_renderbuffer(fb))
+view.framebuffer_size = lambda: fb
+view.window_size = lambda: (w, h)
+for _ in range(3):
+    view.draw()
+np.save(out / "frame.npy", view.read_screen(fb))
+facts = {"panel": view.gui.controls.rects["panel"], "hud": view.gui.hud_rect}
+view._shot_requested = True
+view.draw()
+view.gui.markers = True
+view.draw()
+point = next(m for m in view._markers if m.type == "point")
+facts["marker"] = point.at
+view._cursor = point.at
+view._on_button(view.window, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+view._on_cursor(view.window, point.at[0] + 30.0, point.at[1])
+view._on_button(view.window, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+facts["moved"] = list(view.session.edited.lights[1].position)
+(out / "facts.json").write_text(json.dumps(facts))
+view.close()
+"""
+
+
+@pytest.mark.window
+def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdisplay, tmp_path) -> None:
+    """A window whose framebuffer is twice its size (a 200 % content scale: Xvfb has none, so the window's
+    framebuffer is a 2x offscreen one and its sizes say so): the scene is the headless render at the framebuffer's
+    size outside the panel, the panel is drawn at 2x (its rectangle in window units, twice that in pixels), P saves
+    the framebuffer's pixels, the markers sit where the 2x projection puts the light, in window units, and a
+    marker dragged 30 window units moves the light's picture 30 window units (60 pixels)."""
+    import os
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    from shading_lab.frame import prepare
+    from test_window import _command
+
+    text = playground_text()
+    scene = write(tmp_path / "scene.toml", text)
+    out = tmp_path / "out"
+    out.mkdir()
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
+    done = subprocess.run([sys.executable, "-c", _HIDPI_SCRIPT, str(scene), str(out), *map(str, SIZE)], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    fb = (2 * SIZE[0], 2 * SIZE[1])
+    subprocess.run(_command() + ["render", str(scene), "--size", f"{fb[0]}x{fb[1]}", "-o", str(tmp_path / "e.png")],
+                   check=True, capture_output=True)
+    expected = np.asarray(Image.open(tmp_path / "e.png").convert("RGB")).astype(int)
+    frame = np.load(out / "frame.npy").astype(int)
+    facts = json.loads((out / "facts.json").read_text())
+    x1 = int(facts["panel"][2])
+    assert facts["panel"][:3] == [0.0, 0.0, 330.0] and facts["panel"][3] == SIZE[1]
+    hud = [int(v * 2) for v in facts["hud"]]
+    scene_part = np.ones(fb[::-1], bool)
+    scene_part[:, :2 * x1 + 2] = False
+    scene_part[hud[1] - 2:hud[3] + 2, hud[0] - 2:hud[2] + 2] = False
+    assert np.abs(frame - expected).max(axis=2)[scene_part].max() <= TOLERANCE
+    panel = np.abs(frame[:, :2 * x1 - 2] - expected[:, :2 * x1 - 2]).max(axis=2) > 8
+    assert panel.mean() > 0.5, "the panel does not cover twice its window rectangle"
+    assert panel[:, :x1].mean() > 0.5 and panel[:, x1:].mean() > 0.5, "the panel drawn at 1x, not 2x"
+    shots = sorted(out.glob("*.png"))
+    assert len(shots) == 1
+    shot = np.asarray(Image.open(shots[0]).convert("RGB")).astype(int)
+    assert shot.shape == (fb[1], fb[0], 3) and np.abs(shot - expected).max() <= TOLERANCE
+
+    loaded = load_scene(scene)
+    frame_2x = prepare(loaded, size=fb)
+
+    def window_units(p) -> np.ndarray:
+        clip = frame_2x.projection @ (frame_2x.view @ np.array([*p, 1.0]))
+        return np.array([(clip[0] / clip[3] + 1) / 2 * SIZE[0], (1 - clip[1] / clip[3]) / 2 * SIZE[1]])
+
+    assert np.allclose(facts["marker"], window_units(POINT), atol=1e-6)
+    assert np.allclose(window_units(facts["moved"]) - window_units(POINT), (30.0, 0.0), atol=0.01)
+
+
 @pytest.mark.window
 def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -> None:
     """With the panel open over the two left quadrants, their names sit at the panel's edge and nothing of the

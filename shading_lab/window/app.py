@@ -60,6 +60,9 @@ class View(LiveEditing, Saving):
         self.window = open_window(size or self.session.file_scene.render.size, "shading-lab", visible=visible)
         glfw.swap_interval(1 if vsync else 0)
         self.ctx = moderngl.create_context(require=330)
+        self.screen: moderngl.Framebuffer = self.ctx.screen
+        """Where frames are drawn: the window's default framebuffer (a test may put a larger offscreen one here,
+        with `framebuffer_size` and `window_size` to match, to be a HiDPI window)."""
         self.renderer = Renderer(ctx=self.ctx, shader_dir=shader_dir)
         self.overlay: Overlay | None = None
         self.error_layer = ErrorLayer(self.ctx, glfw.post_empty_event)
@@ -146,7 +149,13 @@ class View(LiveEditing, Saving):
         glfw.set_window_should_close(self.window, True)
 
     def framebuffer_size(self) -> tuple[int, int]:
+        """The framebuffer's size in pixels: what is drawn, projected and saved."""
         return glfw.get_framebuffer_size(self.window)
+
+    def window_size(self) -> tuple[int, int]:
+        """The window's size in its units (those of mouse positions), smaller than the framebuffer at a HiDPI
+        content scale."""
+        return glfw.get_window_size(self.window)
 
     # -- glfw callbacks -------------------------------------------------------------------------
 
@@ -212,7 +221,7 @@ class View(LiveEditing, Saving):
         elif button == glfw.MOUSE_BUTTON_LEFT:
             self.session.orbit(dx, dy)
         else:
-            self.session.pan(dx, dy, glfw.get_window_size(window)[1])
+            self.session.pan(dx, dy, self.window_size()[1])
         self._drag = (button, x, y)
         self._dirty = True
 
@@ -242,13 +251,13 @@ class View(LiveEditing, Saving):
         scene = self.session.shown(state)
         if state.error is not None:
             self.error_layer.draw(self.renderer, scene, state.error, panels(size, state.compare, state.mode),
-                                  self.ctx.screen, size)
+                                  self.screen, size)
             self.triangles = self.error_layer.triangles
             if self.gui is not None and self.error_layer.last_text != self._hud_figures:
                 self._dirty = True  # the HUD was built before this frame's figures: one more frame shows them
             return
         gamma = scene.render.gamma if self.overlay is not None else None
-        target = self.overlay.radiance_target(size) if gamma is not None else self.ctx.screen
+        target = self.overlay.radiance_target(size) if gamma is not None else self.screen
         if state.compare:
             target.use()
             target.viewport = (0, 0, *size)
@@ -260,11 +269,11 @@ class View(LiveEditing, Saving):
             if self.overlay is not None and (state.wireframe or state.normals):
                 self.overlay.draw(frame, target, viewport, state.wireframe, state.normals)
         if gamma is not None:
-            self.overlay.present_gamma(self.ctx.screen, gamma)
+            self.overlay.present_gamma(self.screen, gamma)
 
     def _gui_frame(self, size: tuple[int, int]) -> None:
         """This frame's panel, HUD, labels and markers; a control's change is drawn at once (the scene comes next)."""
-        window_size = glfw.get_window_size(self.window)
+        window_size = self.window_size()
         scale = framebuffer_scale(window_size, size)
         s = self.state
         labels = quadrant_labels(panels(size, True, s.mode), size[1], scale) if s.compare else None
@@ -303,9 +312,9 @@ class View(LiveEditing, Saving):
             elif self._good is not None:
                 self._draw_state(self._good, size)
             else:
-                self.ctx.screen.use()
-                self.ctx.screen.viewport = (0, 0, *size)
-                self.ctx.screen.clear(*self.session.file_scene.render.background, 1.0)
+                self.screen.use()
+                self.screen.viewport = (0, 0, *size)
+                self.screen.clear(*self.session.file_scene.render.background, 1.0)
         except LabError as exc:
             # A mesh file broken after the scene loaded (its cache was cleared to re-read it): the last
             # picture stays on screen, unswapped, until the file is fixed and the watcher reloads it.
@@ -316,7 +325,7 @@ class View(LiveEditing, Saving):
             self._shot_requested = False
             self._save_screenshot(size)
         if self.gui is not None:
-            self.gui.render(self.ctx.screen, size)
+            self.gui.render(self.screen, size)
             if self.gui.settling:
                 self._dirty = True
         glfw.swap_buffers(self.window)
@@ -324,7 +333,7 @@ class View(LiveEditing, Saving):
 
     def read_screen(self, size: tuple[int, int]) -> np.ndarray:
         """The back buffer as uint8 (H, W, 3), row 0 at the top: what the next swap shows."""
-        data = self.ctx.screen.read(viewport=(0, 0, *size), components=3, alignment=1)
+        data = self.screen.read(viewport=(0, 0, *size), components=3, alignment=1)
         return np.frombuffer(data, np.uint8).reshape(size[1], size[0], 3)[::-1]
 
     # -- title and loop -------------------------------------------------------------------------
