@@ -66,15 +66,20 @@ def test_camera_moves_and_resets(session: Session) -> None:
 
 
 def test_saved_scene_loads_back_to_what_is_shown(session: Session, tmp_path: Path) -> None:
+    session.add_light({"type": "point", "position": [1.0, 2.0, 3.0]})
     session.do("double_p")
     session.do("toggle_blinn")
     session.do("next_light")
     session.set_value("ambient.color", [0.2, 0.1, 0.0])
     saved = session.saved()
-    assert len(saved.lights) == len(session.edited.lights)
+    assert saved.lights == (session.edited.lights[0],), "L shows the first light alone: the file holds it only"
+    assert "light 1 of 2 was shown alone" in session.saved_note()
+    assert to_data(saved) == to_data(session.shown()), "the file would not draw the picture on screen"
     assert saved.render.specular == "blinn"
     assert saved.objects[0].material.shininess == 2 * session.edited.objects[0].material.shininess
     assert to_data(saved)["ambient"]["color"] == [0.2, 0.1, 0.0]
+    session.set_view(light=None)
+    assert session.saved().lights == session.edited.lights and session.saved_note() is None
 
 
 def test_reload_reapplies_edits_or_drops_them_with_a_message(session: Session) -> None:

@@ -20,14 +20,15 @@ class Saving:
 
     def save_scene(self) -> None:
         """Ctrl+S: the shown state as a new `NAME-edited-N.toml` beside the scene file."""
+        note = self.session.saved_note()
         text = scene_toml(self.saved_scene(), self.scene_path.parent,
-                          f"saved by shading-lab view from {self.scene_path.name}")
+                          f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else ""))
         try:
             path = save_scene_as(self.scene_path, text)
         except LabError as exc:
             self._report(exc, "the window open; the scene was not saved")
             return
-        say(f"shading-lab: view: saved {path}")
+        say(f"shading-lab: view: saved {path}" + (f" ({note})" if note else ""))
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
         """PNG text chunks: the shown scene at the frame's size (`render` of it gives the frame) and the view."""

@@ -47,9 +47,17 @@ class Session:
         return view_scene(self.edited, state or self.state, self.edited.camera)
 
     def saved(self) -> Scene:
-        """The scene a file should hold to draw what is shown (every light, p scaled, the toggles as settings)."""
-        shown = self.shown(replace(self.state, light=None))
-        return replace(shown, lights=self.edited.lights)
+        """The scene a file should hold to draw what is shown (p scaled, the toggles as settings): with a light
+        shown alone (L) that light only, so the file draws the picture on screen (`saved_note` says so)."""
+        return self.shown()
+
+    def saved_note(self) -> str | None:
+        """What a saved file leaves out of the session's scene, in words; None when it holds every light."""
+        s = self.state
+        if s.light is None or s.light_count <= 1:
+            return None
+        return (f"light {s.light + 1} of {s.light_count} was shown alone (L), so the file holds that light only, "
+                "as the picture does; press L until all lights are shown to save every light")
 
     # -- the key table --------------------------------------------------------------------------
 
