@@ -195,10 +195,11 @@ class LiveErrorView:
         write_fresh(self._block, pack_error_view(scale, frame.scene.render.gamma, TILE))
         self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
         self.mode_texture.use(SAMPLER_UNITS["mode_image"])
-        self.mode_depth.use(SAMPLER_UNITS["mode_depth"])
         self._scale.use(SAMPLER_UNITS["colour_scale"])
         if target == "truth":
             self._start_map(frame.size, region, overlapping(rectangles), polygons)
+            # Bound only now: the cover pass above tests against this depth as its framebuffer's attachment.
+            self.mode_depth.use(SAMPLER_UNITS["mode_depth"])
             self.exact.draw(probe, self.map_fbo, clear=False, error_map=True, rectangles=rectangles, polygons=polygons)
         else:
             self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)

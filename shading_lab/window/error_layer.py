@@ -30,10 +30,10 @@ from ..frame import Frame, prepare
 from ..gpu.blocks import pack_block, write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..image import font_of
-from .glyphs import draw_text, text_width
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..shader_source import StageSource, compose
+from .glyphs import draw_text, text_width
 
 LEGEND_HEIGHT = 30
 """Rows at the bottom of each panel taken by the legend (numbers above the colour bar)."""
@@ -316,13 +316,13 @@ class ErrorLayer:
             legend = legend_rectangle(viewport)
             if map_texture is not None:
                 self._blit(screen, map_texture, viewport, shader_dir, part)
-            if callable(text):
-                text = text()
             elif message is not None and viewport[3] > legend[3]:
                 area = (viewport[0], viewport[1] + legend[3], viewport[2], viewport[3] - legend[3])
                 texture = self._upload(("message", index), area[2:], message,
                                        lambda: message_image(area[2], area[3], message))
                 self._blit(screen, texture, area, shader_dir)
+            if callable(text):
+                text = text()
             texture = self._upload(("legend", index), legend[2:], (text, scale),
                                    lambda: legend_image(legend[2], legend[3], text, scale))
             self._blit(screen, texture, legend, shader_dir)
@@ -355,6 +355,7 @@ class ErrorLayer:
                 return None, f"{label}: {NO_MAP}", str(exc), None
         live = self._live_view(renderer)
         live.draw(frame, target, scale)
+
         def line() -> str:
             f = live.figures()
             return figures_line(label, f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
