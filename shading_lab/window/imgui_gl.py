@@ -7,14 +7,14 @@ framebuffer, so tests can draw the panel offscreen. The shaders are the shipped 
 `--shaders` folder: the panel is the lab's own interface, and a broken edit must not take the controls away.
 
 On llvmpipe the panel's cost is its area (some 400 000 blended, textured pixels at 1280 × 720), not its few
-draws, so `render(..., cached=True)` (the window's way) keeps the windows' lists drawn in a layer texture and
-draws them again only when their bytes change: a frame in which the panel did not change costs one
-texel copy of its rectangle. The lists are drawn into a renderbuffer and copied into the texture the frames
-sample: on llvmpipe, sampling a texture that is attached to a framebuffer waits until every queued draw is done
-(the scene under the panel included), which cost a 640 × 480 window about 3 ms a frame. The layer holds premultiplied colour (the lists blended onto transparent black with
-the usual ImGui blend), which composited with (ONE, ONE_MINUS_SRC_ALPHA) gives what drawing them over the scene
-gives, to the rounding of 8 bits. The foreground list (HUD, labels, markers: small, and changing as the view
-moves) is drawn straight over the scene every frame.
+draws, so `render(..., cached=True)` (the window's way) keeps the windows' lists drawn in a layer and draws them
+again only when their bytes change: a frame in which the panel did not change costs one texel copy of its
+rectangle. The lists are drawn into a renderbuffer and copied into the texture the frames sample: on llvmpipe,
+sampling a texture that is attached to a framebuffer waits until every queued draw is done (the scene under the
+panel included), which cost a 640 × 480 window 3 to 6 ms a frame. The layer holds premultiplied colour (the lists
+blended onto transparent black with the usual ImGui blend), which composited with (ONE, ONE_MINUS_SRC_ALPHA)
+gives what drawing them over the scene gives, to the rounding of 8 bits. The foreground list (HUD, labels,
+markers: small, and changing as the view moves) is drawn straight over the scene every frame.
 """
 
 from __future__ import annotations
