@@ -23,11 +23,12 @@ same way, in the same run. Each repeat times N frames back to back ending in glF
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import sys
 import time
 from pathlib import Path
+
+from common import frame_rates, load_text, window
 
 ROOT = Path(__file__).resolve().parent.parent
 TARGET_FPS = 30.0
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
 
         for run in (error_view, plain):
             run()
-        load_before = os.getloadavg()
+        load_before = load_text()
         rounds: dict[str, list[float]] = {"error view": [], "phong": []}
         ratios: list[float] = []
         for _ in range(args.repeats):
@@ -102,8 +103,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {name:<11} {ms:7.2f} ms ({1e3 / ms:5.1f} fps; repeats {lo:.2f} to {hi:.2f} ms)")
     print(f"  ratio error view / phong: {statistics.median(ratios):.2f} (median of the repeats' ratios; "
           f"{min(ratios):.2f} to {max(ratios):.2f})")
-    print(f"  load average {' '.join(f'{x:.2f}' for x in load_before)} before, "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} after, on {os.cpu_count()} CPUs")
+    print(f"  load average {load_before} before, {load_text()} after")
     fps = 1e3 / median["error view"]
     print(f"  target ≥ {TARGET_FPS:g} fps: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
     return 0
@@ -112,69 +112,37 @@ def main(argv: list[str] | None = None) -> int:
 def window_main(args: argparse.Namespace) -> int:
     """The `--window` rows: frames per second of the window's error view and of plain Phong, orbiting."""
     import dataclasses
-    import tempfile
 
     from shading_lab.commands.common import parse_size
-    from shading_lab.window.xvfb import start_xvfb, stop_xvfb
 
     size = parse_size(args.size)
-    xvfb, os.environ["DISPLAY"] = start_xvfb(size)
-    os.environ.pop("WAYLAND_DISPLAY", None)
     rows: list[tuple[str, list[float]]] = []
-    try:
-        from shading_lab.paths import SHADER_DIR
-        from shading_lab.window.app import View
-
-        with tempfile.TemporaryDirectory() as tmp:
-            view = View(SCENE, size=size, shader_dir=SHADER_DIR, out_dir=Path(tmp), vsync=False)
-            gui = view.gui
-            try:
-                load_before = os.getloadavg()
-                for label, mode, error in ((f"error view, {args.mode}", args.mode, "truth"),
-                                           ("phong, no error view", "phong", None)):
-                    for shown, with_gui in (("panel hidden", None), ("panel shown", gui)):
-                        if shown == "panel shown" and gui is None:
-                            continue
-                        view.gui = with_gui
-                        view.session.set_view(mode=args.mode if error else mode, compare=False)
-                        view.session.state = dataclasses.replace(view.session.state, error=error)
-                        rows.append((f"{label} ({shown})", _window_rates(view, args.frames, args.repeats)))
-                text = " | ".join(view.error_layer.last_text)
-                info = view.ctx.info
-            finally:
-                view.gui = gui
-                view.close()
-    finally:
-        stop_xvfb(xvfb)
+    with window(SCENE, size) as view:
+        gui = view.gui
+        load_before = load_text()
+        for label, mode, error in ((f"error view, {args.mode}", args.mode, "truth"),
+                                   ("phong, no error view", "phong", None)):
+            for shown, with_gui in (("panel hidden", None), ("panel shown", gui)):
+                if shown == "panel shown" and gui is None:
+                    continue
+                view.gui = with_gui
+                view.session.set_view(mode=mode, compare=False)
+                view.session.state = dataclasses.replace(view.session.state, error=error)
+                rates = frame_rates(view, args.frames, args.repeats, before=lambda: view.session.orbit(1, 0))
+                rows.append((f"{label} ({shown})", rates))
+        text = " | ".join(view.error_layer.last_text)
+        info = view.ctx.info
     print(f"the window: scene {SCENE.name}, {size[0]}x{size[1]}, vsync off, orbiting 1 px a frame, on "
           f"{info['GL_RENDERER']} ({info['GL_VERSION']})")
     print(f"  median of {args.repeats} repeats of {args.frames} frames each; last map: {text}")
     for label, rates in rows:
         med = statistics.median(rates)
         print(f"  {label:<36} {med:6.1f} fps ({1e3 / med:6.2f} ms; repeats {min(rates):.1f} to {max(rates):.1f} fps)")
-    print(f"  load average {' '.join(f'{x:.2f}' for x in load_before)} before, "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} after, on {os.cpu_count()} CPUs")
+    print(f"  load average {load_before} before, {load_text()} after")
     for label, rates in rows[:2]:
         fps = statistics.median(rates)
         print(f"  target ≥ {TARGET_FPS:g} fps, {label}: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
     return 0
-
-
-def _window_rates(view, frames: int, repeats: int) -> list[float]:
-    """Frames per second of each repeat; the first frames (programs, the exact surface's programs) are not timed."""
-    for _ in range(10):
-        view.session.orbit(1, 0)
-        view.draw()
-    view.ctx.finish()
-    rates = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(frames):
-            view.session.orbit(1, 0)
-            view.draw()
-        view.ctx.finish()
-        rates.append(frames / (time.perf_counter() - start))
-    return rates
 
 
 if __name__ == "__main__":

@@ -24,6 +24,8 @@ from pathlib import Path
 
 from jupyter_client.manager import start_new_kernel
 
+from common import load_text
+
 ROOT = Path(__file__).resolve().parents[1]
 BUDGET_MS = 100.0
 
@@ -73,10 +75,6 @@ print(__import__("json").dumps(_rows))
 """
 
 
-def load() -> str:
-    return " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "?"
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", default="640x480")
@@ -87,7 +85,7 @@ def main() -> int:
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.lower().split("x"))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (str(ROOT), os.environ.get("PYTHONPATH"))))}
-    load_before = load()
+    load_before = load_text()
     manager, client = start_new_kernel(kernel_name="python3", env=env)
     arrivals: dict[int, float] = {}
     printed: list[str] = []
@@ -128,10 +126,10 @@ def main() -> int:
         print(f"  {label:<36} median {median:6.1f} ms   (min {lo:6.1f}, max {hi:6.1f})")
     total = ms("total")[0]
     print(f"  budget {BUDGET_MS:.0f} ms: {'met' if total <= BUDGET_MS else 'NOT met'}")
-    print(f"  load average (1, 5, 15 min): before {load_before}, after {load()}; {os.cpu_count()} CPUs")
+    print(f"  load average (1, 5, 15 min): before {load_before}, after {load_text()}")
     if args.json:
         args.json.write_text(json.dumps({"size": size, "mode": args.mode, "rows": rows,
-                                         "load": [load_before, load()]}, indent=1))
+                                         "load": [load_before, load_text()]}, indent=1))
     return 0 if total <= BUDGET_MS else 1
 
 

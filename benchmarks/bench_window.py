@@ -23,32 +23,21 @@ import json
 import os
 import statistics
 import sys
-import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
 
-from shading_lab.window.xvfb import start_xvfb, stop_xvfb
+from common import frame_rates, load_text, window
 
 
 def measure(view, mode: str, compare: bool, frames: int, repeats: int, gui=None, cached: bool = True) -> list[float]:
-    """Frames per second of each repeat, after a warm-up that compiles the programs; `gui` None: no ImGui layer;
-    `cached` False: the panel drawn afresh every frame."""
+    """Frames per second of each repeat (`common.frame_rates`); `gui` None: no ImGui layer; `cached` False: the
+    panel drawn afresh every frame."""
     view.gui = gui
     if gui is not None:
         gui.cache_layer = cached
     view.session.set_view(mode=mode, compare=compare)
-    for _ in range(10):
-        view.draw()
-    view.ctx.finish()
-    rates = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(frames):
-            view.draw()
-        view.ctx.finish()
-        rates.append(frames / (time.perf_counter() - start))
-    return rates
+    return frame_rates(view, frames, repeats)
 
 
 def program_builds_while_dragging_p(view, gui) -> int:
@@ -96,50 +85,33 @@ def main() -> int:
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.lower().split("x"))
 
-    xvfb = None
-    if args.display:
-        os.environ["DISPLAY"] = args.display
-    else:
-        xvfb, os.environ["DISPLAY"] = start_xvfb(size)
-    os.environ.pop("WAYLAND_DISPLAY", None)
-    try:
-        from shading_lab.paths import SCENE_DIR, SHADER_DIR
-        from shading_lab.scene import MODES
-        from shading_lab.window.app import View
+    from shading_lab.paths import SCENE_DIR
+    from shading_lab.scene import MODES
 
-        with tempfile.TemporaryDirectory() as tmp:
-            scene = args.scene or SCENE_DIR / "teapot.toml"
-            view = View(scene, size=size, shader_dir=SHADER_DIR, out_dir=Path(tmp), vsync=False)
-            gui = view.gui
-            if gui is None:
-                parser.error("the panel rows need imgui-bundle (pip install 'shading-lab[panel]')")
-            try:
-                view.draw()
-                info = view.ctx.info
-                rows = [(m, measure(view, m, False, args.frames, args.repeats)) for m in MODES]
-                rows.append(("compare (2x2)", measure(view, "phong", True, args.frames, args.repeats)))
-                for label, with_gui, cached in (("phong, no panel", None, True), ("phong + panel", gui, True),
-                                                ("phong + panel redrawn", gui, False)):
-                    rows.append((label, measure(view, "phong", False, args.frames, args.repeats, with_gui, cached)))
-                builds = program_builds_while_dragging_p(view, gui)
-                alone = panel_alone_ms(view, gui, args.frames * args.repeats)
-                alone_redrawn = panel_alone_ms(view, gui, args.frames * args.repeats, cached=False)
-                gui.cache_layer = True
-                triangles = view.triangles
-                view.session.edited = replace(view.session.edited, objects=())
-                rows.append(("no objects", measure(view, "phong", False, args.frames, args.repeats)))
-            finally:
-                view.gui = gui
-                view.close()
-    finally:
-        if xvfb is not None:
-            stop_xvfb(xvfb)
+    scene = args.scene or SCENE_DIR / "teapot.toml"
+    with window(scene, size, args.display) as view:
+        gui = view.gui
+        if gui is None:
+            parser.error("the panel rows need imgui-bundle (pip install 'shading-lab[panel]')")
+        view.draw()
+        info = view.ctx.info
+        rows = [(m, measure(view, m, False, args.frames, args.repeats)) for m in MODES]
+        rows.append(("compare (2x2)", measure(view, "phong", True, args.frames, args.repeats)))
+        for label, with_gui, cached in (("phong, no panel", None, True), ("phong + panel", gui, True),
+                                        ("phong + panel redrawn", gui, False)):
+            rows.append((label, measure(view, "phong", False, args.frames, args.repeats, with_gui, cached)))
+        builds = program_builds_while_dragging_p(view, gui)
+        alone = panel_alone_ms(view, gui, args.frames * args.repeats)
+        alone_redrawn = panel_alone_ms(view, gui, args.frames * args.repeats, cached=False)
+        gui.cache_layer = True
+        triangles = view.triangles
+        view.session.edited = replace(view.session.edited, objects=())
+        rows.append(("no objects", measure(view, "phong", False, args.frames, args.repeats)))
 
     print(f"{scene.name}: window {size[0]}x{size[1]}, {triangles} triangles, vsync off, "
           f"{info['GL_RENDERER']} ({info['GL_VERSION']})")
     load = os.getloadavg()[0]
-    print(f"median of {args.repeats} repeats of {args.frames} frames each; "
-          f"load average {load:.2f} on {os.cpu_count()} cores")
+    print(f"median of {args.repeats} repeats of {args.frames} frames each; load average {load_text()}")
     print(f"{'mode':<22} {'fps':>8} {'ms/frame':>9}   range (fps)")
     for mode, rates in rows:
         med = statistics.median(rates)
