@@ -153,12 +153,17 @@ def _numbered(lines: list[Line]) -> str:
     return "\n".join(out) + "\n"
 
 
+def stage_sources(files: dict[str, str], shader_dir: Path = SHADER_DIR,
+                  defines: dict[str, int | bool] | None = None) -> dict[str, StageSource]:
+    """The exact GLSL of each stage ({stage: file name in `shader_dir`}), composed with `defines` (none: a program
+    of the lab's own that no scene feature shapes)."""
+    out = {}
+    for stage, name in files.items():
+        text, used = compose(shader_dir / name, defines or {}, (shader_dir,))
+        out[stage] = StageSource(stage, text, used)
+    return out
+
+
 def program_sources(mode: str, features: Features, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:
     """The exact GLSL of each stage of a mode's program (its registry entry's files) for these features."""
-    stages = mode_entry(mode).stages
-    defines = mode_features(mode, features).defines()
-    out = {}
-    for stage, name in stages.items():
-        text, files = compose(shader_dir / name, defines, (shader_dir,))
-        out[stage] = StageSource(stage, text, files)
-    return out
+    return stage_sources(dict(mode_entry(mode).stages), shader_dir, mode_features(mode, features).defines())

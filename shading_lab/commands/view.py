@@ -20,13 +20,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import budget
     from ..window.app import View
 
-    loader = scene_loader(args)
-    budget.check(budget.Need("view", args.size or loader(args.scene).render.size, budget.WINDOW))
     view = View(args.scene, mode=args.mode, specular=args.specular, size=args.size, shader_dir=shader_dir(args),
-                loader=loader, panel=args.panel)
+                loader=scene_loader(args), panel=args.panel)
     try:
         return view.run()
     finally:

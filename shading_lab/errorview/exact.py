@@ -26,7 +26,7 @@ from ..frame import DrawItem, Frame
 from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
 from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
 from ..paths import SHADER_DIR
-from ..shader_source import StageSource, compose, mode_features
+from ..shader_source import StageSource, mode_features, stage_sources
 from ..truth import SURFACES, check_supported
 from .pixel import bind_error_pixel
 
@@ -60,19 +60,19 @@ def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DI
     extra = "".join([f"#define SURFACE_KIND {SURFACE_KINDS[surface]}\n", "#define ERROR_MAP\n" * error_map,
                      "#define WRITE_DEPTH\n" * write_depth])
     out = {}
-    for stage, name in STAGES.items():
-        text, files = compose(shader_dir / name, defines, (shader_dir,))
-        version, rest = text.split("\n", 1)
-        text = f"{version}\n{extra}{rest}"
-        out[stage] = StageSource(stage, text, files)
+    for stage, source in stage_sources(dict(STAGES), shader_dir, defines).items():
+        version, rest = source.text.split("\n", 1)
+        out[stage] = StageSource(stage, f"{version}\n{extra}{rest}", source.files)
     return out
 
 
-def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int],
+                     sphere: tuple[np.ndarray, float] | None = None) -> tuple[int, int, int, int]:
     """A pixel rectangle (x, y, w, h) inside `viewport` that holds every pixel the object's exact surface can cover:
     the projection of an eye-space box around its bounding sphere (the whole viewport when that reaches the near
-    plane). The object's polygon is scissored to it, and the live view's passes keep to the union of them."""
-    centre, reach = bounding_sphere(item)
+    plane). The object's polygon is scissored to it, and the live view's passes keep to the union of them.
+    `sphere`: the object's `bounding_sphere`, where the caller has it."""
+    centre, reach = sphere or bounding_sphere(item)
     if centre[2] + reach >= -frame.scene.camera.near:
         return viewport
     corners = np.array([[centre[0] + sx * reach, centre[1] + sy * reach, centre[2] + sz * reach, 1.0]
@@ -90,20 +90,21 @@ def bounding_sphere(item: DrawItem) -> tuple[np.ndarray, float]:
     """Eye-space centre and radius of a sphere holding the object's exact surface and its mesh (whose vertices
     lie on the surface), with `BOUND_MARGIN` of slack."""
     shape = surface_shape(item)
-    kind = {v: k for k, v in SURFACE_KINDS.items()}[int(shape[0])]
+    kind = SURFACES[item.obj.primitive]
     radius = {"sphere": shape[1], "torus": shape[1] + shape[2], "plane": float(np.hypot(shape[1], shape[2])) / 2.0,
               "box": shape[1] * np.sqrt(3.0)}[kind]
     reach = radius * float(np.linalg.norm(item.modelview[:3, :3], 2)) * (1.0 + BOUND_MARGIN)
     return item.modelview[:3, 3], reach
 
 
-def proxy_polygon(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> np.ndarray:
+def proxy_polygon(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int],
+                  sphere: tuple[np.ndarray, float] | None = None) -> np.ndarray:
     """float32 (N, 2): the corners, in normalized device coordinates of `viewport`, of a convex polygon (a fan)
     holding every pixel the object's surface can cover: `PROXY_SIDES` sides tangent to the circle along which the
     eye's cone touches the bounding sphere (a polygon tangent to that circle projects to one tangent to the
     sphere's outline on screen), corners pushed out by `PROXY_PIXELS`; the full-screen triangle when the sphere
     or the polygon reaches the near plane."""
-    centre, reach = bounding_sphere(item)
+    centre, reach = sphere or bounding_sphere(item)
     near = frame.scene.camera.near
     if centre[2] + reach >= -near:
         return FULL_SCREEN
@@ -127,9 +128,23 @@ def proxy_polygon(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, i
     return (ndc + outward * PROXY_PIXELS * per_pixel).astype(np.float32)
 
 
-def screen_rectangles(frame: Frame, viewport: tuple[int, int, int, int]) -> list[tuple[int, int, int, int]]:
-    """`screen_rectangle` of every object of the frame, in order."""
-    return [screen_rectangle(frame, item, viewport) for item in frame.items]
+@dataclasses.dataclass(frozen=True)
+class Proxies:
+    """Where the frame's exact surfaces can reach in a viewport: each object's `screen_rectangle` and
+    `proxy_polygon`, and whether two rectangles share a pixel (only then may objects hide one another, so depth
+    is cleared, written and tested). One value for every pass of a frame, so they cannot disagree."""
+
+    rectangles: list[tuple[int, int, int, int]]
+    polygons: list[np.ndarray]
+    overlap: bool
+
+
+def frame_proxies(frame: Frame, viewport: tuple[int, int, int, int]) -> Proxies:
+    """The `Proxies` of `frame` in `viewport`, with one bounding sphere per object."""
+    spheres = [bounding_sphere(item) for item in frame.items]
+    rectangles = [screen_rectangle(frame, item, viewport, sphere) for item, sphere in zip(frame.items, spheres)]
+    polygons = [proxy_polygon(frame, item, viewport, sphere) for item, sphere in zip(frame.items, spheres)]
+    return Proxies(rectangles, polygons, overlapping(rectangles))
 
 
 def overlapping(rectangles: list[tuple[int, int, int, int]]) -> bool:
@@ -211,15 +226,13 @@ class ExactSurfaces:
         buf.bind_to_uniform_block(binding)
 
     def draw(self, frame: Frame, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
-             clear: bool = True, error_map: bool = False, rectangles: list | None = None,
-             polygons: list[np.ndarray] | None = None) -> None:
+             clear: bool = True, error_map: bool = False, proxies: Proxies | None = None) -> None:
         """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
 
         With `error_map`, `fbo` is the live view's map (heatmap, figures, depth) and the caller has bound the
         ErrorView block and the mode's image: each pixel the exact surfaces cover is measured in place against
         the mode (the nearest surface wins, as in the image).
-        `rectangles` and `polygons` (`screen_rectangles`, `proxy_polygon` of each object) may be passed by a
-        caller that has them for this frame and viewport already.
+        `proxies` (`frame_proxies` of this frame and viewport) may be passed by a caller that has them already.
         Refuses (LabError naming the object) a frame with an object that has no exact surface."""
         self.renderer.make_current()
         check_supported(frame.scene)
@@ -230,10 +243,8 @@ class ExactSurfaces:
             fbo.scissor = viewport
             fbo.clear(*frame.scene.render.background, 1.0, depth=1.0)
             fbo.scissor = None
-        rectangles = rectangles if rectangles is not None else screen_rectangles(frame, viewport)
-        if polygons is None:
-            polygons = [proxy_polygon(frame, item, viewport) for item in frame.items]
-        write_depth = overlapping(rectangles)
+        proxies = proxies or frame_proxies(frame, viewport)
+        write_depth = proxies.overlap
         self.ctx.disable(moderngl.CULL_FACE)
         if write_depth:
             self.ctx.enable(moderngl.DEPTH_TEST)
@@ -243,7 +254,7 @@ class ExactSurfaces:
         features = mode_features(frame.mode, frame.features)
         self._write("Camera", pack_camera(frame.projection), CAMERA_BINDING)
         self._write("Lights", pack_lights(frame), LIGHTS_BINDING)
-        for item, rectangle, polygon in zip(frame.items, rectangles, polygons):
+        for item, rectangle, polygon in zip(frame.items, proxies.rectangles, proxies.polygons):
             _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)
             self._write("Object", pack_object(item), OBJECT_BINDING)
             self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)

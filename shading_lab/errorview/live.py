@@ -30,9 +30,9 @@ from ..frame import Frame
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
-from ..shader_source import StageSource, compose
+from ..shader_source import stage_sources
 from . import DEFAULT_SCALE
-from .exact import PROXY_SIDES, ExactSurfaces, overlapping, proxy_polygon, screen_rectangles
+from .exact import PROXY_SIDES, ExactSurfaces, frame_proxies
 from .heatmap import COLOR_BACKGROUND, colour_scale
 from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
@@ -56,11 +56,7 @@ class LiveFigures:
 
 def _program(ctx: moderngl.Context, fragment: str, shader_dir: Path,
              vertex: str = "fullscreen.vert") -> moderngl.Program:
-    sources = {}
-    for stage, name in (("vertex", vertex), ("fragment", fragment)):
-        text, files = compose(shader_dir / name, {}, (shader_dir,))
-        sources[stage] = StageSource(stage, text, files)
-    program = compile_program(ctx, sources)
+    program = compile_program(ctx, stage_sources({"vertex": vertex, "fragment": fragment}, shader_dir))
     bind_error_pixel(program)
     return program
 
@@ -176,9 +172,8 @@ class LiveErrorView:
         self._targets(frame.size)
         probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
         if target == "truth":
-            rectangles = screen_rectangles(frame, (0, 0, *frame.size))
-            region = self._region(rectangles, frame.size)
-            polygons = [proxy_polygon(frame, item, (0, 0, *frame.size)) for item in frame.items]
+            proxies = frame_proxies(frame, (0, 0, *frame.size))
+            region = self._region(proxies.rectangles, frame.size)
             # Outside the region the mode covers nothing and no pass reads it; inside, its depth says where it
             # covers (exact.frag's mode_covers), so only the depth is cleared.
             self.mode_fbo.use()
@@ -197,10 +192,11 @@ class LiveErrorView:
         self.mode_texture.use(SAMPLER_UNITS["mode_image"])
         self._scale.use(SAMPLER_UNITS["colour_scale"])
         if target == "truth":
-            self._start_map(frame.size, region, overlapping(rectangles), polygons)
-            # Bound only now: the cover pass above tests against this depth as its framebuffer's attachment.
+            self._start_map(frame.size, region, proxies.overlap, proxies.polygons)
+            # Only the ray cast samples this depth; the passes that draw into it or test against it (the mode, the
+            # cover pass) sample nothing on its unit, so it is never read and written by one draw.
             self.mode_depth.use(SAMPLER_UNITS["mode_depth"])
-            self.exact.draw(probe, self.map_fbo, clear=False, error_map=True, rectangles=rectangles, polygons=polygons)
+            self.exact.draw(probe, self.map_fbo, clear=False, error_map=True, proxies=proxies)
         else:
             self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)
             self.target_texture.use(SAMPLER_UNITS["target_image"])

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import LabError, ShaderError
 from ..frame import prepare
+from .. import budget
 from ..gpu.renderer import Renderer
 from ..scene import Scene, load_scene
 from .glfw_window import glfw, open_window, say
@@ -57,7 +58,9 @@ class View(LiveEditing, Saving):
         self.size_override = size
         self.session = Session(self.load(self.scene_path), mode=mode, specular=specular)
         prepare(self.session.shown(), size=(1, 1))
-        self.window = open_window(size or self.session.file_scene.render.size, "shading-lab", visible=visible)
+        window_size = size or self.session.file_scene.render.size
+        budget.check(budget.Need("view", window_size, budget.WINDOW))
+        self.window = open_window(window_size, "shading-lab", visible=visible)
         glfw.swap_interval(1 if vsync else 0)
         self.ctx = moderngl.create_context(require=330)
         self.screen: moderngl.Framebuffer = self.ctx.screen
@@ -79,7 +82,7 @@ class View(LiveEditing, Saving):
         self._drag: tuple[int, float, float] | None = None
         self._cursor: tuple[float, float] = glfw.get_cursor_pos(self.window)
         self.triangles = 0
-        self._hud_figures: list[str] = []
+        self._hud_inputs: tuple = ()
         self._fallback = False
         self._refused = ""
         self._markers: list[Marker] = []
@@ -253,8 +256,6 @@ class View(LiveEditing, Saving):
             self.error_layer.draw(self.renderer, scene, state.error, panels(size, state.compare, state.mode),
                                   self.screen, size)
             self.triangles = self.error_layer.triangles
-            if self.gui is not None and self.error_layer.last_text != self._hud_figures:
-                self._dirty = True  # the HUD was built before this frame's figures: one more frame shows them
             return
         gamma = scene.render.gamma if self.overlay is not None else None
         target = self.overlay.radiance_target(size) if gamma is not None else self.screen
@@ -271,6 +272,10 @@ class View(LiveEditing, Saving):
         if gamma is not None:
             self.overlay.present_gamma(self.screen, gamma)
 
+    def _drawn_figures(self) -> tuple[int, list[str]]:
+        """What the HUD shows of the last drawn frame: its triangles and (in the error view) its figures."""
+        return self.triangles, list(self.error_layer.last_text) if self.state.error is not None else []
+
     def _gui_frame(self, size: tuple[int, int]) -> None:
         """This frame's panel, HUD, labels and markers; a control's change is drawn at once (the scene comes next)."""
         window_size = self.window_size()
@@ -285,8 +290,8 @@ class View(LiveEditing, Saving):
             markers, self._marker_height = panel_markers(scene, viewports, size[1], scale)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
-        self._hud_figures = list(self.error_layer.last_text) if s.error is not None else []
-        figures = [part for line in self._hud_figures for part in line.split("  ")]  # wrapped between numbers
+        self._hud_inputs = self._drawn_figures()
+        figures = [part for line in self._hud_inputs[1] for part in line.split("  ")]  # wrapped between numbers
         lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
         if self.gui.frame(self.session, window_size, size, hud + figures, labels, markers, lift):
             self._dirty = True
@@ -326,7 +331,9 @@ class View(LiveEditing, Saving):
             self._save_screenshot(size)
         if self.gui is not None:
             self.gui.render(self.screen, size)
-            if self.gui.settling:
+            # The HUD was built before this frame was drawn: if its triangles or figures changed, one more
+            # frame shows them (a view that stops shows its own numbers).
+            if self.gui.settling or self._drawn_figures() != self._hud_inputs:
                 self._dirty = True
         glfw.swap_buffers(self.window)
         self._frame_times.append(time.perf_counter() - start)

@@ -32,8 +32,9 @@ from ..gpu.renderer import Renderer, compile_program
 from ..image import font_of
 from ..paths import SHADER_DIR
 from ..scene import Scene
-from ..shader_source import StageSource, compose
+from ..shader_source import stage_sources
 from .glyphs import draw_text, text_width
+from .panels import Viewport
 
 LEGEND_HEIGHT = 30
 """Rows at the bottom of each panel taken by the legend (numbers above the colour bar)."""
@@ -43,11 +44,11 @@ BAR_HEIGHT = 7
 COMPUTING = "computing…"
 NO_MAP = "no map (the message above)"
 PLACEMENT = (("origin", "vec4"),)
-PLACEMENT_BINDING = 5
+PLACEMENT_BINDING = 6
+"""Uniform block binding of the Placement block (0-2 the lab's programs, 3-4 the error view, 5 the panel)."""
 KEPT_REFERENCE_MAPS = 8
 """Reference maps kept (the least recently shown go first), so a view already computed shows at once."""
 
-Viewport = tuple[int, int, int, int]
 
 
 def legend_rectangle(viewport: Viewport) -> Viewport:
@@ -180,11 +181,8 @@ class ErrorLayer:
     def _blit_program(self, shader_dir: Path) -> tuple[moderngl.Program, moderngl.VertexArray]:
         entry = self._programs.get(shader_dir)
         if entry is None:
-            sources = {}
-            for stage, name in (("vertex", "fullscreen.vert"), ("fragment", "panel_image.frag")):
-                text, files = compose(shader_dir / name, {}, (shader_dir,))
-                sources[stage] = StageSource(stage, text, files)
-            program = compile_program(self.ctx, sources)
+            files = {"vertex": "fullscreen.vert", "fragment": "panel_image.frag"}
+            program = compile_program(self.ctx, stage_sources(files, shader_dir))
             program["Placement"].binding = PLACEMENT_BINDING
             program["image"].value = 0
             entry = self._programs[shader_dir] = (program, self.ctx.vertex_array(program, []))
@@ -300,9 +298,10 @@ class ErrorLayer:
     # -- drawing -------------------------------------------------------------------------------
 
     def draw(self, renderer: Renderer, scene: Scene, target: str, panels: list[tuple[str, Viewport]],
-             screen: moderngl.Framebuffer, size: tuple[int, int], labels: dict[str, str] | None = None,
-             scale: float = DEFAULT_SCALE) -> None:
-        """Each panel's error map of `scene` in its mode against `target`, with its legend, into `screen`."""
+             screen: moderngl.Framebuffer, size: tuple[int, int]) -> None:
+        """Each panel's error map of `scene` in its mode against `target`, with its legend (the colour bar from 0
+        to `DEFAULT_SCALE` levels), into `screen`."""
+        scale = DEFAULT_SCALE
         shader_dir = self._shader_dir(renderer)
         screen.use()
         screen.viewport = (0, 0, *size)
@@ -311,7 +310,7 @@ class ErrorLayer:
         for index, (mode, viewport) in enumerate(panels):
             frame = prepare(scene, mode=mode, size=viewport[2:])
             self.triangles = sum(item.mesh.triangle_count for item in frame.items)
-            label = f"{(labels or {}).get(mode, mode)} vs {target}"
+            label = f"{mode} vs {target}"
             map_texture, text, message, part = self._panel(renderer, frame, target, scale, label, index)
             legend = legend_rectangle(viewport)
             if map_texture is not None:

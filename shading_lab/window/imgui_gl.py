@@ -26,7 +26,7 @@ import moderngl
 import numpy as np
 
 from ..paths import SHADER_DIR
-from ..shader_source import StageSource, compose
+from ..shader_source import stage_sources
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import compile_program
 
@@ -61,11 +61,7 @@ def box_triangles(box: Box, fb_size: tuple[int, int]) -> np.ndarray:
 
 
 def _shipped_program(ctx: moderngl.Context, vertex: str, fragment: str) -> moderngl.Program:
-    sources = {}
-    for stage, name in (("vertex", vertex), ("fragment", fragment)):
-        text, used = compose(SHADER_DIR / name, {}, (SHADER_DIR,))
-        sources[stage] = StageSource(stage, text, used)
-    return compile_program(ctx, sources)
+    return compile_program(ctx, stage_sources({"vertex": vertex, "fragment": fragment}, SHADER_DIR))
 
 
 class ImguiRenderer:

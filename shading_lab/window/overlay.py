@@ -19,7 +19,7 @@ from ..modes import mode as mode_entry
 from ..gpu.blocks import pack_camera, pack_object, write_fresh
 from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
 from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
-from ..shader_source import StageSource, compose
+from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {
     "wire": {"vertex": "overlay.vert", "geometry": "overlay_wire.geom", "fragment": "overlay.frag"},
@@ -32,14 +32,6 @@ NORMAL_COLOR = (1.0, 0.75, 0.1)
 NORMAL_LENGTH = 0.06
 """Normals are drawn this fraction of the object's bounding-box diagonal long (in eye space)."""
 DEPTH_BIAS = 2e-4
-
-
-def _sources(files: dict[str, str], shader_dir: Path) -> dict[str, StageSource]:
-    out = {}
-    for stage, name in files.items():
-        text, used = compose(shader_dir / name, {}, (shader_dir,))
-        out[stage] = StageSource(stage, text, used)
-    return out
 
 
 def normal_length(item: DrawItem) -> float:
@@ -58,7 +50,7 @@ class Overlay:
         self.programs: dict[str, moderngl.Program] = {}
         try:
             for name, files in PROGRAMS.items():
-                prog = compile_program(ctx, _sources(files, shader_dir))
+                prog = compile_program(ctx, stage_sources(files, shader_dir))
                 for block, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING)):
                     if block in prog:
                         prog[block].binding = binding
