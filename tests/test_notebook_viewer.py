@@ -286,3 +286,31 @@ def test_e_shows_the_window_error_view_and_the_reference_map_arrives_on_the_loop
     viewer.press("e")
     assert viewer.session.state.error is None
     assert np.array_equal(viewer.get_frame(), plain)
+
+
+def test_r_reads_the_meshes_again_and_keeps_the_last_good_scene(tmp_path):
+    """R in the notebook is the window's R (`Session.reload_file`): an edited mesh file is read again, and a
+    scene whose mesh no longer draws leaves the last good scene with the message."""
+    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.notebook import Viewer
+
+    mesh = tmp_path / "tri.obj"
+    mesh.write_text("v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n")
+    scene = tmp_path / "scene.toml"
+    scene.write_text(TEAPOT.read_text().replace('primitive = "teapot"\nsubdivisions = 8', 'mesh = "tri.obj"'))
+    clear_mesh_cache()
+    v = Viewer(scene, size=SIZE)
+    try:
+        before = assert_shows_session(v)
+        mesh.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n")
+        v.handle_event({"type": "key_down", "key": "r", "modifiers": (), "timestamp": 0.0})
+        after = assert_shows_session(v)
+        assert np.abs(after.astype(int) - before).max() > 40, "the edited mesh was not read again"
+        mesh.write_text("v 0 0 0\nf 1 2 3\n")
+        shown = v.session.shown()
+        v.handle_event({"type": "key_down", "key": "r", "modifiers": (), "timestamp": 0.0})
+        assert v.session.shown() == shown and "keeping the last good scene" in v.controls.message.value
+        assert_matches(v.get_frame(), after)
+    finally:
+        v.close()
+        clear_mesh_cache()

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compare import COLOR_GPU_ONLY
+from ..compare import COLOR_BACKGROUND, COLOR_GPU_ONLY
 from ..image import font_of
 from ..metrics import ErrorFigures
 from . import DEFAULT_SCALE
@@ -15,7 +15,6 @@ from .errormap import ErrorMap
 SCALE_ANCHORS = np.array([(13, 8, 135), (126, 3, 168), (204, 71, 120), (248, 149, 64), (240, 249, 33)], float)
 """The colour scale from 0 to the top, evenly spaced anchors interpolated linearly (matplotlib's 'plasma' samples)."""
 LEVELS = 256
-COLOR_BACKGROUND = (0, 0, 0)
 COLOR_MODE_ONLY = COLOR_GPU_ONLY
 """Pixels the mode covers and the target does not (silhouette mismatch): the cyan `compare` uses for the GPU's."""
 COLOR_TARGET_ONLY = (0, 255, 80)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import modes as registry
 from ..image import font_of, labelled_row
 from ..scene import TERMS, RenderSettings, Scene
 
@@ -39,11 +38,6 @@ def variant_note(scene: Scene, specular: str | None = None) -> str:
 def terms_words(terms: tuple[str, ...]) -> str:
     """'terms: ambient + diffuse'."""
     return "terms: " + (" + ".join(terms) if terms else "none")
-
-
-def mode_labels(modes: list[str]) -> list[str]:
-    """Each mode's caption: 'Flat', 'Gouraud'."""
-    return [registry.mode(m).label for m in modes]
 
 
 MIN_FONT = 8

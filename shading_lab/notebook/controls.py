@@ -13,19 +13,16 @@ import ipywidgets as w
 from .. import modes
 from ..errors import LabError
 from ..scene import LIGHT_TYPES, SPECULAR_MODELS, TERMS
+from ..scene.schema import MATERIAL, light_keys
 from ..window.controls import NEW_LIGHT, retyped_light
 from ..window.session import Session
 from ..window.state import MAX_P_STEPS
 
 ALL_LIGHTS = -1
 """The 'lights shown' choice for all of them (ipywidgets options cannot use None reliably)."""
-LIGHT_FIELDS: dict[str, tuple[str, ...]] = {
-    "directional": ("color", "direction"),
-    "point": ("color", "position", "attenuation"),
-    "spot": ("color", "position", "direction", "cutoff", "exponent"),
-}
-"""The values each light type uses, as the scene file's keys."""
-MATERIAL_FIELDS = ("ka", "kd", "ks", "shininess")
+LIGHT_FIELDS: dict[str, tuple[str, ...]] = {kind: light_keys(kind)[1:] for kind in LIGHT_TYPES}
+"""The values each light type uses, as the scene file's keys (the schema's, `type` aside)."""
+MATERIAL_FIELDS = MATERIAL.names
 
 
 def _show(value: Any) -> str:
@@ -73,8 +70,9 @@ class Controls:
         for name, box in self.overlays.items():
             box.observe(lambda c, name=name: self._view(**{name: c["new"]}), names="value")
         self.light.observe(lambda c: self._view(light=None if c["new"] == ALL_LIGHTS else c["new"]), names="value")
-        self.edit_light.observe(lambda _: self.sync(), names="value")
-        self.edit_object.observe(lambda _: self.sync(), names="value")
+        # Not while syncing: setting a dropdown's options there resets its index, which would sync again inside.
+        self.edit_light.observe(lambda _: None if self._syncing else self.sync(), names="value")
+        self.edit_object.observe(lambda _: None if self._syncing else self.sync(), names="value")
         self.light_type.observe(lambda c: None if self._syncing else self._edit(lambda: self._retype(c["new"])),
                                 names="value")
         self.add.on_click(lambda _: self._edit(lambda: self.session.add_light(dict(NEW_LIGHT))))
@@ -162,10 +160,10 @@ class Controls:
     def _rows(self, table: str, index: int | None, items: tuple, keys: Callable, inner: str = "") -> list[w.Text]:
         if index is None or index >= len(items):
             return []
+        entry = self.session.value(f"{table}[{index}]{'.' + inner.rstrip('.') if inner else ''}")
         rows = []
         for name in keys(items[index]):
-            key = f"{table}[{index}].{inner}{name}"
-            field = self._field(key, name)
-            field.value = _show(self.session.value(key))
+            field = self._field(f"{table}[{index}].{inner}{name}", name)
+            field.value = _show(entry[name])
             rows.append(field)
         return rows

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..window.keys import action_for_key
+from ..window.keys import CONTROL, action_for_key
 from ..window.session import Session
 
 BROWSER_TO_GLFW: dict[str, str] = {
@@ -24,10 +24,6 @@ LEFT, RIGHT, MIDDLE = 1, 2, 3
 """jupyter-rfb's button numbers."""
 WHEEL_PX_PER_STEP = 100.0
 """One wheel notch scrolls 100 CSS pixels in Chromium and Firefox: one zoom step, as one glfw scroll unit."""
-
-
-CONTROL = "CONTROL+"
-"""How the key table writes a key pressed with Ctrl (`CONTROL+S`)."""
 
 
 def glfw_key(browser_key: str, modifiers: tuple[str, ...] = ()) -> str:

@@ -12,15 +12,14 @@ from __future__ import annotations
 import asyncio
 import base64
 import html
-import io
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from PIL import Image
 
 from ..errors import LabError
+from ..image import png_bytes
 from ..paths import SHADER_DIR
 from ..scene import Scene, load_scene
 from ..window.keys import action_for_key, help_text
@@ -106,12 +105,13 @@ class Viewer(RemoteFrameBuffer):
                               "in a notebook use viewer.frame() or the snapshot.")
 
     def reload(self) -> None:
-        """R: read the scene file again; the toggles, camera and edits stay where they still fit."""
+        """R: read the scene file and its meshes again; the toggles, camera and edits stay where they still fit, and
+        a file that does not load or draw leaves the last good scene."""
         if self.path is None:
             self.controls.say("this viewer was given a Scene, not a file: there is nothing to reload.")
             return
         try:
-            note = self.session.reload(load_scene(self.path))
+            _, note = self.session.reload_file(self.path)
         except LabError as exc:
             self.controls.say(f"{exc}\nkeeping the last good scene.", refused=True)
             return
@@ -170,9 +170,7 @@ class Viewer(RemoteFrameBuffer):
 
     def snapshot_html(self) -> str:
         """The current frame as an HTML <img> (a lossless PNG): what a saved notebook shows without a kernel."""
-        buffer = io.BytesIO()
-        Image.fromarray(self.frame()).save(buffer, format="PNG")
-        data = base64.b64encode(buffer.getvalue()).decode("ascii")
+        data = base64.b64encode(png_bytes(self.frame())).decode("ascii")
         name = html.escape(self.path.name if self.path else "scene")
         return (f"<div class='snapshot-shading-lab'><img src='data:image/png;base64,{data}' width='{self.size[0]}' "
                 f"height='{self.size[1]}' alt='shading-lab viewer: {name} ({self.session.state.mode})'/></div>")

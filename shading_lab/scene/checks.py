@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..errors import SceneError
 from ..safe_files import UnusableFile, probe_regular
@@ -108,7 +108,7 @@ def _length(v: tuple[float, ...]) -> float:
 def _mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
     """The mesh file, resolved against the scene's folder; it must exist, be a file and be readable."""
     expected = f"a path to a mesh file ({', '.join('.' + f for f in MESH_FORMATS)}), relative to the scene file,"
-    if not isinstance(value, str) or not value or not value.isprintable() or len(value) > 4096:
+    if not isinstance(value, str) or not value or not value.isprintable() or len(value) > limits.MAX_STRING_CHARS:
         raise ctx.fail(key, value, f"{expected} was expected")
     suffix = Path(value).suffix.lower().lstrip(".")
     if suffix not in MESH_FORMATS:
@@ -206,13 +206,16 @@ def _depth_range(ctx: Ctx, cam: Camera, written: dict) -> None:
                                 f"surfaces well beyond a ratio of {MAX_DEPTH_RATIO:g}")
 
 
-def scene_triangles_error(where: str, counts: list[tuple[str, int]], complete: bool = True) -> SceneError | None:
+def scene_triangles_error(where: str | Callable[[], str], counts: list[tuple[str, int]],
+                          complete: bool = True) -> SceneError | None:
     """The error for a scene whose objects (`counts`: key, triangles) together pass MAX_SCENE_TRIANGLES, or None.
 
+    `where` names the place (or finds it, only when there is an error: the loader's lookup scans the file);
     `complete`: the counts are every object's (the loader, primitives only: otherwise "at least")."""
     total = sum(n for _, n in counts)
     if total <= limits.MAX_SCENE_TRIANGLES:
         return None
+    where = where() if callable(where) else where
     largest = sorted(counts, key=lambda c: -c[1])[:3]
     shown = ", ".join(f"{key}: {n:,}" for key, n in largest) + (", …" if len(counts) > len(largest) else "")
     return SceneError(f"{where}: [[objects]] would draw {'' if complete else 'at least '}"

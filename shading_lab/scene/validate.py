@@ -227,7 +227,7 @@ def parse_scene(data: dict, path: Path, text: str = "", origins: Mapping[str, st
             objects.append(_parse_object(ctx, _table(ctx, f"objects[{i}]", ot, OBJECTS.written), f"objects[{i}]"))
         counts = [(f"objects[{i}]", _triangles(o.primitive, dict(o.params))) for i, o in enumerate(objects)
                   if o.primitive is not None]
-        too_many = scene_triangles_error(ctx.where("objects[0]"), counts, complete=len(counts) == len(objects))
+        too_many = scene_triangles_error(lambda: ctx.where("objects[0]"), counts, complete=len(counts) == len(objects))
         if too_many is not None:
             raise too_many
     if not objects:

@@ -7,8 +7,6 @@ from __future__ import annotations
 from .. import modes
 from ..errors import LabError, ShaderError
 from ..features import Features, features_of
-from ..frame import prepare
-from ..geometry import clear_mesh_cache
 from ..gpu.renderer import Renderer
 from .glfw_window import glfw, say
 from .overlay import Overlay
@@ -28,19 +26,16 @@ class LiveEditing:
 
     def reload(self) -> None:
         """R: read the scene, its meshes and the shaders again, changed or not."""
-        clear_mesh_cache()
-        self._reload_scene()
+        self._reload_scene(fresh_meshes=True)
         self._reload_shaders()
 
-    def _reload_scene(self) -> None:
+    def _reload_scene(self, fresh_meshes: bool) -> None:
+        old = self.session.file_scene
         try:
-            new = self.load(self.scene_path)
-            prepare(new, size=(1, 1))
+            new, dropped = self.session.reload_file(self.scene_path, self.load, fresh_meshes)
         except LabError as exc:
             self._report(exc, "the last good scene")
             return
-        old = self.session.file_scene
-        dropped = self.session.reload(new)
         self.watcher.track_scene(new)
         if self.size_override is None and new.render.size != old.render.size:
             glfw.set_window_size(self.window, *new.render.size)
@@ -84,9 +79,7 @@ class LiveEditing:
 
     def poll_files(self) -> None:
         changes = self.watcher.poll()
-        if changes.meshes:
-            clear_mesh_cache()
         if changes.scene or changes.meshes:
-            self._reload_scene()
+            self._reload_scene(fresh_meshes=bool(changes.meshes))
         if changes.shaders:
             self._reload_shaders()

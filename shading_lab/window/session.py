@@ -11,11 +11,14 @@ the session as it was. Plain Python: no glfw, no GL, so every control's effect i
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 from typing import Any, Callable
 
 from .. import modes
 from ..errors import SceneError
-from ..scene import SPECULAR_MODELS, TERMS, Camera, Scene
+from ..frame import prepare
+from ..geometry import clear_mesh_cache
+from ..scene import SPECULAR_MODELS, TERMS, Camera, Scene, load_scene
 from ..scene.edit import parse_path, show_path, to_data
 from . import camera as moves
 from .state import ViewState, merge_reload, transitions, view_scene
@@ -152,6 +155,18 @@ class Session:
         self.set_value("lights", lights[:index] + lights[index + 1:])
 
     # -- the file changed -----------------------------------------------------------------------
+
+    def reload_file(self, path: Path, load: Callable[[Path], Scene] = load_scene,
+                    fresh_meshes: bool = True) -> tuple[Scene, str | None]:
+        """R (window and notebook): read the scene file again and take it (`reload`); with `fresh_meshes` its
+        meshes are read again too. A file that does not load, or loads but cannot be drawn (a broken mesh, too
+        many triangles), raises LabError and leaves the session as it was. Returns the new file scene and
+        `reload`'s message."""
+        if fresh_meshes:
+            clear_mesh_cache()
+        new = load(path)
+        prepare(new, size=(1, 1))
+        return new, self.reload(new)
 
     def reload(self, new: Scene) -> str | None:
         """Take a changed file: settings the file changed win, the user's toggles and camera stay, the edits are
