@@ -314,3 +314,13 @@ def test_r_reads_the_meshes_again_and_keeps_the_last_good_scene(tmp_path):
     finally:
         v.close()
         clear_mesh_cache()
+
+
+def test_each_light_type_gets_a_field_for_every_key_the_scene_file_gives_it(viewer):
+    from shading_lab.scene.schema import light_keys
+
+    for index, light in enumerate(viewer.session.edited.lights):
+        viewer.controls.edit_light.value = index
+        shown = [field.description for field in viewer.controls._light_box.children]
+        assert shown == list(light_keys(light.type)[1:]), (light.type, shown)
+    assert "attenuation" in shown  # the teapot's last light is a spot
