@@ -139,7 +139,7 @@ def window_main(args: argparse.Namespace) -> int:
         med = statistics.median(rates)
         print(f"  {label:<36} {med:6.1f} fps ({1e3 / med:6.2f} ms; repeats {min(rates):.1f} to {max(rates):.1f} fps)")
     print(f"  load average {load_before} before, {load_text()} after")
-    for label, rates in rows[:2]:
+    for label, rates in (row for row in rows if row[0].startswith("error view")):
         fps = statistics.median(rates)
         print(f"  target ≥ {TARGET_FPS:g} fps, {label}: {'met' if fps >= TARGET_FPS else 'NOT met'} ({fps:.1f} fps)")
     return 0

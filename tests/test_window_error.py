@@ -17,7 +17,7 @@ import pytest
 
 from shading_lab.errorview.heatmap import SHEET, colour_scale
 from shading_lab.window.error_layer import LEGEND_HEIGHT
-from test_window import TOLERANCE, _command, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+from test_window import TOLERANCE, _command, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
 
 SIZE = (200, 150)
 SCENE = scene_text(size=SIZE, mode="gouraud", subdivisions=1, p=30.0)
@@ -97,13 +97,14 @@ def _legend_has_bar_and_text(shot: np.ndarray) -> None:
 
 
 @pytest.mark.window
-def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, egl_renderer, tmp_path) -> None:
+def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, headless, egl_renderer, tmp_path) -> None:
     truth, phong = (_cli_maps(tmp_path, SCENE, target, "gouraud", 1)[0] for target in ("truth", "phong"))
     reference = _headless_map(egl_renderer, tmp_path, SCENE, "gouraud", "reference")
     assert max(np.abs(a.astype(int) - b).max() for a, b in ((truth, phong), (phong, reference))) > 40
 
     w = launch(str(write(tmp_path / "scene.toml", SCENE)))
-    before = w.shot()
+    before = headless(SCENE)
+    w.wait_image(before, "the image before E: the headless render")
     w.key("e")
     # The window's truth is the GPU's float32 ray cast, the command's truth.py's float64: a few rim pixels may
     # fall on the other side of the silhouette.
@@ -115,8 +116,9 @@ def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, egl_re
     _wait_map(w, [phong], (1, 1), "E again: gouraud against per-pixel Phong")
     title = w.wait_for(lambda: "vs phong: RMSE" in w.title() and w.title(), "the title's figures against Phong")
     phong_figures = _phong_figures(egl_renderer, tmp_path)
-    assert _title_figure(title, "RMSE") == pytest.approx(phong_figures.rmse_8bit, abs=0.011)
-    assert _title_figure(title, "max") == pytest.approx(phong_figures.max_8bit, abs=0.051)
+    # The title rounds to 2 decimals (0.005); the live map is held to the headless one within 1e-3 elsewhere.
+    assert _title_figure(title, "RMSE") == pytest.approx(phong_figures.rmse_8bit, abs=0.006)
+    assert _title_figure(title, "max") == pytest.approx(phong_figures.max_8bit, abs=0.006)
 
     w.key("e")
     w.wait_for(lambda: "vs reference" in w.title(), "E a third time: against the reference")

@@ -388,8 +388,12 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     assert np.allclose(moved, (30, 0), atol=0.01), moved
     w.wait_image(headless(third.read_text()), "the light where it was dragged to")
     assert np.abs(moved_shot.astype(int) - marked).max() > TOLERANCE
+    # Orbit away (a drag on the scene, clear of the panel and the markers, which M has hidden), then Home.
+    x, y = str(SIZE[0] - 40), str(SIZE[1] // 3)
+    w.mouse("mousemove", x, y, "mousedown", "1", "mousemove", str(SIZE[0] - 100), y, "mouseup", "1")
+    w.wait_change(headless(third.read_text()), "a drag on the scene orbits the camera", by=TOLERANCE)
     w.key("Home")
-    w.wait_image(headless(third.read_text()), "Home keeps the file's camera (it was not moved)", timeout=1.0)
+    w.wait_image(headless(third.read_text()), "Home puts the camera back where the file has it")
     assert w.quit() == 0
 
 
@@ -400,10 +404,14 @@ def test_comparison_labels_and_dividers(launch, headless, tmp_path) -> None:
     w.key("g", "c")
     quads = [headless(text, m, size=(160, 120)) for m in ("ambient", "flat", "gouraud", "phong")]
     bare = np.concatenate([np.concatenate(quads[:2], axis=1), np.concatenate(quads[2:], axis=1)], axis=0)
-    shot = w.wait_change(bare, "C with the HUD: labels over the grid", by=0, settle=0.5)
+    def dividers(shot: np.ndarray) -> bool:
+        diff = np.abs(shot.astype(int) - bare).max(axis=2) > TOLERANCE
+        return ((diff[:, 160].mean() > 0.9 or diff[:, 159].mean() > 0.9)
+                and (diff[120].mean() > 0.9 or diff[119].mean() > 0.9))
+
+    shot = w.wait_for(lambda: (s := w.shot()).shape == bare.shape and dividers(s) and [s],
+                      "C with the HUD: a divider between the columns and one between the rows")[0]
     diff = np.abs(shot.astype(int) - bare).max(axis=2) > TOLERANCE
-    assert diff[:, 160].mean() > 0.9 or diff[:, 159].mean() > 0.9, "no divider between the columns"
-    assert diff[120].mean() > 0.9 or diff[119].mean() > 0.9, "no divider between the rows"
     for y0, x0 in ((0, 0), (0, 160), (120, 0), (120, 160)):
         assert diff[y0 + 3:y0 + 15, x0 + 3:x0 + 40].mean() > 0.2, f"no label in the quadrant at {(x0, y0)}"
     w.key("i")
@@ -539,7 +547,13 @@ def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -
     assert x1 < 360, "the panel should cover only part of the left quadrants"
     _wait_outside(w, headless(text), [rects.get()["panel"], rects.get()["hud"]], "the scene beside the panel")
     w.key("c")
-    labelled = w.wait_change(w.shot(), "C: the comparison view", by=TOLERANCE, settle=0.5)
+
+    def divided(shot: np.ndarray) -> bool:
+        """The divider between the columns (x = 360) is drawn, right of the panel."""
+        line = np.abs(shot[:, 359:362].astype(int) - shot[:, 365:368]).max(axis=(1, 2)) > 40
+        return line[10:-10].mean() > 0.8
+
+    labelled = w.wait_for(lambda: divided(s := w.shot()) and [s], "C: the comparison view and its dividers")[0]
     w.key("i")
     w.wait_for(lambda: "hud" not in rects.get(), "I to hide the HUD and the labels")
     plain = w.wait_change(labelled, "I: the labels hidden", by=TOLERANCE, settle=0.3)
