@@ -330,3 +330,14 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     # I40-I48: tests/test_hostile_limits.py
     tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))
+
+
+@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS], ids=["outputs", "hostile files", "limits"])
+def test_every_row_run_elsewhere_names_tests_that_exist(rows: dict) -> None:
+    """The rows other files run (test_outputs, test_hostile_files, test_hostile_limits) name real tests."""
+    import importlib
+
+    for row, names in rows.items():
+        for name in names:
+            module, test = name.split("::")
+            assert callable(getattr(importlib.import_module(module), test, None)), (row, name)

@@ -15,7 +15,6 @@ the test instead of stopping the suite or the machine.
 
 from __future__ import annotations
 
-import importlib
 import json
 import os
 import resource
@@ -120,13 +119,6 @@ def _glb(folder: Path, name: str, uri: str, image: str | None = None) -> Path:
                      + chunk)
     (folder / "tri.bin").write_bytes(data)
     return path
-
-
-def test_every_row_names_tests_that_exist():
-    for row, names in HOSTILE_ROWS.items():
-        for name in names:
-            module, test = name.split("::")
-            assert callable(getattr(importlib.import_module(module), test, None)), (row, name)
 
 
 # -- item 1: only regular files, each up to its cap --------------------------------------------------------

@@ -36,15 +36,6 @@ HOSTILE_ROWS = {
     "I48": ("test_hostile_limits::test_a_memory_limit_that_is_not_a_size_is_a_paragraph",),
 }
 
-def test_every_row_names_tests_that_exist():
-    import importlib
-
-    for row, names in HOSTILE_ROWS.items():
-        for name in names:
-            module, test = name.split("::")
-            assert callable(getattr(importlib.import_module(module), test, None)), (row, name)
-
-
 SPHERE = {
     "render": {"size": [64, 48], "mode": "flat"},
     "camera": {"position": [0.0, 0.0, 4.0]},

@@ -7,7 +7,6 @@ leave no temporary file, as Ctrl-C does; a legal long output name stays usable.
 
 from __future__ import annotations
 
-import importlib
 import os
 import signal
 import stat
@@ -179,10 +178,3 @@ def test_termination_mid_write_keeps_the_previous_file_and_leaves_no_temporary(t
     assert stderr.strip() == f"shading-lab: stopped by {name}; no output was left half-written."
     assert out.read_bytes() == previous
     assert leftovers(tmp_path) == []
-
-
-def test_every_output_row_names_tests_that_exist():
-    for row, names in OUTPUT_ROWS.items():
-        for name in names:
-            module, test = name.split("::")
-            assert callable(getattr(importlib.import_module(module), test, None)), (row, name)

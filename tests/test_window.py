@@ -9,6 +9,7 @@ image comes from scene text or shader files the test writes itself, not from the
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -218,6 +219,32 @@ def xdisplay():
     stop_xvfb(proc)
 
 
+def _largest_outside(shot: np.ndarray, expected: np.ndarray, rects: list) -> int:
+    """The largest difference outside the rectangles (window units = pixels under Xvfb)."""
+    mask = np.ones(shot.shape[:2], bool)
+    for x0, y0, x1, y1 in rects:
+        mask[int(y0):int(math.ceil(y1)) + 1, int(x0):int(math.ceil(x1)) + 1] = False
+    assert mask.mean() > 0.3, "the rectangles cover most of the window"
+    return int(np.abs(shot.astype(int) - expected)[mask].max())
+
+
+class Rects:
+    """The panel's rectangles as the window last wrote them (`SHADING_LAB_PANEL_RECTS`)."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def get(self) -> dict:
+        try:
+            return json.loads(self.path.read_text())
+        except (OSError, ValueError):
+            return {}
+
+    def centre(self, name: str, dx: float = 0.0) -> tuple[str, str]:
+        x0, y0, x1, y1 = self.get()[name]
+        return str(int(x0 + 8 + dx if dx else (x0 + x1) / 2)), str(int((y0 + y1) / 2))
+
+
 class Window:
     """A running `shading-lab view` on the test's display, with keys, title and screenshots."""
 
@@ -273,12 +300,13 @@ class Window:
         x, y, w, h = (int(geo[k]) for k in ("X", "Y", "WIDTH", "HEIGHT"))
         return np.asarray(ImageGrab.grab(bbox=(x, y, x + w, y + h), xdisplay=self.display).convert("RGB"))
 
-    def wait_image(self, expected: np.ndarray, what: str, timeout: float = WAIT) -> float:
-        """Poll screenshots until one matches `expected` within TOLERANCE; the seconds it took."""
+    def wait_image(self, expected: np.ndarray, what: str, timeout: float = WAIT, ignore: list = ()) -> float:
+        """Poll screenshots until one matches `expected` within TOLERANCE, outside the `ignore` rectangles
+        ((x0, y0, x1, y1) in window units = pixels under Xvfb: the panel, the HUD); the seconds it took."""
         start = time.monotonic()
         shot = self.shot()
         while time.monotonic() - start < timeout:
-            if shot.shape == expected.shape and np.abs(shot.astype(int) - expected).max() <= TOLERANCE:
+            if shot.shape == expected.shape and _largest_outside(shot, expected, ignore) <= TOLERANCE:
                 return time.monotonic() - start
             time.sleep(0.03)
             shot = self.shot()

@@ -135,7 +135,7 @@ def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, headle
 def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path) -> None:
     """The panel covers the left of the legend strip, so the HUD takes the figures (one more part of it, wrapped
     between the numbers) and moves up off the strip; without the error view it sits at the bottom."""
-    from test_window_panel import Rects
+    from test_window import Rects
 
     size = (720, 400)
     rects = Rects(tmp_path / "rects.json")

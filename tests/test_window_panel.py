@@ -23,7 +23,7 @@ from shading_lab.scene.edit import to_data
 from shading_lab.scene.write import scene_toml
 from shading_lab.window.session import Session
 
-from test_window import LIGHTS, TOLERANCE, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+from test_window import LIGHTS, TOLERANCE, Rects, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (700, 400)
@@ -39,6 +39,13 @@ def playground_text(**kw) -> str:
     text = scene_text(size=SIZE, subdivisions=3, lights=LIGHTS_IN_VIEW, **kw)
     assert RIGHT[0] in text
     return text.replace(*RIGHT)
+
+
+def on_screen(frame, point, size) -> np.ndarray:
+    """Where `frame`'s renderer projects the world `point`, in pixels (y down) of a `size` picture: the test's
+    own projection, independent of the window's markers."""
+    clip = frame.projection @ (frame.view @ np.array([*point, 1.0]))
+    return np.array([(clip[0] / clip[3] + 1) / 2 * size[0], (1 - clip[1] / clip[3]) / 2 * size[1]])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -155,13 +162,10 @@ def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
     frame = prepare(scene, size=(200, 100))
 
-    def screen(p):
-        clip = frame.projection @ (frame.view @ np.array([*p, 1.0]))
-        return np.array([(clip[0] / clip[3] + 1) / 2 * 200, (1 - clip[1] / clip[3]) / 2 * 100])
-
     for point in ((0.3, 0.2, 0.1), (2.0, 1.5, 2.0), (-1.0, 0.0, -2.0)):
         moved = drag_point(scene.camera, point, 12.0, -7.0, 100)
-        assert np.allclose(screen(moved) - screen(point), (12.0, -7.0), atol=1e-9)
+        shift = on_screen(frame, moved, (200, 100)) - on_screen(frame, point, (200, 100))
+        assert np.allclose(shift, (12.0, -7.0), atol=1e-9)
 
 
 def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> None:
@@ -172,9 +176,7 @@ def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> No
     markers = light_markers(scene, (100, 50), (200, 100))
     assert [m.type for m in markers] == ["directional", "point"]
     frame = prepare(scene, size=(200, 100))
-    eye = frame.view @ np.array([2.0, 1.5, 2.0, 1.0])
-    clip = frame.projection @ eye
-    expected = ((clip[0] / clip[3] + 1) / 2 * 100, (1 - clip[1] / clip[3]) / 2 * 50)
+    expected = on_screen(frame, (2.0, 1.5, 2.0), (100, 50))
     assert np.allclose(markers[1].at, expected) and markers[1].arrow is None
     assert markers[0].at is None and np.allclose(markers[0].arrow[1], (50, 25), atol=0.6)
 
@@ -194,12 +196,9 @@ def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path
         assert len(markers) == 2 * len(viewports) and height == viewports[0][3] / scale
         points = [m for m in markers if m.type == "point"]
         for (x, y, w, h), m in zip(viewports, points):
-            frame = prepare(scene, size=(w, h))
-            clip = frame.projection @ (frame.view @ np.array([*POINT, 1.0]))
-            expected = ((x + (clip[0] / clip[3] + 1) / 2 * w) / scale,
-                        (fb[1] - y - h + (1 - clip[1] / clip[3]) / 2 * h) / scale)
-            assert np.allclose(m.at, expected), (m.at, expected)
             x0, y0 = x / scale, (fb[1] - y - h) / scale
+            expected = np.array([x0, y0]) + on_screen(prepare(scene, size=(w, h)), POINT, (w / scale, h / scale))
+            assert np.allclose(m.at, expected), (m.at, expected)
             assert x0 <= m.at[0] < x0 + w / scale and y0 <= m.at[1] < y0 + h / scale
 
 
@@ -251,42 +250,6 @@ def test_a_refused_value_keeps_the_message_and_changes_nothing(tmp_path: Path) -
 # The real window with the panel
 
 
-class Rects:
-    """The panel's rectangles as the window last wrote them."""
-
-    def __init__(self, path: Path):
-        self.path = path
-
-    def get(self) -> dict:
-        try:
-            return json.loads(self.path.read_text())
-        except (OSError, ValueError):
-            return {}
-
-    def centre(self, name: str, dx: float = 0.0) -> tuple[str, str]:
-        x0, y0, x1, y1 = self.get()[name]
-        return str(int(x0 + 8 + dx if dx else (x0 + x1) / 2)), str(int((y0 + y1) / 2))
-
-
-def _outside(shot: np.ndarray, expected: np.ndarray, rects: list) -> float:
-    """The largest difference outside the rectangles (window units = pixels under Xvfb)."""
-    mask = np.ones(shot.shape[:2], bool)
-    for x0, y0, x1, y1 in rects:
-        mask[int(y0):int(math.ceil(y1)) + 1, int(x0):int(math.ceil(x1)) + 1] = False
-    assert mask.mean() > 0.3
-    return float(np.abs(shot.astype(int) - expected)[mask].max())
-
-
-def _wait_outside(w, expected: np.ndarray, rects: list, what: str, timeout: float = 8.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        shot = w.shot()
-        if shot.shape == expected.shape and _outside(shot, expected, rects) <= TOLERANCE:
-            return
-        time.sleep(0.05)
-    w.fail_image(w.shot(), expected, what)
-
-
 @pytest.mark.window
 def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) -> None:
     from PIL import Image
@@ -300,13 +263,13 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: {"panel", "hud", "objects[0] p field"} <= set(rects.get()), "the panel's rectangles")
     panel, hud = rects.get()["panel"], rects.get()["hud"]
     start = headless(text)
-    _wait_outside(w, start, [panel, hud], "the scene outside the panel and HUD")
+    w.wait_image(start, "the scene outside the panel and HUD", ignore=[panel, hud])
     inside = w.shot()[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]
     assert (np.abs(inside.astype(int) - start[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]) > 8).mean() > 0.2
 
     w.key("i")
     w.wait_for(lambda: "hud" not in rects.get(), "I to hide the HUD")
-    _wait_outside(w, start, [panel], "the HUD hidden, the panel alone covers the scene")
+    w.wait_image(start, "the HUD hidden, the panel alone covers the scene", ignore=[panel])
     w.key("g")
     w.wait_image(start, "G hides the panel: the window is the headless render")
     w.key("g")
@@ -318,7 +281,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.key("ctrl+a")
     w.xdotool("windowfocus", w.wid, "type", "--delay", "40", "100")
     w.key("Return")
-    _wait_outside(w, headless(playground_text(p=100.0)), [panel], "p = 100 typed into the field")
+    w.wait_image(headless(playground_text(p=100.0)), "p = 100 typed into the field", ignore=[panel])
     assert "· phong ·" in w.title() and "p 100 " in w.title()
 
     w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
@@ -329,8 +292,8 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: "message" in rects.get() and "refused" in w.stderr(), "the refusal of p = -5 in the panel")
     assert "shininess" in w.stderr() and "0 or more" in " ".join(w.stderr().split())
     time.sleep(0.3)
-    _wait_outside(w, headless(playground_text(p=100.0)), [rects.get()["panel"]], "a refused p changes nothing",
-                  timeout=1.0)
+    w.wait_image(headless(playground_text(p=100.0)), "a refused p changes nothing", timeout=1.0,
+                 ignore=[rects.get()["panel"]])
 
     # Dragging the logarithmic p slider to the right raises p; the camera does not orbit.
     x, y = rects.centre("objects[0] p slider", dx=1)
@@ -348,7 +311,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     assert loaded.camera == load_scene(scene).camera, "the slider drag orbited the camera"
     assert loaded.objects[0].material.shininess > 100 and loaded.render.size == SIZE
     after = headless(saved.read_text())
-    _wait_outside(w, after, [rects.get()["panel"]], "the window equals a headless render of the saved scene")
+    w.wait_image(after, "the window equals a headless render of the saved scene", ignore=[rects.get()["panel"]])
     assert np.abs(after.astype(int) - headless(playground_text(p=100.0))).max() > TOLERANCE
 
     w.key("p")
@@ -363,9 +326,8 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     from shading_lab.frame import prepare
 
     frame = prepare(loaded, size=SIZE)
-    clip = frame.projection @ (frame.view @ np.array([*POINT, 1.0]))
-    assert -0.9 < clip[0] / clip[3] < 0.9 and -0.9 < clip[1] / clip[3] < 0.9
-    px, py = (clip[0] / clip[3] + 1) / 2 * SIZE[0], (1 - clip[1] / clip[3]) / 2 * SIZE[1]
+    px, py = on_screen(frame, POINT, SIZE)
+    assert 0.05 * SIZE[0] < px < 0.95 * SIZE[0] and 0.05 * SIZE[1] < py < 0.95 * SIZE[1]
     w.key("g")
     w.wait_image(after, "G hides the panel before the markers")
     w.key("m")
@@ -383,8 +345,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: f"saved {third}" in w.stdout(), "Ctrl+S after the light drag")
     dragged = load_scene(third)
     assert dragged.camera == loaded.camera, "the marker drag orbited the camera"
-    clip = frame.projection @ (frame.view @ np.array([*dragged.lights[1].position, 1.0]))
-    moved = ((clip[0] / clip[3] + 1) / 2 * SIZE[0] - px, (1 - clip[1] / clip[3]) / 2 * SIZE[1] - py)
+    moved = on_screen(frame, dragged.lights[1].position, SIZE) - (px, py)
     assert np.allclose(moved, (30, 0), atol=0.01), moved
     w.wait_image(headless(third.read_text()), "the light where it was dragged to")
     assert np.abs(moved_shot.astype(int) - marked).max() > TOLERANCE
@@ -524,12 +485,10 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
     shot = np.asarray(Image.open(shots[0]).convert("RGB")).astype(int)
     assert shot.shape == (fb[1], fb[0], 3) and np.abs(shot - expected).max() <= TOLERANCE
 
-    loaded = load_scene(scene)
-    frame_2x = prepare(loaded, size=fb)
+    frame_2x = prepare(load_scene(scene), size=fb)
 
     def window_units(p) -> np.ndarray:
-        clip = frame_2x.projection @ (frame_2x.view @ np.array([*p, 1.0]))
-        return np.array([(clip[0] / clip[3] + 1) / 2 * SIZE[0], (1 - clip[1] / clip[3]) / 2 * SIZE[1]])
+        return on_screen(frame_2x, p, SIZE)
 
     assert np.allclose(facts["marker"], window_units(POINT), atol=1e-6)
     assert np.allclose(window_units(facts["moved"]) - window_units(POINT), (30.0, 0.0), atol=0.01)
@@ -545,7 +504,7 @@ def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
     x0, y0, x1, y1 = (int(v) for v in rects.get()["panel"])
     assert x1 < 360, "the panel should cover only part of the left quadrants"
-    _wait_outside(w, headless(text), [rects.get()["panel"], rects.get()["hud"]], "the scene beside the panel")
+    w.wait_image(headless(text), "the scene beside the panel", ignore=[rects.get()["panel"], rects.get()["hud"]])
     w.key("c")
 
     def divided(shot: np.ndarray) -> bool:
