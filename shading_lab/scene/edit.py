@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError
-from .model import Scene
+from .model import Light, Scene
 from .schema import LIGHTS, OBJECTS, light_keys
 from .validate import parse_scene
 
@@ -51,6 +51,11 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def light_data(light: Light) -> dict[str, Any]:
+    """One light as the TOML-shaped data of its [[lights]] table (the keys its type has)."""
+    return _plain({k: getattr(light, k) for k in light_keys(light.type)})
+
+
 def to_data(scene: Scene) -> dict[str, Any]:
     """The scene as the TOML-shaped data of a file that loads to it (mesh paths absolute)."""
     render = {k: getattr(scene.render, k) for k in ("size", "background", "mode", "specular", "terms", "two_sided",
@@ -58,7 +63,7 @@ def to_data(scene: Scene) -> dict[str, Any]:
     if scene.render.gamma is not None:
         render["gamma"] = scene.render.gamma
     camera = {k: getattr(scene.camera, k) for k in ("position", "target", "up", "fov_y", "near", "far")}
-    lights = [{k: getattr(light, k) for k in light_keys(light.type)} for light in scene.lights]
+    lights = [light_data(light) for light in scene.lights]
     objects = []
     for obj in scene.objects:
         shape = {"mesh": obj.mesh} if obj.mesh is not None else {"primitive": obj.primitive, **dict(obj.params)}

@@ -218,9 +218,9 @@ class View(LiveEditing, Saving):
         button, x0, y0 = self._drag
         dx, dy = x - x0, y - y0
         if self._light_drag is not None:
-            key = f"lights[{self._light_drag}].position"
-            point = drag_point(self.session.camera, self.session.value(key), dx, dy, self._marker_height)
-            self.session.set_value(key, list(point))
+            position = self.session.edited.lights[self._light_drag].position
+            point = drag_point(self.session.camera, position, dx, dy, self._marker_height)
+            self.session.set_value(f"lights[{self._light_drag}].position", list(point))
         elif button == glfw.MOUSE_BUTTON_LEFT:
             self.session.orbit(dx, dy)
         else:

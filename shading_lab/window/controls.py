@@ -15,6 +15,7 @@ from .. import modes
 from ..errors import SceneError
 from ..scene import LIGHT_TYPES, SPECULAR_MODELS, TERMS
 from ..scene.model import NORMAL_METHODS
+from ..scene.edit import light_data
 from ..scene.schema import LIGHTS, light_keys
 from .session import Session
 
@@ -141,7 +142,7 @@ class Controls:
             changed, rgb = imgui.color_edit3(name, list(getattr(obj.material, name)), imgui.ColorEditFlags_.float)
             if changed:
                 self.set(session, f"{key}.material.{name}", [float(c) for c in rgb])
-        scale = 2.0 ** session.state.p_steps
+        scale = session.state.p_scale
         p = obj.material.shininess * scale
         changed, value = imgui.slider_float("p", min(max(p, P_MIN), P_MAX), P_MIN, P_MAX, "%.4g",
                                             imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.always_clamp)
@@ -162,7 +163,7 @@ class Controls:
 
     def _lights(self, session: Session) -> None:
         imgui = self.imgui
-        lights = session.value("lights")
+        lights = [light_data(light) for light in session.edited.lights]
         for i, light in enumerate(lights):
             imgui.push_id(f"lights[{i}]")
             imgui.separator_text(f"light {i + 1} ({light['type']})")

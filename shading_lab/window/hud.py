@@ -136,10 +136,13 @@ def panel_markers(scene: Scene, viewports: list[Viewport], fb_height: int,
     that panel's projection says)."""
     out: list[Marker] = []
     height = 0.0
+    projected: dict[tuple[int, int], list[Marker]] = {}  # the comparison view's panels share one size
     for x, y, w, h in viewports:
         size = (w / scale[0], h / scale[1])
         dx, dy = x / scale[0], (fb_height - (y + h)) / scale[1]
-        for m in light_markers(scene, size, (w, h)):
+        if (w, h) not in projected:
+            projected[(w, h)] = light_markers(scene, size, (w, h))
+        for m in projected[(w, h)]:
             arrow = None if m.arrow is None else (_shift(m.arrow[0], dx, dy), _shift(m.arrow[1], dx, dy))
             out.append(replace(m, at=_shift(m.at, dx, dy), arrow=arrow))
         height = size[1]

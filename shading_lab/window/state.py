@@ -33,6 +33,11 @@ class ViewState:
     compare: bool = False
     error: str | None = None
 
+    @property
+    def p_scale(self) -> float:
+        """What the state multiplies every material's p by ([ and ] halve and double it)."""
+        return 2.0 ** self.p_steps
+
     @classmethod
     def of(cls, scene: Scene) -> "ViewState":
         """The state a scene opens with (its render settings, all lights on, no overlays)."""
@@ -89,7 +94,7 @@ def transitions() -> dict[str, Callable[[ViewState], ViewState]]:
 
 def view_scene(scene: Scene, state: ViewState, camera: Camera) -> Scene:
     """The scene as the window shows it: the state's mode, variant, terms, p, lights, and the user's camera."""
-    scale = 2.0 ** state.p_steps
+    scale = state.p_scale
     objects = scene.objects
     if state.p_steps:
         objects = tuple(replace(o, material=replace(o.material, shininess=o.material.shininess * scale))
