@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     if args.error:
         return run_error(args, scene, shaders)
     options = {"specular": args.specular, "size": args.size, "backend": args.backend, "shader_dir": shaders}
-    if out.suffix.lower() == ".npy":
+    if npy:
         images = render_modes(scene, modes, **options)
         save_npy(out, images[0] if len(images) == 1 else np.concatenate(images, axis=1))
     else:

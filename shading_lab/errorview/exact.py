@@ -37,7 +37,9 @@ SURFACE = (("eye_to_object", "mat4"), ("inverse_projection", "mat4"), ("viewport
            ("limits", "vec4"))
 """The std140 members of exact.frag's Surface block."""
 STAGES = {"vertex": "exact_proxy.vert", "fragment": "exact.frag"}
-MAX_PROGRAMS = 16
+MAX_PROGRAMS = 64
+"""Exact-surface programs kept: one per feature set, surface kind, map or image, and depth written or not (the
+comparison view of a scene with all four kinds needs 16 map programs at once)."""
 BOUND_MARGIN = 1e-3
 """Relative slack on an object's bounding sphere when scissoring: far above float32 rounding of the ray cast."""
 PROXY_SIDES = 16

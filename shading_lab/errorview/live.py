@@ -131,11 +131,11 @@ class LiveErrorView:
         """Figures 0 (and, where objects may overlap, depth 1) in the region, the heatmap's background
         everywhere, then the mode's pixels marked as covered by the mode alone (inside the objects' polygons,
         which hold their meshes too)."""
-        for fbo in (self.map_fbo if depth else self._figures_only,):
-            fbo.use()
-            fbo.scissor = region
-            fbo.clear(0.0, NO_FIGURE, 0.0, 0.0, depth=1.0)
-            fbo.scissor = None
+        fbo = self.map_fbo if depth else self._figures_only
+        fbo.use()
+        fbo.scissor = region
+        fbo.clear(0.0, NO_FIGURE, 0.0, 0.0, depth=1.0)
+        fbo.scissor = None
         self._heatmap_only.use()
         self._heatmap_only.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0)
         self.ctx.disable(moderngl.CULL_FACE)
