@@ -204,6 +204,15 @@ def test_a_gltf_buffer_beside_the_mesh_is_read(tmp_path: Path):
     assert data.faces.tolist() == [[0, 1, 2]] and data.vertices[1].tolist() == [1, 0, 0]
 
 
+def test_a_missing_gltf_buffer_is_named_as_the_meshs_own_file(tmp_path: Path):
+    """A buffer the mesh names but that is not there: its path is the mesh's folder's business, not the scene's."""
+    glb = _glb(tmp_path, "model.glb", "gone.bin")
+    with pytest.raises(MeshError) as caught:
+        read_mesh_file(glb)
+    assert "gone.bin: a file that model.glb pulls in was not found" in str(caught.value)
+    assert "relative to the mesh's folder" in str(caught.value) and "scene file" not in str(caught.value)
+
+
 def test_a_gltf_buffer_outside_the_mesh_folder_is_refused(tmp_path: Path):
     inner = tmp_path / "meshes"
     inner.mkdir()

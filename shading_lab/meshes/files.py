@@ -52,7 +52,11 @@ def _read(path: Path, what: str = "a mesh file") -> bytes:
         return read_regular(path, MAX_MESH_BYTES, what)
     except UnusableFile as exc:
         if exc.kind == "missing":
-            raise MeshError(f"{path}: mesh file not found; a path relative to the scene file was expected.") from None
+            if what == "a mesh file":
+                raise MeshError(f"{path}: mesh file not found; a path relative to the scene file was expected.") \
+                    from None
+            raise MeshError(f"{path}: {what} was not found; a path relative to the mesh's folder was expected.") \
+                from None
         raise MeshError(f"{exc}; {what} (a regular file of at most {MAX_MESH_BYTES >> 20} MiB, MAX_MESH_BYTES) was "
                         "expected.") from None
 
