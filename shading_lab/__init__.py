@@ -20,7 +20,7 @@ __version__ = "0.1.0"
 _PUBLIC: dict[str, str] = {
     "load_scene": "scene", "Scene": "scene", "MODES": "scene",
     "render": "render_api", "grid": "figures.grid",
-    "Renderer": "gpu.renderer",
+    "Renderer": "gpu.renderer", "check": "exercises",
     "to_8bit": "image", "labelled_row": "image",
     "LabError": "errors", "SceneError": "errors", "SceneWarning": "errors",
 }
@@ -30,6 +30,7 @@ __all__ = list(_PUBLIC)
 
 if TYPE_CHECKING:
     from .errors import LabError, SceneError, SceneWarning
+    from .exercises import check
     from .figures.grid import grid
     from .gpu.renderer import Renderer
     from .image import labelled_row, to_8bit

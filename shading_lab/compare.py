@@ -311,16 +311,18 @@ def compare_frame(renderer: Renderer, frame: Frame, tolerance: Tolerance = TOLER
     return c
 
 
-def with_derived_bound(c: Comparison, frame: Frame) -> Comparison:
+def with_derived_bound(c: Comparison, frame: Frame, bound: np.ndarray | None = None) -> Comparison:
     """Accept pixels over the 8-bit tolerance whose error float32 is known to cause (docs/numerics.md).
 
     The fixed 2/255 holds for ordinary scenes; where float32 cannot follow float64 — p = 1e6, a light
     exactly at the spot cone's edge or at n·l = 0 — the stability study's per-pixel bound (the specular
     lobe's sensitivity to p and the model's response to inputs rounded to float32) decides instead.
+    `bound` is `numerics.expected(frame).bound` where the caller has it already (the grader caches it).
     """
-    from .numerics import expected
+    if bound is None:
+        from .numerics import expected
 
-    bound = expected(frame).bound
+        bound = expected(frame).bound
     within = np.all(np.abs(c.gpu.astype(np.float64) - c.reference) <= bound, axis=2)
     over = c.colour_mask & (c.delta > c.tolerance.max_abs_diff)
     return dataclasses.replace(c, within_bound=over & within)

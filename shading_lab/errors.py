@@ -53,6 +53,10 @@ class ShaderError(LabError):
     multiline = True
 
 
+class ExerciseError(LabError):
+    """An exercise folder, exercise.toml or catalogue.toml that cannot be used as written (a teacher's mistake)."""
+
+
 class ArgumentError(LabError, ValueError):
     """A Python API argument of the wrong type or out of range (`render(size=(0, 0))`, `specular="nope"`)."""
 

@@ -1,0 +1,35 @@
+"""Exercises: students write parts of the shading, the lab grades it against the NumPy reference and says which
+term is off, where on the surface, which way, and which catalogued mistake it looks like (docs/exercises.md).
+
+    from shading_lab.exercises import load_exercise, grade
+    report = grade(load_exercise("exercises/01-ambient-diffuse"), Path("my_submission"))
+    report.score, report.max_score, [c.status for c in report.checks]
+
+    load.py      exercise.toml and catalogue.toml, validated
+    compose.py   the shader folder a submission renders with (harness and student files over shaders/)
+    worker.py    the child process that renders untrusted GLSL;  sandbox.py  its parent side (limits, kill)
+    expected.py  reference, term, bound, region and mutant images: once per exercise, cached on disk
+    regions.py   where on the surface: lit side, facing away, highlight, spot's edge, silhouette
+    grade.py     one submission's checks and diagnoses;  report.py  text, JSON, Gradescope, CSV, HTML
+    sheet.py     the PNG of a failed check
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .grade import CheckResult, Diagnosis, Grader, default_catalogue, grade
+from .load import load_catalogue, load_exercise
+from .model import Catalogue, Exercise, Mistake
+from .report import Report
+
+
+def check(exercise: str | Path | Exercise, submission: str | Path) -> Report:
+    """`shading_lab.check`: grade a submission (a folder, or a string of GLSL typed in a cell for a one-file
+    exercise) of an exercise (its folder or a loaded Exercise); the report shows itself in a notebook."""
+    ex = exercise if isinstance(exercise, Exercise) else load_exercise(exercise)
+    return grade(ex, submission)
+
+
+__all__ = ["Catalogue", "CheckResult", "Diagnosis", "Exercise", "Grader", "Mistake", "Report", "check",
+           "default_catalogue", "grade", "load_catalogue", "load_exercise"]

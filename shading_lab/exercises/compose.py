@@ -1,0 +1,151 @@
+"""The shader folder a submission is rendered with (docs/exercises.md, "Shader composition").
+
+1. a copy of the shipped shaders/ (or of the submission, when it is a full edited copy of shaders/),
+2. every file of the exercise's harness/ copied over it,
+3. the submission's files named in exercise.toml's [[files]] copied over that.
+
+The folder holds plain copies only, so `#include` (which never leaves the shader folder) reaches nothing but
+the exercise and the submission. Submissions are untrusted: only regular files are read (no links), each at
+most MAX_FILE_BYTES, and nothing in them is run but GLSL, in the grading child process.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import stat
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import modes as registry
+from ..paths import SHADER_DIR
+from ..safe_files import UnusableFile, read_regular
+from .model import Exercise, Mistake
+
+MAX_FILE_BYTES = 256 << 10
+"""A student's GLSL file: at most 256 KiB (a compile bomb needs more, or is caught by the time limit)."""
+MAX_FOLDER_FILES = 64
+"""A full copy of shaders/ holds about 30 files; more are refused."""
+SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".geom")
+
+
+class Refused(Exception):
+    """A submission the grader does not run (a link, a special file, a file too large, a missing file)."""
+
+
+@dataclass(frozen=True)
+class Sources:
+    """The files of a composed shader folder, by name: what is written, hashed and cached on."""
+
+    files: dict[str, bytes]
+
+    def digest(self) -> str:
+        h = hashlib.sha256()
+        for name in sorted(self.files):
+            h.update(name.encode() + b"\0" + hashlib.sha256(self.files[name]).digest())
+        return h.hexdigest()
+
+    def write(self, folder: Path) -> Path:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, data in self.files.items():
+            (folder / name).write_bytes(data)
+        return folder
+
+
+def _read_file(path: Path, shown: str) -> bytes:
+    try:
+        info = os.lstat(path)
+    except OSError:
+        raise Refused(f"{shown}: does not exist; the exercise asks for this file.") from None
+    if stat.S_ISLNK(info.st_mode):
+        raise Refused(f"{shown}: is a symbolic link; only regular files are read from a submission.")
+    try:
+        return read_regular(path, MAX_FILE_BYTES, "a submitted shader file")
+    except UnusableFile as exc:
+        raise Refused(f"{shown}: {exc.reason}; a regular GLSL file of at most {MAX_FILE_BYTES >> 10} KiB was "
+                      "expected.") from None
+
+
+def _folder_files(folder: Path, shown: str) -> dict[str, bytes]:
+    """Every shader file at the top of a folder, read as `_read_file` does."""
+    names = sorted(p.name for p in folder.iterdir() if p.suffix in SHADER_SUFFIXES)
+    if len(names) > MAX_FOLDER_FILES:
+        raise Refused(f"{shown}: holds {len(names)} shader files; at most {MAX_FOLDER_FILES} were expected.")
+    return {n: _read_file(folder / n, f"{shown}/{n}") for n in names}
+
+
+def shipped_files() -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(SHADER_DIR.iterdir()) if p.is_file() and p.suffix in SHADER_SUFFIXES}
+
+
+def is_full_copy(folder: Path) -> bool:
+    """A full edited copy of shaders/: it holds lighting.glsl and every mode's stage files."""
+    return all((folder / f).is_file() for f in ("lighting.glsl", *registry.stage_files()))
+
+
+def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[str, bytes], dict[str, bytes] | None]:
+    """(the named student files, the full shader folder or None) of a submission: a folder, one file (for a
+    one-file exercise) or a string of GLSL (the same); `Refused` says why it cannot be graded."""
+    names = [f.path for f in exercise.files]
+    if isinstance(submission, str) and not _looks_like_path(submission):
+        if len(names) != 1:
+            raise Refused(f"a string of GLSL can only stand for a one-file exercise; {exercise.name} asks for "
+                          f"{', '.join(names)} (give a folder).")
+        data = submission.encode("utf-8")
+        if len(data) > MAX_FILE_BYTES:
+            raise Refused(f"the GLSL string is {len(data):,} bytes; at most {MAX_FILE_BYTES >> 10} KiB was expected.")
+        return {names[0]: data}, None
+    path = Path(submission)
+    shown = str(path)
+    if path.is_symlink():
+        raise Refused(f"{shown}: is a symbolic link; a submission folder was expected.")
+    if path.is_file():
+        if len(names) != 1:
+            raise Refused(f"{shown}: is one file, but {exercise.name} asks for {', '.join(names)}; a folder was "
+                          "expected.")
+        return {names[0]: _read_file(path, shown)}, None
+    if not path.is_dir():
+        raise Refused(f"{shown}: is not a folder; a submission folder holding {', '.join(names)} was expected.")
+    if is_full_copy(path):
+        base = _folder_files(path, shown)
+        return {n: base[n] for n in names if n in base}, base
+    return {n: _read_file(path / n, f"{shown}/{n}") for n in names}, None
+
+
+def _looks_like_path(text: str) -> bool:
+    return "\n" not in text and len(text) < 4096 and Path(text).exists()
+
+
+def harness_files(exercise: Exercise) -> dict[str, bytes]:
+    folder = exercise.harness
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()} if folder.is_dir() else {}
+
+
+def compose(exercise: Exercise, student: dict[str, bytes], base: dict[str, bytes] | None = None) -> Sources:
+    """The three steps: shipped shaders (or `base`), harness over them, the student's files over that."""
+    files = dict(base if base is not None else shipped_files())
+    files.update(harness_files(exercise))
+    files.update(student)
+    return Sources(files)
+
+
+def solution(exercise: Exercise) -> Sources:
+    return compose(exercise, {f.path: (exercise.solution / f.path).read_bytes() for f in exercise.files})
+
+
+def starter(exercise: Exercise) -> Sources:
+    return compose(exercise, {f.path: (exercise.starter / f.path).read_bytes() for f in exercise.files})
+
+
+def solution_text(exercise: Exercise, name: str) -> str | None:
+    data = solution(exercise).files.get(name)
+    return None if data is None else data.decode("utf-8", "replace")
+
+
+def mutant(exercise: Exercise, mistake: Mistake) -> Sources:
+    """The solution with the mistake's edits for this exercise applied (the catalogue checked they apply)."""
+    files = dict(solution(exercise).files)
+    for edit in mistake.edits_for(exercise.name):
+        text = files[edit.file].decode("utf-8")
+        files[edit.file] = text.replace(edit.find, edit.replace, 1).encode("utf-8")
+    return Sources(files)

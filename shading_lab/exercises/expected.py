@@ -1,0 +1,218 @@
+"""What a check expects, which depends only on the exercise: the NumPy reference of each check and of each term
+alone, the float32 bound, the region masks, and each catalogue mutant's GPU image. Computed once per exercise
+and kept on disk (atomic writes) under $SHADING_LAB_CACHE, else $XDG_CACHE_HOME/shading-lab, else
+~/.cache/shading-lab: exercises/<digest of the exercise>/, never once per student.
+
+Mutant images are GPU images of the lab's own (edited) GLSL, rendered in a grading child process like a
+submission; their key holds the composed sources, the scene, the mode, the size and the GL renderer string.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ..compare import Tolerance, TOLERANCE, compare_images
+from ..errors import LabError
+from ..frame import Frame, prepare
+from ..image import atomic_write
+from ..reference.render import ReferenceImage, render_frame_detail
+from . import compose
+from .model import Catalogue, Exercise, GradedCheck, Mistake
+from .regions import region_masks
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Rendered, Worker
+
+CACHE_ENV = "SHADING_LAB_CACHE"
+
+
+def cache_root() -> Path:
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "shading-lab"
+
+
+def _digest(*parts: object) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        h.update(p if isinstance(p, bytes) else repr(p).encode())
+        h.update(b"\0")
+    return h.hexdigest()[:24]
+
+
+def scene_digest(gc: GradedCheck) -> str:
+    """The scene file and every mesh file it names."""
+    scene = gc.check.scene
+    parts: list[object] = [gc.check.scene_path.read_bytes()]
+    parts += [Path(o.mesh).read_bytes() for o in scene.objects if o.mesh is not None]
+    return _digest(*parts)
+
+
+def tolerance_of(exercise: Exercise) -> Tolerance:
+    """compare's tolerance scaled by the exercise's [grading] tolerance factor."""
+    f = exercise.tolerance
+    return Tolerance(max_abs_diff=int(round(TOLERANCE.max_abs_diff * f)),
+                     max_coverage_share=TOLERANCE.max_coverage_share * f, erosion_px=TOLERANCE.erosion_px)
+
+
+class ExerciseData:
+    """The exercise's expectations, computed on first use, shared by every submission (thread-safe)."""
+
+    def __init__(self, exercise: Exercise, catalogue: Catalogue, timeout: float = DEFAULT_TIMEOUT,
+                 memory: int = DEFAULT_MEMORY, threads: int | None = None):
+        self.exercise, self.catalogue = exercise, catalogue
+        self.tolerance = tolerance_of(exercise)
+        self.mistakes = catalogue.for_exercise(exercise.name)
+        self.timeout, self.memory, self.threads = timeout, memory, threads
+        self._lock = threading.RLock()
+        self._memo: dict[tuple, object] = {}
+        self._workers: dict[str, Worker] = {}
+        self._scene_digests: dict[GradedCheck, str] = {}
+        solution = compose.solution(exercise).digest()
+        self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
+                                                           [scene_digest(gc) for gc in exercise.graded])
+        self.mutant_renders = 0
+
+    # -- the disk cache ------------------------------------------------------------------------------
+
+    def _load(self, name: str) -> dict[str, np.ndarray] | None:
+        try:
+            with np.load(self.folder / f"{name}.npz") as data:
+                return {k: data[k] for k in data.files}
+        except (OSError, ValueError, EOFError, KeyError):
+            return None
+
+    def _store(self, name: str, **arrays: np.ndarray) -> None:
+        def write(fh) -> None:
+            buffer = io.BytesIO()
+            np.savez(buffer, **arrays)
+            fh.write(buffer.getvalue())
+
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            atomic_write(self.folder / f"{name}.npz", write)
+        except (OSError, LabError):
+            pass  # an unwritable cache only costs time
+
+    def _memoized(self, key: tuple, compute):
+        with self._lock:
+            if key not in self._memo:
+                self._memo[key] = compute()
+            return self._memo[key]
+
+    # -- frames and references --------------------------------------------------------------------------
+
+    def frame(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> Frame:
+        scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
+        return prepare(scene, mode=gc.mode, size=self.exercise.size)
+
+    def _key(self, gc: GradedCheck, *more: object) -> str:
+        if gc not in self._scene_digests:
+            self._scene_digests[gc] = scene_digest(gc)
+        return _digest(self._scene_digests[gc], gc.mode, self.exercise.size, *more)
+
+    def reference(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> ReferenceImage:
+        """The NumPy reference of a check (of some terms alone, with `terms`)."""
+        def compute() -> ReferenceImage:
+            name = "ref-" + self._key(gc, terms)
+            data = self._load(name)
+            if data is not None:
+                return ReferenceImage(data["image"], data["owner"], data["triangle"])
+            ref = render_frame_detail(self.frame(gc, terms))
+            self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
+            return ref
+
+        return self._memoized(("ref", gc, terms), compute)
+
+    def bound(self, gc: GradedCheck) -> np.ndarray:
+        """numerics' per-pixel float32 bound of the check (what `compare` accepts beyond 2/255)."""
+        def compute() -> np.ndarray:
+            from ..numerics import expected
+
+            name = "bound-" + self._key(gc)
+            data = self._load(name)
+            if data is not None:
+                return data["bound"]
+            bound = expected(self.frame(gc)).bound
+            self._store(name, bound=bound)
+            return bound
+
+        return self._memoized(("bound", gc), compute)
+
+    def regions(self, gc: GradedCheck) -> dict[str, np.ndarray]:
+        def compute() -> dict[str, np.ndarray]:
+            terms = gc.check.scene.render.terms
+            specular = self.reference(gc, ("specular",)).image if "specular" in terms else None
+            return region_masks(self.frame(gc), self.reference(gc), specular)
+
+        return self._memoized(("regions", gc), compute)
+
+    def compare(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage,
+                bound: bool = True):
+        """compare's verdict of a GPU image against `expected`, with the float32 bound where it is the reference."""
+        c = compare_images(image, coverage, expected.image, expected.owner, expected.triangle, gc.mode,
+                           gc.check.scene.render.gamma, self.tolerance)
+        if bound and c.over_count:
+            from ..compare import with_derived_bound
+
+            c = with_derived_bound(c, self.frame(gc), self.bound(gc))
+        return c
+
+    # -- mutants -----------------------------------------------------------------------------------------
+
+    def _worker(self, mistake: Mistake) -> Worker:
+        worker = self._workers.get(mistake.id)
+        if worker is None or worker.dead:
+            if worker is not None:
+                worker.close()
+            folder = Path(self._tmp_root()) / mistake.id
+            compose.mutant(self.exercise, mistake).write(folder)
+            worker = self._workers[mistake.id] = Worker(folder, self.timeout, self.memory, self.threads)
+        return worker
+
+    def _tmp_root(self) -> str:
+        if not hasattr(self, "_tmp"):
+            import tempfile
+
+            self._tmp = tempfile.TemporaryDirectory(prefix="shading-lab-mutants-")
+        return self._tmp.name
+
+    def mutant(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> ReferenceImage | None:
+        """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
+        mutant does not render or looks like the solution there (it cannot be told apart in this check)."""
+        def compute() -> ReferenceImage | None:
+            sources = compose.mutant(self.exercise, mistake).digest()
+            name = "mutant-" + self._key(gc, sources, renderer)
+            data = self._load(name)
+            if data is None:
+                rendered: Rendered = self._worker(mistake).render(gc.check.scene_path, gc.mode, self.exercise.size)
+                self.mutant_renders += 1
+                if rendered.status != "ok":
+                    return None
+                ref = self.reference(gc)
+                same = self.compare(gc, rendered.image, rendered.coverage, ref).passed
+                data = {"image": rendered.image, "coverage": rendered.coverage, "same": np.array(same)}
+                self._store(name, **data)
+            if bool(data["same"]):
+                return None
+            ref = self.reference(gc)
+            owner = np.where(data["coverage"], np.maximum(ref.owner, 0), -1)
+            return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
+
+        return self._memoized(("mutant", gc, mistake.id, renderer), compute)
+
+    def close(self) -> None:
+        for worker in self._workers.values():
+            worker.close()
+        self._workers.clear()
+        if hasattr(self, "_tmp"):
+            self._tmp.cleanup()
+            del self._tmp
+
+
+__all__ = ["ExerciseData", "cache_root", "tolerance_of"]

@@ -1,0 +1,231 @@
+"""Grading one submission: render every check in a child process, compare with the NumPy reference, and for
+each failed check say which term is off, where, which way, and which catalogued mistake it looks like."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .compose import Refused, compose, read_submission
+from .expected import ExerciseData
+from .model import EMPTY_CATALOGUE, Catalogue, Exercise, GradedCheck
+from .regions import locate
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Worker
+
+STATUSES = ("pass", "fail", "compile error", "timed out", "refused", "crashed")
+MAX_STOPS = 2
+"""After this many timed-out or crashed renders of one submission, its remaining checks are not run."""
+
+
+@dataclass
+class Diagnosis:
+    """Why a check failed, in the lecture's terms."""
+
+    terms: list[str]
+    region: str | None
+    direction: str | None
+    mistakes: list[str]
+    message: str
+    hints: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"terms": self.terms, "region": self.region, "direction": self.direction, "mistakes": self.mistakes,
+                "message": self.message, "hints": self.hints}
+
+
+@dataclass
+class SheetData:
+    """What a failed check's sheet shows: the 8-bit images, the signed difference and the mistake's region."""
+
+    student: np.ndarray
+    expected: np.ndarray
+    signed: np.ndarray
+    region: np.ndarray
+
+
+@dataclass
+class CheckResult:
+    name: str
+    mode: str
+    scene: str
+    hidden: bool
+    points: float
+    max_points: float
+    status: str
+    diagnosis: Diagnosis | None = None
+    details: list[str] = field(default_factory=list)
+    """compare's reasons for a fail, or the compiler log / the reason a render stopped."""
+    seconds: float = 0.0
+    sheet: SheetData | None = field(default=None, repr=False)
+
+    @property
+    def label(self) -> str:
+        return f"{self.name} [{self.mode}]"
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "mode": self.mode, "scene": self.scene, "hidden": self.hidden,
+                "points": self.points, "max_points": self.max_points, "status": self.status,
+                "diagnosis": None if self.diagnosis is None else self.diagnosis.to_dict(), "details": self.details,
+                "seconds": round(self.seconds, 4)}
+
+
+def _direction(signed: np.ndarray, wrong: np.ndarray) -> str | None:
+    if not wrong.any():
+        return None
+    return "too bright" if float(signed[wrong].sum()) > 0 else "too dark"
+
+
+def _words(terms: list[str]) -> str:
+    if not terms:
+        return "the sum of the terms"
+    names = " and ".join(terms) if len(terms) < 3 else ", ".join(terms[:-1]) + " and " + terms[-1]
+    return f"the {names} term{'s' if len(terms) > 1 else ''}"
+
+
+class Grader:
+    """Grades submissions of one exercise; the exercise's expectations are computed once and shared."""
+
+    def __init__(self, exercise: Exercise, catalogue: Catalogue = EMPTY_CATALOGUE, timeout: float = DEFAULT_TIMEOUT,
+                 memory: int = DEFAULT_MEMORY, threads: int | None = None):
+        self.exercise, self.catalogue = exercise, catalogue
+        self.timeout, self.memory, self.threads = timeout, memory, threads
+        self.data = ExerciseData(exercise, catalogue, timeout, memory, threads)
+
+    def prepare(self) -> None:
+        """Compute every reference now (before a class is graded in parallel)."""
+        for gc in self.exercise.graded:
+            self.data.reference(gc)
+            self.data.regions(gc)
+
+    def close(self) -> None:
+        self.data.close()
+
+    def __enter__(self) -> "Grader":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _result(self, gc: GradedCheck, status: str, details: list[str] | None = None, **more) -> CheckResult:
+        c = gc.check
+        return CheckResult(c.name, gc.mode, c.scene_name, c.hidden, c.points if status == "pass" else 0.0, c.points,
+                           status, details=details or [], **more)
+
+    def grade(self, submission: str | Path, label: str | None = None) -> "Report":
+        from .report import Report
+
+        label = label or (str(submission) if isinstance(submission, Path) or "\n" not in str(submission)
+                          else "GLSL string")
+        graded = self.exercise.graded
+        try:
+            student, base = read_submission(self.exercise, submission)
+        except Refused as exc:
+            return Report(self.exercise, label, [self._result(gc, "refused", [str(exc)]) for gc in graded], "")
+        with tempfile.TemporaryDirectory(prefix="shading-lab-submission-") as tmp:
+            folder = compose(self.exercise, student, base).write(Path(tmp) / "shaders")
+            results, renderer = self._run(folder, graded)
+        return Report(self.exercise, label, results, renderer)
+
+    def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
+        results: list[CheckResult] = []
+        stops = 0
+        worker = Worker(folder, self.timeout, self.memory, self.threads)
+        renderer = worker.renderer_string
+        try:
+            for gc in graded:
+                if stops >= MAX_STOPS:
+                    results.append(self._result(gc, results[-1].status, [
+                        f"not run: the grading process was stopped {stops} times for this submission already."]))
+                    continue
+                if worker.dead:
+                    worker.close()
+                    worker = Worker(folder, self.timeout, self.memory, self.threads)
+                    renderer = renderer or worker.renderer_string
+                result = self._check(worker, gc, folder)
+                if result.status in ("timed out", "crashed"):
+                    stops += 1
+                results.append(result)
+        finally:
+            worker.close()
+        return results, renderer
+
+    def _check(self, worker: Worker, gc: GradedCheck, folder: Path) -> CheckResult:
+        start = time.perf_counter()
+        size = self.exercise.size
+        rendered = worker.render(gc.check.scene_path, gc.mode, size)
+        if rendered.status != "ok":
+            message = rendered.message.replace(str(folder) + "/", "")
+            return self._result(gc, rendered.status, [message], seconds=time.perf_counter() - start)
+        ref = self.data.reference(gc)
+        c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
+        if c.passed:
+            return self._result(gc, "pass", seconds=time.perf_counter() - start)
+        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage)
+        return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
+                            seconds=time.perf_counter() - start)
+
+    def _diagnose(self, worker: Worker, gc: GradedCheck, c, image: np.ndarray, coverage: np.ndarray):
+        signed = (c.gpu8.astype(np.int16) - c.reference8.astype(np.int16)).mean(axis=2)
+        over = c.over_mask
+        wrong = over | c.gpu_only | c.reference_only | c.edge_flips
+        masks = self.data.regions(gc)
+        region = locate(over if over.any() else wrong, masks)
+        direction = _direction(signed, over)
+        terms = self._terms(worker, gc)
+        mistakes = []
+        for m in self.data.mistakes:
+            mutant = self.data.mutant(gc, m, worker.renderer_string)
+            if mutant is not None and self.data.compare(gc, image, coverage, mutant, bound=False).passed:
+                mistakes.append(m.id)
+        parts = [f"{_words(terms)} {'is' if len(terms) == 1 else 'are'} off"
+                 if terms else "each term alone matches, their sum does not"]
+        if region:
+            parts.append(f"on the {region}" if region != "facing away" else "on the side facing away from the light "
+                         "(n·l ≤ 0)")
+        if direction:
+            parts.append(direction)
+        elif c.coverage_mismatches:
+            parts.append("the outline differs")
+        message = ", ".join(parts)
+        hints = [self.catalogue.get(m).hint.strip() for m in mistakes]
+        if mistakes:
+            message += "; likely mistake: " + "; ".join(f"{self.catalogue.get(m).title} ({m})" for m in mistakes)
+        region_mask = masks[region] & wrong if region else wrong
+        sheet = SheetData(c.gpu8, c.reference8, signed, region_mask if region_mask.any() else wrong)
+        return Diagnosis(terms, region, direction, mistakes, message, hints), sheet
+
+    def _terms(self, worker: Worker, gc: GradedCheck) -> list[str]:
+        """The terms whose image alone fails, student's against the reference's (each rendered by itself)."""
+        terms = gc.check.scene.render.terms
+        if len(terms) == 1:
+            return list(terms)
+        off = []
+        for term in terms:
+            rendered = worker.render(gc.check.scene_path, gc.mode, self.exercise.size, (term,))
+            if rendered.status != "ok":
+                continue
+            ref = self.data.reference(gc, (term,))
+            if not self.data.compare(gc, rendered.image, rendered.coverage, ref, bound=False).passed:
+                off.append(term)
+        return off
+
+
+def grade(exercise: Exercise, submission: str | Path, catalogue: Catalogue | None = None,
+          timeout: float = DEFAULT_TIMEOUT, memory: int = DEFAULT_MEMORY) -> "Report":
+    """Grade one submission (a folder, a file or a string of GLSL for a one-file exercise). `catalogue` defaults
+    to the catalogue.toml beside the exercise folder, if there is one."""
+    if catalogue is None:
+        catalogue = default_catalogue(exercise)
+    with Grader(exercise, catalogue, timeout, memory) as grader:
+        return grader.grade(submission)
+
+
+def default_catalogue(exercise: Exercise) -> Catalogue:
+    from .load import load_catalogue
+
+    path = exercise.folder.parent / "catalogue.toml"
+    return load_catalogue(path) if path.is_file() else EMPTY_CATALOGUE

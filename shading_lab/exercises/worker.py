@@ -1,0 +1,79 @@
+"""The grading child process: renders one composed shader folder, request by request, and nothing else.
+
+    python -m shading_lab.exercises.worker SHADER_DIR OUT_DIR MEMORY_BYTES
+
+It limits its own address space (RLIMIT_AS) and core dumps before it loads the GL driver, answers
+{"ready": renderer string} on stdout, then reads one JSON request per line on stdin
+({"scene", "mode", "size", "terms", "out"}), renders it on the GPU with `compare.gpu_pass` and writes
+OUT_DIR/<out>.npz (float32 image, bool coverage), answering {"status": "ok" | "compile error" | "refused",
+"message", "seconds"}. The submission is GLSL only: nothing it holds is run as Python. The parent
+(`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import sys
+import time
+from pathlib import Path
+
+
+def _limit_memory(limit: int) -> None:
+    if limit > 0:
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+
+
+def _answer(payload: dict) -> None:
+    sys.stdout.write(json.dumps(payload) + "\n")
+    sys.stdout.flush()
+
+
+def _serve(shader_dir: Path, out_dir: Path) -> None:
+    import numpy as np
+
+    from ..compare import gpu_pass
+    from ..errors import LabError, ShaderError
+    from ..frame import prepare
+    from ..gpu.renderer import Renderer
+    from ..scene import load_scene
+
+    scenes: dict[str, object] = {}
+    with Renderer(shader_dir=shader_dir) as renderer:
+        _answer({"ready": renderer.renderer_string})
+        for line in sys.stdin:
+            request = json.loads(line)
+            start = time.perf_counter()
+            try:
+                scene = scenes.get(request["scene"])
+                if scene is None:
+                    scene = scenes[request["scene"]] = load_scene(request["scene"])
+                if request.get("terms") is not None:
+                    scene = scene.with_render(terms=tuple(request["terms"]))
+                frame = prepare(scene, mode=request["mode"], size=tuple(request["size"]))
+                image, coverage, _ = gpu_pass(renderer, frame)
+            except ShaderError as exc:
+                _answer({"status": "compile error", "message": str(exc)})
+                continue
+            except LabError as exc:
+                _answer({"status": "refused", "message": str(exc)})
+                continue
+            image = np.nan_to_num(np.asarray(image, np.float32), nan=0.0, posinf=0.0, neginf=0.0)
+            target = out_dir / f"{request['out']}.npz"
+            tmp = target.with_suffix(".tmp.npz")
+            np.savez(tmp, image=image, coverage=coverage)
+            os.replace(tmp, target)
+            _answer({"status": "ok", "seconds": time.perf_counter() - start})
+
+
+def main(argv: list[str]) -> int:
+    shader_dir, out_dir, memory = Path(argv[0]), Path(argv[1]), int(argv[2])
+    _limit_memory(memory)
+    _serve(shader_dir, out_dir)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
