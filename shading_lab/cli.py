@@ -32,6 +32,7 @@ COMMANDS: dict[str, str] = {
     "grid": "a sheet of panels sweeping one or two scene values (--vary PATH=V1,V2,...), rows × columns",
     "turntable": "animate the camera orbiting the scene: animated PNG, lossless WebP, GIF or MP4",
     "gallery": "draw every lecture figure of scenes/lecture/ into a folder, each by the command its scene names",
+    "check": "grade a student's shaders for an exercise against the NumPy reference: which term is off, where, which way",
 }
 
 

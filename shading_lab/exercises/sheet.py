@@ -54,7 +54,7 @@ def sheet_image(c: CheckResult) -> np.ndarray:
     ph, pw = panels[0].shape[:2]
     gap, title_h, bar_h = 6, 22, 38
     font, small = font_of(14), font_of(12)
-    text = [f"{c.label}: {c.diagnosis.message if c.diagnosis else c.status}"]
+    text = [f"{c.label}: {c.diagnosis.message if c.diagnosis else c.status}".replace("≤", "<=")]
     text += [f"hint: {' '.join(h.split())}" for h in (c.diagnosis.hints if c.diagnosis else [])]
     width = 3 * pw + 2 * gap
     chars = max(40, int(width / 7))

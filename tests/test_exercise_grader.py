@@ -1,0 +1,233 @@
+"""The exercise grader (issue 22) on its own small exercise, tests/data/exercises/diffuse: full marks for the
+solution and for a correct variant, 0 for the starter without a crash, each planted mistake named by its own id
+with the right direction and region, a shader that never finishes stopped without stopping the batch or leaving
+a process behind, and the refusals of untrusted input."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shading_lab.errors import ExerciseError
+import importlib
+
+from shading_lab.exercises import Grader, compose, load_catalogue, load_exercise
+
+grade_module = importlib.import_module("shading_lab.exercises.grade")
+expected_module = importlib.import_module("shading_lab.exercises.expected")
+
+DATA = Path(__file__).parent / "data" / "exercises"
+EXERCISE = DATA / "diffuse"
+SOLUTION = (EXERCISE / "solution" / "diffuse.glsl").read_text()
+LOOP = SOLUTION.replace("return kd", "float s = dot(N, L);\n    while (s < 2.0) { s = " + "sin(" * 64 + "s" + ")" * 64
+                       + " + 0.5; }\n    return s * kd")
+"""A loop that never ends (|sin| + 0.5 < 2). llvmpipe gives up on a loop after 65535 iterations, so with 64 sines
+an iteration a 64x48 image takes minutes (about 2 s per sine)."""
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("cache")
+    old = os.environ.get(expected_module.CACHE_ENV)
+    os.environ[expected_module.CACHE_ENV] = str(path)
+    yield path
+    if old is None:
+        os.environ.pop(expected_module.CACHE_ENV, None)
+    else:
+        os.environ[expected_module.CACHE_ENV] = old
+
+
+@pytest.fixture(scope="module")
+def grader(cache):
+    exercise = load_exercise(EXERCISE)
+    with Grader(exercise, load_catalogue(DATA / "catalogue.toml")) as g:
+        yield g
+
+
+def _submission(tmp_path: Path, text: str, name: str = "sub") -> Path:
+    folder = tmp_path / name
+    folder.mkdir()
+    (folder / "diffuse.glsl").write_text(text)
+    return folder
+
+
+def test_solution_scores_full_marks_and_the_starter_zero(grader):
+    solution = grader.grade(EXERCISE / "solution")
+    assert [c.status for c in solution.checks] == ["pass"] * 3
+    assert solution.score == solution.max_score == 4.0
+    starter = grader.grade(EXERCISE / "starter")
+    assert starter.score == 0.0 and [c.status for c in starter.checks] == ["fail"] * 3
+    for c in starter.checks:
+        assert c.diagnosis.terms == ["diffuse"] and c.diagnosis.direction == "too dark"
+        assert c.diagnosis.region == "lit side" and c.diagnosis.mistakes == []
+    assert [c.hidden for c in starter.checks] == [False, False, True]
+
+
+EXPECTED = {"abs-not-max": ("too bright", "facing away"), "kd-missing": ("too bright", "lit side"),
+            "half-diffuse": ("too dark", "lit side")}
+"""Independently of the grader: |n·l| lights the side facing away, kd ≤ 1 left out brightens the lit side,
+halving darkens it."""
+
+
+@pytest.mark.parametrize("mistake", sorted(EXPECTED))
+def test_each_planted_mistake_is_named_by_its_own_id(grader, tmp_path, mistake):
+    m = grader.catalogue.get(mistake)
+    text = compose.mutant(grader.exercise, m).files["diffuse.glsl"].decode()
+    assert text != SOLUTION
+    report = grader.grade(_submission(tmp_path, text))
+    assert report.mistakes == [mistake]
+    direction, region = EXPECTED[mistake]
+    failed = [c for c in report.checks if c.status == "fail"]
+    assert failed, report.text()
+    for c in failed:
+        assert (c.diagnosis.direction, c.diagnosis.region) == (direction, region), c.diagnosis
+        assert c.diagnosis.terms == ["diffuse"] and c.diagnosis.hints == [m.hint.strip()]
+    assert f"({mistake})" in report.text()
+
+
+def test_a_correct_variant_scores_full_marks(grader, tmp_path):
+    variant = ("vec3 diffuse_term(vec3 kd, vec3 I, vec3 N, vec3 L) {\n"
+               "    float c = clamp(dot(L, N), 0.0, 1.0);\n    return c * I * kd;\n}\n")
+    assert grader.grade(_submission(tmp_path, variant)).score == 4.0
+
+
+def test_a_string_of_glsl_is_a_submission(grader):
+    assert grader.grade(SOLUTION).score == 4.0
+
+
+def test_the_mutants_are_rendered_once_per_exercise_and_cached(cache, grader, tmp_path):
+    """A second grader of the same exercise (a new run) finds the mutant images on disk: no mutant is rendered."""
+    wrong = _submission(tmp_path, SOLUTION.replace("return kd", "return 0.25 * kd"))
+    grader.grade(wrong)
+    assert any(cache.rglob("mutant-*.npz"))
+    with Grader(grader.exercise, grader.catalogue) as again:
+        report = again.grade(wrong)
+        assert again.data.mutant_renders == 0
+    assert report.score == 0 and report.mistakes == []
+
+
+def test_compile_errors_name_the_students_file_and_line(grader, tmp_path):
+    report = grader.grade(_submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "max(0.0, dot(N, L)")))
+    assert [c.status for c in report.checks] == ["compile error"] * 3
+    assert "diffuse.glsl:3" in report.checks[0].details[0], report.checks[0].details
+
+
+class _Recorded(grade_module.Worker):
+    pids: list[int] = []
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        _Recorded.pids.append(self.proc.pid)
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.killpg(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_a_shader_that_never_ends_times_out_and_the_batch_goes_on(cache, tmp_path, monkeypatch):
+    monkeypatch.setattr(grade_module, "Worker", _Recorded)
+    _Recorded.pids = []
+    exercise = load_exercise(EXERCISE)
+    with Grader(exercise, timeout=1.0) as g:
+        looping = g.grade(_submission(tmp_path, LOOP))
+        assert len(_Recorded.pids) == 2 and all(_gone(pid) for pid in _Recorded.pids)
+        after = g.grade(EXERCISE / "solution")
+    assert [c.status for c in looping.checks] == ["timed out"] * 3 and looping.score == 0
+    assert "longer than 1 s" in looping.checks[0].details[0]
+    assert "not run" in looping.checks[2].details[0]
+    assert after.score == 4.0
+    assert len(_Recorded.pids) == 3
+    assert all(_gone(pid) for pid in _Recorded.pids)
+
+
+def test_a_grading_process_that_dies_is_crashed_and_the_batch_goes_on(cache, tmp_path):
+    exercise = load_exercise(EXERCISE)
+    with Grader(exercise, memory=64 << 20) as g:
+        report = g.grade(EXERCISE / "solution")
+    assert [c.status for c in report.checks] == ["crashed"] * 3 and report.score == 0
+    assert "the grading process ended" in report.checks[0].details[0]
+
+
+def test_links_special_and_large_files_are_refused(grader, tmp_path):
+    linked = tmp_path / "linked"
+    linked.mkdir()
+    (linked / "diffuse.glsl").symlink_to(EXERCISE / "solution" / "diffuse.glsl")
+    report = grader.grade(linked)
+    assert {c.status for c in report.checks} == {"refused"} and "symbolic link" in report.checks[0].details[0]
+    big = _submission(tmp_path, SOLUTION + "//" + "x" * (compose.MAX_FILE_BYTES + 1), "big")
+    assert "at most 256 KiB" in grader.grade(big).checks[0].details[0]
+    fifo = tmp_path / "fifo"
+    fifo.mkdir()
+    os.mkfifo(fifo / "diffuse.glsl")
+    assert "FIFO" in grader.grade(fifo).checks[0].details[0]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert "does not exist" in grader.grade(empty).checks[0].details[0]
+
+
+def test_an_include_cannot_leave_the_composed_folder(grader, tmp_path):
+    sneaky = '#include "../../../../../../etc/passwd"\n' + SOLUTION
+    report = grader.grade(_submission(tmp_path, sneaky))
+    assert [c.status for c in report.checks] == ["compile error"] * 3
+    assert "includes may only reach files there" in report.checks[0].details[0]
+
+
+def test_the_report_formats(grader, tmp_path):
+    report = grader.grade(_submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))")))
+    data = report.to_dict()
+    assert data["score"] == report.score and data["mistakes"] == ["abs-not-max"]
+    assert data["checks"][0]["diagnosis"]["direction"] == "too bright"
+    gs = report.gradescope()
+    assert set(gs) >= {"score", "tests", "output"}
+    assert [set(t) for t in gs["tests"]] == [{"name", "score", "max_score", "output", "visibility"}] * 3
+    assert [t["visibility"] for t in gs["tests"]] == ["visible", "visible", "after_published"]
+    html = report._repr_html_()
+    assert "<table>" in html and "data:image/png;base64," in html and "abs-not-max" in html
+    paths = report.write_sheets(tmp_path / "sheets")
+    assert len(paths) == len([c for c in report.checks if c.status == "fail"]) >= 1
+
+
+def test_the_sheet_shows_red_where_too_bright_and_outlines_the_region(grader, tmp_path):
+    from PIL import Image
+
+    report = grader.grade(_submission(tmp_path, SOLUTION.replace("return kd", "return 0.5 * kd")))
+    path = report.write_sheets(tmp_path / "sheets")[0]
+    sheet = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    third = (sheet.shape[1] - 12) // 3
+    diff = sheet[22:22 + third * 48 // 64, 2 * (third + 6):]
+    blue = (diff[..., 2] > 150) & (diff[..., 0] < 60)
+    red = (diff[..., 0] > 150) & (diff[..., 2] < 60) & (diff[..., 1] < 100)
+    assert blue.sum() > 500 and red.sum() == 0, (blue.sum(), red.sum())
+    yellow = (sheet[..., 0] > 200) & (sheet[..., 1] > 180) & (sheet[..., 2] < 60)
+    assert yellow[22:22 + third * 48 // 64, :third].sum() > 50
+
+
+def test_a_bad_exercise_file_names_the_file_and_key(tmp_path):
+    import shutil
+
+    folder = tmp_path / "diffuse"
+    shutil.copytree(EXERCISE, folder)
+    toml = folder / "exercise.toml"
+    toml.write_text(toml.read_text().replace("[grading]", "[grading]\nsise = [1, 2]"))
+    with pytest.raises(ExerciseError, match=r"exercise.toml: key 'grading.sise' is not a key of grading"):
+        load_exercise(folder)
+    toml.write_text(toml.read_text().replace("sise = [1, 2]\n", "").replace('modes = ["flat"]', 'modes = ["flta"]'))
+    with pytest.raises(ExerciseError, match=r"key 'checks\[1\].modes' is \['flta'\], but a list of distinct modes"):
+        load_exercise(folder)
+
+
+def test_a_catalogue_edit_that_does_not_apply_is_refused_at_load(tmp_path):
+    import shutil
+
+    shutil.copytree(DATA, tmp_path / "ex")
+    cat = tmp_path / "ex" / "catalogue.toml"
+    cat.write_text(cat.read_text().replace('find = "max(0.0, dot(N, L))"', 'find = "max(0.0, dot(L, N))"'))
+    with pytest.raises(ExerciseError, match=r"mistake\[0\].edit\[0\].find' = 'max\(0.0, dot\(L, N\)\)' occurs 0 times"):
+        load_catalogue(cat)
