@@ -14,6 +14,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..errors import LabError
+from .common import add_shaders, shader_dir
 
 FIXED_COLUMNS = ("submission", "score", "max_score", "status", "mistakes")
 
@@ -34,6 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jobs", type=_positive, default=1, metavar="N", help="grade N submissions at once (default 1)")
     p.add_argument("--catalogue", type=Path, metavar="FILE",
                    help="the mistake catalogue (default: catalogue.toml beside the exercise folder, if any)")
+    add_shaders(p)
     p.add_argument("--timeout", type=_seconds, default=None, metavar="SECONDS",
                    help="wall-clock limit of one render in the grading process (default 20)")
 
@@ -156,7 +158,8 @@ def run(args: argparse.Namespace) -> int:
     threads = 1 if args.jobs > 1 else None
     reports = []
     progress = Progress(len(todo), "grading") if several and todo else None
-    with Grader(exercise, catalogue, args.timeout or DEFAULT_TIMEOUT, threads=threads) as grader:
+    with Grader(exercise, catalogue, args.timeout or DEFAULT_TIMEOUT, threads=threads,
+                shaders=shader_dir(args)) as grader:
         grader.prepare()
 
         def one(path: Path):

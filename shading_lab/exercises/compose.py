@@ -74,8 +74,9 @@ def _folder_files(folder: Path, shown: str) -> dict[str, bytes]:
     return {n: _read_file(folder / n, f"{shown}/{n}") for n in names}
 
 
-def shipped_files() -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(SHADER_DIR.iterdir()) if p.is_file() and p.suffix in SHADER_SUFFIXES}
+def shipped_files(shaders: Path = SHADER_DIR) -> dict[str, bytes]:
+    """Step 1: the shader folder the lab renders with (the shipped one, or `--shaders DIR`)."""
+    return {p.name: p.read_bytes() for p in sorted(shaders.iterdir()) if p.is_file() and p.suffix in SHADER_SUFFIXES}
 
 
 def is_full_copy(folder: Path) -> bool:
@@ -121,20 +122,23 @@ def harness_files(exercise: Exercise) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()} if folder.is_dir() else {}
 
 
-def compose(exercise: Exercise, student: dict[str, bytes], base: dict[str, bytes] | None = None) -> Sources:
-    """The three steps: shipped shaders (or `base`), harness over them, the student's files over that."""
-    files = dict(base if base is not None else shipped_files())
+def compose(exercise: Exercise, student: dict[str, bytes], base: dict[str, bytes] | None = None,
+            shaders: Path = SHADER_DIR) -> Sources:
+    """The three steps: `shaders` (or `base`, a submission's full copy), harness over them, the student's files."""
+    files = dict(base if base is not None else shipped_files(shaders))
     files.update(harness_files(exercise))
     files.update(student)
     return Sources(files)
 
 
-def solution(exercise: Exercise) -> Sources:
-    return compose(exercise, {f.path: (exercise.solution / f.path).read_bytes() for f in exercise.files})
+def solution(exercise: Exercise, shaders: Path = SHADER_DIR) -> Sources:
+    return compose(exercise, {f.path: (exercise.solution / f.path).read_bytes() for f in exercise.files},
+                   shaders=shaders)
 
 
-def starter(exercise: Exercise) -> Sources:
-    return compose(exercise, {f.path: (exercise.starter / f.path).read_bytes() for f in exercise.files})
+def starter(exercise: Exercise, shaders: Path = SHADER_DIR) -> Sources:
+    return compose(exercise, {f.path: (exercise.starter / f.path).read_bytes() for f in exercise.files},
+                   shaders=shaders)
 
 
 def solution_text(exercise: Exercise, name: str) -> str | None:
@@ -142,10 +146,13 @@ def solution_text(exercise: Exercise, name: str) -> str | None:
     return None if data is None else data.decode("utf-8", "replace")
 
 
-def mutant(exercise: Exercise, mistake: Mistake) -> Sources:
-    """The solution with the mistake's edits for this exercise applied (the catalogue checked they apply)."""
-    files = dict(solution(exercise).files)
+def mutant(exercise: Exercise, mistake: Mistake, shaders: Path = SHADER_DIR) -> Sources:
+    """The solution with the mistake's edits for this exercise applied (the catalogue checked they apply on the
+    shipped shaders; on another `shaders` folder an edit that does not apply leaves that file as it is)."""
+    files = dict(solution(exercise, shaders).files)
     for edit in mistake.edits_for(exercise.name):
-        text = files[edit.file].decode("utf-8")
+        if edit.file not in files:
+            continue
+        text = files[edit.file].decode("utf-8", "replace")
         files[edit.file] = text.replace(edit.find, edit.replace, 1).encode("utf-8")
     return Sources(files)

@@ -17,10 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..compare import Tolerance, TOLERANCE, compare_images
+from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
 from ..errors import LabError
 from ..frame import Frame, prepare
-from ..image import atomic_write
+from ..image import atomic_write, to_8bit
+from ..paths import SHADER_DIR
 from ..reference.render import ReferenceImage, render_frame_detail
 from . import compose
 from .model import Catalogue, Exercise, GradedCheck, Mistake
@@ -28,6 +29,8 @@ from .regions import region_masks
 from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Rendered, Worker
 
 CACHE_ENV = "SHADING_LAB_CACHE"
+QUICK_EROSION_PX = 2
+QUICK_SHARE = 0.05
 
 
 def cache_root() -> Path:
@@ -64,8 +67,8 @@ class ExerciseData:
     """The exercise's expectations, computed on first use, shared by every submission (thread-safe)."""
 
     def __init__(self, exercise: Exercise, catalogue: Catalogue, timeout: float = DEFAULT_TIMEOUT,
-                 memory: int = DEFAULT_MEMORY, threads: int | None = None):
-        self.exercise, self.catalogue = exercise, catalogue
+                 memory: int = DEFAULT_MEMORY, threads: int | None = None, shaders: Path = SHADER_DIR):
+        self.exercise, self.catalogue, self.shaders = exercise, catalogue, shaders
         self.tolerance = tolerance_of(exercise)
         self.mistakes = catalogue.for_exercise(exercise.name)
         self.timeout, self.memory, self.threads = timeout, memory, threads
@@ -73,7 +76,7 @@ class ExerciseData:
         self._memo: dict[tuple, object] = {}
         self._workers: dict[str, Worker] = {}
         self._scene_digests: dict[GradedCheck, str] = {}
-        solution = compose.solution(exercise).digest()
+        solution = compose.solution(exercise, shaders).digest()
         self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
                                                            [scene_digest(gc) for gc in exercise.graded])
         self.mutant_renders = 0
@@ -152,6 +155,29 @@ class ExerciseData:
 
         return self._memoized(("regions", gc), compute)
 
+    def _interior(self, gc: GradedCheck) -> np.ndarray:
+        ref = self.reference(gc)
+        return self._memoized(("interior", gc), lambda: compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX))
+
+    def clearly_differs(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray,
+                        expected: ReferenceImage) -> bool:
+        """True when more than QUICK_SHARE of the pixels well inside the object are over the tolerance: then
+        `compare` fails too (its edge band and triangle-edge flips excuse far fewer), so it need not be run."""
+        mask = self._interior(gc) & coverage & (expected.owner >= 0)
+        n = int(np.count_nonzero(mask))
+        if not n:
+            return False
+        gamma = gc.check.scene.render.gamma
+        d = np.abs(to_8bit(image[mask], gamma).astype(np.int16) - to_8bit(expected.image[mask], gamma)).max(axis=-1)
+        return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
+
+    def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
+        """Whether an image matches `expected` (a term's reference, a mutant) within the tolerance, without the
+        float32 bound; the clear misses are found without a full comparison."""
+        if self.clearly_differs(gc, image, coverage, expected):
+            return False
+        return self.compare(gc, image, coverage, expected, bound=False).passed
+
     def compare(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage,
                 bound: bool = True):
         """compare's verdict of a GPU image against `expected`, with the float32 bound where it is the reference."""
@@ -171,7 +197,7 @@ class ExerciseData:
             if worker is not None:
                 worker.close()
             folder = Path(self._tmp_root()) / mistake.id
-            compose.mutant(self.exercise, mistake).write(folder)
+            compose.mutant(self.exercise, mistake, self.shaders).write(folder)
             worker = self._workers[mistake.id] = Worker(folder, self.timeout, self.memory, self.threads)
         return worker
 
@@ -186,7 +212,7 @@ class ExerciseData:
         """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
         mutant does not render or looks like the solution there (it cannot be told apart in this check)."""
         def compute() -> ReferenceImage | None:
-            sources = compose.mutant(self.exercise, mistake).digest()
+            sources = compose.mutant(self.exercise, mistake, self.shaders).digest()
             name = "mutant-" + self._key(gc, sources, renderer)
             data = self._load(name)
             if data is None:

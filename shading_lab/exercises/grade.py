@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..paths import SHADER_DIR
 from .compose import Refused, compose, read_submission
 from .expected import ExerciseData
 from .model import EMPTY_CATALOGUE, Catalogue, Exercise, GradedCheck
@@ -90,10 +91,11 @@ class Grader:
     """Grades submissions of one exercise; the exercise's expectations are computed once and shared."""
 
     def __init__(self, exercise: Exercise, catalogue: Catalogue = EMPTY_CATALOGUE, timeout: float = DEFAULT_TIMEOUT,
-                 memory: int = DEFAULT_MEMORY, threads: int | None = None):
-        self.exercise, self.catalogue = exercise, catalogue
+                 memory: int = DEFAULT_MEMORY, threads: int | None = None, shaders: Path = SHADER_DIR):
+        """`shaders` is step 1 of the composition: the shipped shaders/ unless `--shaders DIR` names another."""
+        self.exercise, self.catalogue, self.shaders = exercise, catalogue, shaders
         self.timeout, self.memory, self.threads = timeout, memory, threads
-        self.data = ExerciseData(exercise, catalogue, timeout, memory, threads)
+        self.data = ExerciseData(exercise, catalogue, timeout, memory, threads, shaders)
 
     def prepare(self) -> None:
         """Compute every reference now (before a class is graded in parallel)."""
@@ -126,7 +128,7 @@ class Grader:
         except Refused as exc:
             return Report(self.exercise, label, [self._result(gc, "refused", [str(exc)]) for gc in graded], "")
         with tempfile.TemporaryDirectory(prefix="shading-lab-submission-") as tmp:
-            folder = compose(self.exercise, student, base).write(Path(tmp) / "shaders")
+            folder = compose(self.exercise, student, base, self.shaders).write(Path(tmp) / "shaders")
             results, renderer = self._run(folder, graded)
         return Report(self.exercise, label, results, renderer)
 
@@ -179,7 +181,7 @@ class Grader:
         mistakes = []
         for m in self.data.mistakes:
             mutant = self.data.mutant(gc, m, worker.renderer_string)
-            if mutant is not None and self.data.compare(gc, image, coverage, mutant, bound=False).passed:
+            if mutant is not None and self.data.matches(gc, image, coverage, mutant):
                 mistakes.append(m.id)
         parts = [f"{_words(terms)} {'is' if len(terms) == 1 else 'are'} off"
                  if terms else "each term alone matches, their sum does not"]
@@ -209,7 +211,7 @@ class Grader:
             if rendered.status != "ok":
                 continue
             ref = self.data.reference(gc, (term,))
-            if not self.data.compare(gc, rendered.image, rendered.coverage, ref, bound=False).passed:
+            if not self.data.matches(gc, rendered.image, rendered.coverage, ref):
                 off.append(term)
         return off
 
