@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     from shading_lab.errorview.errormap import error_map
     from shading_lab.errorview.heatmap import heatmap
     from shading_lab.errorview.live import LiveErrorView
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.scene import load_scene
 

@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
 
     sys.path.insert(0, str(ROOT))
     from shading_lab.figures.grid import build_grid, parse_vary, render_grid, sheet, title
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.scene import load_scene
 

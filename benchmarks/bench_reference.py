@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--profile", action="store_true", help="profile one Phong reference frame")
     args = parser.parse_args(argv)
 
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.reference.render import render_frame
     from shading_lab.scene import MODES, load_scene

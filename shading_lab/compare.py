@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .frame import Frame
+from .draw_list import DrawList
 from .image import save_png, to_8bit
 from .modes import mode as mode_entry
 from .metrics import ErrorFigures, error_figures
@@ -272,7 +272,7 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
     )
 
 
-def gpu_pass(renderer: Renderer, frame: Frame, warm_up: bool = False) -> tuple[np.ndarray, np.ndarray, float]:
+def gpu_pass(renderer: Renderer, frame: DrawList, warm_up: bool = False) -> tuple[np.ndarray, np.ndarray, float]:
     """GPU radiance (background filled in), coverage mask, and the seconds of one draw plus read-back.
 
     With `warm_up`, the frame is drawn once before the timed draw, so the time leaves out compiling.
@@ -290,7 +290,7 @@ def gpu_pass(renderer: Renderer, frame: Frame, warm_up: bool = False) -> tuple[n
     return np.where(coverage[:, :, None], image, background), coverage, seconds
 
 
-def reference_pass(frame: Frame) -> tuple[ReferenceImage, float]:
+def reference_pass(frame: DrawList) -> tuple[ReferenceImage, float]:
     """The reference render with its object and triangle maps, and the seconds it took."""
     from .reference.render import render_frame_detail
 
@@ -299,7 +299,7 @@ def reference_pass(frame: Frame) -> tuple[ReferenceImage, float]:
     return result, time.perf_counter() - start
 
 
-def compare_frame(renderer: Renderer, frame: Frame, tolerance: Tolerance = TOLERANCE,
+def compare_frame(renderer: Renderer, frame: DrawList, tolerance: Tolerance = TOLERANCE,
                   warm_up: bool = False) -> Comparison:
     """Render one prepared frame on the GPU and with the reference, and compare them."""
     gpu, coverage, gpu_s = gpu_pass(renderer, frame, warm_up)
@@ -311,7 +311,7 @@ def compare_frame(renderer: Renderer, frame: Frame, tolerance: Tolerance = TOLER
     return c
 
 
-def with_derived_bound(c: Comparison, frame: Frame) -> Comparison:
+def with_derived_bound(c: Comparison, frame: DrawList) -> Comparison:
     """Accept pixels over the 8-bit tolerance whose error float32 is known to cause (docs/numerics.md).
 
     The fixed 2/255 holds for ordinary scenes; where float32 cannot follow float64 — p = 1e6, a light

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frame import Frame
+from .draw_list import DrawList
 from .modes import mode
 from .reference.render import render_frame, render_frame_detail
 
@@ -42,14 +42,14 @@ CONDITIONING_NUDGES = 6
 """Directions the conditioning term moves the inputs along: ±x, ±y, ±z."""
 
 
-def specular_exponent(frame: Frame) -> float:
+def specular_exponent(frame: DrawList) -> float:
     """The largest Phong exponent p among the frame's objects that have a specular term (0 if none)."""
     if not frame.features.specular:
         return 0.0
     return max((it.material.shininess for it in frame.items if any(c > 0 for c in it.material.ks)), default=0.0)
 
 
-def specular_only(frame: Frame) -> Frame:
+def specular_only(frame: DrawList) -> DrawList:
     """The frame with its ambient and diffuse terms off and a black background: S, the specular part alone."""
     scene = frame.scene.with_render(background=(0.0, 0.0, 0.0))
     return dataclasses.replace(frame, scene=scene, features=dataclasses.replace(frame.features, ambient=False,
@@ -61,7 +61,7 @@ def _nudge(v: np.ndarray, axis: np.ndarray) -> np.ndarray:
     return moved / np.linalg.norm(moved)
 
 
-def perturbed(frame: Frame, k: int) -> Frame:
+def perturbed(frame: DrawList, k: int) -> DrawList:
     """The frame with every light and normal nudged along axis k // 2, sign by k % 2 (k in 0..5): directions
     by EPS_INPUT radians, positions by EPS_INPUT times their distance from the eye, spot cones by EPS_INPUT
     in cosine (wider for even k)."""
@@ -81,7 +81,7 @@ def _f32(a: np.ndarray) -> np.ndarray:
     return np.asarray(a, np.float64).astype(np.float32).astype(np.float64)
 
 
-def float32_inputs(frame: Frame) -> Frame:
+def float32_inputs(frame: DrawList) -> DrawList:
     """The frame with every number the GPU receives rounded to float32 (the arithmetic stays float64)."""
     lights = tuple(dataclasses.replace(
         light, color=_f32(light.color), position=_f32(light.position), to_light=_f32(light.to_light),
@@ -94,7 +94,7 @@ def float32_inputs(frame: Frame) -> Frame:
                                lights=lights, items=items)
 
 
-def flat_normal_error(frame: Frame, owner: np.ndarray, triangle: np.ndarray) -> np.ndarray:
+def flat_normal_error(frame: DrawList, owner: np.ndarray, triangle: np.ndarray) -> np.ndarray:
     """Per pixel, the error in s of the face normal flat mode computes from float32 corners, 2·δN with
     δN = 2·δP·(|e1| + |e2|) / |e1 × e2| and δP = POSITION_ROUNDINGS·u·max|P| (infinite for a zero cross)."""
     out = np.zeros(owner.shape)
@@ -124,7 +124,7 @@ class Expected:
     f32_inputs: float
 
 
-def expected(frame: Frame) -> Expected:
+def expected(frame: DrawList) -> Expected:
     """Reference, bound (see the module docstring) and the error float32 inputs alone cause."""
     detail = render_frame_detail(frame)
     reference = detail.image

@@ -10,7 +10,7 @@ from . import budget
 from . import modes as registry
 from .display import ModeImages, Radiance
 from .errors import ArgumentError
-from .frame import check_overrides, prepare
+from .draw_list import check_overrides, prepare
 from .paths import SHADER_DIR
 from .scene import Scene, load_scene, parse_modes
 

@@ -2,7 +2,7 @@
 
 Tessellated meshes approximate these surfaces; this module renders the surfaces themselves, so the study
 can say how far each shading mode and tessellation lies from the image the mesh stands for. It reads the
-same `Frame` as the GPU and the reference (projection, model-view, eye-space lights, features, culling)
+same `DrawList` as the GPU and the reference (projection, model-view, eye-space lights, features, culling)
 and shades every pixel with `reference.lighting.shade`, evaluated at the exact eye-space hit point with
 the exact normal. Rays leave the eye (the eye-space origin) through pixel centres (x+0.5, y+0.5), row 0
 at the top; a hit counts only between the near and far planes, and a closed surface drawn with back-face
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import LabError
-from .frame import DrawItem, Frame, prepare
+from .draw_list import DrawItem, DrawList, prepare
 from .reference.lighting import safe_normalize, shade
 from .scene import Scene
 
@@ -218,7 +218,7 @@ def _intersect(item: DrawItem, rays: np.ndarray, near: float, far: float) -> tup
     return t[rows, first], normals[rows, first]
 
 
-def cast(frame: Frame) -> Hits:
+def cast(frame: DrawList) -> Hits:
     """Cast one ray per pixel centre against every object and keep the nearest visible hit."""
     check_supported(frame.scene)
     w, h = frame.size
@@ -241,7 +241,7 @@ def cast(frame: Frame) -> Hits:
                 front.reshape(shape), np.where(hit, best, np.inf).reshape(shape))
 
 
-def render_truth(frame: Frame) -> Truth:
+def render_truth(frame: DrawList) -> Truth:
     """Float64 ground-truth radiance of a frame: the exact surfaces shaded by the reference's `shade`."""
     hits = cast(frame)
     f = frame.features

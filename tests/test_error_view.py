@@ -17,7 +17,7 @@ from shading_lab.errorview.errormap import error_map, error_map_of
 from shading_lab.errorview.exact import ExactSurfaces
 from shading_lab.errorview.heatmap import (COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, colour_scale,
                                            heatmap)
-from shading_lab.frame import prepare
+from shading_lab.draw_list import prepare
 from shading_lab.metrics import ErrorFigures
 from shading_lab.truth import render_truth
 

@@ -9,7 +9,7 @@ from conftest import make_scene
 from shading_lab.compare import coverage_edges
 from shading_lab.errorview.bound import exact_bound
 from shading_lab.errorview.exact import ExactSurfaces
-from shading_lab.frame import prepare
+from shading_lab.draw_list import prepare
 
 SIZE = [96, 72]
 MATERIAL = {"ka": [0.2, 0.2, 0.3], "kd": [0.5, 0.6, 0.7], "ks": [0.6, 0.5, 0.4], "shininess": 30.0}

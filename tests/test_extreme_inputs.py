@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from shading_lab.compare import compare_frame
-from shading_lab.frame import prepare
+from shading_lab.draw_list import prepare
 from tests.conftest import make_scene
 
 MODES = ("ambient", "flat", "gouraud", "phong")

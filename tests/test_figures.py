@@ -16,7 +16,7 @@ from shading_lab.cli import main
 from shading_lab.errors import LabError
 from shading_lab.features import Features
 from shading_lab.figures.lobe import lobes
-from shading_lab.frame import EyeLight
+from shading_lab.draw_list import EyeLight
 from shading_lab.reference.lighting import shade
 from shading_lab.scene import Material, load_scene
 

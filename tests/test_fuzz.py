@@ -25,7 +25,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from shading_lab.errors import LabError
-from shading_lab.frame import prepare
+from shading_lab.draw_list import prepare
 from shading_lab.geometry import build_mesh, clear_mesh_cache
 from shading_lab.scene import (LIGHT_TYPES, MODES, NORMAL_METHODS, PRIMITIVES, Scene, SceneObject, load_scene,
                                parse_scene)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from shading_lab import geometry
-from shading_lab.frame import projection_matrix, view_matrix
+from shading_lab.draw_list import projection_matrix, view_matrix
 from tests.conftest import make_scene
 
 

@@ -62,7 +62,7 @@ def test_api_refuses_a_specular_model_it_does_not_know():
 
 
 def test_api_refuses_a_mode_it_does_not_know(egl_renderer):
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.render_api import render
 
     with pytest.raises(ArgumentError, match=r"'nope' is not a shading mode"):
@@ -115,7 +115,7 @@ def test_a_released_renderer_says_so_and_release_twice_is_harmless():
     renderer.release()
     renderer.release()
     for use in (lambda: renderer.render(scene), renderer.read, lambda: renderer.renderer_string,
-                lambda: renderer.draw(__import__("shading_lab.frame").frame.prepare(scene))):
+                lambda: renderer.draw(__import__("shading_lab.draw_list").draw_list.prepare(scene))):
         with pytest.raises(ContextError, match=r"this Renderer has been released \(release\(\)"):
             use()
     with Renderer(backend="egl") as inner:
@@ -215,7 +215,7 @@ def test_the_scenes_primitives_are_capped_together_before_any_is_built(tmp_path:
 def test_mesh_files_count_towards_the_scenes_triangles(tmp_path: Path, monkeypatch):
     """Mesh files' triangles are known once read: prepare stops at the object that passes the total."""
     import shading_lab.scene.limits as limits
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
     scene = make_scene({"objects": [{"mesh": str(tmp_path / "tri.obj"), "translate": [i, 0, 0]} for i in range(4)]})

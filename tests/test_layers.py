@@ -74,7 +74,7 @@ def test_the_reader_sees_relative_lazy_and_importlib_imports() -> None:
     found = {m for _, m in imported_modules(code, "shading_lab.gpu") if _reaches_upper(m)}
     assert found >= {"shading_lab.study.bench", "shading_lab.window", "shading_lab.study.scenes",
                      "shading_lab.study.stability.eps", "shading_lab.window.app"}, found
-    assert not [m for _, m in imported_modules("from . import blocks\nfrom ..frame import Frame\n", "shading_lab.gpu")
+    assert not [m for _, m in imported_modules("from . import blocks\nfrom ..draw_list import DrawList\n", "shading_lab.gpu")
                 if _reaches_upper(m)]
 
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from shading_lab.frame import prepare
+from shading_lab.draw_list import prepare
 from shading_lab.reference.raster import rasterize
 from shading_lab.reference.render import clip_positions
 from tests.conftest import make_scene

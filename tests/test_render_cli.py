@@ -111,7 +111,7 @@ def test_a_plain_pip_install_finds_its_shaders_and_scenes(tmp_path: Path):
 @pytest.mark.parametrize("backend", ["egl", "osmesa"])
 def test_the_8bit_target_gives_the_same_bytes_as_rounding_the_float_image(backend):
     """PNGs are drawn into an RGBA8 target (a quarter of the bandwidth); GL's clamp-and-round must equal to_8bit."""
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.image import to_8bit
     from shading_lab.scene import load_scene

@@ -193,7 +193,7 @@ def test_tiny_numbers_are_read_as_zero_and_squares_cannot_underflow(tmp_path: Pa
 
 
 def test_largest_allowed_numbers_give_finite_matrices(tmp_path: Path):
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     big = f"{MAX_MAGNITUDE:.0e}"
     scene = load_text(tmp_path, f"[camera]\nposition = [{big}, 0, {big}]\nfar = {big}\nnear = 1e9\n"
@@ -259,7 +259,7 @@ def test_mesh_paths_are_relative_to_the_scene_file_and_checked_at_load(tmp_path:
 
 
 def test_errors_found_while_reading_a_mesh_name_the_scene_line(tmp_path: Path):
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     (tmp_path / "bad.stl").write_bytes(b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\nendloop\n")
     scene = load_text(tmp_path, "[render]\nsize = [8, 8]\n\n[[objects]]\nmesh = 'bad.stl'\n")
@@ -292,7 +292,7 @@ def test_scene_files_are_data_nothing_in_them_is_evaluated(tmp_path: Path):
 
 def test_mesh_and_scene_files_are_only_ever_opened_for_reading(tmp_path: Path):
     """An audit hook sees every open(): those of the scene and mesh files are all read-only."""
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.geometry import clear_mesh_cache
 
     for ext, data in (("obj", OBJ), ("ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"

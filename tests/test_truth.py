@@ -9,7 +9,7 @@ import pytest
 
 from conftest import make_scene
 from shading_lab.errors import LabError
-from shading_lab.frame import prepare
+from shading_lab.draw_list import prepare
 from shading_lab.truth import cast, eye_rays, render_truth, truth_image
 
 KA, KD, KS, P = (0.2, 0.1, 0.05), (0.5, 0.6, 0.7), (0.3, 0.25, 0.2), 12.0

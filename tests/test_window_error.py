@@ -40,7 +40,7 @@ def _cli_maps(tmp_path: Path, text: str, target: str, modes: str, count: int) ->
 def _headless_map(egl_renderer, tmp_path: Path, text: str, mode: str, target: str) -> np.ndarray:
     from shading_lab.errorview.errormap import error_map
     from shading_lab.errorview.heatmap import heatmap
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.scene import load_scene
 
     frame = prepare(load_scene(write(tmp_path / f"headless-{mode}-{target}.toml", text)), mode=mode)
@@ -158,7 +158,7 @@ def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, 
 
 def _phong_figures(egl_renderer, tmp_path: Path):
     from shading_lab.errorview.errormap import error_map
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.scene import load_scene
 
     frame = prepare(load_scene(write(tmp_path / "figures.toml", SCENE)), mode="gouraud")

@@ -156,7 +156,7 @@ def test_hidpi_scale_maps_window_units_to_framebuffer_pixels() -> None:
 
 
 def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.camera import drag_point
 
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
@@ -169,7 +169,7 @@ def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
 
 
 def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> None:
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.hud import light_markers
 
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
@@ -184,7 +184,7 @@ def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> No
 def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path) -> None:
     """In the comparison view every quadrant is its own projection of the scene (the quadrant's aspect), so each
     gets its own markers, placed where that quadrant's renderer projects the light (at a 2x framebuffer scale too)."""
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.hud import panel_markers
     from shading_lab.window.panels import panels
 
@@ -205,7 +205,7 @@ def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path
 def test_only_feature_changes_build_programs(egl_renderer, tmp_path: Path, monkeypatch) -> None:
     """Dragging p re-uses the program and the mesh buffers; a light type or a term builds one program each."""
     import shading_lab.gpu.renderer as gpu
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     builds: list[int] = []
     real = gpu.compile_program
@@ -323,7 +323,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     assert "phong" in png.text["shading-lab:view"]
 
     # Light markers: M draws the point light where the renderer projects it.
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     frame = prepare(loaded, size=SIZE)
     px, py = on_screen(frame, POINT, SIZE)
@@ -453,7 +453,7 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
 
     from PIL import Image
 
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from test_window import _command
 
     text = playground_text()

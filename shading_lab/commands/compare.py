@@ -27,7 +27,7 @@ def _table_row(cells: list[str], widths: list[int]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..compare import TOLERANCE, compare_frame, write_images
-    from ..frame import prepare
+    from ..draw_list import prepare
     from ..gpu.renderer import Renderer
     from ..image import output_folder
     from ..reference.render import require_reference

@@ -17,14 +17,14 @@ import dataclasses
 
 import numpy as np
 
-from ..frame import Frame
+from ..draw_list import DrawList
 from ..numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed, specular_exponent,
                         specular_only)
 from ..truth import render_truth
 from .errormap import truth_frame
 
 
-def _moved(frame: Frame, k: int) -> Frame:
+def _moved(frame: DrawList, k: int) -> DrawList:
     """Lights nudged as the stability study does it, every object moved by EPS_INPUT·(distance) along axis k."""
     axis = np.eye(3)[k // 2] * (1.0 if k % 2 == 0 else -1.0)
     nudged = perturbed(frame, k)
@@ -36,7 +36,7 @@ def _moved(frame: Frame, k: int) -> Frame:
     return dataclasses.replace(nudged, items=tuple(items))
 
 
-def exact_bound(frame: Frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def exact_bound(frame: DrawList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """float64 truth (H, W, 3), its coverage, and the per-pixel, per-channel float32 bound of the GPU's exact image."""
     frame = truth_frame(frame)
     truth = render_truth(frame)

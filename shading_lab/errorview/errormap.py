@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..compare import gpu_pass
-from ..frame import Frame
+from ..draw_list import DrawList
 from ..shader_source import mode_features
 from ..metrics import ErrorFigures, error_figures, signed_difference_8bit
 from . import TARGETS
@@ -60,12 +60,12 @@ def error_map_of(image: np.ndarray, covered: np.ndarray, target: np.ndarray, tar
     return ErrorMap(mode, target_name, difference.astype(np.float32), covered, target_covered, figures)
 
 
-def truth_frame(frame: Frame) -> Frame:
+def truth_frame(frame: DrawList) -> DrawList:
     """The frame lit as its mode lights it (ambient mode: the ambient term only), for the exact surface."""
     return dataclasses.replace(frame, features=mode_features(frame.mode, frame.features))
 
 
-def target_image(renderer: Renderer, frame: Frame, target: str,
+def target_image(renderer: Renderer, frame: DrawList, target: str,
                  exact: ExactSurfaces | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The target of a frame and its coverage: `truth` from `exact` on the GPU when given, else float64 truth.py."""
     if target == "truth":
@@ -86,7 +86,7 @@ def target_image(renderer: Renderer, frame: Frame, target: str,
     raise ValueError(f"unknown error target {target!r}; one of {TARGETS}")
 
 
-def error_map(renderer: Renderer, frame: Frame, target: str, exact: ExactSurfaces | None = None) -> ErrorMap:
+def error_map(renderer: Renderer, frame: DrawList, target: str, exact: ExactSurfaces | None = None) -> ErrorMap:
     """Render `frame` on the GPU and its target, and measure the mode against it.
 
     Works in a headless renderer or one made on a window's context (`Renderer(ctx=...)`); pass an

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import LabError
 from ..features import Features
-from ..frame import DrawItem, Frame
+from ..draw_list import DrawItem, DrawList
 from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
 from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
 from ..paths import SHADER_DIR
@@ -68,7 +68,7 @@ def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DI
     return out
 
 
-def screen_rectangle(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int],
+def screen_rectangle(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int, int],
                      sphere: tuple[np.ndarray, float] | None = None) -> tuple[int, int, int, int]:
     """A pixel rectangle (x, y, w, h) inside `viewport` that holds every pixel the object's exact surface can cover:
     the projection of an eye-space box around its bounding sphere (the whole viewport when that reaches the near
@@ -99,7 +99,7 @@ def bounding_sphere(item: DrawItem) -> tuple[np.ndarray, float]:
     return item.modelview[:3, 3], reach
 
 
-def proxy_polygon(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int],
+def proxy_polygon(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int, int],
                   sphere: tuple[np.ndarray, float] | None = None) -> np.ndarray:
     """float32 (N, 2): the corners, in normalized device coordinates of `viewport`, of a convex polygon (a fan)
     holding every pixel the object's surface can cover: `PROXY_SIDES` sides tangent to the circle along which the
@@ -141,7 +141,7 @@ class Proxies:
     overlap: bool
 
 
-def frame_proxies(frame: Frame, viewport: tuple[int, int, int, int]) -> Proxies:
+def frame_proxies(frame: DrawList, viewport: tuple[int, int, int, int]) -> Proxies:
     """The `Proxies` of `frame` in `viewport`, with one bounding sphere per object."""
     spheres = [bounding_sphere(item) for item in frame.items]
     rectangles = [screen_rectangle(frame, item, viewport, sphere) for item, sphere in zip(frame.items, spheres)]
@@ -174,7 +174,7 @@ def surface_shape(item: DrawItem) -> np.ndarray:
     return np.array([SURFACE_KINDS[surface], *sizes, 0.0])
 
 
-def pack_surface(frame: Frame, item: DrawItem, viewport: tuple[int, int, int, int]) -> bytes:
+def pack_surface(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int, int]) -> bytes:
     """The Surface block of one object: inverse model-view and projection (float64, then float32), viewport, shape."""
     cam = frame.scene.camera
     return pack_block(SURFACE, {"eye_to_object": np.linalg.inv(item.modelview),
@@ -227,7 +227,7 @@ class ExactSurfaces:
         write_fresh(buf, data)
         buf.bind_to_uniform_block(binding)
 
-    def draw(self, frame: Frame, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
+    def draw(self, frame: DrawList, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
              clear: bool = True, error_map: bool = False, proxies: Proxies | None = None) -> None:
         """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
 
@@ -265,7 +265,7 @@ class ExactSurfaces:
             vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
         fbo.scissor = None
 
-    def render(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+    def render(self, frame: DrawList) -> tuple[np.ndarray, np.ndarray]:
         """float32 (H, W, 3) radiance of the exact surfaces (background filled in) and the coverage mask, drawn
         into this object's own float32 target (kept while the size stays)."""
         self.renderer.make_current()
@@ -305,7 +305,7 @@ class ExactSurfaces:
             buf.release()
 
 
-def require_exact(frame: Frame) -> None:
+def require_exact(frame: DrawList) -> None:
     """A LabError (exit 2 at the CLI) naming the first object without an exact surface."""
     try:
         check_supported(frame.scene)

@@ -26,7 +26,7 @@ import moderngl
 import numpy as np
 
 from ..compare import SENTINEL
-from ..frame import Frame
+from ..draw_list import DrawList
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
@@ -162,7 +162,7 @@ class LiveErrorView:
         self._full_screen(self.tiles_fbo, self._reduce_vao, self.tiles)
         self.tiles_fbo.scissor = None
 
-    def draw(self, frame: Frame, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
+    def draw(self, frame: DrawList, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
         """Draw the mode and the map into this view's textures (`heatmap_texture` holds the picture) and add the
         figures up over tiles (`figures()` reads them). `region` (x, y, w, h) is then the part of the map that can
         differ from the background colour: a window need copy only that."""

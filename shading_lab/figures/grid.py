@@ -18,7 +18,7 @@ import numpy as np
 from .. import budget
 from ..display import Picture
 from ..errors import LabError, SceneError
-from ..frame import prepare
+from ..draw_list import prepare
 from ..paths import SHADER_DIR
 from ..scene import TERMS, Scene, load_scene, parse_modes
 from .labels import font_of, terms_words

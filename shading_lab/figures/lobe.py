@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import LabError
 from ..features import Features
-from ..frame import EyeLight
+from ..draw_list import EyeLight
 from ..reference.lighting import shade
 from ..scene import Material
 from .labels import SPECULAR_NAMES

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LabError
-from ..frame import Frame, prepare
+from ..draw_list import DrawList, prepare
 from ..image import save_text, to_8bit
 from ..paths import SHADER_DIR
 from ..scene import Scene
@@ -73,7 +73,7 @@ def render_profile(scene: Scene, modes: list[str], axis: str, index: int, specul
     return Profile(axis, index, tuple(modes), tuple(images), scene.render.gamma, edges)
 
 
-def edge_crossings(frame: Frame, axis: str, index: int) -> np.ndarray:
+def edge_crossings(frame: DrawList, axis: str, index: int) -> np.ndarray:
     """Sorted positions where the line through the centres of row/column `index` crosses a triangle edge.
 
     Triangles facing away (when culled) or reaching behind the eye are left out; hidden ones are not, so on

@@ -22,7 +22,7 @@ import pyrr
 
 from .. import budget
 from ..errors import LabError
-from ..frame import prepare
+from ..draw_list import prepare
 from ..image import atomic_write
 from ..paths import SHADER_DIR
 from ..scene import Scene

@@ -6,7 +6,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..frame import DrawItem, EyeLight, Frame
+from ..draw_list import DrawItem, EyeLight, DrawList
 from .std140 import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout  # noqa: F401
 
 
@@ -52,7 +52,7 @@ def _light_values(light: EyeLight) -> dict[str, np.ndarray]:
             "cone": np.array([light.cos_cutoff, light.exponent])}
 
 
-def pack_lights(frame: Frame) -> bytes:
+def pack_lights(frame: DrawList) -> bytes:
     """The Lights block: ambient, then the arrays of each light type in the scene's order."""
     parts = [pack_block(LIGHTS_HEADER, {"ambient_light": frame.ambient})]
     for kind, members in (("directional", DIRECTIONAL_LIGHT), ("point", POINT_LIGHT), ("spot", SPOT_LIGHT)):

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import ArgumentError, ContextError, ShaderError
 from ..features import Features
-from ..frame import DrawItem, Frame, prepare
+from ..draw_list import DrawItem, DrawList, prepare
 from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
@@ -195,11 +195,11 @@ class Renderer:
         if self._owns_ctx:
             self.ctx.__enter__()
 
-    def draw(self, frame: Frame, fbo: moderngl.Framebuffer | None = None,
+    def draw(self, frame: DrawList, fbo: moderngl.Framebuffer | None = None,
              viewport: tuple[int, int, int, int] | None = None, clear: bool = True) -> None:
         """Draw a prepared frame into `fbo` (default: the renderer's own float32 target)."""
-        if not isinstance(frame, Frame):
-            raise ArgumentError(f"draw() takes a Frame (prepare(scene, mode=...)), not {type(frame).__name__}; "
+        if not isinstance(frame, DrawList):
+            raise ArgumentError(f"draw() takes a DrawList (prepare(scene, mode=...)), not {type(frame).__name__}; "
                                 "render(scene) draws a Scene.")
         self.make_current()
         ctx = self.ctx

@@ -16,7 +16,7 @@ import moderngl
 import numpy as np
 
 from ..errors import ContextError, ShaderError
-from ..frame import prepare
+from ..draw_list import prepare
 from ..gpu.context import check_target_size
 from ..gpu.renderer import TARGETS, Renderer
 from ..image import to_8bit

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..features import Features
-from ..frame import EyeLight
+from ..draw_list import EyeLight
 from ..scene import Material
 
 MIN_LENGTH_SQUARED = 1e-30

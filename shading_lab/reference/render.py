@@ -1,6 +1,6 @@
 """The NumPy reference renderer: the same frame as the GPU, rasterized and shaded in float64.
 
-It reads the same `Frame` (scene, matrices, eye-space lights, features) as the GPU renderer and
+It reads the same `DrawList` (scene, matrices, eye-space lights, features) as the GPU renderer and
 knows nothing of OpenGL. The mode only decides where `lighting.shade` is evaluated — the point its
 registry entry names (`modes.Mode.evaluated_at`): once per object (ambient), per face centroid (flat),
 per vertex then interpolated (Gouraud), or per pixel with the interpolated normal (Phong).
@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import LabError
-from ..frame import DrawItem, Frame, prepare
+from ..draw_list import DrawItem, DrawList, prepare
 from ..modes import mode as mode_entry, reference_names
 from ..scene import Scene
 from .lighting import ambient_term, safe_normalize, shade
@@ -29,16 +29,16 @@ def _eye(item: DrawItem) -> tuple[np.ndarray, np.ndarray]:
     return P, N
 
 
-Evaluator = Callable[[Frame, DrawItem, Coverage, np.ndarray], np.ndarray]
+Evaluator = Callable[[DrawList, DrawItem, Coverage, np.ndarray], np.ndarray]
 """Radiance of the pixels `hit` (a boolean (H, W) mask) covered by one item, shaded at one evaluation point."""
 
 
-def _at_object(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_object(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """An unlit mode: the ambient term, one constant per object."""
     return np.broadcast_to(ambient_term(item.material, frame.ambient, frame.features), (int(hit.sum()), 3))
 
 
-def _at_face(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_face(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """Flat: lit once per triangle, at its centroid, with its face normal (b-a)x(c-a)."""
     f, mat, lights = frame.features, item.material, frame.lights
     tri, front = cov.tri[hit], cov.front[hit]
@@ -54,7 +54,7 @@ def _at_face(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np
     return color[tri]
 
 
-def _at_vertex(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_vertex(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """Gouraud: lit per vertex, clamped as a colour output is, then interpolated."""
     f, mat, lights = frame.features, item.material, frame.lights
     tri, front = cov.tri[hit], cov.front[hit]
@@ -71,7 +71,7 @@ def _at_vertex(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> 
     return out
 
 
-def _at_pixel(frame: Frame, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_pixel(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """Phong: position and normal interpolated, the normal renormalized, lit per pixel."""
     f = frame.features
     tri, front = cov.tri[hit], cov.front[hit]
@@ -105,7 +105,7 @@ def require_reference(modes: list[str]) -> None:
         evaluator(mode)
 
 
-def clip_positions(frame: Frame, item: DrawItem) -> np.ndarray:
+def clip_positions(frame: DrawList, item: DrawItem) -> np.ndarray:
     """(T, 3, 4) clip-space corners of an item's triangles, composed in float64."""
     mvp = frame.projection @ item.modelview
     v = item.mesh.vertices @ mvp[:3, :3].T + mvp[:3, 3]
@@ -123,7 +123,7 @@ class ReferenceImage:
     triangle: np.ndarray
 
 
-def render_frame_detail(frame: Frame) -> ReferenceImage:
+def render_frame_detail(frame: DrawList) -> ReferenceImage:
     """Float64 (H, W, 3) radiance of a prepared frame, with the object and triangle seen at each pixel."""
     shade_hit = evaluator(frame.mode)
     w, h = frame.size
@@ -144,7 +144,7 @@ def render_frame_detail(frame: Frame) -> ReferenceImage:
     return ReferenceImage(image, owner, triangle)
 
 
-def render_frame(frame: Frame, return_coverage: bool = False):
+def render_frame(frame: DrawList, return_coverage: bool = False):
     """Float64 (H, W, 3) radiance of a prepared frame (and the per-pixel item index, -1 for background)."""
     result = render_frame_detail(frame)
     if return_coverage:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from ..frame import DrawItem, Frame
+from ..draw_list import DrawItem, DrawList
 
 _HEADER = """#version 330 core
 #define ND {nd}
@@ -103,7 +103,7 @@ _SOURCES: dict[str, dict[str, str]] = {
 }
 
 
-def _source(text: str, frame: Frame) -> str:
+def _source(text: str, frame: DrawList) -> str:
     kinds = [l.type for l in frame.lights]
     spec = "dot(N, normalize(L + V))" if frame.features.blinn else "dot(V, 2.0 * nl * N - L)"
     header = _HEADER.format(nd=kinds.count("directional"), np_=kinds.count("point"), ns=kinds.count("spot"))
@@ -129,7 +129,7 @@ BARE_MODES: tuple[str, ...] = tuple(_SOURCES)
 class BareRenderer:
     """One frame's triangles in a minimal moderngl program, into an RGBA8 or float32 RGBA target."""
 
-    def __init__(self, ctx: moderngl.Context, frame: Frame, dtype: str = "f1"):
+    def __init__(self, ctx: moderngl.Context, frame: DrawList, dtype: str = "f1"):
         self.ctx, self.frame, self.dtype = ctx, frame, dtype
         stages = {k: _source(v, frame) for k, v in _SOURCES[frame.mode].items()}
         self.prog = ctx.program(**stages)

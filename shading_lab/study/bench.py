@@ -22,7 +22,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..frame import prepare
+from ..draw_list import prepare
 from ..modes import names as mode_names
 from ..paths import DEFAULT_SCENE, SHADER_DIR
 from ..scene import Scene

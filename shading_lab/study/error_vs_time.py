@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from ..frame import Frame, prepare
+from ..draw_list import DrawList, prepare
 from ..gpu.renderer import Renderer
 from ..image import save_text
 from ..modes import lit_names
@@ -132,14 +132,14 @@ def machine() -> dict[str, Any]:
     return info
 
 
-def _baseline(renderer: Renderer, frame: Frame, frames: int, warmup: int) -> dict[str, Any]:
+def _baseline(renderer: Renderer, frame: DrawList, frames: int, warmup: int) -> dict[str, Any]:
     """Times of an empty frame (clear, finish, read-back) at the sweep's size: the machine's state right now."""
     empty = replace(frame, items=())
     render, read, _ = time_frames(lambda: renderer.draw(empty), renderer.ctx.finish, renderer.read, frames, warmup)
     return {"render_ms": asdict(render), "read_ms": asdict(read)}
 
 
-def _reference_figures(frame: Frame, image: np.ndarray, covered: np.ndarray) -> dict[str, Any]:
+def _reference_figures(frame: DrawList, image: np.ndarray, covered: np.ndarray) -> dict[str, Any]:
     t0 = time.perf_counter()
     ref, owner = render_frame(frame, return_coverage=True)
     ms = (time.perf_counter() - t0) * 1e3
@@ -157,7 +157,7 @@ def _reference_figures(frame: Frame, image: np.ndarray, covered: np.ndarray) -> 
             "reference_coverage_mismatch": int(np.count_nonzero(covered ^ ref_covered))}
 
 
-def _point(renderer: Renderer, frame: Frame, truth_image: np.ndarray, truth_covered: np.ndarray,
+def _point(renderer: Renderer, frame: DrawList, truth_image: np.ndarray, truth_covered: np.ndarray,
            config: SweepConfig) -> tuple[dict[str, Any], np.ndarray]:
     render, read, image = time_frames(lambda: renderer.draw(frame), renderer.ctx.finish, renderer.read,
                                       config.frames, config.warmup)

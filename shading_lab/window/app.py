@@ -21,7 +21,7 @@ import moderngl
 import numpy as np
 
 from ..errors import LabError, ShaderError
-from ..frame import prepare
+from ..draw_list import prepare
 from .. import budget
 from ..gpu.renderer import Renderer
 from ..scene import Scene, load_scene

@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
 from ..errorview.heatmap import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
-from ..frame import Frame, prepare
+from ..draw_list import DrawList, prepare
 from ..gpu.blocks import pack_block, write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..image import font_of
@@ -138,7 +138,7 @@ def message_image(width: int, height: int, text: str) -> np.ndarray:
     return np.asarray(sheet)
 
 
-def _reference_map(image: np.ndarray, covered: np.ndarray, frame: Frame, scale: float) -> tuple[np.ndarray, tuple]:
+def _reference_map(image: np.ndarray, covered: np.ndarray, frame: DrawList, scale: float) -> tuple[np.ndarray, tuple]:
     """The worker's job: the float64 reference of the frame, the metric, the heatmap (no GL)."""
     from ..errorview.errormap import error_map_of
     from ..errorview.heatmap import heatmap
@@ -237,7 +237,7 @@ class ErrorLayer:
 
     # -- the reference, off the GL thread ------------------------------------------------------
 
-    def _reference_result(self, renderer: Renderer, frame: Frame, key: tuple, scale: float,
+    def _reference_result(self, renderer: Renderer, frame: DrawList, key: tuple, scale: float,
                           label: str) -> PanelResult | None:
         """The panel's reference map if computed; else starts it when no job is running, and returns None."""
         self._collect()
@@ -327,7 +327,7 @@ class ErrorLayer:
             self._blit(screen, texture, legend, shader_dir)
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
-    def _panel(self, renderer: Renderer, frame: Frame, target: str, scale: float, label: str,
+    def _panel(self, renderer: Renderer, frame: DrawList, target: str, scale: float, label: str,
                index: int) -> tuple[moderngl.Texture | None, str | Callable[[], str], str | None, Viewport | None]:
         """The panel's map texture (or None), its legend line, the message when there is no map, and the part of
         the map that differs from the background the screen was cleared to (None: all of it). The live map's

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import modes
-from ..frame import projection_matrix, view_matrix
+from ..draw_list import projection_matrix, view_matrix
 from ..scene import TERMS, Scene
 from .panels import Viewport, compare_title
 from .session import Session

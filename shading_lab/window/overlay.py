@@ -14,7 +14,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from ..frame import DrawItem, Frame
+from ..draw_list import DrawItem, DrawList
 from ..modes import mode as mode_entry
 from ..gpu.blocks import pack_camera, pack_object, write_fresh
 from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
@@ -80,7 +80,7 @@ class Overlay:
             bufs.vaos[name] = vao
         return vao
 
-    def draw(self, frame: Frame, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
+    def draw(self, frame: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
              wireframe: bool, normals: bool) -> None:
         """Draw the chosen overlays over a frame already drawn into `target` at `viewport`."""
         passes = (["wire"] if wireframe else []) + (

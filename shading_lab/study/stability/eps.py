@@ -12,7 +12,7 @@ from typing import Sequence
 import numpy as np
 
 from ...features import Features
-from ...frame import prepare
+from ...draw_list import prepare
 from ...modes import lit_names
 from ...modes import mode as mode_entry
 from ...numerics import expected, specular_only

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...frame import Frame, prepare
+from ...draw_list import DrawList, prepare
 from ...numerics import Expected, expected
 from .catalogue import Case
 
@@ -41,7 +41,7 @@ def _max_abs(a: np.ndarray, b: np.ndarray) -> float:
     return float("inf") if not np.all(np.isfinite(d)) else float(d.max())
 
 
-def gpu_image(renderer, frame: Frame) -> np.ndarray:
+def gpu_image(renderer, frame: DrawList) -> np.ndarray:
     """Draw a frame and read it back as float64 (from the float32 framebuffer)."""
     renderer.draw(frame)
     return renderer.read().astype(np.float64)

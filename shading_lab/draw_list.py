@@ -1,4 +1,5 @@
-"""A scene prepared for drawing: matrices and eye-space lights in float64, shared by every renderer.
+"""A scene prepared for drawing, the `DrawList`: matrices and eye-space lights in float64, shared by every renderer
+(what one image draws; not the picture, nor a window's screen frame).
 
 Lighting happens in eye space. The model-view matrix is composed here in float64, so an object far
 from the origin (with the camera near it) loses no precision before the float32 upload.
@@ -63,7 +64,7 @@ class DrawItem:
 
 
 @dataclass(frozen=True)
-class Frame:
+class DrawList:
     """Everything a renderer needs for one image."""
 
     scene: Scene
@@ -129,7 +130,7 @@ def check_overrides(mode: object = None, specular: object = None, size: object =
 
 
 def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
-            size: tuple[int, int] | None = None, guards: bool = True) -> Frame:
+            size: tuple[int, int] | None = None, guards: bool = True) -> DrawList:
     """Resolve overrides (checked: `ArgumentError`), build meshes and matrices, and decide the feature set."""
     if not isinstance(scene, Scene):
         raise ArgumentError(f"a Scene was expected (load one with load_scene(path)), not {type(scene).__name__}.")
@@ -155,7 +156,7 @@ def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
         mv = view @ model_matrix(obj)
         cull_back = r.cull == "back" or (r.cull == "auto" and mesh.closed and not r.two_sided)
         items.append(DrawItem(obj, mesh, obj.material, mv, normal_matrix(mv), cull_back))
-    return Frame(
+    return DrawList(
         scene=scene,
         size=r.size,
         mode=r.mode,
