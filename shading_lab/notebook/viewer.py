@@ -1,6 +1,6 @@
 """`Viewer`: the lab's interactive view in a notebook, rendered headless (EGL) in the kernel.
 
-A `jupyter_rfb.RemoteFrameBuffer` whose frames are drawn by one `FrameMaker` (a context, a `Renderer` and an
+A `jupyter_rfb.RemoteFrameBuffer` whose frames are drawn by one `PictureMaker` (a context, a `Renderer` and an
 offscreen framebuffer of the widget's size), from a `window.session.Session`, the same state and actions the
 glfw window uses: the mouse orbits, pans and zooms, keys run the window's key table, and ipywidgets controls
 beside the picture edit the session (see `controls.py`). Displayed, it shows the picture and the controls
@@ -31,7 +31,7 @@ RemoteFrameBuffer = require("jupyter_rfb").RemoteFrameBuffer
 
 from .controls import Controls  # noqa: E402  (imports ipywidgets: after the extra's check)
 from .events import Pointer, key_action  # noqa: E402
-from .frames import FrameMaker  # noqa: E402
+from .pictures import PictureMaker  # noqa: E402
 
 POINTER_EVENTS = frozenset({"pointer_down", "pointer_move", "pointer_up", "wheel"})
 
@@ -59,7 +59,7 @@ class Viewer(RemoteFrameBuffer):
         """The frame's size in device pixels: the widget's, as its last resize event gave it."""
         self._css_height = float(height)
         self._loop: asyncio.AbstractEventLoop | None = None
-        self._frames: FrameMaker | None = FrameMaker(backend=backend, shader_dir=shader_dir, wake=self._wake)
+        self._pictures: PictureMaker | None = PictureMaker(backend=backend, shader_dir=shader_dir, wake=self._wake)
         self._frame: np.ndarray | None = None
         self._pointer = Pointer()
         self._keys = action_for_key()
@@ -130,13 +130,13 @@ class Viewer(RemoteFrameBuffer):
     def frame(self) -> np.ndarray:
         """The picture of the current state as uint8 (H, W, 3), drawn only when something changed."""
         if self._frame is None:
-            if self._frames is None:
+            if self._pictures is None:
                 raise LabError("this viewer was closed; make a new Viewer to draw again.")
             start = time.perf_counter()
-            self._frame = self._frames.draw(self.session.shown(), self.session.state, self.size)
+            self._frame = self._pictures.draw(self.session.shown(), self.session.state, self.size)
             self.render_seconds = time.perf_counter() - start
             if self.session.state.wireframe or self.session.state.normals:
-                error = self._frames.overlay_error
+                error = self._pictures.overlay_error
                 if error:
                     self.controls.say(f"the overlays did not build, so W and N draw nothing:\n{error}", refused=True)
         return self._frame
@@ -147,7 +147,7 @@ class Viewer(RemoteFrameBuffer):
             self._loop.call_soon_threadsafe(self._error_map_arrived)
 
     def _error_map_arrived(self) -> None:
-        if self._frames is not None and self._frames.error_map_arrived():
+        if self._pictures is not None and self._pictures.error_map_arrived():
             self.changed(controls=False)
 
     def get_frame(self) -> np.ndarray | None:
@@ -186,9 +186,9 @@ class Viewer(RemoteFrameBuffer):
     # -- lifetime -------------------------------------------------------------------------------
 
     def _release(self) -> None:
-        if self._frames is not None:
-            self._frames.release()
-            self._frames = None
+        if self._pictures is not None:
+            self._pictures.release()
+            self._pictures = None
 
     def close(self, *args: Any, **kwargs: Any) -> None:
         """Close the widget and its controls and release the GL context."""

@@ -28,7 +28,7 @@ from ..window.panels import panels
 from ..window.state import ViewState
 
 
-class FrameMaker:
+class PictureMaker:
     """Draws `(scene, state)` at a size; owns its context, renderer, overlay programs and framebuffer."""
 
     def __init__(self, backend: str = "auto", shader_dir: Path = SHADER_DIR, wake: Callable[[], None] = lambda: None):
