@@ -28,8 +28,8 @@ import numpy as np
 
 from .draw_list import DrawList
 from .image import save_png, to_8bit
-from .modes import mode as mode_entry
 from .metrics import ErrorFigures, error_figures
+from .modes import mode as mode_entry
 
 if TYPE_CHECKING:
     from .gpu.renderer import Renderer

@@ -17,7 +17,7 @@ import pyrr
 from . import modes as registry
 from .errors import ArgumentError, MeshError
 from .features import Features, features_of
-from .geometry import Mesh, build_mesh, model_matrix, normal_matrix
+from .meshes import Mesh, build_mesh, model_matrix, normal_matrix
 from .scene import SPECULAR_MODELS, Light, Material, Scene, SceneObject, limits
 from .scene.checks import scene_triangles_error
 

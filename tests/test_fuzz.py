@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 from shading_lab.errors import LabError
 from shading_lab.draw_list import prepare
-from shading_lab.geometry import build_mesh, clear_mesh_cache
+from shading_lab.meshes import build_mesh, clear_mesh_cache
 from shading_lab.scene import (LIGHT_TYPES, MODES, NORMAL_METHODS, PRIMITIVES, Scene, SceneObject, load_scene,
                                parse_scene)
 
@@ -433,7 +433,7 @@ def test_pathological_meshes_do_not_hang():
         (folder / name).write_bytes(data)
     script = (
         "import json, sys, time\nfrom pathlib import Path\nimport numpy as np\nnp.seterr(all='raise')\n"
-        "from shading_lab.geometry import build_mesh, clear_mesh_cache\nfrom shading_lab.scene import SceneObject\n"
+        "from shading_lab.meshes import build_mesh, clear_mesh_cache\nfrom shading_lab.scene import SceneObject\n"
         "from shading_lab.errors import LabError\n"
         "for p in sorted(Path(sys.argv[1]).iterdir()):\n"
         "    t = time.perf_counter()\n"

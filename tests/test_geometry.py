@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from shading_lab import geometry
+from shading_lab import meshes
 from shading_lab.draw_list import projection_matrix, view_matrix
 from tests.conftest import make_scene
 
 
 def test_face_normal_is_the_normalized_cross_product():
     v = np.array([[0, 0, 0], [2, 0, 0], [0, 3, 0]], float)
-    n, doubled_area = geometry.face_normals(v, np.array([[0, 1, 2]]))
+    n, doubled_area = meshes.face_normals(v, np.array([[0, 1, 2]]))
     assert np.allclose(n, [[0, 0, 1]]) and doubled_area[0] == pytest.approx(6.0)
 
 
@@ -22,9 +22,9 @@ def test_average_normal_is_the_mean_of_unit_face_normals():
     # A vertex shared by a big and a small face at right angles: averaging unit normals ignores area.
     v = np.array([[0, 0, 0], [10, 0, 0], [0, 10, 0], [0, 0, 1]], float)
     f = np.array([[0, 1, 2], [0, 3, 1]])
-    avg, _ = geometry.vertex_normals(v, f, "average")
-    area, _ = geometry.vertex_normals(v, f, "area")
-    face, _ = geometry.face_normals(v, f)
+    avg, _ = meshes.vertex_normals(v, f, "average")
+    area, _ = meshes.vertex_normals(v, f, "area")
+    face, _ = meshes.face_normals(v, f)
     expected = (face[0] + face[1]) / np.linalg.norm(face[0] + face[1])
     assert np.allclose(avg[0], expected)
     weighted = face[0] * 100 + face[1] * 10
@@ -34,10 +34,10 @@ def test_average_normal_is_the_mean_of_unit_face_normals():
 
 def test_angle_weighted_normals_of_a_cube_corner_point_along_the_diagonal():
     # Each corner touches one or two triangles of each face: only angle weighting is independent of that split.
-    v, f = geometry.cube(2.0)
-    angle, _ = geometry.vertex_normals(v, f, "angle")
+    v, f = meshes.cube(2.0)
+    angle, _ = meshes.vertex_normals(v, f, "angle")
     assert np.allclose(angle, v / np.linalg.norm(v, axis=1, keepdims=True))
-    average, _ = geometry.vertex_normals(v, f, "average")
+    average, _ = meshes.vertex_normals(v, f, "average")
     assert not np.allclose(average, angle)
     assert np.all(np.einsum("ij,ij->i", average, v) > 0), "normals point outwards"
 
@@ -45,7 +45,7 @@ def test_angle_weighted_normals_of_a_cube_corner_point_along_the_diagonal():
 def test_zero_average_normal_falls_back_to_an_adjacent_face():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
     f = np.array([[0, 1, 2], [0, 2, 1]])
-    n, fixed = geometry.vertex_normals(v, f, "average")
+    n, fixed = meshes.vertex_normals(v, f, "average")
     assert fixed == 3 and np.allclose(np.linalg.norm(n, axis=1), 1)
 
 
@@ -57,9 +57,9 @@ def test_weld_joins_exactly_equal_positions_in_order_of_first_appearance():
     assert positions.tolist() == [[1, 0, 0], [0, 0, 0], [0, 0, 1e-300]] and index.tolist() == [0, 1, 0, 2, 1]
 
 
-@pytest.mark.parametrize("name", sorted(geometry.PRIMITIVE_BUILDERS))
+@pytest.mark.parametrize("name", sorted(meshes.PRIMITIVE_BUILDERS))
 def test_primitives_are_wound_outwards(name):
-    v, f = geometry.PRIMITIVE_BUILDERS[name]()
+    v, f = meshes.PRIMITIVE_BUILDERS[name]()
     a, b, c = (v[f[:, i]] for i in range(3))
     if name == "plane":
         assert np.all(np.cross(b - a, c - a)[:, 1] > 0)
@@ -71,25 +71,25 @@ def test_primitives_are_wound_outwards(name):
 def test_closed_primitives_are_detected_as_closed():
     for name, closed in (("icosphere", True), ("uv_sphere", True), ("torus", True), ("cube", True), ("plane", False)):
         scene = make_scene({"objects": [{"primitive": name}]})
-        assert geometry.build_mesh(scene.objects[0]).closed is closed, name
+        assert meshes.build_mesh(scene.objects[0]).closed is closed, name
 
 
 def test_icosphere_vertices_lie_on_the_sphere():
-    v, f = geometry.icosphere(3, radius=2.0)
+    v, f = meshes.icosphere(3, radius=2.0)
     assert np.allclose(np.linalg.norm(v, axis=1), 2.0) and len(f) == 20 * 4 ** 3
 
 
 def test_model_matrix_scales_then_rotates_then_translates():
     obj = make_scene({"objects": [{"primitive": "cube", "scale": [2, 1, 1], "rotate": [0, 0, 90],
                                    "translate": [1, 2, 3]}]}).objects[0]
-    m = geometry.model_matrix(obj)
+    m = meshes.model_matrix(obj)
     assert np.allclose(m @ [1, 0, 0, 1], [1, 4, 3, 1])
 
 
 def test_normal_matrix_keeps_normals_perpendicular_under_nonuniform_scale():
     mv = np.diag([4.0, 1.0, 1.0, 1.0])
     tangent, normal = np.array([1.0, -1.0, 0.0]), np.array([1.0, 1.0, 0.0])
-    assert abs(np.dot(mv[:3, :3] @ tangent, geometry.normal_matrix(mv) @ normal)) < 1e-12
+    assert abs(np.dot(mv[:3, :3] @ tangent, meshes.normal_matrix(mv) @ normal)) < 1e-12
 
 
 def test_view_and_projection_follow_glulookat_and_gluperspective():

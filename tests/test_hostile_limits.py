@@ -191,7 +191,7 @@ def _refuse_builds(monkeypatch) -> None:
 
 def test_the_scenes_primitives_are_capped_together_before_any_is_built(tmp_path: Path, monkeypatch):
     """Each torus of 2,000,000 triangles is allowed; three of them (6 M) were too, and took minutes and gigabytes."""
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
     from shading_lab.scene import load_scene
 
     clear_mesh_cache()
@@ -239,7 +239,7 @@ def test_one_command_builds_each_mesh_once(tmp_path: Path, monkeypatch, capsys):
     """40 different spheres drawn in the four modes: the cache held 32 meshes, so every mode rebuilt all 40."""
     import shading_lab.meshes.build as build
     from shading_lab.cli import main
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
 
     clear_mesh_cache()
     built: list[tuple] = []

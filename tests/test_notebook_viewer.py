@@ -291,7 +291,7 @@ def test_e_shows_the_window_error_view_and_the_reference_map_arrives_on_the_loop
 def test_r_reads_the_meshes_again_and_keeps_the_last_good_scene(tmp_path):
     """R in the notebook is the window's R (`Session.reload_file`): an edited mesh file is read again, and a
     scene whose mesh no longer draws leaves the last good scene with the message."""
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
     from shading_lab.notebook import Viewer
 
     mesh = tmp_path / "tri.obj"

@@ -293,7 +293,7 @@ def test_scene_files_are_data_nothing_in_them_is_evaluated(tmp_path: Path):
 def test_mesh_and_scene_files_are_only_ever_opened_for_reading(tmp_path: Path):
     """An audit hook sees every open(): those of the scene and mesh files are all read-only."""
     from shading_lab.draw_list import prepare
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
 
     for ext, data in (("obj", OBJ), ("ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                                             "property float y\nproperty float z\nelement face 1\n"

@@ -20,7 +20,7 @@ import pytest
 from shading_lab.errors import MeshError, MeshReport
 from shading_lab.features import Features
 from shading_lab.draw_list import prepare
-from shading_lab.geometry import build_mesh, clear_mesh_cache
+from shading_lab.meshes import build_mesh, clear_mesh_cache
 from shading_lab.image import save_png, to_8bit
 from shading_lab.numerics import EPS_S, TAU, Expected, expected
 from shading_lab.paths import SHADER_DIR

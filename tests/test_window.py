@@ -370,7 +370,7 @@ def headless(egl_renderer, tmp_path):
 
     Other shader folders render on the session renderer's context: a second context would leave that one
     not current once released."""
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
     from shading_lab.gpu.renderer import Renderer
 
     counter = iter(range(10**6))
@@ -458,7 +458,7 @@ def _check_lines(shot, base, color, starts, ends, what: str) -> None:
 @pytest.mark.window
 def test_wireframe_and_normals_show_the_normals_in_use(launch, headless, tmp_path) -> None:
     from shading_lab.draw_list import prepare
-    from shading_lab.geometry import face_normals
+    from shading_lab.meshes import face_normals
     from shading_lab.window.overlay import NORMAL_COLOR, WIRE_COLOR, normal_length
 
     size = (200, 150)

@@ -37,10 +37,10 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     `shader_dir` (render's --shaders) holds the modes' GLSL; the truth and the reference need none."""
     import numpy as np
 
+    from ..commands.common import mode_label, modes_of
     from ..draw_list import prepare
     from ..gpu.renderer import Renderer
     from ..image import save_npy, save_png
-    from ..commands.common import mode_label, modes_of
     from .errormap import error_map
     from .heatmap import error_sheet, figures_text
 

@@ -17,8 +17,8 @@ import numpy as np
 
 from ..compare import gpu_pass
 from ..draw_list import DrawList
-from ..shader_source import mode_features
 from ..metrics import ErrorFigures, error_figures, signed_difference_8bit
+from ..shader_source import mode_features
 from . import TARGETS
 
 if TYPE_CHECKING:

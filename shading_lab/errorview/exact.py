@@ -20,9 +20,9 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from ..draw_list import DrawItem, DrawList
 from ..errors import LabError
 from ..features import Features
-from ..draw_list import DrawItem, DrawList
 from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
 from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
 from ..paths import SHADER_DIR

@@ -17,8 +17,8 @@ import numpy as np
 
 from .. import budget
 from ..display import Picture
-from ..errors import LabError, SceneError
 from ..draw_list import prepare
+from ..errors import LabError, SceneError
 from ..paths import SHADER_DIR
 from ..scene import TERMS, Scene, load_scene, parse_modes
 from .labels import font_of, terms_words

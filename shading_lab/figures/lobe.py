@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..draw_list import EyeLight
 from ..errors import LabError
 from ..features import Features
-from ..draw_list import EyeLight
 from ..reference.lighting import shade
 from ..scene import Material
 from .labels import SPECULAR_NAMES

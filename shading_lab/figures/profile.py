@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LabError
 from ..draw_list import DrawList, prepare
+from ..errors import LabError
 from ..image import save_text, to_8bit
 from ..paths import SHADER_DIR
 from ..scene import Scene

@@ -21,8 +21,8 @@ import numpy as np
 import pyrr
 
 from .. import budget
-from ..errors import LabError
 from ..draw_list import prepare
+from ..errors import LabError
 from ..image import atomic_write
 from ..paths import SHADER_DIR
 from ..scene import Scene

@@ -10,7 +10,7 @@ from typing import Hashable, Iterator
 import moderngl
 import numpy as np
 
-from ..geometry import Mesh
+from ..meshes import Mesh
 
 MAX_MESHES = 16
 

@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .. import modes
-from ..errors import SceneError
 from ..draw_list import prepare
-from ..geometry import clear_mesh_cache
+from ..errors import SceneError
+from ..meshes import clear_mesh_cache
 from ..scene import SPECULAR_MODELS, TERMS, Camera, Scene, load_scene
 from ..scene.edit import parse_path, show_path, to_data
 from . import camera as moves
