@@ -21,9 +21,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shading_lab import image
+from shading_lab import atomic_io
 from shading_lab.errors import LabError
-from shading_lab.image import atomic_write, atomic_write_new, save_npy, save_png, save_text
+from shading_lab.atomic_io import atomic_write, atomic_write_new, save_text
+from shading_lab.image import save_npy, save_png
 
 ROOT = Path(__file__).resolve().parent.parent
 PREVIOUS = b"previous contents\n"
@@ -104,7 +105,7 @@ def test_failure_at_the_rename_keeps_the_previous_file(tmp_path: Path, monkeypat
     def failing_replace(src, dst):
         raise OSError(errno.EXDEV, os.strerror(errno.EXDEV))
 
-    monkeypatch.setattr(image.os, "replace", failing_replace)
+    monkeypatch.setattr(atomic_io.os, "replace", failing_replace)
     with pytest.raises(LabError, match="out.csv: cannot be replaced"):
         save_text(target, "a,b\n1,2\n")
     assert target.read_bytes() == PREVIOUS
@@ -170,7 +171,7 @@ primitive = "torus"
 PAUSE_MID_WRITE = """\
 import os, sys, time
 from pathlib import Path
-import shading_lab.image as image
+import shading_lab.atomic_io as atomic_io
 
 marker = Path(sys.argv[1])
 real_fdopen = os.fdopen
@@ -201,7 +202,7 @@ class Paused:
         return self.fh.__exit__(*exc)
 
 
-image.os.fdopen = lambda fd, mode: Paused(real_fdopen(fd, mode))
+atomic_io.os.fdopen = lambda fd, mode: Paused(real_fdopen(fd, mode))
 from shading_lab.cli import main
 sys.exit(main(sys.argv[2:]))
 """

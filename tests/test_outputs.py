@@ -20,7 +20,8 @@ from PIL import Image
 
 from shading_lab.errors import LabError
 NAME_MAX = 255
-from shading_lab.image import save_npy, save_png, save_text
+from shading_lab.atomic_io import save_text
+from shading_lab.image import save_npy, save_png
 from test_atomic import PAUSE_MID_WRITE, SCENE, _interruptible, _previous_png, leftovers, wait_for_marker
 
 OUTPUT_ROWS = {

@@ -161,7 +161,7 @@ def scene_inputs(scene, shader_dir: Path | None = None) -> list[Path]:
 
 def check_output(out: Path, scene, shader_dir: Path | None = None) -> None:
     """Refuse, before anything is drawn, an output that is a special file or one of the command's inputs."""
-    from ..image import output_target, refuse_inputs
+    from ..atomic_io import output_target, refuse_inputs
 
     output_target(out)
     refuse_inputs(out, scene_inputs(scene, shader_dir))

@@ -26,10 +26,10 @@ def _table_row(cells: list[str], widths: list[int]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..atomic_io import output_folder
     from ..compare import TOLERANCE, compare_frame, write_images
     from ..draw_list import prepare
     from ..gpu.renderer import Renderer
-    from ..image import output_folder
     from ..reference.render import require_reference
 
     scene = scene_of(args)

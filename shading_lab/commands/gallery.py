@@ -50,8 +50,8 @@ def _run_one(argv: list[str], shaders: Path | None = None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..atomic_io import output_folder
     from ..figures.gallery import arguments, figures, lecture_scenes, markdown
-    from ..image import output_folder
     from ..progress import TerminalProgress
 
     if args.list:

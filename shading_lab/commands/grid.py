@@ -23,9 +23,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..atomic_io import save_text
     from ..figures.grid import build_grid, panel_size, parse_vary, render_grid, sheet, sidecar, title
+    from ..image import save_npy, save_png
     from ..progress import TerminalProgress
-    from ..image import save_npy, save_png, save_text
 
     out: Path = args.output
     npy = out.suffix.lower() == ".npy"

@@ -28,9 +28,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..atomic_io import output_target
     from ..figures.lobe import lobes, plot_lobes
     from ..figures.mpl import pyplot
-    from ..image import output_target
 
     out: Path = args.output
     if out.suffix.lower() != ".png":

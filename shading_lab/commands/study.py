@@ -109,7 +109,7 @@ def _run_error_vs_time(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..image import output_folder
+    from ..atomic_io import output_folder
 
     if getattr(args, "out", None) is not None:
         output_folder(args.out)

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ..atomic_io import atomic_write
 from ..errors import LabError
-from ..image import atomic_write
 
 MODE_COLORS = {"ambient": "#666666", "flat": "#d95f02", "gouraud": "#1b9e77", "phong": "#7570b3"}
 """One colour per shading mode, the same as the error-vs-time plot's."""

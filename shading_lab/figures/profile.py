@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic_io import save_text
 from ..draw_list import DrawList, prepare
 from ..errors import LabError
-from ..image import save_text, to_8bit
+from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..scene import Scene
 

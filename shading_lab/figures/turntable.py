@@ -21,9 +21,9 @@ import numpy as np
 import pyrr
 
 from .. import budget
+from ..atomic_io import atomic_write
 from ..draw_list import prepare
 from ..errors import LabError
-from ..image import atomic_write
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from .labels import mode_sheet, variant_note

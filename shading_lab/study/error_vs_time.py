@@ -25,16 +25,16 @@ from typing import Any
 
 import numpy as np
 
+from ..atomic_io import save_text
 from ..draw_list import DrawList, prepare
 from ..gpu.renderer import Renderer
-from ..image import save_text
+from ..metrics import Timing, displayed, error_figures, mean_square, time_frames
 from ..modes import lit_names
 from ..paths import SHADER_DIR
+from ..progress import Progress
 from ..reference.render import render_frame
 from ..scene import Scene
 from ..truth import check_supported, render_truth
-from ..metrics import Timing, displayed, error_figures, mean_square, time_frames
-from ..progress import Progress
 from .scenes import SCENE_SETS, at_level, builtin_scene, level_label, levels_of
 
 SENTINEL = (-1.0, -1.0, -1.0)

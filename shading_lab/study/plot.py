@@ -10,8 +10,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import modes
+from ..atomic_io import atomic_write
 from ..errors import LabError
-from ..image import atomic_write
 
 if TYPE_CHECKING:
     from .error_vs_time import SweepResult

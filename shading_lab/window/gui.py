@@ -19,7 +19,7 @@ from pathlib import Path
 import glfw  # before imgui_bundle, which otherwise points pyGLFW at its own bundled library
 import moderngl
 
-from ..image import save_text
+from ..atomic_io import save_text
 from .controls import Controls
 from .hud import Marker
 from .imgui_gl import ImguiRenderer

@@ -1,7 +1,7 @@
 """`P` and Ctrl+S: new numbered files that never replace an existing one.
 
 The name is claimed with an exclusive create (`O_EXCL`) before the content is written (atomically,
-through `image.atomic_write`), so two windows saving into one folder at once cannot pick the same
+through `atomic_io.atomic_write`), so two windows saving into one folder at once cannot pick the same
 number. `P` writes the window's frame as `shading-lab-NNNN.png` with the shown scene in PNG text chunks;
 Ctrl+S writes the scene as `NAME-edited-N.toml` next to the scene file.
 """
@@ -15,7 +15,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from ..image import atomic_write
+from ..atomic_io import atomic_write
 
 PREFIX = "shading-lab-"
 SCENE_KEY = "shading-lab:scene"

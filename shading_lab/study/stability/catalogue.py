@@ -12,8 +12,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ...atomic_io import save_text
 from ...errors import LabError
-from ...image import save_text
 from ...meshes import build_mesh
 from ...paths import SCENE_DIR
 from ...scene import Scene, SceneObject, load_scene, parse_scene

@@ -14,8 +14,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ...atomic_io import save_text
 from ...commands.common import add_shaders, shader_dir
-from ...image import save_png, save_text
+from ...image import save_png
 from ...modes import names as mode_names
 from ...modes import reference_names
 from .catalogue import CASE_NOTES, SPECULARS, Case, catalogue, rejected_meshes
