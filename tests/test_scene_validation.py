@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from shading_lab.errors import MeshError, SceneError, ShaderError
-from shading_lab.scene import MAX_MAGNITUDE, Scene, _key_lines, _show, load_scene, parse_scene
+from shading_lab.scene import MAX_MAGNITUDE, Scene, load_scene, parse_scene
+from shading_lab.scene.toml_lines import key_lines, show_value
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -61,7 +62,7 @@ kd = [
 ]
 shininess = 5
 """
-    lines = _key_lines(text)
+    lines = key_lines(text)
     assert lines["render"] == 2 and lines["render.size"] == 3
     assert lines["lights[0]"] == 5 and lines["lights[0].type"] == 6
     assert lines["lights[1].type"] == 8 and lines["lights[1].cutoff.x"] == 9
@@ -73,10 +74,10 @@ shininess = 5
 
 def test_key_lines_skip_multiline_strings_and_never_fail_on_nonsense():
     text = 'name = """\n[render]\nsize = 3\n"""\nmode = "x"\n'
-    lines = _key_lines(text)
+    lines = key_lines(text)
     assert lines == {"name": 1, "mode": 5}
     for junk in ("[[[", "]]]", "[a.]\n=", "\"unterminated = 1", "[ ]\n[[ ]]", "a.b.c. = 1", "\x00=\x00"):
-        _key_lines(junk)
+        key_lines(junk)
 
 
 @pytest.mark.parametrize("line", [" " * 100_000 + "b", "a" + " " * 100_000, "a." * 50_000 + "=", '"x" ' * 50_000,
@@ -86,7 +87,7 @@ def test_finding_lines_is_fast_on_long_lines(line: str):
     import time
 
     start = time.perf_counter()
-    _key_lines(f"[render]\n{line}\nmode = 3\n")
+    key_lines(f"[render]\n{line}\nmode = 3\n")
     assert time.perf_counter() - start < 30, "a hang guard, not a speed test: the old regex took about a minute"
 
 
@@ -98,10 +99,10 @@ def test_an_error_in_the_second_object_points_at_the_second_objects_line(tmp_pat
 
 
 def test_values_are_shown_as_toml_writes_them():
-    assert _show("a\"b") == '"a\\"b"' and _show(True) == "true" and _show(-0.5) == "-0.5"
-    assert _show([1, 2.5, "x"]) == '[1, 2.5, "x"]' and _show(float("inf")) == "inf"
-    assert _show({"a": 1}) == "a table { a = 1 }" and _show(10**5000).startswith("an integer of about 5001")
-    assert len(_show(list(range(1000)))) <= 80 and _show([[[[[1]]]]]) == "[[[[...]]]]"
+    assert show_value("a\"b") == '"a\\"b"' and show_value(True) == "true" and show_value(-0.5) == "-0.5"
+    assert show_value([1, 2.5, "x"]) == '[1, 2.5, "x"]' and show_value(float("inf")) == "inf"
+    assert show_value({"a": 1}) == "a table { a = 1 }" and show_value(10**5000).startswith("an integer of about 5001")
+    assert len(show_value(list(range(1000)))) <= 80 and show_value([[[[[1]]]]]) == "[[[[...]]]]"
 
 
 # --------------------------------------------------------------------------------------------

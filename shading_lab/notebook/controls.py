@@ -25,7 +25,8 @@ LIGHT_FIELDS: dict[str, tuple[str, ...]] = {kind: light_keys(kind)[1:] for kind 
 MATERIAL_FIELDS = MATERIAL.names
 
 
-def _show(value: Any) -> str:
+def _field_text(value: Any) -> str:
+    """A number or vector as a text field shows it: '0.5', '1, 0.5, 0.2'."""
     return ", ".join(f"{v:g}" for v in value) if isinstance(value, (list, tuple)) else f"{value:g}"
 
 
@@ -164,6 +165,6 @@ class Controls:
         rows = []
         for name in keys(items[index]):
             field = self._field(f"{table}[{index}].{inner}{name}", name)
-            field.value = _show(entry[name])
+            field.value = _field_text(entry[name])
             rows.append(field)
         return rows

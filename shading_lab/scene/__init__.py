@@ -24,11 +24,10 @@ from .load import load_scene
 from .model import (CULL_MODES, LIGHT_TYPES, MODES, NORMAL_METHODS, RGB, SPECULAR_MODELS, TERMS, Camera, Light,
                     Material, RenderSettings, Scene, SceneObject, Vec3, parse_modes)
 from .schema import PRIMITIVES
-from .toml_lines import _key_lines, _show
 from .validate import parse_scene
 
 __all__ = ["CULL_MODES", "LIGHT_BLOCK_BYTES", "LIGHT_TYPES", "MAX_DEPTH_RATIO", "MAX_ICO_SUBDIVISIONS",
            "MAX_MAGNITUDE", "MAX_NESTING", "MAX_SIZE", "MAX_TESSELLATION", "MAX_TRIANGLES", "MAX_UNIFORM_BLOCK_BYTES",
            "MESH_FORMATS", "MIN_MAGNITUDE", "MIN_POSITIVE", "MODES", "NORMAL_METHODS", "PRIMITIVES", "RGB",
            "SPECULAR_MODELS", "TERMS", "Camera", "Light", "Material", "RenderSettings", "Scene", "SceneObject", "Vec3",
-           "_key_lines", "_show", "load_scene", "parse_modes", "parse_scene"]
+           "load_scene", "parse_modes", "parse_scene"]

@@ -9,13 +9,13 @@ from typing import Any, Callable
 from ..errors import SceneError
 from ..safe_files import UnusableFile, probe_regular
 from . import limits
-from .context import Ctx, _suggest
+from .context import Ctx, suggest
 from .limits import MAX_DEPTH_RATIO, MAX_MAGNITUDE, MAX_VIEW_NEAR_RATIO, MIN_DEPTH_STEPS, MIN_MAGNITUDE, MIN_POSITIVE
 from .model import RGB, TERMS, Camera, Vec3
 
 MESH_FORMATS: tuple[str, ...] = ("obj", "stl", "ply", "off", "glb")
 
-def _number(ctx: Ctx, key: str, value: Any) -> float:
+def check_number(ctx: Ctx, key: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ctx.fail(key, value, "a number was expected")
     if isinstance(value, int) and abs(value) > MAX_MAGNITUDE:
@@ -27,35 +27,35 @@ def _number(ctx: Ctx, key: str, value: Any) -> float:
     return float(value) if abs(value) >= MIN_MAGNITUDE else 0.0
 
 
-def _integer(ctx: Ctx, key: str, value: Any, lo: int, hi: int) -> int:
+def check_integer(ctx: Ctx, key: str, value: Any, lo: int, hi: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
         raise ctx.fail(key, value, f"an integer from {lo} to {hi} was expected")
     return value
 
 
-def _vec3(ctx: Ctx, key: str, value: Any, what: str = "three numbers [x, y, z]") -> Vec3:
+def check_vec3(ctx: Ctx, key: str, value: Any, what: str = "three numbers [x, y, z]") -> Vec3:
     if not isinstance(value, list) or len(value) != 3:
         raise ctx.fail(key, value, f"{what} were expected")
-    return tuple(_number(ctx, f"{key}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
+    return tuple(check_number(ctx, f"{key}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
 
 
-def _color(ctx: Ctx, key: str, value: Any) -> RGB:
-    rgb = _vec3(ctx, key, value, "three numbers [r, g, b], each 0 or more,")
+def check_color(ctx: Ctx, key: str, value: Any) -> RGB:
+    rgb = check_vec3(ctx, key, value, "three numbers [r, g, b], each 0 or more,")
     for i, c in enumerate(rgb):
         if c < 0:
             raise ctx.fail(f"{key}[{i}]", value[i], "a colour component of 0 or more was expected")
     return rgb
 
 
-def _choice(ctx: Ctx, key: str, value: Any, choices: tuple[str, ...]) -> str:
+def check_choice(ctx: Ctx, key: str, value: Any, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in choices:
         names = ", ".join(repr(c) for c in choices)
-        raise ctx.fail(key, value, f"one of {names} was expected{_suggest(value, choices)}")
+        raise ctx.fail(key, value, f"one of {names} was expected{suggest(value, choices)}")
     return value
 
 
-def _positive(ctx: Ctx, key: str, value: Any) -> float:
-    x = _number(ctx, key, value)
+def check_positive(ctx: Ctx, key: str, value: Any) -> float:
+    x = check_number(ctx, key, value)
     if value <= 0:
         raise ctx.fail(key, value, "a number greater than 0 was expected")
     if x < MIN_POSITIVE:
@@ -63,20 +63,20 @@ def _positive(ctx: Ctx, key: str, value: Any) -> float:
     return x
 
 
-def _nonnegative(ctx: Ctx, key: str, value: Any) -> float:
-    x = _number(ctx, key, value)
+def check_nonnegative(ctx: Ctx, key: str, value: Any) -> float:
+    x = check_number(ctx, key, value)
     if x < 0:
         raise ctx.fail(key, value, "a number of 0 or more was expected")
     return x
 
 
-def _bool(ctx: Ctx, key: str, value: Any) -> bool:
+def check_bool(ctx: Ctx, key: str, value: Any) -> bool:
     if not isinstance(value, bool):
         raise ctx.fail(key, value, "true or false was expected")
     return value
 
 
-def _size(ctx: Ctx, key: str, value: Any) -> tuple[int, int]:
+def check_size(ctx: Ctx, key: str, value: Any) -> tuple[int, int]:
     expected = f"[width, height], two integers from 1 to {limits.MAX_SIZE}, were expected"
     if not isinstance(value, list) or len(value) != 2:
         raise ctx.fail(key, value, expected)
@@ -86,26 +86,26 @@ def _size(ctx: Ctx, key: str, value: Any) -> tuple[int, int]:
     return (value[0], value[1])
 
 
-def _table(ctx: Ctx, key: str, value: Any, written: str) -> dict:
+def check_table(ctx: Ctx, key: str, value: Any, written: str) -> dict:
     if not isinstance(value, dict):
         raise ctx.fail(key, value, f"a table written {written} was expected")
     return value
 
 
-def _terms(ctx: Ctx, key: str, value: Any) -> tuple[str, ...]:
+def check_terms(ctx: Ctx, key: str, value: Any) -> tuple[str, ...]:
     if not isinstance(value, list):
         raise ctx.fail(key, value, f"a list of terms from {', '.join(repr(t) for t in TERMS)} was expected")
-    chosen = [_choice(ctx, f"{key}[{i}]", v, TERMS) for i, v in enumerate(value)]
+    chosen = [check_choice(ctx, f"{key}[{i}]", v, TERMS) for i, v in enumerate(value)]
     return tuple(t for t in TERMS if t in chosen)
 
 
 
-def _length(v: tuple[float, ...]) -> float:
+def vector_length(v: tuple[float, ...]) -> float:
     return math.sqrt(sum(c * c for c in v))
 
 
 
-def _mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
+def check_mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
     """The mesh file, resolved against the scene's folder; it must exist, be a file and be readable."""
     expected = f"a path to a mesh file ({', '.join('.' + f for f in MESH_FORMATS)}), relative to the scene file,"
     if not isinstance(value, str) or not value or not value.isprintable() or len(value) > limits.MAX_STRING_CHARS:
@@ -134,37 +134,37 @@ def _mesh_path(ctx: Ctx, key: str, value: Any) -> Path:
 
 
 
-def _string(ctx: Ctx, key: str, value: Any) -> str:
+def check_string(ctx: Ctx, key: str, value: Any) -> str:
     if not isinstance(value, str):
         raise ctx.fail(key, value, "a string was expected")
     return value
 
 
-def _angles(ctx: Ctx, key: str, value: Any) -> Vec3:
-    return _vec3(ctx, key, value, "three angles in degrees [x, y, z]")
+def check_angles(ctx: Ctx, key: str, value: Any) -> Vec3:
+    return check_vec3(ctx, key, value, "three angles in degrees [x, y, z]")
 
 
-def _direction(ctx: Ctx, key: str, value: Any) -> Vec3:
-    d = _vec3(ctx, key, value)
-    if _length(d) < MIN_POSITIVE:
+def check_direction(ctx: Ctx, key: str, value: Any) -> Vec3:
+    d = check_vec3(ctx, key, value)
+    if vector_length(d) < MIN_POSITIVE:
         raise ctx.fail(key, value, "a non-zero direction was expected")
     return d
 
 
-def _attenuation(ctx: Ctx, key: str, value: Any) -> Vec3:
-    att = _vec3(ctx, key, value, "three numbers [kc, kl, kq], each 0 or more,")
+def check_attenuation(ctx: Ctx, key: str, value: Any) -> Vec3:
+    att = check_vec3(ctx, key, value, "three numbers [kc, kl, kq], each 0 or more,")
     if any(a < 0 for a in att) or not any(att):
         raise ctx.fail(key, value,
                        "[kc, kl, kq] for 1/(kc + kl·d + kq·d²), each 0 or more and not all 0, was expected")
     return att
 
 
-def _scale(ctx: Ctx, key: str, value: Any) -> Vec3:
+def check_scale(ctx: Ctx, key: str, value: Any) -> Vec3:
     expected = "a number or three numbers [sx, sy, sz], none of them 0,"
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        scale = (_number(ctx, key, value),) * 3
+        scale = (check_number(ctx, key, value),) * 3
     elif isinstance(value, list):
-        scale = _vec3(ctx, key, value, expected)
+        scale = check_vec3(ctx, key, value, expected)
     else:
         raise ctx.fail(key, value, f"{expected} was expected")
     if any(abs(c) < MIN_POSITIVE for c in scale):
@@ -173,23 +173,23 @@ def _scale(ctx: Ctx, key: str, value: Any) -> Vec3:
     return scale  # type: ignore[return-value]
 
 
-def _plane_size(ctx: Ctx, key: str, value: Any) -> float | tuple[float, float]:
+def check_plane_size(ctx: Ctx, key: str, value: Any) -> float | tuple[float, float]:
     if not isinstance(value, list):
-        return _positive(ctx, key, value)
+        return check_positive(ctx, key, value)
     if len(value) != 2:
         raise ctx.fail(key, value, "a side length or [width, depth] was expected")
-    return tuple(_positive(ctx, f"{key}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
+    return tuple(check_positive(ctx, f"{key}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
 
 
-def _between(ctx: Ctx, key: str, value: Any, lo: float, hi: float, strict: bool, what: str) -> float:
-    x = _number(ctx, key, value)
+def check_between(ctx: Ctx, key: str, value: Any, lo: float, hi: float, strict: bool, what: str) -> float:
+    x = check_number(ctx, key, value)
     if not (lo < x < hi if strict else lo <= x <= hi):
         bounds = f"strictly between {lo:g} and {hi:g}" if strict else f"from {lo:g} to {hi:g}"
         raise ctx.fail(key, value, f"{what}, {bounds}, was expected" if strict else f"{what} {bounds} was expected")
     return x
 
 
-def _depth_range(ctx: Ctx, cam: Camera, written: dict) -> None:
+def check_depth_range(ctx: Ctx, cam: Camera, written: dict) -> None:
     """Refuse a near plane so close that the viewed point's depth rounds to the cleared 1.0 (an empty image);
     warn when far/near is large enough to blur close surfaces. The target's distance stands for the scene's."""
     distance = min(math.dist(cam.position, cam.target), cam.far)

@@ -10,7 +10,7 @@ from typing import Any, Mapping
 
 from ..errors import SceneError, SceneWarning
 from .prescan import Scan, scan
-from .toml_lines import _show
+from .toml_lines import show_value
 
 
 def _related(a: str, b: str) -> bool:
@@ -63,7 +63,7 @@ class Ctx:
         else as TOML would write `value`."""
         written = self._scanned().written.get(key) if self.origin_of(key) is None else None
         if written is None or len(written) > 80 or any(c in written for c in "\n\"'"):
-            return _show(value)
+            return show_value(value)
         return written
 
     def fail(self, key: str, value: Any, expected: str) -> SceneError:
@@ -80,7 +80,7 @@ class Ctx:
         warnings.warn(f"{self.where(key)}: key '{key}': {message}.", SceneWarning, stacklevel=2)
 
 
-def _suggest(word: Any, choices: tuple[str, ...] | list[str]) -> str:
+def suggest(word: Any, choices: tuple[str, ...] | list[str]) -> str:
     if not isinstance(word, str) or len(word) > 200:
         return ""
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)

@@ -10,7 +10,7 @@ from ..safe_files import UnusableFile, read_regular
 from .limits import MAX_SCENE_BYTES
 from .model import Scene
 from .prescan import scan
-from .toml_lines import _toml_syntax_error
+from .toml_lines import toml_syntax_error
 from .validate import parse_scene
 
 BOM = "\ufeff"
@@ -46,7 +46,7 @@ def load_scene(path: str | Path) -> Scene:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(_toml_syntax_error(path, text, str(exc))) from None
+        raise SceneError(toml_syntax_error(path, text, str(exc))) from None
     except (ValueError, RecursionError) as exc:
         raise SceneError(f"{path}: is not usable TOML ({str(exc)[:120]}); see docs/scenes.md for the format.") from None
     return parse_scene(data, path, text)

@@ -36,32 +36,32 @@ class Kind:
 def choice(values: tuple[str, ...], current: Callable[[], tuple[str, ...]] | None = None) -> Kind:
     """One of `values`; with `current`, the choices are asked afresh at each check (the mode registry)."""
     return Kind(tuple(f'"{v}"' for v in values),
-                lambda ctx, key, value: checks._choice(ctx, key, value, current() if current else values))
+                lambda ctx, key, value: checks.check_choice(ctx, key, value, current() if current else values))
 
 
 def integer(lo: int, hi: int) -> Kind:
-    return Kind((f"{lo}…{hi}",), lambda ctx, key, value: checks._integer(ctx, key, value, lo, hi))
+    return Kind((f"{lo}…{hi}",), lambda ctx, key, value: checks.check_integer(ctx, key, value, lo, hi))
 
 
 def between(lo: float, hi: float, strict: bool, what: str) -> Kind:
     doc = f"strictly between {lo:g} and {hi:g}" if strict else f"{lo:g}…{hi:g}"
-    return Kind((doc,), partial(checks._between, lo=lo, hi=hi, strict=strict, what=what))
+    return Kind((doc,), partial(checks.check_between, lo=lo, hi=hi, strict=strict, what=what))
 
 
-NUMBER = Kind(("number",), checks._number)
-POSITIVE = Kind(("positive",), checks._positive)
-NONNEGATIVE = Kind(("0 or more",), checks._nonnegative)
-VECTOR = Kind(("vector",), checks._vec3)
-ANGLES = Kind(("three angles",), checks._angles)
-DIRECTION = Kind(("non-zero vector",), checks._direction)
-COLOUR = Kind(("colour",), checks._color)
-BOOL = Kind(("true", "false"), checks._bool)
-STRING = Kind(("string",), checks._string)
-SIZE = Kind((f"integers 1…{MAX_SIZE}",), checks._size)
-TERM_LIST = Kind(tuple(f'"{t}"' for t in TERMS), checks._terms)
-ATTENUATION = Kind(("each 0 or more", "not all 0"), checks._attenuation)
-SCALE = Kind(("no factor 0",), checks._scale)
-PLANE_SIZE = Kind(("positive", "[width, depth]"), checks._plane_size)
+NUMBER = Kind(("number",), checks.check_number)
+POSITIVE = Kind(("positive",), checks.check_positive)
+NONNEGATIVE = Kind(("0 or more",), checks.check_nonnegative)
+VECTOR = Kind(("vector",), checks.check_vec3)
+ANGLES = Kind(("three angles",), checks.check_angles)
+DIRECTION = Kind(("non-zero vector",), checks.check_direction)
+COLOUR = Kind(("colour",), checks.check_color)
+BOOL = Kind(("true", "false"), checks.check_bool)
+STRING = Kind(("string",), checks.check_string)
+SIZE = Kind((f"integers 1…{MAX_SIZE}",), checks.check_size)
+TERM_LIST = Kind(tuple(f'"{t}"' for t in TERMS), checks.check_terms)
+ATTENUATION = Kind(("each 0 or more", "not all 0"), checks.check_attenuation)
+SCALE = Kind(("no factor 0",), checks.check_scale)
+PLANE_SIZE = Kind(("positive", "[width, depth]"), checks.check_plane_size)
 MESH = Kind(("string",))
 TABLE = Kind(("table",))
 

@@ -12,12 +12,12 @@ from typing import Any
 from .prescan import scan
 
 
-def _key_lines(text: str) -> dict[str, int]:
+def key_lines(text: str) -> dict[str, int]:
     """Map each table header and top-level dotted key path ('objects[1].material.ka') to its first line."""
     return scan(text).lines
 
 
-def _show(value: Any, depth: int = 0) -> str:
+def show_value(value: Any, depth: int = 0) -> str:
     """A value as TOML writes it (shortened), so the message shows what the user typed."""
     if isinstance(value, bool):
         text = "true" if value else "false"
@@ -32,8 +32,8 @@ def _show(value: Any, depth: int = 0) -> str:
         if depth > 2:
             return "{...}" if isinstance(value, dict) else "[...]"
         items = list(value.items() if isinstance(value, dict) else value)
-        shown = [f"{_show_key(k)} = {_show(v, depth + 1)}" for k, v in items[:8]] if isinstance(value, dict) \
-            else [_show(v, depth + 1) for v in items[:8]]
+        shown = [f"{_show_key(k)} = {show_value(v, depth + 1)}" for k, v in items[:8]] if isinstance(value, dict) \
+            else [show_value(v, depth + 1) for v in items[:8]]
         inner = ", ".join(shown) + (", ..." if len(items) > 8 else "")
         if isinstance(value, dict):
             text = ("a table " if depth == 0 else "") + ("{ " + inner + " }" if items else "{}")
@@ -48,10 +48,10 @@ def _show(value: Any, depth: int = 0) -> str:
 
 def _show_key(key: Any) -> str:
     text = str(key)
-    return text if re.fullmatch(r"[A-Za-z0-9_-]+", text) else _show(text, 3)
+    return text if re.fullmatch(r"[A-Za-z0-9_-]+", text) else show_value(text, 3)
 
 
-def _toml_syntax_error(path: Path, text: str, message: str) -> str:
+def toml_syntax_error(path: Path, text: str, message: str) -> str:
     """tomllib's message with its position moved to the front, as in every other scene error."""
     m = re.search(r"\s*\(at line (\d+), column (\d+)\)", message)
     if m:

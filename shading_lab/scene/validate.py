@@ -11,20 +11,20 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError
-from .checks import _choice, _depth_range, _length, _mesh_path, _table, scene_triangles_error
-from .context import Ctx, _suggest
+from .checks import check_choice, check_depth_range, check_mesh_path, check_table, scene_triangles_error, vector_length
+from .context import Ctx, suggest
 from .limits import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_OBJECTS, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES
 from .model import LIGHT_TYPES, Camera, Light, Material, RenderSettings, Scene, SceneObject
 from .schema import (AMBIENT, CAMERA, HOMES, LIGHTS, MATERIAL, OBJECTS, PRIMITIVE_PARAMS, PRIMITIVES, RENDER,
                      TOP_KEYS, Table, light_keys)
-from .toml_lines import _show
+from .toml_lines import show_value
 
 
 def _unknown_key(ctx: Ctx, table: dict, key: Any, prefix: str, allowed: tuple[str, ...], where: str,
                  hint: str = "") -> SceneError:
     """An unknown key: its value, a did-you-mean, where the key belongs if elsewhere, and the known keys."""
     full = f"{prefix}.{key}" if prefix else str(key)
-    hint = _suggest(key, allowed) or hint
+    hint = suggest(key, allowed) or hint
     if not hint:
         homes = [name for name, keys in HOMES.items() if key in keys and set(keys) != set(allowed)]
         if homes:
@@ -65,7 +65,7 @@ def _parse_camera(ctx: Ctx, t: dict) -> Camera:
         shown = t.get("far", cam.far) if "far" in t else t["near"]
         raise ctx.fail(key, shown, f"the far plane ({cam.far:g}) must lie beyond the near plane ({cam.near:g})")
     view = tuple(a - b for a, b in zip(cam.target, cam.position))
-    if _length(view) <= 1e-12 * max(1.0, *map(abs, cam.position)):
+    if vector_length(view) <= 1e-12 * max(1.0, *map(abs, cam.position)):
         if "target" in t:
             raise ctx.fail("camera.target", t["target"], f"a target different from the camera position "
                                                           f"{list(cam.position)} was expected")
@@ -73,10 +73,10 @@ def _parse_camera(ctx: Ctx, t: dict) -> Camera:
                                                               f"{list(cam.target)} (the default) was expected")
     up = cam.up
     cross = (view[1] * up[2] - view[2] * up[1], view[2] * up[0] - view[0] * up[2], view[0] * up[1] - view[1] * up[0])
-    if _length(up) == 0 or _length(cross) <= 1e-9 * _length(view) * _length(up):
+    if vector_length(up) == 0 or vector_length(cross) <= 1e-9 * vector_length(view) * vector_length(up):
         raise ctx.fail("camera.up", list(up), "an up vector that is not zero and not parallel to the viewing "
                                                "direction (target - position) was expected")
-    _depth_range(ctx, cam, t)
+    check_depth_range(ctx, cam, t)
     return cam
 
 
@@ -84,7 +84,7 @@ def _parse_light(ctx: Ctx, t: dict, prefix: str) -> Light:
     if "type" not in t:
         raise ctx.error(prefix, f"the light [[lights]] number {int(prefix[7:-1]) + 1} ('{prefix}') has no key 'type'; "
                                 f"type = one of {', '.join(repr(k) for k in LIGHT_TYPES)} was expected")
-    kind = _choice(ctx, f"{prefix}.type", t["type"], LIGHT_TYPES)
+    kind = check_choice(ctx, f"{prefix}.type", t["type"], LIGHT_TYPES)
     allowed = light_keys(kind)
     for key in t:
         if key not in allowed:
@@ -152,7 +152,7 @@ def _parse_object(ctx: Ctx, t: dict, prefix: str) -> SceneObject:
         prim = OBJECTS.key("primitive").kind.check(ctx, f"{prefix}.primitive", t["primitive"])
         values["primitive"] = prim
         params = _primitive_params(ctx, t, prefix, prim)
-        values["origin"] = f"{ctx.where(prefix + '.primitive')}: key '{prefix}.primitive' = {_show(prim)}"
+        values["origin"] = f"{ctx.where(prefix + '.primitive')}: key '{prefix}.primitive' = {show_value(prim)}"
     else:
         for key in t:
             if key not in OBJECTS.names:
@@ -160,12 +160,12 @@ def _parse_object(ctx: Ctx, t: dict, prefix: str) -> SceneObject:
                 hint = f" (it is a parameter of the primitives {', '.join(owners)})" if owners else ""
                 allowed = tuple(k for k in OBJECTS.names if k != "primitive")
                 raise _unknown_key(ctx, t, key, prefix, allowed, "an object with mesh = \"...\"", hint)
-        values["mesh"] = _mesh_path(ctx, f"{prefix}.mesh", t["mesh"])
-        values["origin"] = f"{ctx.where(prefix + '.mesh')}: key '{prefix}.mesh' = {_show(t['mesh'])}"
+        values["mesh"] = check_mesh_path(ctx, f"{prefix}.mesh", t["mesh"])
+        values["origin"] = f"{ctx.where(prefix + '.mesh')}: key '{prefix}.mesh' = {show_value(t['mesh'])}"
     values["params"] = tuple(sorted(params.items()))
     values.update(_checked(ctx, t, OBJECTS, prefix, ("translate", "rotate", "scale", "normals")))
     if "material" in t:
-        table = _table(ctx, f"{prefix}.material", t["material"], MATERIAL.written)
+        table = check_table(ctx, f"{prefix}.material", t["material"], MATERIAL.written)
         values["material"] = _parse_material(ctx, table, f"{prefix}.material")
     values.update(_checked(ctx, t, OBJECTS, prefix, ("name",)))
     return SceneObject(**values)
@@ -198,24 +198,24 @@ def parse_scene(data: dict, path: Path, text: str = "", origins: Mapping[str, st
     path = Path(path)
     ctx = Ctx(path, text, origins)
     if not isinstance(data, dict):
-        raise SceneError(f"{path}: a scene is a TOML document (a table of tables), not {_show(data)}.")
+        raise SceneError(f"{path}: a scene is a TOML document (a table of tables), not {show_value(data)}.")
     _check_keys(ctx, data, TOP_KEYS, "", "a scene file (its tables are [render], [camera], [ambient], [[lights]] "
                                          "and [[objects]])")
     render = RenderSettings()
     if "render" in data:
-        render = _parse_render(ctx, _table(ctx, "render", data["render"], RENDER.written))
+        render = _parse_render(ctx, check_table(ctx, "render", data["render"], RENDER.written))
     camera = Camera()
     if "camera" in data:
-        camera = _parse_camera(ctx, _table(ctx, "camera", data["camera"], CAMERA.written))
+        camera = _parse_camera(ctx, check_table(ctx, "camera", data["camera"], CAMERA.written))
     ambient = AMBIENT.default("color")
     if "ambient" in data:
-        amb = _table(ctx, "ambient", data["ambient"], AMBIENT.written)
+        amb = check_table(ctx, "ambient", data["ambient"], AMBIENT.written)
         _check_keys(ctx, amb, AMBIENT.names, "ambient", AMBIENT.written)
         ambient = _checked(ctx, amb, AMBIENT, "ambient", AMBIENT.names).get("color", ambient)
     lights = []
     if "lights" in data:
         for i, lt in enumerate(_array_of_tables(ctx, data, "lights")):
-            lights.append(_parse_light(ctx, _table(ctx, f"lights[{i}]", lt, LIGHTS.written), f"lights[{i}]"))
+            lights.append(_parse_light(ctx, check_table(ctx, f"lights[{i}]", lt, LIGHTS.written), f"lights[{i}]"))
         _check_light_block(ctx, lights)
     objects = []
     if "objects" in data:
@@ -224,7 +224,7 @@ def parse_scene(data: dict, path: Path, text: str = "", origins: Mapping[str, st
             raise ctx.error("objects", f"[[objects]] holds {len(tables):,} objects; at most {MAX_OBJECTS:,} were "
                                        "expected (each is a draw call and a mesh to keep)")
         for i, ot in enumerate(tables):
-            objects.append(_parse_object(ctx, _table(ctx, f"objects[{i}]", ot, OBJECTS.written), f"objects[{i}]"))
+            objects.append(_parse_object(ctx, check_table(ctx, f"objects[{i}]", ot, OBJECTS.written), f"objects[{i}]"))
         counts = [(f"objects[{i}]", _triangles(o.primitive, dict(o.params))) for i, o in enumerate(objects)
                   if o.primitive is not None]
         too_many = scene_triangles_error(lambda: ctx.where("objects[0]"), counts, complete=len(counts) == len(objects))
