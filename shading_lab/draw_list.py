@@ -167,3 +167,9 @@ def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
         lights=tuple(eye_light(l, view) for l in scene.lights),
         items=tuple(items),
     )
+
+
+def check_drawable(scene: Scene) -> None:
+    """Raise what drawing `scene` would raise (a mesh that does not build, too many triangles), drawing nothing:
+    the window and the notebook check a scene so before they take it."""
+    prepare(scene, size=(1, 1))

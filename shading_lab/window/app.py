@@ -21,7 +21,7 @@ import moderngl
 import numpy as np
 
 from ..errors import LabError, ShaderError
-from ..draw_list import prepare
+from ..draw_list import check_drawable, prepare
 from .. import budget
 from ..gpu.renderer import Renderer
 from ..scene import Scene, load_scene
@@ -57,7 +57,7 @@ class View(LiveEditing, Saving):
         self.out_dir = out_dir or Path.cwd()
         self.size_override = size
         self.session = Session(self.load(self.scene_path), mode=mode, specular=specular)
-        prepare(self.session.shown(), size=(1, 1))
+        check_drawable(self.session.shown())
         window_size = size or self.session.file_scene.render.size
         budget.check(budget.Need("view", window_size, budget.WINDOW))
         self.window = open_window(window_size, "shading-lab", visible=visible)

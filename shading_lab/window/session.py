@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .. import modes
-from ..draw_list import prepare
+from ..draw_list import check_drawable
 from ..errors import SceneError
 from ..meshes import clear_mesh_cache
 from ..scene import SPECULAR_MODELS, TERMS, Camera, Scene, load_scene
@@ -165,7 +165,7 @@ class Session:
         if fresh_meshes:
             clear_mesh_cache()
         new = load(path)
-        prepare(new, size=(1, 1))
+        check_drawable(new)
         return new, self.reload(new)
 
     def reload(self, new: Scene) -> str | None:
