@@ -22,10 +22,8 @@ MIN_VECTOR_BITS = 32
 DRIVER_SETTINGS = ("GALLIUM_DRIVER", "MESA_LOADER_DRIVER_OVERRIDE", "MESA_GL_VERSION_OVERRIDE",
                    "MESA_GLSL_VERSION_OVERRIDE", "LIBGL_DRIVERS_PATH")
 DRIVER_SETTING_PREFIXES = ("LP_", "GALLIVM_", "SOFTPIPE_")
-_VERTEX = "#version 330 core\nin vec2 in_position;\nvoid main() { gl_Position = vec4(in_position, 0.0, 1.0); }\n"
-_FRAGMENT = "#version 330 core\nout vec4 color;\nvoid main() { color = vec4(1.0); }\n"
-_TRIANGLE = (-1.0, -1.0, 3.0, -1.0, -1.0, 3.0)
-_PROBE_SIZE = (4, 4)
+CHILD = "shading_lab.gpu.probe_child"
+"""The module the child runs (`python -m`): it imports `context`, which imports this module, so it lives apart."""
 
 
 def driver_settings() -> list[str]:
@@ -55,7 +53,7 @@ def crash_in_child(backend: str) -> str | None:
     its own words). Drawing matters: some settings crash llvmpipe only when it compiles a shader."""
     root = str(Path(__file__).resolve().parents[2])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
-    command = [sys.executable, "-m", __name__, backend]
+    command = [sys.executable, "-m", CHILD, backend]
     try:
         done = subprocess.run(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, timeout=PROBE_TIMEOUT_S, env=env)
@@ -77,33 +75,3 @@ def crash_in_child(backend: str) -> str | None:
     last = f", after the driver printed {said[-1][:160]!r}" if said else ""
     return (f"creating a context and drawing one triangle crashed the driver ({how}{last}; it was tried in a child "
             "process, so only that died)")
-
-
-def _probe(backend: str) -> int:
-    """The child's work, as the renderer does it: a context, a program, one triangle drawn into a float32 target
-    with depth, read back. Any exception is the caller's to report (it tries again in-process): only the driver's
-    own exit or a signal ends this process abnormally."""
-    try:
-        import struct
-
-        import moderngl
-
-        from .context import open_context
-
-        ctx = open_context(backend)
-        program = ctx.program(vertex_shader=_VERTEX, fragment_shader=_FRAGMENT)
-        fbo = ctx.framebuffer([ctx.renderbuffer(_PROBE_SIZE, components=4, dtype="f4")],
-                              ctx.depth_renderbuffer(_PROBE_SIZE))
-        fbo.use()
-        ctx.enable(moderngl.DEPTH_TEST)
-        vbo = ctx.buffer(struct.pack(f"{len(_TRIANGLE)}f", *_TRIANGLE))
-        ctx.vertex_array(program, [(vbo, "2f", "in_position")]).render()
-        fbo.read()
-        ctx.release()
-    except Exception:
-        pass
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(_probe(sys.argv[1]))
