@@ -1,4 +1,5 @@
-"""GPU image against the NumPy reference: coverage masks, 8-bit differences, the tolerance, diff images.
+"""GPU image against the NumPy reference: coverage masks, 8-bit differences, the tolerance (the diff images are
+`figures.diff_image`'s).
 
 The tolerance is stated once, here (docs/compare.md gives the reasons):
 
@@ -21,13 +22,12 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .draw_list import DrawList
-from .image import save_png, to_8bit
+from .image import to_8bit
 from .metrics import ErrorFigures, error_figures
 from .modes import mode as mode_entry
 
@@ -43,16 +43,6 @@ EROSION_PX = 1
 """Width of the band along every coverage boundary that the colour comparison leaves out."""
 SENTINEL = -1.0
 """Clear value of the GPU's float32 target while comparing: no shading produces a negative radiance."""
-DIFF_AMPLIFY = 32
-"""Gain of the diff heatmap: a difference of 8/255 or more is drawn at full brightness."""
-
-COLOR_OVER = (255, 0, 0)
-COLOR_TRIANGLE_FLIP = (255, 160, 0)
-COLOR_GPU_ONLY = (0, 230, 255)
-COLOR_REFERENCE_ONLY = (255, 0, 230)
-COLOR_EDGE_BAND = (48, 48, 48)
-COLOR_BACKGROUND = (0, 0, 0)
-
 
 
 @dataclass(frozen=True)
@@ -324,33 +314,3 @@ def with_derived_bound(c: Comparison, frame: DrawList) -> Comparison:
     within = np.all(np.abs(c.gpu.astype(np.float64) - c.reference) <= bound, axis=2)
     over = c.colour_mask & (c.delta > c.tolerance.max_abs_diff)
     return dataclasses.replace(c, within_bound=over & within)
-
-
-def delta_grey(delta: np.ndarray | int) -> np.ndarray:
-    """The heatmap's grey level for an 8-bit |Δ|: min(255, |Δ|·DIFF_AMPLIFY)."""
-    return np.clip(np.asarray(delta, np.int32) * DIFF_AMPLIFY, 0, 255).astype(np.uint8)
-
-
-def diff_heatmap(c: Comparison) -> np.ndarray:
-    """uint8 (H, W, 3): |Δ|·DIFF_AMPLIFY in grey on compared pixels, red over tolerance, orange for pixels
-    drawn from the triangle across an edge, cyan GPU-only coverage, magenta reference-only coverage, dark
-    grey for the eroded band; black where both show the background."""
-    level = delta_grey(c.delta)
-    out = np.full(c.delta.shape + (3,), COLOR_BACKGROUND, np.uint8)
-    out[(c.reference_owner >= 0) | c.gpu_coverage] = COLOR_EDGE_BAND
-    out[c.compared] = level[c.compared, None]
-    out[c.over_mask] = COLOR_OVER
-    out[c.edge_flips] = COLOR_TRIANGLE_FLIP
-    out[c.gpu_only] = COLOR_GPU_ONLY
-    out[c.reference_only] = COLOR_REFERENCE_ONLY
-    return out
-
-
-def write_images(c: Comparison, folder: str | Path) -> list[Path]:
-    """Write gpu.png, reference.png and diff.png (`figures.diff_legend.diff_image`: heatmap and legend) into `folder` (atomically);
-    return their paths."""
-    from .figures.diff_legend import diff_image
-
-    folder = Path(folder)
-    return [save_png(folder / "gpu.png", c.gpu8), save_png(folder / "reference.png", c.reference8),
-            save_png(folder / "diff.png", diff_image(c))]

@@ -15,8 +15,8 @@ from PIL import Image
 from conftest import ROOT, make_scene
 from shading_lab.errorview.errormap import error_map, error_map_of
 from shading_lab.errorview.exact import ExactSurfaces
-from shading_lab.errorview.heatmap import (COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, colour_scale,
-                                           heatmap)
+from shading_lab.errorview.heatmap import heatmap
+from shading_lab.palette import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, colour_scale
 from shading_lab.draw_list import prepare
 from shading_lab.metrics import ErrorFigures
 from shading_lab.truth import render_truth

@@ -303,7 +303,7 @@ def _comparison(delta_by_column: bool = True, tolerance=None):
 
 
 def test_diff_png_is_the_heatmap_with_a_legend_underneath(tmp_path: Path):
-    from shading_lab.compare import diff_heatmap, write_images
+    from shading_lab.figures.diff_image import diff_heatmap, write_images
 
     c = _comparison()
     write_images(c, tmp_path)
@@ -315,8 +315,8 @@ def test_diff_png_is_the_heatmap_with_a_legend_underneath(tmp_path: Path):
 
 
 def test_legend_colour_bar_maps_the_8_bit_scale_monotonically_to_the_heatmaps_greys():
-    from shading_lab.compare import Tolerance, diff_heatmap
-    from shading_lab.figures.diff_legend import LEGEND_LEVELS, diff_image, legend_entries
+    from shading_lab.compare import Tolerance
+    from shading_lab.figures.diff_image import LEGEND_LEVELS, diff_heatmap, diff_image, legend_entries
 
     c = _comparison(tolerance=Tolerance(max_abs_diff=255))
     heat, image = diff_heatmap(c), diff_image(c)
@@ -338,8 +338,7 @@ def test_legend_colour_bar_maps_the_8_bit_scale_monotonically_to_the_heatmaps_gr
 @pytest.mark.parametrize("words, pixel", [("GPU only", (0, 0)), ("reference only", (DH - 1, 0)),
                                           ("over tolerance", (DH // 2, DW - 1))])
 def test_legend_swatches_are_the_colours_the_heatmap_gives_those_pixels(words: str, pixel: tuple[int, int]):
-    from shading_lab.compare import diff_heatmap
-    from shading_lab.figures.diff_legend import diff_image, legend_entries
+    from shading_lab.figures.diff_image import diff_heatmap, diff_image, legend_entries
 
     c = _comparison()
     image = diff_image(c)

@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 from shading_lab.compare import (MAX_COVERAGE_MISMATCH_SHARE, TOLERANCE, Comparison, compare_frame, compare_images,
-                                 compared_mask, gpu_pass, reference_pass, write_images)
+                                 compared_mask, gpu_pass, reference_pass)
 from shading_lab.draw_list import prepare
+from shading_lab.figures.diff_image import write_images
 from shading_lab.scene import MODES, Light, Scene, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shading_lab.errorview.heatmap import SHEET, colour_scale
+from shading_lab.palette import SHEET, colour_scale
 from shading_lab.window.error_layer import LEGEND_HEIGHT
 from test_window import TOLERANCE, _command, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
 

@@ -27,8 +27,9 @@ def _table_row(cells: list[str], widths: list[int]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..atomic_io import output_folder
-    from ..compare import TOLERANCE, compare_frame, write_images
+    from ..compare import TOLERANCE, compare_frame
     from ..draw_list import prepare
+    from ..figures.diff_image import write_images
     from ..gpu.renderer import Renderer
     from ..reference.render import require_reference
 

@@ -6,29 +6,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compare import COLOR_BACKGROUND, COLOR_GPU_ONLY
 from ..image import font_of
 from ..metrics import ErrorFigures
+from ..palette import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, LEVELS, SHEET, TEXT, colour_scale
 from . import DEFAULT_SCALE
 from .errormap import ErrorMap
 
-SCALE_ANCHORS = np.array([(13, 8, 135), (126, 3, 168), (204, 71, 120), (248, 149, 64), (240, 249, 33)], float)
-"""The colour scale from 0 to the top, evenly spaced anchors interpolated linearly (matplotlib's 'plasma' samples)."""
-LEVELS = 256
-COLOR_MODE_ONLY = COLOR_GPU_ONLY
-"""Pixels the mode covers and the target does not (silhouette mismatch): the cyan `compare` uses for the GPU's."""
-COLOR_TARGET_ONLY = (0, 255, 80)
-"""Pixels the target covers and the mode does not (silhouette mismatch)."""
-TEXT = (235, 235, 235)
-SHEET = (24, 24, 24)
 BAR_TICKS = 4
-
-
-def colour_scale() -> np.ndarray:
-    """uint8 (LEVELS, 3): the colour of |Δ| = scale·i/(LEVELS − 1)."""
-    x = np.linspace(0.0, len(SCALE_ANCHORS) - 1, LEVELS)
-    return np.stack([np.interp(x, np.arange(len(SCALE_ANCHORS)), SCALE_ANCHORS[:, c]) for c in range(3)],
-                    axis=1).round().astype(np.uint8)
 
 
 def heatmap(m: ErrorMap, scale: float = DEFAULT_SCALE) -> np.ndarray:

@@ -29,11 +29,11 @@ from ..compare import SENTINEL
 from ..draw_list import DrawList
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
+from ..palette import COLOR_BACKGROUND, colour_scale
 from ..paths import SHADER_DIR
 from ..shader_source import stage_sources
 from . import DEFAULT_SCALE
 from .exact import PROXY_SIDES, ExactSurfaces, frame_proxies
-from .heatmap import COLOR_BACKGROUND, colour_scale
 from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
 LIVE_TARGETS = ("truth", "phong")

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..compare import SENTINEL
 from ..gpu.blocks import pack_block
-from .heatmap import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY
+from ..palette import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY
 
 ERROR_VIEW = (("settings", "vec4"), ("background_color", "vec4"), ("mode_only_color", "vec4"),
               ("target_only_color", "vec4"))

@@ -23,13 +23,13 @@ from typing import Callable
 import moderngl
 import numpy as np
 
+from ..draw_list import DrawList, prepare
 from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
-from ..errorview.heatmap import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
-from ..draw_list import DrawList, prepare
 from ..gpu.blocks import pack_block, write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..image import font_of
+from ..palette import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..shader_source import stage_sources

@@ -1,17 +1,24 @@
-"""The legend under compare's diff heatmap: a colour bar of the 8-bit |Δ| scale in the heatmap's own greys, and a
-swatch for each other colour it uses (over tolerance, triangle flips, coverage of one image only, the edge band,
-the background), so that one differing pixel can be found and read. The heatmap's pixels are left as they are.
+"""compare's pictures: gpu.png, reference.png and diff.png, the heatmap of the 8-bit differences with a legend under
+it: a colour bar of the 8-bit |Δ| scale in the heatmap's own greys, and a swatch for each other colour it uses (over
+tolerance, triangle flips, coverage of one image only, the edge band, the background), so that one differing pixel
+can be found and read. The heatmap's pixels are left as they are.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from ..compare import (COLOR_BACKGROUND, COLOR_EDGE_BAND, COLOR_GPU_ONLY, COLOR_OVER, COLOR_REFERENCE_ONLY,
-                       COLOR_TRIANGLE_FLIP, DIFF_AMPLIFY, TOLERANCE, Comparison, Tolerance, delta_grey, diff_heatmap)
+from ..compare import TOLERANCE, Comparison, Tolerance
+from ..image import save_png
+from ..palette import (COLOR_BACKGROUND, COLOR_EDGE_BAND, COLOR_GPU_ONLY, COLOR_OVER, COLOR_REFERENCE_ONLY,
+                       COLOR_TRIANGLE_FLIP)
 from .labels import font_of
+
+DIFF_AMPLIFY = 32
+"""Gain of the diff heatmap: a difference of 8/255 or more is drawn at full brightness."""
 
 LEGEND_LEVELS = tuple(range(0, 9))
 """The colour bar's cells: |Δ| = 0 … 7, and 8 standing for 8 … 255 (all drawn at full brightness)."""
@@ -25,6 +32,26 @@ LEGEND_LINE = 16
 LEGEND_CELL = 30
 LEGEND_SWATCH = 12
 LEGEND_FONT = 11
+
+
+def delta_grey(delta: np.ndarray | int) -> np.ndarray:
+    """The heatmap's grey level for an 8-bit |Δ|: min(255, |Δ|·DIFF_AMPLIFY)."""
+    return np.clip(np.asarray(delta, np.int32) * DIFF_AMPLIFY, 0, 255).astype(np.uint8)
+
+
+def diff_heatmap(c: Comparison) -> np.ndarray:
+    """uint8 (H, W, 3): |Δ|·DIFF_AMPLIFY in grey on compared pixels, red over tolerance, orange for pixels
+    drawn from the triangle across an edge, cyan GPU-only coverage, magenta reference-only coverage, dark
+    grey for the eroded band; black where both show the background."""
+    level = delta_grey(c.delta)
+    out = np.full(c.delta.shape + (3,), COLOR_BACKGROUND, np.uint8)
+    out[(c.reference_owner >= 0) | c.gpu_coverage] = COLOR_EDGE_BAND
+    out[c.compared] = level[c.compared, None]
+    out[c.over_mask] = COLOR_OVER
+    out[c.edge_flips] = COLOR_TRIANGLE_FLIP
+    out[c.gpu_only] = COLOR_GPU_ONLY
+    out[c.reference_only] = COLOR_REFERENCE_ONLY
+    return out
 
 
 @dataclass(frozen=True)
@@ -96,3 +123,11 @@ def diff_image(c: Comparison) -> np.ndarray:
     out[:h, w:] = LEGEND_PAPER
     out[h:] = legend
     return out
+
+
+def write_images(c: Comparison, folder: str | Path) -> list[Path]:
+    """Write gpu.png, reference.png and diff.png (`diff_image`: heatmap and legend) into `folder` (atomically);
+    return their paths."""
+    folder = Path(folder)
+    return [save_png(folder / "gpu.png", c.gpu8), save_png(folder / "reference.png", c.reference8),
+            save_png(folder / "diff.png", diff_image(c))]
