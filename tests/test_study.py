@@ -285,8 +285,6 @@ def test_study_help_states_no_running_time(study, capsys):
 def test_the_plot_of_one_scene_keeps_its_legend_and_footer_inside_the_figure(tmp_path):
     """One scene alone made a figure 4.2 inches wide, and the legend's row and the footer's long line ran off
     both sides: the figure's edge columns must hold no ink."""
-    from types import SimpleNamespace
-
     import numpy as np
     from PIL import Image
 
@@ -297,7 +295,7 @@ def test_the_plot_of_one_scene_keeps_its_legend_and_footer_inside_the_figure(tmp
             for s in ("phong", "blinn") for i, m in enumerate(("flat", "gouraud", "phong")) for lvl in range(5)]
     meta = {"renderer": "llvmpipe (LLVM 15.0.6, 256 bits) / 4.5 (Core Profile) Mesa 22.3.6 (egl)",
             "machine": {"cpu": "Intel(R) Xeon(R) Processor @ 2.00GHz", "cpus": 2}, "frames": 20}
-    out = plot_error_vs_time(SimpleNamespace(rows=rows, meta=meta), tmp_path / "plot.png")
+    out = plot_error_vs_time(rows, meta, tmp_path / "plot.png")
     image = np.asarray(Image.open(out).convert("L"))
     edges = np.concatenate([image[:, :3], image[:, -3:]], axis=1)
     assert edges.min() > 200, "ink at the figure's left or right edge: the legend or the footer is cut off"

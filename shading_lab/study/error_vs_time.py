@@ -419,7 +419,7 @@ def write_outputs(result: SweepResult, out_dir: Path, plot: bool = True) -> list
     if plot:
         from .plot import plot_error_vs_time
 
-        written.append(plot_error_vs_time(result, out_dir / "error_vs_time.png"))
+        written.append(plot_error_vs_time(result.rows, result.meta, out_dir / "error_vs_time.png"))
     return written
 
 

@@ -7,14 +7,11 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from .. import modes
 from ..atomic_io import atomic_write
 from ..errors import LabError
-
-if TYPE_CHECKING:
-    from .error_vs_time import SweepResult
 
 ERROR_FLOOR = 1e-6
 """Errors are drawn no lower than this on the log axis (an exact match would otherwise vanish)."""
@@ -35,10 +32,10 @@ def _pyplot():
 MIN_WIDTH_INCHES = 6.0
 
 
-def plot_error_vs_time(result: "SweepResult", path: Path) -> Path:
-    """Draw RMSE (8-bit) against median render time, log-log, mark the Pareto front, write the PNG atomically."""
+def plot_error_vs_time(rows: list[dict[str, Any]], meta: dict[str, Any], path: Path) -> Path:
+    """Draw RMSE (8-bit) against median render time, log-log, mark the Pareto front, write the PNG atomically.
+    `rows` and `meta` are a `SweepResult`'s."""
     plt = _pyplot()
-    rows = result.rows
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     speculars = list(dict.fromkeys(r["specular"] for r in rows))
     # One scene alone would be 4.2 inches wide: too narrow for the legend's row and the footer's lines.
@@ -51,7 +48,7 @@ def plot_error_vs_time(result: "SweepResult", path: Path) -> Path:
             axes[i][j].set_title(f"{scene} — {specular} specular", fontsize=10)
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", ncol=len(labels), frameon=False, fontsize=9)
-    m = result.meta
+    m = meta
     size = f"{rows[0]['width']}×{rows[0]['height']}" if rows else ""
     fig.text(0.5, 0.005, f"{m['renderer']}\n{m['machine']['cpu']} × {m['machine']['cpus']}\n{size} · median of "
                          f"{m['frames']} frames · numbers beside points: tessellation level",
