@@ -272,8 +272,8 @@ TIME_CLAIM = re.compile(r"\b(under|about|within|in|takes?)\s+(a|an|one|\d+(\.\d+
 
 @pytest.mark.parametrize("study", ["error-vs-time", "stability"])
 def test_study_help_states_no_running_time(study, capsys):
-    """A running time depends on the machine and its load; the help does not promise one (the README quotes
-    measured figures with the machine they were measured on)."""
+    """A running time depends on the machine and its load; the help does not promise one (docs/error-vs-time.md
+    quotes measured figures with the machine they were measured on)."""
     with pytest.raises(SystemExit) as done:
         main(["study", study, "--help"])
     assert done.value.code == 0

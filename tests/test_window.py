@@ -77,14 +77,15 @@ def test_key_table_covers_the_issue_and_has_no_duplicates() -> None:
     assert {b.action for b in bindings()} <= set(transitions()) | app_actions
 
 
-def test_help_and_readme_show_the_key_table() -> None:
+def test_help_and_docs_show_the_key_table() -> None:
     from shading_lab.cli import build_parser
 
     parser = build_parser("view")
     sub = next(a for a in parser._actions if a.dest == "command").choices["view"]
     assert help_text() in sub.format_help()
+    window_doc = (ROOT / "docs" / "window.md").read_text()
+    assert markdown_table() in window_doc, "docs/window.md's key table is out of date with window/keys.py"
     readme = (ROOT / "README.md").read_text()
-    assert markdown_table() in readme, "README.md's key table is out of date with window/keys.py"
     section = readme[readme.index("## The interactive window"):]
     image = re.search(r"!\[[^\]]*\]\(([^)]+)\)", section)
     assert image and "window" in image.group(1) and (ROOT / image.group(1)).is_file()

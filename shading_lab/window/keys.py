@@ -1,4 +1,4 @@
-"""The window's key and mouse bindings, as one table: printed by `H`, in `view --help` and in the README.
+"""The window's key and mouse bindings, as one table: printed by `H`, in `view --help` and in docs/window.md.
 
 Keys are named as glfw names them without the `KEY_` prefix (`"LEFT_BRACKET"`), with `CONTROL+` in front
 for a key pressed with Ctrl (`"CONTROL+S"`), so this module needs no glfw and the table can be read and
@@ -96,7 +96,7 @@ def help_text() -> str:
 
 
 def markdown_table() -> str:
-    """The table as Markdown, for the README section."""
+    """The table as Markdown, as docs/window.md holds it."""
     lines = ["| key | action |", "|---|---|"]
     for b in bindings():
         label = " / ".join(f"`{k.strip()}`" for k in b.label.split(","))
