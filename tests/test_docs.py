@@ -78,12 +78,13 @@ def test_relative_links_and_images_exist(doc: Path):
     assert not missing, f"{doc.name} links to missing files or headings: {missing}"
 
 
-def test_readme_names_real_commands_and_scenes():
-    text = README.read_text(encoding="utf-8")
-    for command in re.findall(r"`shading-lab (\w[\w-]*)", text):
-        assert command in COMMANDS, command
-    for scene in re.findall(r"scenes/([\w/]+\.toml)", text):
-        assert (ROOT / "scenes" / scene).is_file(), scene
+@pytest.mark.parametrize("doc", DOCS, ids=[d.name for d in DOCS])
+def test_docs_name_real_commands_and_scenes(doc: Path):
+    text = doc.read_text(encoding="utf-8")
+    unknown = {c for c in re.findall(r"`shading-lab ([a-z][a-z-]*)", text) if c not in COMMANDS}
+    assert not unknown, f"{doc.name} names commands that do not exist: {sorted(unknown)}"
+    missing = {s for s in re.findall(r"scenes/([\w/]+\.toml)", text) if not (ROOT / "scenes" / s).is_file()}
+    assert not missing, f"{doc.name} names scenes that do not exist: {sorted(missing)}"
 
 
 def test_readme_quick_start_is_the_two_fresh_machine_commands():
