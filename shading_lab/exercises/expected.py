@@ -19,7 +19,7 @@ import numpy as np
 
 from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
 from ..errors import LabError
-from ..frame import Frame, prepare
+from ..draw_list import DrawList, prepare
 from ..image import atomic_write, to_8bit
 from ..paths import SHADER_DIR
 from ..reference.render import ReferenceImage, render_frame_detail
@@ -110,7 +110,7 @@ class ExerciseData:
 
     # -- frames and references --------------------------------------------------------------------------
 
-    def frame(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> Frame:
+    def frame(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> DrawList:
         scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
         return prepare(scene, mode=gc.mode, size=self.exercise.size)
 

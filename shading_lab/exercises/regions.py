@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..compare import coverage_edges
-from ..frame import Frame
+from ..draw_list import DrawList
 from ..reference.lighting import safe_normalize
 from ..reference.raster import rasterize
 from ..reference.render import ReferenceImage, clip_positions
@@ -41,7 +41,7 @@ def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
     return out
 
 
-def _geometry(frame: Frame, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray]:
+def _geometry(frame: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray]:
     """Eye-space P and unit interpolated N per pixel (zeros off the objects)."""
     h, w = ref.owner.shape
     P, N = np.zeros((h, w, 3)), np.zeros((h, w, 3))
@@ -64,7 +64,7 @@ def _geometry(frame: Frame, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray
     return P, N
 
 
-def region_masks(frame: Frame, ref: ReferenceImage, specular: np.ndarray | None) -> dict[str, np.ndarray]:
+def region_masks(frame: DrawList, ref: ReferenceImage, specular: np.ndarray | None) -> dict[str, np.ndarray]:
     """Each region of ORDER that the scene has, as a boolean (H, W) mask; `specular` is the reference's
     specular term alone (None when the scene has none)."""
     covered = ref.owner >= 0

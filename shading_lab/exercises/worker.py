@@ -36,7 +36,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
 
     from ..compare import gpu_pass
     from ..errors import LabError, ShaderError
-    from ..frame import prepare
+    from ..draw_list import prepare
     from ..gpu.renderer import Renderer
     from ..scene import load_scene
 
