@@ -104,7 +104,7 @@ class _Csv:
         self.lock = threading.Lock()
 
     def add(self, row: dict) -> None:
-        from ..image import save_text
+        from ..atomic_io import save_text
 
         with self.lock:
             self.rows.append(row)
@@ -122,7 +122,7 @@ def _label(path: Path) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..exercises import Grader, default_catalogue, load_catalogue, load_exercise
     from ..exercises.sandbox import DEFAULT_TIMEOUT
-    from ..image import output_target, save_text
+    from ..atomic_io import output_target, save_text
     from ..progress import Progress
 
     exercise = load_exercise(args.exercise)

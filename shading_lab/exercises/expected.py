@@ -20,7 +20,8 @@ import numpy as np
 from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
 from ..errors import LabError
 from ..draw_list import DrawList, prepare
-from ..image import atomic_write, to_8bit
+from ..atomic_io import atomic_write
+from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..reference.render import ReferenceImage, render_frame_detail
 from . import compose

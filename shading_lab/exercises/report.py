@@ -107,7 +107,8 @@ class Report:
 
     def write_sheets(self, folder: Path) -> list[Path]:
         """One PNG per failed check (student | expected | signed difference), atomically; returns the paths."""
-        from ..image import output_folder, save_png
+        from ..atomic_io import output_folder
+        from ..image import save_png
         from .sheet import sheet_image
 
         out = []
