@@ -94,8 +94,12 @@ def test_a_correct_variant_scores_full_marks(grader, tmp_path):
     assert grader.grade(_submission(tmp_path, variant)).score == 4.0
 
 
-def test_a_string_of_glsl_is_a_submission(grader):
-    assert grader.grade(SOLUTION).score == 4.0
+def test_shading_lab_check_takes_a_string_of_glsl(cache):
+    import shading_lab
+
+    report = shading_lab.check(EXERCISE, SOLUTION)
+    assert report.score == 4.0 and report.submission == "GLSL string"
+    assert "<table>" in report._repr_html_()
 
 
 def test_the_mutants_are_rendered_once_per_exercise_and_cached(cache, grader, tmp_path):
@@ -131,12 +135,18 @@ def _gone(pid: int) -> bool:
     return False
 
 
-def test_a_shader_that_never_ends_times_out_and_the_batch_goes_on(cache, tmp_path, monkeypatch):
+BOMB = ("#define M0 s\n" + "".join(f"#define M{i} (M{i - 1} + M{i - 1})\n" for i in range(1, 40))
+        + SOLUTION.replace("return kd", "float s = 1.0;\n    s = M39;\n    return s * kd"))
+"""A compile bomb: 39 macros, each twice the one before, expand to 2^39 terms in the driver's preprocessor."""
+
+
+@pytest.mark.parametrize("text", [LOOP, BOMB], ids=["loop", "compile bomb"])
+def test_a_shader_that_never_ends_times_out_and_the_batch_goes_on(cache, tmp_path, monkeypatch, text):
     monkeypatch.setattr(grade_module, "Worker", _Recorded)
     _Recorded.pids = []
     exercise = load_exercise(EXERCISE)
     with Grader(exercise, timeout=1.0) as g:
-        looping = g.grade(_submission(tmp_path, LOOP))
+        looping = g.grade(_submission(tmp_path, text))
         assert len(_Recorded.pids) == 2 and all(_gone(pid) for pid in _Recorded.pids)
         after = g.grade(EXERCISE / "solution")
     assert [c.status for c in looping.checks] == ["timed out"] * 3 and looping.score == 0

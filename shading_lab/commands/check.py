@@ -172,7 +172,8 @@ def run(args: argparse.Namespace) -> int:
             for report in pool.map(one, todo):
                 reports.append(report)
                 if progress is not None:
-                    progress.note(report.text().rstrip()) if not table else None
+                    if table is None:
+                        progress.note(report.text().rstrip())
                     progress.step(f"{report.submission}: {report.score:g}/{report.max_score:g}")
                 else:
                     print(report.text(), end="")

@@ -121,8 +121,8 @@ class Worker:
 
     def death_message(self) -> str:
         if self.dead == "timed out":
-            return (f"the render took longer than {self.timeout:g} s (a loop that never ends?) and was stopped; "
-                    "no points.")
+            return (f"the render took longer than {self.timeout:g} s (a loop that never ends, or GLSL that takes "
+                    "too long to compile?) and was stopped; no points.")
         tail = ""
         try:
             self._stderr.seek(0)
