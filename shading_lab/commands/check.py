@@ -36,6 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--catalogue", type=Path, metavar="FILE",
                    help="the mistake catalogue (default: catalogue.toml beside the exercise folder, if any)")
     add_shaders(p)
+    p.add_argument("--memory", type=_gib, default=None, metavar="GIB",
+                   help="address-space limit of the grading process in GiB (default 4; a GPU driver that maps much "
+                        "virtual memory may need more)")
     p.add_argument("--timeout", type=_seconds, default=None, metavar="SECONDS",
                    help="wall-clock limit of one render in the grading process (default 20)")
 
@@ -48,6 +51,16 @@ def _positive(text: str) -> int:
     if not 1 <= value <= 64:
         raise argparse.ArgumentTypeError(f"{text!r}: a whole number from 1 to 64 was expected")
     return value
+
+
+def _gib(text: str) -> int:
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not 0.25 <= value <= 1024:
+        raise argparse.ArgumentTypeError(f"{text!r}: a number of GiB from 0.25 to 1024 was expected")
+    return int(value * (1 << 30))
 
 
 def _seconds(text: str) -> float:
@@ -121,7 +134,7 @@ def _label(path: Path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..exercises import Grader, default_catalogue, load_catalogue, load_exercise
-    from ..exercises.sandbox import DEFAULT_TIMEOUT
+    from ..exercises.sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT
     from ..atomic_io import output_target, save_text
     from ..progress import Progress
 
@@ -158,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
     threads = 1 if args.jobs > 1 else None
     reports = []
     progress = Progress(len(todo), "grading") if several and todo else None
-    with Grader(exercise, catalogue, args.timeout or DEFAULT_TIMEOUT, threads=threads,
+    with Grader(exercise, catalogue, args.timeout or DEFAULT_TIMEOUT, args.memory or DEFAULT_MEMORY, threads=threads,
                 shaders=shader_dir(args)) as grader:
         grader.prepare()
 

@@ -80,6 +80,19 @@ def _direction(signed: np.ndarray, wrong: np.ndarray) -> str | None:
     return "too bright" if float(signed[wrong].sum()) > 0 else "too dark"
 
 
+MIXED_SHARE = 0.25
+"""A wrong image counts as too bright in places and too dark in others when each holds this share of its pixels."""
+
+
+def _elsewhere(signed: np.ndarray, wrong: np.ndarray, direction: str) -> str:
+    """' and too dark elsewhere' where the other sign holds a real share of the wrong pixels (a highlight moved)."""
+    n = int(np.count_nonzero(wrong))
+    bright, dark = int(np.count_nonzero(wrong & (signed > 0))), int(np.count_nonzero(wrong & (signed < 0)))
+    if n and min(bright, dark) >= MIXED_SHARE * n:
+        return " (and too " + ("dark" if direction == "too bright" else "bright") + " elsewhere)"
+    return ""
+
+
 def _words(terms: list[str]) -> str:
     if not terms:
         return "the sum of the terms"
@@ -189,7 +202,7 @@ class Grader:
             parts.append(f"on the {region}" if region != "facing away" else "on the side facing away from the light "
                          "(n·l ≤ 0)")
         if direction:
-            parts.append(direction)
+            parts.append(direction + _elsewhere(signed, over, direction))
         elif c.coverage_mismatches:
             parts.append("the outline differs")
         message = ", ".join(parts)
