@@ -13,6 +13,7 @@ In a notebook each of these shows itself as the PNG the command line writes (doc
 from __future__ import annotations
 
 import importlib
+import sys
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
@@ -42,6 +43,20 @@ def __getattr__(name: str) -> Any:
     if name in _PUBLIC:
         return getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
     raise AttributeError(f"module 'shading_lab' has no attribute {name!r}")
+
+
+def _show_scenes_in_ipython() -> None:
+    """In IPython or Jupyter (already running: nothing is imported to find out), scenes show a small render of
+    themselves (`display.register_notebook_display`)."""
+    ipython = sys.modules.get("IPython")
+    shell = ipython.get_ipython() if ipython is not None and hasattr(ipython, "get_ipython") else None
+    if shell is not None and hasattr(shell, "display_formatter"):
+        from .display import register_notebook_display
+
+        register_notebook_display(shell)
+
+
+_show_scenes_in_ipython()
 
 
 def __dir__() -> list[str]:

@@ -9,16 +9,25 @@ conversion `image.to_8bit` and the one encoder `image.png_bytes`.
 The two array types are `np.ndarray` subclasses, so every existing use of an image works unchanged. Views
 (slices, crops, `copy`) keep the type and the gamma; arithmetic and reductions give plain arrays and NumPy
 scalars, since a difference or a sum of radiance is no longer an image to show with that gamma.
+
+A `Scene` shows a small render of itself (`scene_png`). The data class has no display method: in IPython,
+`import shading_lab` calls `register_notebook_display`, which tells IPython's PNG formatter about scenes.
 """
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
 from . import modes as registry
 from .image import labelled_row, png_bytes, to_8bit
+
+if TYPE_CHECKING:
+    from .scene import Scene
+
+PREVIEW_WIDTH = 320
+"""A scene shown in a notebook is drawn at most this wide, at its own aspect ratio (a thumbnail, quick to draw)."""
 
 
 class _Shown(np.ndarray):
@@ -105,3 +114,25 @@ class ModeImages(dict):
 
     def _repr_png_(self) -> bytes | None:
         return self.sheet()._repr_png_() if self else None
+
+
+def scene_png(scene: "Scene") -> bytes:
+    """A small render of the scene in its own mode and gamma, as a PNG: the bytes `render --size WxH -o x.png` writes
+    at the preview's size (at most `PREVIEW_WIDTH` wide, the scene's aspect ratio)."""
+    from . import budget
+    from .gpu.renderer import Renderer
+
+    w, h = scene.render.size
+    width = min(w, PREVIEW_WIDTH)
+    size = (width, max(1, round(h * width / w)))
+    budget.check(budget.Need("a scene's preview", size, budget.NPY))
+    with Renderer() as renderer:
+        radiance = renderer.render(scene, size=size)
+    return Radiance(radiance, scene.render.gamma)._repr_png_()
+
+
+def register_notebook_display(shell: Any) -> None:
+    """Show every `Scene` as `scene_png` in an IPython `shell` (registered by the class's module and name, so
+    nothing is imported for it)."""
+    formatter = shell.display_formatter.formatters["image/png"]
+    formatter.for_type_by_name("shading_lab.scene.model", "Scene", scene_png)

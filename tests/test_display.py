@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import json
 import pickle
+import subprocess
 import sys
 from pathlib import Path
 
@@ -19,10 +20,9 @@ from PIL import Image
 
 import shading_lab
 from shading_lab.cli import main
-from shading_lab.display import ModeImages, Picture, Radiance
+from shading_lab.display import PREVIEW_WIDTH, ModeImages, Picture, Radiance, scene_png
 from shading_lab.errors import LabError
 from shading_lab.scene import load_scene
-from shading_lab.scene.model import PREVIEW_WIDTH
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = ROOT / "scenes/default.toml"
@@ -101,10 +101,29 @@ def test_a_mode_sheet_shows_the_sheet_render_writes(tmp_path):
 def test_a_scene_shows_a_small_render_of_itself(tmp_path):
     big = load_scene(ROOT / "scenes/default.toml").with_values({"render.size": [640, 480]})
     w, h = PREVIEW_WIDTH, PREVIEW_WIDTH * 480 // 640
-    shown = _decode(big._repr_png_())
+    shown = _decode(scene_png(big))
     assert shown.shape == (h, w, 3)
     assert np.array_equal(shown, _cli_png(tmp_path, "render", str(ROOT / "scenes/default.toml"), "--size", f"{w}x{h}"))
-    assert _decode(_scene()._repr_png_()).shape == (H, W, 3), "a small scene is not enlarged"
+    assert _decode(scene_png(_scene())).shape == (H, W, 3), "a small scene is not enlarged"
+
+
+_IN_IPYTHON = """
+import sys
+from IPython.core.interactiveshell import InteractiveShell
+shell = InteractiveShell.instance()
+import shading_lab
+from shading_lab.display import scene_png
+scene = shading_lab.load_scene(sys.argv[1])
+data, _ = shell.display_formatter.format(scene)
+print(hasattr(scene, "_repr_png_"), data.get("image/png") == scene_png(scene))
+"""
+
+
+def test_in_ipython_importing_the_lab_makes_scenes_show_themselves():
+    """The Scene data class has no display method; `import shading_lab` in IPython registers one for it."""
+    done = subprocess.run([sys.executable, "-c", _IN_IPYTHON, str(SCENE)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "True"], done.stdout
 
 
 def test_grid_from_python_shows_the_sheet_the_grid_command_writes(tmp_path):

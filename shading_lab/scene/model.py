@@ -22,8 +22,6 @@ LIGHT_TYPES: tuple[str, ...] = ("directional", "point", "spot")
 TERMS: tuple[str, ...] = ("ambient", "diffuse", "specular")
 NORMAL_METHODS: tuple[str, ...] = ("face", "average", "area", "angle", "file")
 CULL_MODES: tuple[str, ...] = ("auto", "back", "none")
-PREVIEW_WIDTH = 320
-"""A scene shown in a notebook is drawn at most this wide, at its own aspect ratio (a thumbnail, quick to draw)."""
 
 
 def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...] | None = None,
@@ -154,11 +152,3 @@ class Scene:
         from .edit import with_values
 
         return with_values(self, values, origin)
-
-    def _repr_png_(self) -> bytes | None:
-        """A small render of the scene in its own mode and gamma, for Jupyter (the renderer is imported here)."""
-        from ..render_api import render
-
-        w, h = self.render.size
-        width = min(w, PREVIEW_WIDTH)
-        return render(self, size=(width, max(1, round(h * width / w))))._repr_png_()
