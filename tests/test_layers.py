@@ -1,9 +1,9 @@
-"""Layers point one way: the core never imports the studies, the window or the notebook; the command line imports them
-only for the command that is chosen.
+"""Layers point one way: data (scene, meshes) -> core (gpu, reference, compare, ...) -> features (figures, errorview,
+study) -> front ends (window, notebook, commands, cli, the `shading_lab` facade), and no two modules import each other
+through any chain. The command line imports a command only when it is chosen.
 
-The core is every module under shading_lab/ except study/, window/, notebook/, commands/ and cli.py. Its imports are
-read with `ast` (lazy imports inside functions included, relative ones resolved), so a new module is
-checked as soon as it exists.
+Every module's imports are read with `ast`: lazy imports inside functions and `if TYPE_CHECKING:` blocks included,
+relative ones resolved, `importlib.import_module("literal")` too, so a new module is checked as soon as it exists.
 """
 
 from __future__ import annotations
@@ -19,21 +19,39 @@ import shading_lab
 from shading_lab.cli import COMMANDS
 
 PACKAGE = Path(shading_lab.__file__).resolve().parent
-UPPER = ("shading_lab.study", "shading_lab.window", "shading_lab.notebook")
-"""The layers above the core."""
-FRONTS = ("study", "window", "notebook", "commands", "cli.py")
-"""What is not core: the two upper layers and the command line in front of them."""
+ROOT = PACKAGE.name
+
+LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("data", ("errors", "paths", "safe_files", "modes", "shader_abi", "teapot", "scene", "meshes")),
+    ("core", ("atomic_io", "image", "palette", "features", "glsl_preprocess", "glsl_prune", "shader_source",
+              "draw_list", "metrics", "budget", "progress", "gpu", "reference", "truth", "numerics", "compare",
+              "display", "render_api")),
+    ("features", ("figures", "errorview", "study")),
+    ("window", ("window",)),
+    ("notebook", ("notebook",)),
+    ("commands", ("commands",)),
+    ("cli", ("cli", "")),
+)
+"""Bottom to top: a module may import its own layer and those below, never one above. Each entry is a module or
+package under shading_lab/ ("" is the `shading_lab` facade itself, whose names import lazily). The last four are the
+front ends: the window, the notebook (which reuses the window's session and overlays), the commands and the CLI."""
 
 
-def _package_of(path: Path) -> str:
-    """The package a file's relative imports start from: `shading_lab.gpu` for shading_lab/gpu/renderer.py."""
-    parts = path.relative_to(PACKAGE.parent).parts
-    return ".".join(parts[:-1])
+def module_name(path: Path) -> str:
+    """shading_lab/gpu/renderer.py -> 'shading_lab.gpu.renderer'; shading_lab/gpu/__init__.py -> 'shading_lab.gpu'."""
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def imported_modules(source: str, package: str) -> list[tuple[int, str]]:
-    """(line, absolute module name) of every import in `source`, a module of `package`; `from . import x` also
-    reads as the module `package.x`, and `importlib.import_module("...")` with a literal name counts too."""
+def package_modules() -> dict[str, Path]:
+    return {module_name(p): p for p in sorted(PACKAGE.rglob("*.py")) if "_data" not in p.parts}
+
+
+def imported_names(source: str, module: str, is_package: bool) -> list[tuple[int, str]]:
+    """(line, absolute dotted name) of everything `source` (the module `module`) imports, wherever the import
+    statement is; `from P import x` gives 'P.x' (the module P.x, or the name x of P), and
+    `importlib.import_module("...")` with a literal name counts too."""
+    package = module if is_package else module.rpartition(".")[0]
     out: list[tuple[int, str]] = []
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
@@ -42,54 +60,150 @@ def imported_modules(source: str, package: str) -> list[tuple[int, str]]:
             if node.level:
                 base = package.split(".")
                 base = base[:len(base) - (node.level - 1)]
-                module = ".".join(base + ([node.module] if node.module else []))
+                origin = ".".join(base + ([node.module] if node.module else []))
             else:
-                module = node.module or ""
-            out.append((node.lineno, module))
-            out += [(node.lineno, f"{module}.{alias.name}") for alias in node.names]
+                origin = node.module or ""
+            out += [(node.lineno, f"{origin}.{alias.name}") for alias in node.names if alias.name != "*"]
+            if any(alias.name == "*" for alias in node.names):
+                out.append((node.lineno, origin))
         elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "import_module"
               and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
             out.append((node.lineno, node.args[0].value))
     return out
 
 
-def imports_of(path: Path) -> list[tuple[int, str]]:
-    return imported_modules(path.read_text(encoding="utf-8"), _package_of(path))
+def resolve(name: str, modules: dict[str, Path]) -> str | None:
+    """The package module `name` reaches: itself, or the module that holds the name (`shading_lab.scene.Scene` ->
+    'shading_lab.scene'); None for names outside the package."""
+    while name and name not in modules:
+        name = name.rpartition(".")[0]
+    return name or None
 
 
-def _reaches_upper(module: str) -> bool:
-    return any(module == upper or module.startswith(upper + ".") for upper in UPPER)
+def import_graph(modules: dict[str, Path] | None = None,
+                 sources: dict[str, str] | None = None) -> dict[str, dict[str, int]]:
+    """{module: {imported package module: first line}}, self-imports left out."""
+    modules = modules if modules is not None else package_modules()
+    graph: dict[str, dict[str, int]] = {}
+    for name, path in modules.items():
+        text = sources[name] if sources and name in sources else path.read_text(encoding="utf-8")
+        edges: dict[str, int] = {}
+        for line, imported in imported_names(text, name, path.name == "__init__.py"):
+            target = resolve(imported, modules)
+            if target is not None and target != name:
+                edges.setdefault(target, line)
+        graph[name] = edges
+    return graph
 
 
-def core_modules() -> list[Path]:
-    return sorted(p for p in PACKAGE.rglob("*.py")
-                  if p.relative_to(PACKAGE).parts[0] not in FRONTS and "_data" not in p.parts)
+def cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted: every import circle."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 10 * len(graph) + 100))
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return found
 
 
-def test_the_reader_sees_relative_lazy_and_importlib_imports() -> None:
-    """The checker itself: every way of importing an upper layer below is found."""
+def layer_of(module: str) -> int:
+    """The index in LAYERS of the entry that holds `module` (the longest entry that matches)."""
+    best, rank = -1, -1
+    for i, (_, entries) in enumerate(LAYERS):
+        for entry in entries:
+            full = f"{ROOT}.{entry}" if entry else ROOT
+            if (module == full or (entry and module.startswith(full + "."))) and len(full) > best:
+                best, rank = len(full), i
+    if rank < 0:
+        raise AssertionError(f"{module} is in no layer: add it to LAYERS in tests/test_layers.py")
+    return rank
+
+
+def back_edges(graph: dict[str, dict[str, int]]) -> list[str]:
+    """Each import of a layer above the importer's, as 'path:line: module (layer) imports module (layer)'."""
+    wrong = []
+    for module, edges in sorted(graph.items()):
+        for target, line in sorted(edges.items()):
+            if layer_of(target) > layer_of(module):
+                wrong.append(f"{module}:{line} ({LAYERS[layer_of(module)][0]}) imports {target} "
+                             f"({LAYERS[layer_of(target)][0]})")
+    return wrong
+
+
+def test_the_reader_sees_relative_lazy_type_checking_and_importlib_imports() -> None:
     code = ("from ..study import bench\nfrom .. import window\nimport shading_lab.study.scenes\n"
+            "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from ..cli import main\n"
             "def later():\n    from ..study.stability import eps\n    import importlib\n"
             "    importlib.import_module('shading_lab.window.app')\n")
-    found = {m for _, m in imported_modules(code, "shading_lab.gpu") if _reaches_upper(m)}
-    assert found >= {"shading_lab.study.bench", "shading_lab.window", "shading_lab.study.scenes",
+    found = {m for _, m in imported_names(code, "shading_lab.gpu.renderer", is_package=False)}
+    assert found >= {"shading_lab.study.bench", "shading_lab.window", "shading_lab.study.scenes", "shading_lab.cli.main",
                      "shading_lab.study.stability.eps", "shading_lab.window.app"}, found
-    assert not [m for _, m in imported_modules("from . import blocks\nfrom ..draw_list import DrawList\n", "shading_lab.gpu")
-                if _reaches_upper(m)]
+    in_package = {m for _, m in imported_names("from . import blocks\nfrom .. import modes\n", "shading_lab.gpu",
+                                               is_package=True)}
+    assert in_package == {"shading_lab.gpu.blocks", "shading_lab.modes"}, in_package
 
 
-def test_no_core_module_imports_a_study_or_the_window() -> None:
-    modules = core_modules()
-    assert PACKAGE / "compare.py" in modules and PACKAGE / "numerics.py" in modules
-    wrong = [f"{p.relative_to(PACKAGE.parent)}:{line} imports {module}"
-             for p in modules for line, module in imports_of(p) if _reaches_upper(module)]
-    assert not wrong, "the core must not import shading_lab.study or shading_lab.window: " + "; ".join(wrong)
+def test_the_graph_finds_a_circle_and_a_back_edge() -> None:
+    """The checker itself, on the real tree with one planted import: gpu/renderer.py importing the CLI lazily."""
+    modules = package_modules()
+    planted = modules["shading_lab.gpu.renderer"].read_text(encoding="utf-8") + (
+        "\n\ndef _planted():\n    from ..cli import main\n")
+    graph = import_graph(modules, {"shading_lab.gpu.renderer": planted})
+    assert any(e.startswith("shading_lab.gpu.renderer:") and e.endswith("imports shading_lab.cli (cli)")
+               for e in back_edges(graph)), back_edges(graph)
+    pair = {"shading_lab.meshes.build", "shading_lab.meshes.normals"}
+    assert not [c for c in cycles(import_graph(modules)) if pair <= set(c)]
+    planted = modules["shading_lab.meshes.normals"].read_text(encoding="utf-8") + (
+        "\n\ndef _planted():\n    from .build import Mesh\n")
+    graph = import_graph(modules, {"shading_lab.meshes.normals": planted})
+    assert [c for c in cycles(graph) if pair <= set(c)], cycles(graph)
 
 
-def test_cli_imports_no_command_study_or_window_by_name() -> None:
+def test_every_module_is_in_a_layer() -> None:
+    for module in package_modules():
+        layer_of(module)
+
+
+def test_no_module_imports_a_layer_above_its_own() -> None:
+    wrong = back_edges(import_graph())
+    assert not wrong, "layers point one way (LAYERS in tests/test_layers.py):\n" + "\n".join(wrong)
+
+
+def test_no_import_circles() -> None:
+    found = cycles(import_graph())
+    assert not found, "modules that import each other, through some chain: " + "; ".join(map(", ".join, found))
+
+
+def test_cli_imports_no_command_by_name() -> None:
     """cli.py reaches the commands only through importlib with a computed name, one command at a time."""
-    names = [m for _, m in imports_of(PACKAGE / "cli.py")]
-    assert not [m for m in names if _reaches_upper(m) or m.startswith("shading_lab.commands")], names
+    graph = import_graph()
+    assert not [m for m in graph[f"{ROOT}.cli"] if layer_of(m) >= layer_of(f"{ROOT}.commands")], graph[f"{ROOT}.cli"]
 
 
 _LOADED = ("import sys; from shading_lab.cli import build_parser; build_parser({chosen!r}); "

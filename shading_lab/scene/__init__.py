@@ -18,6 +18,7 @@ was expected; nothing in a scene file is ever executed or evaluated.
 from __future__ import annotations
 
 from .checks import MESH_FORMATS
+from .edit import with_values
 from .limits import (LIGHT_BLOCK_BYTES, MAX_DEPTH_RATIO, MAX_ICO_SUBDIVISIONS, MAX_MAGNITUDE, MAX_NESTING, MAX_SIZE,
                      MAX_TESSELLATION, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES, MIN_MAGNITUDE, MIN_POSITIVE)
 from .load import load_scene
@@ -30,4 +31,4 @@ __all__ = ["CULL_MODES", "LIGHT_BLOCK_BYTES", "LIGHT_TYPES", "MAX_DEPTH_RATIO", 
            "MAX_MAGNITUDE", "MAX_NESTING", "MAX_SIZE", "MAX_TESSELLATION", "MAX_TRIANGLES", "MAX_UNIFORM_BLOCK_BYTES",
            "MESH_FORMATS", "MIN_MAGNITUDE", "MIN_POSITIVE", "MODES", "NORMAL_METHODS", "PRIMITIVES", "RGB",
            "SPECULAR_MODELS", "TERMS", "Camera", "Light", "Material", "RenderSettings", "Scene", "SceneObject", "Vec3",
-           "load_scene", "parse_modes", "parse_scene"]
+           "load_scene", "parse_modes", "parse_scene", "with_values"]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError
-from .model import Light, Scene
+from .model import Light, Scene, register_editor
 from .schema import LIGHTS, OBJECTS, light_keys
 from .validate import parse_scene
 
@@ -127,3 +127,6 @@ def with_values(scene: Scene, values: Mapping[str, Any], origin: Mapping[str, st
         first = next(i for i, p in enumerate(parts) if isinstance(p, int))
         raise _out_of_range(where, parts[:first], parts[first], 0)
     return edited
+
+
+register_editor(with_values)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from ..modes import names as mode_names
 
@@ -149,6 +149,18 @@ class Scene:
         range or an index past the end raises `SceneError` with the loader's message; `origin` says where
         each value came from in that message (a name for all of them, or one per path).
         """
-        from .edit import with_values
+        if _EDITOR is None:
+            raise RuntimeError("shading_lab.scene.edit registers the editor; it was not imported")
+        return _EDITOR(self, values, origin)
 
-        return with_values(self, values, origin)
+
+Editor = Callable[[Scene, Mapping[str, Any], "Mapping[str, str] | str"], Scene]
+_EDITOR: Editor | None = None
+
+
+def register_editor(editor: Editor) -> None:
+    """Make `Scene.with_values` call `editor` (`scene.edit.with_values`, which registers itself; the package's
+    __init__ imports it, so every import of a scene module does). The data class cannot import the editor: it
+    validates with the loader that builds scenes (edit -> validate -> model)."""
+    global _EDITOR
+    _EDITOR = editor
