@@ -5,27 +5,28 @@ from __future__ import annotations
 import numpy as np
 
 from shading_lab.features import Features
+from shading_lab import shader_abi
 from shading_lab.gpu import blocks
 from shading_lab.gpu.renderer import compile_program
 from shading_lab.shader_source import program_sources
 
 
 def test_layout_offsets_without_gl():
-    offsets, size = blocks.layout(blocks.OBJECT)
+    offsets, size = shader_abi.layout(shader_abi.OBJECT)
     assert offsets == {"modelview": 0, "normal_matrix": 64, "material_ka": 128, "material_kd": 144,
                        "material_ks": 160, "shininess": 176}
     assert size == 192
-    assert blocks.layout(blocks.SPOT_LIGHT)[1] == 80
+    assert shader_abi.layout(shader_abi.SPOT_LIGHT)[1] == 80
 
 
 def test_block_sizes_match_the_compiled_program(egl_renderer):
     features = Features(num_dir=2, num_point=1, num_spot=3, attenuation=True)
     egl_renderer.make_current()
     prog = compile_program(egl_renderer.ctx, program_sources("phong", features))
-    assert prog["Object"].size == blocks.layout(blocks.OBJECT)[1]
+    assert prog["Object"].size == shader_abi.layout(shader_abi.OBJECT)[1]
     assert prog["Camera"].size == 64
-    expected = 16 + 2 * blocks.layout(blocks.DIRECTIONAL_LIGHT)[1] + blocks.layout(blocks.POINT_LIGHT)[1] \
-        + 3 * blocks.layout(blocks.SPOT_LIGHT)[1]
+    expected = 16 + 2 * shader_abi.layout(shader_abi.DIRECTIONAL_LIGHT)[1] \
+        + shader_abi.layout(shader_abi.POINT_LIGHT)[1] + 3 * shader_abi.layout(shader_abi.SPOT_LIGHT)[1]
     assert prog["Lights"].size == expected
     prog.release()
 

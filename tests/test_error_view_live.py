@@ -77,7 +77,6 @@ def test_live_refuses_the_reference(live):
 
 
 def test_error_view_block_layout_matches_the_compiled_program(live):
-    from shading_lab.errorview.pixel import ERROR_VIEW
-    from shading_lab.gpu.blocks import layout
+    from shading_lab.shader_abi import ERROR_VIEW, layout
 
     assert live.program["ErrorView"].size == layout(ERROR_VIEW)[1]

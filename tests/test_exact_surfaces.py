@@ -115,9 +115,8 @@ def test_inside_a_closed_surface_one_sided_shows_nothing(exact, egl_renderer):
 
 
 def test_surface_block_layout_matches_the_compiled_program(exact, egl_renderer):
-    from shading_lab.errorview.exact import SURFACE
     from shading_lab.features import Features
-    from shading_lab.gpu.blocks import layout
+    from shading_lab.shader_abi import SURFACE, layout
 
     egl_renderer.make_current()
     prog, _ = exact._program(Features(num_dir=1, num_point=1, num_spot=1), "torus")

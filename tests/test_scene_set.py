@@ -288,7 +288,7 @@ def test_dir_shows_the_public_names_and_each_one_resolves():
 
 
 def test_the_scene_package_imports_neither_numpy_nor_gl():
-    """The light-block limits come from gpu/std140.py, plain Python: loading a scene needs no NumPy or GL."""
+    """The light-block limits come from shader_abi.py, plain Python: loading a scene needs no NumPy or GL."""
     code = ("import sys, shading_lab.scene as s; s.load_scene('scenes/default.toml'); "
             "print(sorted(m for m in ('numpy', 'moderngl', 'glfw', 'shading_lab.gpu.blocks') if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)

@@ -24,18 +24,15 @@ from ..draw_list import DrawItem, DrawList
 from ..errors import LabError
 from ..features import Features
 from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
-from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
+from ..gpu.renderer import Renderer, compile_program
 from ..paths import SHADER_DIR
+from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, SURFACE, SURFACE_BINDING
 from ..shader_source import StageSource, mode_features, stage_sources
 from ..truth import SURFACES, check_supported
 from .pixel import bind_error_pixel
 
-SURFACE_BINDING = 3
 SURFACE_KINDS: dict[str, int] = {"sphere": 0, "torus": 1, "plane": 2, "box": 3}
 """The kind numbers of shaders/exact.frag (SPHERE, TORUS, PLANE, BOX)."""
-SURFACE = (("eye_to_object", "mat4"), ("inverse_projection", "mat4"), ("viewport", "vec4"), ("shape", "vec4"),
-           ("limits", "vec4"))
-"""The std140 members of exact.frag's Surface block."""
 STAGES = {"vertex": "exact_proxy.vert", "fragment": "exact.frag"}
 MAX_PROGRAMS = 64
 """Exact-surface programs kept: one per feature set, surface kind, map or image, and depth written or not (the

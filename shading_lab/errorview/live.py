@@ -31,10 +31,11 @@ from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..palette import COLOR_BACKGROUND, colour_scale
 from ..paths import SHADER_DIR
+from ..shader_abi import ERROR_VIEW_BINDING
 from ..shader_source import stage_sources
 from . import DEFAULT_SCALE
 from .exact import PROXY_SIDES, ExactSurfaces, frame_proxies
-from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_error_view
+from .pixel import SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
 LIVE_TARGETS = ("truth", "phong")
 """What the live view can measure against at the frame rate (the float64 reference cannot be)."""

@@ -1,5 +1,5 @@
-"""The GL side of shaders/error_pixel.glsl, shared by every program that includes it: the ErrorView block (layout,
-binding, values) and the texture units of its samplers."""
+"""The GL side of shaders/error_pixel.glsl, shared by every program that includes it: the ErrorView block's values
+(its layout and binding are `shader_abi`'s) and the texture units of its samplers."""
 
 from __future__ import annotations
 
@@ -9,11 +9,8 @@ import numpy as np
 from ..compare import SENTINEL
 from ..gpu.blocks import pack_block
 from ..palette import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY
+from ..shader_abi import ERROR_VIEW, ERROR_VIEW_BINDING
 
-ERROR_VIEW = (("settings", "vec4"), ("background_color", "vec4"), ("mode_only_color", "vec4"),
-              ("target_only_color", "vec4"))
-"""The std140 members of error_pixel.glsl's ErrorView block."""
-ERROR_VIEW_BINDING = 4
 SAMPLER_UNITS = {"mode_image": 0, "colour_scale": 1, "target_image": 2, "figures_image": 3, "mode_depth": 4}
 """Texture unit of each sampler the error programs declare (a program sets those it uses)."""
 

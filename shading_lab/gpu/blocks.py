@@ -1,5 +1,5 @@
-"""Packing of the uniform blocks whose std140 layout `gpu/std140.py` declares (re-exported here for the tests), and
-the one way the lab writes a per-draw buffer."""
+"""Packing of the uniform blocks whose std140 layout `shader_abi.py` declares, and the one way the lab writes a
+per-draw buffer."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import moderngl
 import numpy as np
 
 from ..draw_list import DrawItem, EyeLight, DrawList
-from .std140 import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout  # noqa: F401
+from ..shader_abi import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout
 
 
 def write_fresh(buffer: moderngl.Buffer, data: bytes) -> None:

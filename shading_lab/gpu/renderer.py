@@ -13,18 +13,18 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from ..draw_list import DrawItem, DrawList, prepare
 from ..errors import ArgumentError, ContextError, ShaderError
 from ..features import Features
-from ..draw_list import DrawItem, DrawList, prepare
 from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING
 from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object, write_fresh
 from .context import check_same_process, check_target_size, create_context
 from .mesh_buffers import GpuMesh, MeshBuffers
 
-CAMERA_BINDING, OBJECT_BINDING, LIGHTS_BINDING = 0, 1, 2
 MAX_PROGRAMS = 32
 MAX_FAILED = 8
 TARGETS = {"float32": "f4", "rgba8": "f1"}

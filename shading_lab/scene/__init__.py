@@ -19,8 +19,9 @@ from __future__ import annotations
 
 from .checks import MESH_FORMATS
 from .edit import with_values
-from .limits import (LIGHT_BLOCK_BYTES, MAX_DEPTH_RATIO, MAX_ICO_SUBDIVISIONS, MAX_MAGNITUDE, MAX_NESTING, MAX_SIZE,
-                     MAX_TESSELLATION, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES, MIN_MAGNITUDE, MIN_POSITIVE)
+from ..shader_abi import LIGHT_BLOCK_BYTES, MAX_UNIFORM_BLOCK_BYTES
+from .limits import (MAX_DEPTH_RATIO, MAX_ICO_SUBDIVISIONS, MAX_MAGNITUDE, MAX_NESTING, MAX_SIZE, MAX_TESSELLATION,
+                     MAX_TRIANGLES, MIN_MAGNITUDE, MIN_POSITIVE)
 from .load import load_scene
 from .model import (CULL_MODES, LIGHT_TYPES, MODES, NORMAL_METHODS, RGB, SPECULAR_MODELS, TERMS, Camera, Light,
                     Material, RenderSettings, Scene, SceneObject, Vec3, parse_modes)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ..gpu.std140 import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_UNIFORM_BLOCK_BYTES  # noqa: F401
-
 MAX_MAGNITUDE = 1e15
 """No number in a scene may be larger in magnitude: squared distances stay finite in float32 (< 3.4e38)."""
 MIN_MAGNITUDE = 1e-30

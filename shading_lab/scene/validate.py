@@ -13,7 +13,8 @@ from typing import Any, Mapping
 from ..errors import SceneError
 from .checks import check_choice, check_depth_range, check_mesh_path, check_table, scene_triangles_error, vector_length
 from .context import Ctx, suggest
-from .limits import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_OBJECTS, MAX_TRIANGLES, MAX_UNIFORM_BLOCK_BYTES
+from ..shader_abi import LIGHT_BLOCK_BYTES, LIGHTS_HEADER_BYTES, MAX_UNIFORM_BLOCK_BYTES
+from .limits import MAX_OBJECTS, MAX_TRIANGLES
 from .model import LIGHT_TYPES, Camera, Light, Material, RenderSettings, Scene, SceneObject
 from .schema import (AMBIENT, CAMERA, HOMES, LIGHTS, MATERIAL, OBJECTS, PRIMITIVE_PARAMS, PRIMITIVES, RENDER,
                      TOP_KEYS, Table, light_keys)

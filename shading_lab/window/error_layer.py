@@ -32,6 +32,7 @@ from ..image import font_of
 from ..palette import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from ..shader_abi import PLACEMENT, PLACEMENT_BINDING
 from ..shader_source import stage_sources
 from .glyphs import draw_text, text_width
 from .panels import Viewport
@@ -43,9 +44,6 @@ MARGIN = 3
 BAR_HEIGHT = 7
 COMPUTING = "computing…"
 NO_MAP = "no map (the message above)"
-PLACEMENT = (("origin", "vec4"),)
-PLACEMENT_BINDING = 6
-"""Uniform block binding of the Placement block (0-2 the lab's programs, 3-4 the error view, 5 the panel)."""
 KEPT_REFERENCE_MAPS = 8
 """Reference maps kept (the least recently shown go first), so a view already computed shows at once."""
 

@@ -25,13 +25,12 @@ import hashlib
 import moderngl
 import numpy as np
 
-from ..paths import SHADER_DIR
-from ..shader_source import stage_sources
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import compile_program
+from ..paths import SHADER_DIR
+from ..shader_abi import PANEL_BINDING
+from ..shader_source import stage_sources
 
-PANEL_BINDING = 5
-"""Uniform block binding of the Panel block (0-2 the lab's programs, 3-4 the error view)."""
 ATLAS_UNIT = 0
 FOREGROUND = "##Foreground"
 """ImGui's name for the foreground draw list (drawn over every window)."""

@@ -15,10 +15,11 @@ import moderngl
 import numpy as np
 
 from ..draw_list import DrawItem, DrawList
-from ..modes import mode as mode_entry
 from ..gpu.blocks import pack_camera, pack_object, write_fresh
 from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
-from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
+from ..gpu.renderer import compile_program
+from ..modes import mode as mode_entry
+from ..shader_abi import CAMERA_BINDING, OBJECT_BINDING
 from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {

@@ -11,8 +11,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ...features import Features
 from ...draw_list import prepare
+from ...features import Features
 from ...modes import lit_names
 from ...modes import mode as mode_entry
 from ...numerics import expected, specular_only
@@ -96,8 +96,7 @@ def _probe_draw(renderer, program, target, vao, p: float, vectors: Sequence[np.n
     """One probe pass at exponent p: the float32 (direct term, s, n·l) per sample, as float64 rows."""
     import moderngl
 
-    from ...gpu.blocks import OBJECT, layout
-    from ...gpu.renderer import LIGHTS_BINDING, OBJECT_BINDING
+    from ...shader_abi import LIGHTS_BINDING, OBJECT, OBJECT_BINDING, layout
 
     ctx = renderer.ctx
     offsets, block_size = layout(OBJECT)
