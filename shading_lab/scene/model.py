@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from ..modes import names as mode_names
 
@@ -22,8 +22,6 @@ LIGHT_TYPES: tuple[str, ...] = ("directional", "point", "spot")
 TERMS: tuple[str, ...] = ("ambient", "diffuse", "specular")
 NORMAL_METHODS: tuple[str, ...] = ("face", "average", "area", "angle", "file")
 CULL_MODES: tuple[str, ...] = ("auto", "back", "none")
-PREVIEW_WIDTH = 320
-"""A scene shown in a notebook is drawn at most this wide, at its own aspect ratio (a thumbnail, quick to draw)."""
 
 
 def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...] | None = None,
@@ -151,14 +149,18 @@ class Scene:
         range or an index past the end raises `SceneError` with the loader's message; `origin` says where
         each value came from in that message (a name for all of them, or one per path).
         """
-        from .edit import with_values
+        if _EDITOR is None:
+            raise RuntimeError("shading_lab.scene.edit registers the editor; it was not imported")
+        return _EDITOR(self, values, origin)
 
-        return with_values(self, values, origin)
 
-    def _repr_png_(self) -> bytes | None:
-        """A small render of the scene in its own mode and gamma, for Jupyter (the renderer is imported here)."""
-        from ..render_api import render
+Editor = Callable[[Scene, Mapping[str, Any], "Mapping[str, str] | str"], Scene]
+_EDITOR: Editor | None = None
 
-        w, h = self.render.size
-        width = min(w, PREVIEW_WIDTH)
-        return render(self, size=(width, max(1, round(h * width / w))))._repr_png_()
+
+def register_editor(editor: Editor) -> None:
+    """Make `Scene.with_values` call `editor` (`scene.edit.with_values`, which registers itself; the package's
+    __init__ imports it, so every import of a scene module does). The data class cannot import the editor: it
+    validates with the loader that builds scenes (edit -> validate -> model)."""
+    global _EDITOR
+    _EDITOR = editor
