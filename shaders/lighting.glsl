@@ -32,7 +32,7 @@ struct SpotLight {
     vec4 color;
     vec4 attenuation;
     vec4 axis;          // xyz: unit direction the spot points
-    vec4 cone;          // x: cos(cutoff), y: exponent
+    vec4 cone;          // x: cos(cutoff), y: exponent, z: cutoff in degrees (for shader folders that want the angle)
 };
 #endif
 

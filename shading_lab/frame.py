@@ -48,6 +48,9 @@ class EyeLight:
     attenuation: np.ndarray
     cos_cutoff: float
     exponent: float
+    cutoff: float = 0.0
+    """A spot's cone half-angle in degrees, as the scene writes it (the shaders compare with cos_cutoff; a shader
+    folder may read the angle itself, as exercise 04 does)."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +99,7 @@ def eye_light(light: Light, view: np.ndarray) -> EyeLight:
         attenuation=np.array(light.attenuation, float),
         cos_cutoff=math.cos(math.radians(light.cutoff)),
         exponent=float(light.exponent),
+        cutoff=float(light.cutoff),
     )
 
 

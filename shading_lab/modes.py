@@ -15,9 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 POSITION = "position"
-"""Vertex layout: positions only (the normal is not read; flat mode computes its own)."""
+"""Vertex layout: positions only (an unlit mode reads nothing else)."""
 POSITION_NORMAL = "position+normal"
-"""Vertex layout: position and the mesh's vertex normal."""
+"""Vertex layout: position and the mesh's vertex normal, bound where the program declares `in_normal` (the lab's
+flat program does not: it computes its face normal, but a shader folder's flat.vert may read the vertex normal,
+as exercise 06 offers it)."""
 LAYOUTS: tuple[str, ...] = (POSITION, POSITION_NORMAL)
 
 EVALUATION_POINTS: tuple[str, ...] = ("object", "face", "vertex", "pixel")
@@ -80,7 +82,7 @@ REGISTRY: tuple[Mode, ...] = (
          layout=POSITION, lit=False, evaluated_at="object", overlay_normals="vertex", marker="D", color="#666666"),
     Mode("flat", "flat", "2", "lit once per triangle, at its centroid, with its face normal",
          {"vertex": "flat.vert", "geometry": "flat.geom", "fragment": "flat.frag"},
-         layout=POSITION, lit=True, evaluated_at="face", overlay_normals="face", marker="s", color="#d95f02"),
+         layout=POSITION_NORMAL, lit=True, evaluated_at="face", overlay_normals="face", marker="s", color="#d95f02"),
     Mode("gouraud", "Gouraud", "3", "lit per vertex, colours interpolated",
          {"vertex": "gouraud.vert", "fragment": "gouraud.frag"},
          layout=POSITION_NORMAL, lit=True, evaluated_at="vertex", overlay_normals="vertex", marker="^",

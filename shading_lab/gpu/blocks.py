@@ -49,7 +49,7 @@ def pack_object(item: DrawItem) -> bytes:
 def _light_values(light: EyeLight) -> dict[str, np.ndarray]:
     return {"to_light": light.to_light, "color": light.color, "position": light.position,
             "attenuation": light.attenuation, "axis": light.axis,
-            "cone": np.array([light.cos_cutoff, light.exponent])}
+            "cone": np.array([light.cos_cutoff, light.exponent, light.cutoff])}
 
 
 def pack_lights(frame: Frame) -> bytes:
