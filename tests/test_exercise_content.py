@@ -1,0 +1,256 @@
+"""The shipped exercises (issue 22): folders that load, solutions that match the NumPy reference in every check,
+starters that compile and pass none, correct variants that pass all, and a mistake catalogue whose every entry
+applies to its solution and changes the picture beyond the tolerance, told apart from the other mistakes.
+
+Each composed program (solution, starter, mutant, variant) is drawn once per check, at the exercise's grading size,
+by a module-scoped cache; tests/exercise_compose.py composes them as docs/exercises.md says the grader does.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+import tomllib
+
+import pytest
+
+import exercise_compose as xc
+from shading_lab.modes import reference_names
+from shading_lab.paths import SHADER_DIR
+from shading_lab.scene import load_scene
+
+LECTURE_ORDER = ["01-ambient-diffuse", "02-phong-specular", "03-blinn-phong", "04-attenuation-spot",
+                 "05-gouraud-phong", "06-flat-normal"]
+REQUIRED_IDS = ["abs-not-max", "specular-without-guard", "reflect-sign", "unnormalized-normal", "view-vector-sign",
+                "blinn-for-phong", "phong-for-blinn", "half-vector-unnormalized", "attenuation-wrong",
+                "spot-cutoff-degrees", "spot-exponent-missing", "pow-negative-base", "lit-in-wrong-stage",
+                "vertex-normal-for-face"]
+TOP_KEYS = {"title", "instructions", "files", "grading", "checks"}
+CHECK_KEYS = {"name", "scene", "modes", "points"}
+MAX_STARTER_LINES = 40
+MUTANTS = [(e, m["id"]) for m in xc.mistakes() for e in sorted({edit["exercise"] for edit in m["edit"]})]
+VARIANTS = [(e.name, v.name) for e in sorted(xc.VARIANTS.iterdir()) for v in sorted(e.iterdir())]
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    """rendered(exercise, program) -> xc.Rendered, drawn on first use; program is "solution", "starter", a mistake
+    id or "variant:NAME"."""
+    from shading_lab.gpu.renderer import Renderer
+
+    cache: dict[tuple[str, str], xc.Rendered] = {}
+    work = tmp_path_factory.mktemp("exercises")
+
+    def get(name: str, program: str) -> xc.Rendered:
+        key = (name, program)
+        if key not in cache:
+            if program in ("solution", "starter"):
+                files = xc.read_files(xc.EXERCISES / name / program, xc.student_paths(name))
+            elif program.startswith("variant:"):
+                files = xc.read_files(xc.VARIANTS / name / program.split(":", 1)[1], xc.student_paths(name))
+            else:
+                files = xc.mutant_files(name, next(m for m in xc.mistakes() if m["id"] == program))
+            folder = work / f"{name}-{program.replace(':', '-')}"
+            cache[key] = xc.render_all(name, files, folder, lambda d: Renderer(backend="egl", shader_dir=d))
+        return cache[key]
+
+    return get
+
+
+def mutants_of(name: str) -> list[str]:
+    return [m for e, m in MUTANTS if e == name]
+
+
+# -- the folders ------------------------------------------------------------------------------------------------
+
+
+def test_six_exercises_in_the_lecture_order():
+    assert xc.exercise_names() == LECTURE_ORDER
+
+
+@pytest.mark.parametrize("name", LECTURE_ORDER)
+def test_exercise_toml_is_complete(name):
+    """The spec's keys and nothing else; every named file in starter/ and solution/, every scene loads, modes the
+    reference can render, and a hidden set that is graded."""
+    folder = xc.EXERCISES / name
+    spec = xc.spec(name)
+    assert set(spec) == TOP_KEYS
+    assert isinstance(spec["title"], str) and spec["title"].strip()
+    assert isinstance(spec["instructions"], str) and len(spec["instructions"].split()) > 30
+    assert set(spec["grading"]) <= {"size", "tolerance"} and spec["grading"]["size"] == [320, 240]
+    for f in spec["files"]:
+        assert set(f) == {"path", "functions"} and f["functions"]
+        for part in ("starter", "solution"):
+            text = (folder / part / f["path"]).read_text(encoding="utf-8")
+            for fn in f["functions"]:
+                assert re.search(rf"^\w+ {fn}\(", text, re.M), f"{part}/{f['path']} lacks {fn}"
+    scenes = set()
+    for check in spec["checks"]:
+        assert set(check) == CHECK_KEYS and check["points"] > 0
+        assert set(check["modes"]) <= set(reference_names()) and check["modes"]
+        load_scene(folder / check["scene"])
+        scenes.add(check["scene"])
+    on_disk = {f"{d}/{p.name}" for d in ("scenes", "hidden") for p in (folder / d).glob("*.toml")}
+    assert scenes == on_disk, "every scene file is a check, and every check's scene is a file"
+    assert any(s.startswith("hidden/") for s in scenes) and any(s.startswith("scenes/") for s in scenes)
+
+
+@pytest.mark.parametrize("name", LECTURE_ORDER)
+def test_starter_holds_only_the_functions_to_write(name):
+    """Short stubs: the named functions, each with a TODO, no #include, #define or #ifdef; the harness holds those,
+    and only replaces files the lab ships."""
+    for f in xc.spec(name)["files"]:
+        text = (xc.EXERCISES / name / "starter" / f["path"]).read_text(encoding="utf-8")
+        assert len(text.splitlines()) <= MAX_STARTER_LINES
+        defined = re.findall(r"^\w+ (\w+)\(", text, re.M)
+        assert defined == f["functions"]
+        assert text.count("TODO") >= len(f["functions"])
+        assert "#" not in text
+    harness = sorted(p.name for p in (xc.EXERCISES / name / "harness").iterdir())
+    assert harness and all((SHADER_DIR / h).is_file() for h in harness)
+    includes = "".join((xc.EXERCISES / name / "harness" / h).read_text() for h in harness)
+    for f in xc.spec(name)["files"]:
+        assert f'#include "{f["path"]}"' in includes
+
+
+# -- solutions, starters, variants -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", LECTURE_ORDER)
+def test_solution_matches_the_reference_in_every_check(name, rendered):
+    result = rendered(name, "solution")
+    failed = {f"{c.scene} {c.mode}": result.comparisons[c].failures() for c in xc.checks(name) if not result.passed(c)}
+    assert not failed
+
+
+@pytest.mark.parametrize("name", LECTURE_ORDER)
+def test_starter_compiles_and_passes_no_check(name, rendered):
+    result = rendered(name, "starter")
+    solution = rendered(name, "solution")
+    for c in xc.checks(name):
+        assert not result.passed(c), f"{c.scene} {c.mode}"
+        assert xc.pixels_apart(name, c, result.images[c], solution.images[c]) >= xc.DISTINCT_PIXELS
+
+
+@pytest.mark.parametrize("name,variant", VARIANTS)
+def test_correct_variant_matches_the_reference(name, variant, rendered):
+    result = rendered(name, f"variant:{variant}")
+    assert all(result.passed(c) for c in xc.checks(name)), {
+        f"{c.scene} {c.mode}": result.comparisons[c].failures() for c in xc.checks(name) if not result.passed(c)}
+
+
+def test_every_exercise_has_correct_variants():
+    assert sorted({e for e, _ in VARIANTS}) == LECTURE_ORDER
+    for name, variant in VARIANTS:
+        assert set(p.name for p in (xc.VARIANTS / name / variant).iterdir()) == set(xc.student_paths(name))
+
+
+# -- the catalogue -----------------------------------------------------------------------------------------------
+
+
+def test_catalogue_holds_every_required_id_once():
+    ids = [m["id"] for m in xc.mistakes()]
+    assert len(ids) == len(set(ids))
+    assert set(REQUIRED_IDS) <= set(ids)
+    for m in xc.mistakes():
+        assert set(m) == {"id", "title", "hint", "edit"}, m["id"]
+        assert re.fullmatch(r"[a-z0-9]+(-[a-z0-9]+)*", m["id"])
+        assert "\n" not in m["hint"].strip() and len(m["hint"].split()) >= 25, f"{m['id']}: one paragraph"
+        for e in m["edit"]:
+            assert set(e) == {"exercise", "file", "find", "replace"} and e["exercise"] in LECTURE_ORDER
+
+
+@pytest.mark.parametrize("name,mistake", MUTANTS)
+def test_mistake_edits_apply_once_to_the_solution(name, mistake):
+    """Each find occurs exactly once in the composed solution's file, before and after the other edits."""
+    m = next(m for m in xc.mistakes() if m["id"] == mistake)
+    solution = {**xc.harness_files(name), **xc.read_files(xc.EXERCISES / name / "solution", xc.student_paths(name))}
+    for e in m["edit"]:
+        if e["exercise"] == name:
+            assert solution[e["file"]].count(e["find"]) == 1, e["find"]
+    mutated = xc.mutant_files(name, m)
+    assert mutated != solution
+
+
+@pytest.mark.parametrize("name,mistake", MUTANTS)
+def test_mutant_is_told_apart_from_the_solution_and_every_other_mutant(name, mistake, rendered):
+    """The mutant fails `compare` somewhere; wherever it differs from the solution it also differs from each other
+    mutant of the exercise (so a student who makes this mistake can be named by it and no other)."""
+    mine = rendered(name, mistake)
+    solution = rendered(name, "solution")
+    differs = [c for c in xc.checks(name)
+               if not mine.passed(c) and xc.pixels_apart(name, c, mine.images[c], solution.images[c]) >= xc.DISTINCT_PIXELS]
+    assert differs, "the mistake changes no check's picture beyond the tolerance"
+    for other in mutants_of(name):
+        if other == mistake:
+            continue
+        theirs = rendered(name, other)
+        for c in differs:
+            apart = xc.pixels_apart(name, c, mine.images[c], theirs.images[c])
+            assert apart >= xc.DISTINCT_PIXELS, f"{mistake} and {other} look alike in {c.scene} {c.mode}"
+
+
+def test_every_exercise_has_a_mistake_and_pow_negative_base_is_tested_with_a_fractional_p():
+    assert {e for e, _ in MUTANTS} == set(LECTURE_ORDER)
+    with open(xc.EXERCISES / "02-phong-specular" / "scenes" / "highlight.toml", "rb") as f:
+        p = tomllib.load(f)["objects"][0]["material"]["shininess"]
+    assert p != int(p)
+
+
+def test_flat_mode_gives_a_shader_folder_the_vertex_normals(tmp_path):
+    """The vertex-normal mistake of exercise 06 reads in_normal in flat mode: on a cube whose vertex normals are its
+    face normals (normals = "face") that mutant must match the reference, which it cannot with unbound normals."""
+    from shading_lab.compare import compare_frame
+    from shading_lab.frame import prepare
+    from shading_lab.gpu.renderer import Renderer
+
+    name = "06-flat-normal"
+    mistake = next(m for m in xc.mistakes() if m["id"] == "vertex-normal-for-face")
+    folder = xc.compose(name, xc.mutant_files(name, mistake), tmp_path / "shaders")
+    scene = load_scene(xc.EXERCISES / name / "scenes" / "cube.toml").with_values({"objects[0].normals": "face"})
+    with Renderer(backend="egl", shader_dir=folder) as renderer:
+        assert compare_frame(renderer, prepare(scene, mode="flat", size=(160, 120))).passed
+
+
+# -- through the grader, once shading_lab.exercises is there -----------------------------------------------------
+
+
+def _grader():
+    try:
+        from shading_lab import exercises
+    except ImportError:
+        pytest.skip("shading_lab.exercises (ex-grader's engine) is not in this tree yet")
+    return exercises
+
+
+@pytest.mark.parametrize("name", LECTURE_ORDER)
+def test_grader_loads_every_exercise_and_scores_solution_and_starter(name):
+    ex = _grader()
+    exercise = ex.load_exercise(xc.EXERCISES / name)
+    full = ex.grade(exercise, xc.EXERCISES / name / "solution")
+    assert full.score == full.max_score > 0
+    zero = ex.grade(exercise, xc.EXERCISES / name / "starter")
+    assert zero.score == 0 and all(c.status != "pass" for c in zero.checks)
+
+
+@pytest.mark.parametrize("name,variant", VARIANTS)
+def test_grader_gives_variants_full_marks(name, variant):
+    ex = _grader()
+    report = ex.grade(ex.load_exercise(xc.EXERCISES / name), xc.VARIANTS / name / variant)
+    assert report.score == report.max_score
+
+
+@pytest.mark.parametrize("name,mistake", MUTANTS)
+def test_grader_names_each_planted_mistake_and_no_other(name, mistake, tmp_path):
+    ex = _grader()
+    m = next(m for m in xc.mistakes() if m["id"] == mistake)
+    files = xc.mutant_files(name, m)
+    for path in xc.student_paths(name):
+        (tmp_path / path).write_text(files[path], encoding="utf-8")
+    report = ex.grade(ex.load_exercise(xc.EXERCISES / name), tmp_path)
+    failed = [c for c in report.checks if c.status != "pass"]
+    assert failed and report.score < report.max_score
+    named = {tuple(c.diagnosis.mistakes) for c in failed}
+    assert mistake in set(itertools.chain.from_iterable(named))
+    assert all(set(ids) <= {mistake} for ids in named), named
+
