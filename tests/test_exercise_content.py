@@ -254,3 +254,112 @@ def test_grader_names_each_planted_mistake_and_no_other(name, mistake, tmp_path)
     assert mistake in set(itertools.chain.from_iterable(named))
     assert all(set(ids) <= {mistake} for ids in named), named
 
+
+
+# -- Gradescope: setup.sh, run_autograder and make_zip.sh against a fake /autograder ------------------------------
+
+GRADESCOPE = xc.EXERCISES / "gradescope"
+
+
+def _fake_root(tmp_path, exercise: str | None = "01-ambient-diffuse"):
+    """$AUTOGRADER_ROOT as Gradescope lays it out: source/ (the zip: here exercises/ and the `exercise` file),
+    submission/, results/ made by run_autograder."""
+    root = tmp_path / "autograder"
+    (root / "source").mkdir(parents=True)
+    (root / "source" / "exercises").symlink_to(xc.EXERCISES)
+    if exercise is not None:
+        (root / "source" / "exercise").write_text(exercise + "\n")
+    (root / "submission").mkdir()
+    return root
+
+
+def _run(script: str, root, **env):
+    import os
+    import subprocess
+
+    full = {**os.environ, "AUTOGRADER_ROOT": str(root), **env}
+    return subprocess.run(["bash", str(GRADESCOPE / script)], capture_output=True, text=True, timeout=600, env=full)
+
+
+def test_setup_sh_installs_mesa_python_and_this_repository(tmp_path):
+    root = tmp_path / "autograder"
+    (root / "source").mkdir(parents=True)
+    plan = _run("setup.sh", root, SHADING_LAB_DRY_RUN="1")
+    assert plan.returncode == 1 and "holds no pyproject.toml" in plan.stderr
+    (root / "source" / "pyproject.toml").write_text((xc.ROOT / "pyproject.toml").read_text())
+    plan = _run("setup.sh", root, SHADING_LAB_DRY_RUN="1")
+    assert plan.returncode == 0, plan.stderr
+    lines = plan.stdout.splitlines()
+    apt = next(line for line in lines if "apt-get install" in line and "libegl1" in line)
+    assert all(p in apt for p in ("libegl-mesa0", "libgl1-mesa-dri", "python3-venv"))
+    assert any("libosmesa6" in line for line in lines)
+    assert any(line.endswith(f"-m venv {root}/venv") for line in lines)
+    assert lines[-1] == f"would run: {root}/venv/bin/python -m pip install -q {root}/source"
+    skipped = _run("setup.sh", root, SHADING_LAB_DRY_RUN="1", SHADING_LAB_SKIP_APT="1")
+    assert skipped.returncode == 0 and "apt-get" not in skipped.stdout
+
+
+def test_run_autograder_without_an_exercise_writes_a_message_for_the_student(tmp_path):
+    import json
+
+    root = _fake_root(tmp_path, exercise=None)
+    done = _run("run_autograder", root)
+    assert done.returncode == 0
+    results = json.loads((root / "results" / "results.json").read_text())
+    assert results["score"] == 0 and "SHADING_LAB_EXERCISE" in results["output"]
+    root2 = _fake_root(tmp_path / "b", exercise="99-nope")
+    _run("run_autograder", root2)
+    assert "'99-nope' is not a folder" in json.loads((root2 / "results" / "results.json").read_text())["output"]
+
+
+def test_run_autograder_writes_the_output_when_the_grader_writes_nothing(tmp_path):
+    import json
+
+    root = _fake_root(tmp_path)
+    done = _run("run_autograder", root, SHADING_LAB="false")
+    assert done.returncode == 0
+    assert "wrote no results (exit status 1)" in json.loads((root / "results" / "results.json").read_text())["output"]
+
+
+def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
+    import subprocess
+    import zipfile
+
+    out = tmp_path / "ag.zip"
+    done = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "02-phong-specular", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    with zipfile.ZipFile(out) as z:
+        names = set(z.namelist())
+        assert {"setup.sh", "run_autograder", "exercise", "pyproject.toml", "shaders/lighting.glsl",
+                "exercises/02-phong-specular/exercise.toml"} <= names
+        assert z.read("exercise").decode().strip() == "02-phong-specular"
+        assert z.getinfo("run_autograder").external_attr >> 16 & 0o111
+    bad = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "nope"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "does not exist" in bad.stderr
+
+
+def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
+    """The real grader through run_autograder: the solution gets full marks, the starter 0, hidden checks are
+    "after_published"."""
+    import json
+    import shutil
+    import sys
+
+    try:
+        import shading_lab.commands.check  # noqa: F401
+    except ImportError:
+        pytest.skip("the check command (ex-grader's shading_lab/commands/check.py) is not in this tree yet")
+    lab = f"{sys.executable} -m shading_lab.cli"
+    name = "01-ambient-diffuse"
+    for part, full in (("solution", True), ("starter", False)):
+        root = _fake_root(tmp_path / part, exercise=name)
+        for f in xc.student_paths(name):
+            shutil.copy(xc.EXERCISES / name / part / f, root / "submission" / f)
+        done = _run("run_autograder", root, SHADING_LAB=lab, PYTHONPATH=str(xc.ROOT))
+        assert done.returncode == 0, done.stderr
+        results = json.loads((root / "results" / "results.json").read_text())
+        total = sum(t["max_score"] for t in results["tests"])
+        assert total > 0 and results["score"] == (total if full else 0)
+        hidden = [t for t in results["tests"] if t["visibility"] == "after_published"]
+        assert len(hidden) == sum(len(c["modes"]) for c in xc.spec(name)["checks"] if c["scene"].startswith("hidden/"))
