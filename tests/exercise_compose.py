@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from shading_lab.compare import TOLERANCE, Comparison, compare_images, gpu_pass
-from shading_lab.frame import Frame, prepare
+from shading_lab.draw_list import DrawList, prepare
 from shading_lab.image import to_8bit
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
@@ -101,7 +101,7 @@ def grading_size(name: str) -> tuple[int, int]:
 
 
 @lru_cache(maxsize=None)
-def frame(name: str, check: Check) -> Frame:
+def frame(name: str, check: Check) -> DrawList:
     return prepare(load_scene(EXERCISES / name / check.scene), mode=check.mode, size=grading_size(name))
 
 

@@ -201,7 +201,7 @@ def test_flat_mode_gives_a_shader_folder_the_vertex_normals(tmp_path):
     """The vertex-normal mistake of exercise 06 reads in_normal in flat mode: on a cube whose vertex normals are its
     face normals (normals = "face") that mutant must match the reference, which it cannot with unbound normals."""
     from shading_lab.compare import compare_frame
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
 
     name = "06-flat-normal"
