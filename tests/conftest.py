@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,10 @@ ROOT = Path(__file__).resolve().parent.parent
 ARTIFACTS = ROOT / "test-artifacts"
 
 np.seterr(all="raise")
+
+# The exercise grader caches reference and mutant images (shading_lab.exercises.expected); tests keep theirs in a
+# folder of their own instead of the user's ~/.cache (an explicit setting wins).
+os.environ.setdefault("SHADING_LAB_CACHE", tempfile.mkdtemp(prefix="shading-lab-test-cache-"))
 
 MESA_EGL_VENDOR = Path("/usr/share/glvnd/egl_vendor.d/50_mesa.json")
 if MESA_EGL_VENDOR.is_file():
