@@ -52,7 +52,8 @@ def build(folder: Path) -> Path:
             f'[render]\nsize = [320, 240]\nterms = ["ambient", "diffuse"]\n\n[camera]\nposition = [0.0, 0.5, 3.5]\n\n'
             f'[[lights]]\ntype = "directional"\ndirection = [{direction}]\n\n[[objects]]\n{obj}\n'
             '[objects.material]\nka = [0.2, 0.2, 0.2]\nkd = [0.7, 0.5, 0.3]\nks = [0.0, 0.0, 0.0]\n')
-        checks.append(f'[[checks]]\nname = "{name}"\nscene = "scenes/{name}.toml"\nmodes = ["phong", "gouraud", "flat"]\n')
+        checks.append(f'[[checks]]\nname = "{name}"\nscene = "scenes/{name}.toml"\n'
+                      'modes = ["phong", "gouraud", "flat"]\n')
     (ex / "exercise.toml").write_text('title = "benchmark"\n[[files]]\npath = "diffuse.glsl"\n'
                                       'functions = ["diffuse_term"]\n[grading]\nsize = [320, 240]\n\n'
                                       + "\n".join(checks))

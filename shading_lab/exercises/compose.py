@@ -88,7 +88,7 @@ def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[st
     """(the named student files, the full shader folder or None) of a submission: a folder, one file (for a
     one-file exercise) or a string of GLSL (the same); `Refused` says why it cannot be graded."""
     names = [f.path for f in exercise.files]
-    if isinstance(submission, str) and not _looks_like_path(submission):
+    if isinstance(submission, str) and not looks_like_path(submission):
         if len(names) != 1:
             raise Refused(f"a string of GLSL can only stand for a one-file exercise; {exercise.name} asks for "
                           f"{', '.join(names)} (give a folder).")
@@ -113,7 +113,8 @@ def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[st
     return {n: _read_file(path / n, f"{shown}/{n}") for n in names}, None
 
 
-def _looks_like_path(text: str) -> bool:
+def looks_like_path(text: str) -> bool:
+    """A string names a submission (rather than holding GLSL) when it is one line naming something that exists."""
     return "\n" not in text and len(text) < 4096 and Path(text).exists()
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..paths import SHADER_DIR
-from .compose import Refused, compose, read_submission
+from .compose import Refused, compose, looks_like_path, read_submission
 from .expected import ExerciseData
 from .model import EMPTY_CATALOGUE, Catalogue, Exercise, GradedCheck
 from .regions import locate
@@ -133,8 +133,9 @@ class Grader:
     def grade(self, submission: str | Path, label: str | None = None) -> "Report":
         from .report import Report
 
-        label = label or (str(submission) if isinstance(submission, Path) or "\n" not in str(submission)
-                          else "GLSL string")
+        if label is None:
+            glsl = isinstance(submission, str) and not looks_like_path(submission)
+            label = "GLSL string" if glsl else str(submission)
         graded = self.exercise.graded
         try:
             student, base = read_submission(self.exercise, submission)

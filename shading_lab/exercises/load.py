@@ -186,7 +186,8 @@ def load_catalogue(path: str | Path, exercises_root: str | Path | None = None) -
         mk = _Keys(path, table, f"mistake[{i}]", MISTAKE_KEYS)
         mid = mk.string("id")
         if not all(c.isalnum() or c == "-" for c in mid) or mid in seen:
-            raise mk.fail("id", "a unique id of letters, digits and '-'" + (f" ('{mid}' is used twice)" if mid in seen else ""))
+            twice = f" ('{mid}' is used twice)" if mid in seen else ""
+            raise mk.fail("id", "a unique id of letters, digits and '-'" + twice)
         seen.add(mid)
         edits = []
         for j, et in enumerate(mk.tables("edit")):

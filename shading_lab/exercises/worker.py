@@ -26,9 +26,21 @@ def _limit_memory(limit: int) -> None:
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
 
 
+_PROTOCOL = sys.stdout
+
+
 def _answer(payload: dict) -> None:
-    sys.stdout.write(json.dumps(payload) + "\n")
-    sys.stdout.flush()
+    _PROTOCOL.write(json.dumps(payload) + "\n")
+    _PROTOCOL.flush()
+
+
+def _keep_protocol_apart() -> None:
+    """Answers go to a private copy of stdout; fd 1 itself goes to stderr, so nothing a driver or library prints
+    can be mistaken for an answer."""
+    global _PROTOCOL
+    _PROTOCOL = os.fdopen(os.dup(1), "w")
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
 
 
 def _serve(shader_dir: Path, out_dir: Path) -> None:
@@ -70,6 +82,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
 
 def main(argv: list[str]) -> int:
     shader_dir, out_dir, memory = Path(argv[0]), Path(argv[1]), int(argv[2])
+    _keep_protocol_apart()
     _limit_memory(memory)
     _serve(shader_dir, out_dir)
     return 0
