@@ -75,7 +75,7 @@ class ExerciseData:
         self.timeout, self.memory, self.threads = timeout, memory, threads
         self._lock = threading.RLock()
         self._memo: dict[tuple, object] = {}
-        self._workers: dict[str, Worker] = {}
+        self._mutant_worker: Worker | None = None
         self._scene_digests: dict[GradedCheck, str] = {}
         solution = compose.solution(exercise, shaders).digest()
         self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
@@ -192,15 +192,19 @@ class ExerciseData:
 
     # -- mutants -----------------------------------------------------------------------------------------
 
-    def _worker(self, mistake: Mistake) -> Worker:
-        worker = self._workers.get(mistake.id)
-        if worker is None or worker.dead:
-            if worker is not None:
-                worker.close()
-            folder = Path(self._tmp_root()) / mistake.id
+    def _mutant_folder(self, mistake: Mistake) -> Path:
+        folder = Path(self._tmp_root()) / mistake.id
+        if not folder.is_dir():
             compose.mutant(self.exercise, mistake, self.shaders).write(folder)
-            worker = self._workers[mistake.id] = Worker(folder, self.timeout, self.memory, self.threads)
-        return worker
+        return folder
+
+    def _worker(self, folder: Path) -> Worker:
+        """The one child that renders every mutant of the exercise (their GLSL is the lab's own)."""
+        if self._mutant_worker is None or self._mutant_worker.dead:
+            if self._mutant_worker is not None:
+                self._mutant_worker.close()
+            self._mutant_worker = Worker(folder, self.timeout, self.memory, self.threads)
+        return self._mutant_worker
 
     def _tmp_root(self) -> str:
         if not hasattr(self, "_tmp"):
@@ -217,7 +221,9 @@ class ExerciseData:
             name = "mutant-" + self._key(gc, sources, renderer)
             data = self._load(name)
             if data is None:
-                rendered: Rendered = self._worker(mistake).render(gc.check.scene_path, gc.mode, self.exercise.size)
+                folder = self._mutant_folder(mistake)
+                rendered: Rendered = self._worker(folder).render(gc.check.scene_path, gc.mode, self.exercise.size,
+                                                                 shaders=folder)
                 self.mutant_renders += 1
                 if rendered.status != "ok":
                     return None
@@ -234,9 +240,9 @@ class ExerciseData:
         return self._memoized(("mutant", gc, mistake.id, renderer), compute)
 
     def close(self) -> None:
-        for worker in self._workers.values():
-            worker.close()
-        self._workers.clear()
+        if self._mutant_worker is not None:
+            self._mutant_worker.close()
+            self._mutant_worker = None
         if hasattr(self, "_tmp"):
             self._tmp.cleanup()
             del self._tmp

@@ -92,13 +92,15 @@ class Worker:
             self.kill()
             return None
 
-    def render(self, scene: Path, mode: str, size: tuple[int, int], terms: tuple[str, ...] | None = None) -> Rendered:
+    def render(self, scene: Path, mode: str, size: tuple[int, int], terms: tuple[str, ...] | None = None,
+               shaders: Path | None = None) -> Rendered:
+        """One check's GPU image (of some terms alone, with `terms`; from another shader folder, with `shaders`)."""
         if self.dead:
             return Rendered(self.dead, message=self.death_message())
         self._count += 1
         name = f"r{self._count}"
         request = {"scene": str(scene), "mode": mode, "size": list(size), "terms": None if terms is None else
-                   list(terms), "out": name}
+                   list(terms), "out": name, "shaders": None if shaders is None else str(shaders)}
         start = time.perf_counter()
         try:
             self.proc.stdin.write((json.dumps(request) + "\n").encode())

@@ -4,7 +4,8 @@
 
 It limits its own address space (RLIMIT_AS) and core dumps before it loads the GL driver, answers
 {"ready": renderer string} on stdout, then reads one JSON request per line on stdin
-({"scene", "mode", "size", "terms", "out"}), renders it on the GPU with `compare.gpu_pass` and writes
+({"scene", "mode", "size", "terms", "out"}, and "shaders" to switch to another folder: the mutants of an
+exercise share one child), renders it on the GPU with `compare.gpu_pass` and writes
 OUT_DIR/<out>.npz (float32 image, bool coverage), answering {"status": "ok" | "compile error" | "refused",
 "message", "seconds"}. The submission is GLSL only: nothing it holds is run as Python. The parent
 (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
@@ -59,6 +60,9 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
             request = json.loads(line)
             start = time.perf_counter()
             try:
+                if request.get("shaders") and Path(request["shaders"]) != renderer.shader_dir:
+                    renderer.shader_dir = Path(request["shaders"])
+                    renderer.clear_programs()
                 scene = scenes.get(request["scene"])
                 if scene is None:
                     scene = scenes[request["scene"]] = load_scene(request["scene"])
