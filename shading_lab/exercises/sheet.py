@@ -15,6 +15,8 @@ MIN_PANEL_WIDTH = 240
 BACKGROUND = (24, 24, 24)
 INK = (235, 235, 235)
 OUTLINE = (255, 220, 0)
+PLAIN = str.maketrans({"−": "-", "≤": "<=", "≥": ">=", "×": "x", "…": "..."})
+"""Signs Pillow's built-in font lacks, written as it can draw them."""
 MIN_SCALE = 8
 """The colour bar spans at least ±8/255; else the 99th percentile of |Δ| on the wrong pixels."""
 
@@ -54,8 +56,9 @@ def sheet_image(c: CheckResult) -> np.ndarray:
     ph, pw = panels[0].shape[:2]
     gap, title_h, bar_h = 6, 22, 38
     font, small = font_of(14), font_of(12)
-    text = [f"{c.label}: {c.diagnosis.message if c.diagnosis else c.status}".replace("≤", "<=")]
+    text = [f"{c.label}: {c.diagnosis.message if c.diagnosis else c.status}"]
     text += [f"hint: {' '.join(h.split())}" for h in (c.diagnosis.hints if c.diagnosis else [])]
+    text = [t.translate(PLAIN) for t in text]
     width = 3 * pw + 2 * gap
     chars = max(40, int(width / 7))
     wrapped = [line for t in text for line in textwrap.wrap(t, chars)]
