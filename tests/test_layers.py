@@ -26,7 +26,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("core", ("atomic_io", "image", "palette", "features", "glsl_preprocess", "glsl_prune", "shader_source",
               "draw_list", "metrics", "budget", "progress", "gpu", "reference", "truth", "numerics", "compare",
               "display", "render_api")),
-    ("features", ("figures", "errorview", "study")),
+    ("features", ("figures", "errorview", "study", "exercises")),
     ("window", ("window",)),
     ("notebook", ("notebook",)),
     ("commands", ("commands",)),

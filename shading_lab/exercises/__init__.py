@@ -10,7 +10,8 @@ term is off, where on the surface, which way, and which catalogued mistake it lo
     worker.py    the child process that renders untrusted GLSL;  sandbox.py  its parent side (limits, kill)
     expected.py  reference, term, bound, region and mutant images: once per exercise, cached on disk
     regions.py   where on the surface: lit side, facing away, highlight, spot's edge, silhouette
-    grade.py     one submission's checks and diagnoses;  report.py  text, JSON, Gradescope, CSV, HTML
+    grade.py     one submission's checks and diagnoses;  results.py  what they give
+    report.py    text, JSON, Gradescope, CSV, HTML
     sheet.py     the PNG of a failed check
 """
 
@@ -18,10 +19,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .grade import CheckResult, Diagnosis, Grader, default_catalogue, grade
+from .grade import Grader, default_catalogue, grade
 from .load import load_catalogue, load_exercise
 from .model import Catalogue, Exercise, Mistake
 from .report import Report
+from .results import CheckResult, Diagnosis
 
 
 def check(exercise: str | Path | Exercise, submission: str | Path) -> Report:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import tempfile
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -15,63 +14,12 @@ from .compose import Refused, compose, looks_like_path, read_submission
 from .expected import ExerciseData
 from .model import EMPTY_CATALOGUE, Catalogue, Exercise, GradedCheck
 from .regions import locate
+from .report import Report
+from .results import CheckResult, Diagnosis, SheetData
 from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Worker
 
-STATUSES = ("pass", "fail", "compile error", "timed out", "refused", "crashed")
 MAX_STOPS = 2
 """After this many timed-out or crashed renders of one submission, its remaining checks are not run."""
-
-
-@dataclass
-class Diagnosis:
-    """Why a check failed, in the lecture's terms."""
-
-    terms: list[str]
-    region: str | None
-    direction: str | None
-    mistakes: list[str]
-    message: str
-    hints: list[str] = field(default_factory=list)
-
-    def to_dict(self) -> dict:
-        return {"terms": self.terms, "region": self.region, "direction": self.direction, "mistakes": self.mistakes,
-                "message": self.message, "hints": self.hints}
-
-
-@dataclass
-class SheetData:
-    """What a failed check's sheet shows: the 8-bit images, the signed difference and the mistake's region."""
-
-    student: np.ndarray
-    expected: np.ndarray
-    signed: np.ndarray
-    region: np.ndarray
-
-
-@dataclass
-class CheckResult:
-    name: str
-    mode: str
-    scene: str
-    hidden: bool
-    points: float
-    max_points: float
-    status: str
-    diagnosis: Diagnosis | None = None
-    details: list[str] = field(default_factory=list)
-    """compare's reasons for a fail, or the compiler log / the reason a render stopped."""
-    seconds: float = 0.0
-    sheet: SheetData | None = field(default=None, repr=False)
-
-    @property
-    def label(self) -> str:
-        return f"{self.name} [{self.mode}]"
-
-    def to_dict(self) -> dict:
-        return {"name": self.name, "mode": self.mode, "scene": self.scene, "hidden": self.hidden,
-                "points": self.points, "max_points": self.max_points, "status": self.status,
-                "diagnosis": None if self.diagnosis is None else self.diagnosis.to_dict(), "details": self.details,
-                "seconds": round(self.seconds, 4)}
 
 
 def _direction(signed: np.ndarray, wrong: np.ndarray) -> str | None:
@@ -130,9 +78,7 @@ class Grader:
         return CheckResult(c.name, gc.mode, c.scene_name, c.hidden, c.points if status == "pass" else 0.0, c.points,
                            status, details=details or [], **more)
 
-    def grade(self, submission: str | Path, label: str | None = None) -> "Report":
-        from .report import Report
-
+    def grade(self, submission: str | Path, label: str | None = None) -> Report:
         if label is None:
             glsl = isinstance(submission, str) and not looks_like_path(submission)
             label = "GLSL string" if glsl else str(submission)
@@ -231,7 +177,7 @@ class Grader:
 
 
 def grade(exercise: Exercise, submission: str | Path, catalogue: Catalogue | None = None,
-          timeout: float = DEFAULT_TIMEOUT, memory: int = DEFAULT_MEMORY) -> "Report":
+          timeout: float = DEFAULT_TIMEOUT, memory: int = DEFAULT_MEMORY) -> Report:
     """Grade one submission (a folder, a file or a string of GLSL for a one-file exercise). `catalogue` defaults
     to the catalogue.toml beside the exercise folder, if there is one."""
     if catalogue is None:

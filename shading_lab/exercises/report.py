@@ -9,7 +9,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from .grade import CheckResult
+from .results import CheckResult
 from .model import Exercise
 
 GRADESCOPE_HIDDEN = "after_published"

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..compare import coverage_edges
 from ..image import font_of
-from .grade import CheckResult
+from .results import CheckResult
 
 MIN_PANEL_WIDTH = 240
 BACKGROUND = (24, 24, 24)
