@@ -153,3 +153,27 @@ def test_error_row(row: str, tmp_path: Path, env: dict) -> None:
         assert " ".join(text.split()) in flat, flat
     assert flat.startswith("shading-lab: error: ") and len(done.stderr.strip().splitlines()) <= 6
     assert sorted(p.relative_to(folder) for p in folder.rglob("*")) == before
+
+
+def test_a_bug_of_the_grader_on_one_submission_does_not_stop_the_class(tmp_path, monkeypatch, capsys):
+    """The grader's own failure on one submission is shown (with its traceback) and counts as crashed; the next
+    submission is graded and the CSV holds both."""
+    from shading_lab.cli import main
+    from shading_lab.exercises import Grader
+
+    alice, bob, _ = _class(tmp_path)
+    real = Grader.grade
+
+    def grade(self, submission, label=None):
+        if Path(submission).name == "bob":
+            raise RuntimeError("planted grader bug")
+        return real(self, submission, label)
+
+    monkeypatch.setattr(Grader, "grade", grade)
+    grades = tmp_path / "grades.csv"
+    assert main(["check", str(EXERCISE), str(bob), str(alice), "--csv", str(grades)]) == 1
+    err = capsys.readouterr().err
+    assert "the grader failed on" in err and "planted grader bug" in err
+    rows = {r["submission"]: r for r in csv.DictReader(grades.open())}
+    assert rows[str(bob)]["status"] == "crashed" and rows[str(bob)]["score"] == "0"
+    assert rows[str(alice)]["score"] == "4"

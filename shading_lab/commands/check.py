@@ -9,7 +9,9 @@ import csv
 import io
 import json
 import os
+import sys
 import threading
+import traceback
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -176,12 +178,18 @@ def run(args: argparse.Namespace) -> int:
         grader.prepare()
 
         def one(path: Path):
-            report = grader.grade(path, _label(path))
+            try:
+                report = grader.grade(path, _label(path))
+            except Exception:  # a bug of the grader's own: shown, and the class goes on
+                print(f"shading-lab: the grader failed on {path}; its checks count as crashed:\n"
+                      f"{traceback.format_exc()}", file=sys.stderr)
+                report = grader.crashed(_label(path), "the grader itself failed on this submission")
             if table is not None:
                 table.add(report.csv_row())
             return report
 
-        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        pool = ThreadPoolExecutor(max_workers=args.jobs)
+        try:
             for report in pool.map(one, todo):
                 reports.append(report)
                 if progress is not None:
@@ -194,6 +202,8 @@ def run(args: argparse.Namespace) -> int:
                     folder = args.sheet / Path(report.submission).name if several else args.sheet
                     for path in report.write_sheets(folder):
                         print(f"wrote {path}")
+        finally:  # Ctrl-C or SIGTERM: the submissions not started are dropped, those running end with their limits
+            pool.shutdown(wait=True, cancel_futures=True)
     if args.json is not None:
         data = reports[0].to_dict() if not several else {"exercise": exercise.name,
                                                          "submissions": [r.to_dict() for r in reports]}

@@ -78,6 +78,10 @@ class Grader:
         return CheckResult(c.name, gc.mode, c.scene_name, c.hidden, c.points if status == "pass" else 0.0, c.points,
                            status, details=details or [], **more)
 
+    def crashed(self, label: str, message: str) -> Report:
+        """A report whose every check is "crashed" with `message` (0 points)."""
+        return Report(self.exercise, label, [self._result(gc, "crashed", [message]) for gc in self.exercise.graded], "")
+
     def grade(self, submission: str | Path, label: str | None = None) -> Report:
         if label is None:
             glsl = isinstance(submission, str) and not looks_like_path(submission)
