@@ -241,3 +241,16 @@ def test_a_catalogue_edit_that_does_not_apply_is_refused_at_load(tmp_path):
     cat.write_text(cat.read_text().replace('find = "max(0.0, dot(N, L))"', 'find = "max(0.0, dot(L, N))"'))
     with pytest.raises(ExerciseError, match=r"mistake\[0\].edit\[0\].find' = 'max\(0.0, dot\(L, N\)\)' occurs 0 times"):
         load_catalogue(cat)
+
+
+def test_a_full_copy_of_shaders_is_a_submission(grader, tmp_path):
+    import shutil
+
+    from shading_lab.paths import SHADER_DIR
+
+    copy = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, copy)
+    report = grader.grade(copy)
+    assert {c.status for c in report.checks} == {"refused"} and "without diffuse.glsl" in report.checks[0].details[0]
+    (copy / "diffuse.glsl").write_text(SOLUTION)
+    assert grader.grade(copy).score == 4.0

@@ -109,7 +109,11 @@ def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[st
         raise Refused(f"{shown}: is not a folder; a submission folder holding {', '.join(names)} was expected.")
     if is_full_copy(path):
         base = _folder_files(path, shown)
-        return {n: base[n] for n in names if n in base}, base
+        missing = [n for n in names if n not in base]
+        if missing:
+            raise Refused(f"{shown}: is a copy of shaders/ without {', '.join(missing)}; the exercise's files were "
+                          "expected in it.")
+        return {n: base[n] for n in names}, base
     return {n: _read_file(path / n, f"{shown}/{n}") for n in names}, None
 
 
