@@ -11,7 +11,8 @@ the test catalogue's three mistakes. It prints, each with the load average (the 
 * warm: a new grader on the same cache (a second run, as every later student's), the solution and a wrong
   submission, each including its child process, with the per-check times; the target is <= 5 s;
 * the class: N submissions (solutions, each catalogued mistake, the starter) graded by the real command with
-  --jobs J --csv, and that time scaled to 60 submissions (target <= 5 min for 60 with --jobs 2).
+  --jobs J --csv, and one submission that loops forever timed alone; from them an estimate for 60 with one that
+  loops (target <= 5 min for 60 with --jobs 2). The estimate is scaled, not measured on 60.
 """
 
 from __future__ import annotations
@@ -124,8 +125,24 @@ def main() -> int:
                            "--jobs", str(args.jobs), "--csv", str(work / "grades.csv")], capture_output=True, text=True,
                           env={**os.environ, "PYTHONPATH": str(ROOT)})
     seconds = time.perf_counter() - start
+    each = seconds / args.class_size
     print(f"class {args.class_size} submissions --jobs {args.jobs}: {seconds:.1f} s (exit {done.returncode}), "
-          f"{seconds / args.class_size:.2f} s each; 60 would take about {60 * seconds / args.class_size / 60:.1f} min "
+          f"{each:.2f} s each; load {load_text()}")
+    looping = work / "class" / "loops"
+    looping.mkdir()
+    text = (exercise.solution / exercise.files[0].path).read_text()
+    loop = "float s_ = 0.5;\n    while (s_ < 2.0) { s_ = " + "sin(" * 64 + "s_" + ")" * 64 + " + 0.5; }\n    "
+    (looping / exercise.files[0].path).write_text(text.replace("return ", loop + "return s_ * ", 1))
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "shading_lab.cli", "check", str(exercise.folder), str(looping)],
+                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    t_loop = time.perf_counter() - start
+    statuses = sorted({line[2:16].strip() for line in done.stdout.splitlines()[1:-1] if line.startswith("  ")
+                       and line[2:16].strip().isupper()})
+    print(f"one submission that loops forever: {t_loop:.1f} s ({' '.join(statuses)}, default limit 20 s a render, "
+          f"two stops per submission)")
+    estimate = 59 * each + t_loop / args.jobs
+    print(f"a class of 60 with one that loops: about {estimate / 60:.1f} min, scaled from {args.class_size} "
           f"(target <= 5 min); load {load_text()}")
     shutil.rmtree(work, ignore_errors=True)
     return 0
