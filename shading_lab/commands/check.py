@@ -22,7 +22,7 @@ FIXED_COLUMNS = ("submission", "score", "max_score", "status", "mistakes")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("exercise", type=Path, help="the exercise folder (holding exercise.toml)")
+    p.add_argument("exercise", type=Path, metavar="EXERCISE", help="the exercise folder (holding exercise.toml)")
     p.add_argument("submissions", type=Path, nargs="*", metavar="SUBMISSION",
                    help="submission folders (the files exercise.toml names, or a full edited copy of shaders/); "
                         "for a one-file exercise also the file itself")
