@@ -254,3 +254,31 @@ def test_a_full_copy_of_shaders_is_a_submission(grader, tmp_path):
     assert {c.status for c in report.checks} == {"refused"} and "without diffuse.glsl" in report.checks[0].details[0]
     (copy / "diffuse.glsl").write_text(SOLUTION)
     assert grader.grade(copy).score == 4.0
+
+
+def test_a_grading_process_killed_mid_render_is_crashed(cache, tmp_path, monkeypatch):
+    """As a driver crash would: the child dies of SIGSEGV while it draws; that check is "crashed" with the
+    signal named, the next one is graded by a fresh child."""
+    import signal
+    import threading
+    import time
+
+    monkeypatch.setattr(grade_module, "Worker", _Recorded)
+    _Recorded.pids = []
+
+    def crash_first_child() -> None:
+        deadline = time.monotonic() + 60
+        while not _Recorded.pids and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(1.0)
+        os.kill(_Recorded.pids[0], signal.SIGSEGV)
+
+    killer = threading.Thread(target=crash_first_child)
+    killer.start()
+    with Grader(load_exercise(EXERCISE), timeout=4.0) as g:
+        report = g.grade(_submission(tmp_path, LOOP))
+    killer.join()
+    assert report.checks[0].status == "crashed", report.text()
+    assert "killed by SIGSEGV" in report.checks[0].details[0]
+    assert report.checks[1].status == "timed out" and len(_Recorded.pids) >= 2
+    assert all(_gone(pid) for pid in _Recorded.pids)
