@@ -1,4 +1,6 @@
-"""Shared fixtures: headless renderers on both backends, scenes built from dicts, artifact folders."""
+"""Shared fixtures: headless renderers on both backends, artifact folders, the window's Xvfb and launcher; the
+OSMesa policy (its tests deselected, with a notice, where libOSMesa is missing; an error on CI where apt has it).
+Helpers that are not fixtures live in tests/support/."""
 
 from __future__ import annotations
 
@@ -8,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shading_lab.scene import Scene, parse_scene
+from support.apt import apt_candidate, on_ci
+from support.scenes import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 ARTIFACTS = ROOT / "test-artifacts"
+OSMESA_PACKAGE = "libosmesa6"
 
 np.seterr(all="raise")
 
@@ -20,11 +23,6 @@ if MESA_EGL_VENDOR.is_file():
     # The reference copies llvmpipe's rasterization rules, so GPU-vs-reference tests pin Mesa's EGL (llvmpipe) even
     # on a machine whose default EGL vendor is a real GPU; an explicit setting wins.
     os.environ.setdefault("__EGL_VENDOR_LIBRARY_FILENAMES", str(MESA_EGL_VENDOR))
-
-
-def make_scene(data: dict, name: str = "test.toml") -> Scene:
-    """A scene from a TOML-shaped dict, validated like a file (mesh paths relative to tests/)."""
-    return parse_scene(data, Path(__file__).parent / name)
 
 
 @pytest.fixture(scope="session", params=["egl", "osmesa"])
@@ -73,9 +71,11 @@ def pytest_configure(config):
 
 def pytest_collection_modifyitems(config, items):
     """OSMesa policy: on a machine without libOSMesa the suite runs on EGL alone. The tests that need OSMesa are
-    deselected (counted in pytest's last line) and the reason is printed in the header and the summary; set
-    SHADING_LAB_REQUIRE_OSMESA=1 (a CI image that installs libosmesa6) to make a missing libOSMesa an error."""
-    if os.environ.get("CI"):
+    deselected (counted in pytest's last line) and the reason is printed in the header and the summary. A missing
+    libOSMesa is an error instead with SHADING_LAB_REQUIRE_OSMESA=1, and on CI (CI=true) wherever the
+    distribution's apt offers libosmesa6: there deselecting would hide a broken install (./lab installs it)."""
+    ci = on_ci()
+    if ci:
         config.option.reportchars = "fEsxX"
     from shading_lab.gpu.osmesa import unavailable
 
@@ -84,6 +84,14 @@ def pytest_collection_modifyitems(config, items):
         return
     if os.environ.get(REQUIRE_OSMESA):
         raise pytest.UsageError(f"{REQUIRE_OSMESA} is set but OSMesa cannot be used: {missing}")
+    candidate = apt_candidate(OSMESA_PACKAGE) if ci else None
+    if candidate is not None:
+        count = sum(_needs_osmesa(item) for item in items)
+        raise pytest.UsageError(
+            f"CI is set and this distribution's apt offers {OSMESA_PACKAGE} {candidate}, but OSMesa cannot be used "
+            f"({missing}), so {count} tests would be deselected. Install it (./lab does: apt-get install "
+            f"{OSMESA_PACKAGE}) or find why it does not load; on CI the OSMesa tests are deselected only where the "
+            f"distribution has no {OSMESA_PACKAGE} (Mesa 25.1 removed it).")
     dropped = [item for item in items if _needs_osmesa(item)]
     if dropped:
         items[:] = [item for item in items if not _needs_osmesa(item)]

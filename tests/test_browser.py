@@ -210,12 +210,11 @@ def test_the_viewer_in_chromium_answers_a_key_and_a_drag(jupyter_lab, chromium, 
 
 
 def test_lab_installs_chromium_and_its_driver_for_test_and_shell_only(tmp_path: Path):
-    """`./lab`'s browser_deps with apt and dpkg replaced by test_lab_script.py's fakes: both packages are installed
+    """`./lab`'s browser_deps with apt and dpkg replaced by fakes (support.lab_script): both packages are installed
     when missing, and only the `test` and `shell` commands ask for them."""
-    from test_lab_script import _system_deps
+    from support.lab_script import run_lab
 
-    result, calls = _system_deps(tmp_path, installed="", candidates="chromium chromium-driver",
-                                 function="browser_deps")
+    result, calls = run_lab(tmp_path, "browser_deps", installed="", candidates="chromium chromium-driver")
     assert result.returncode == 0, result.stderr
     assert any(c.startswith("install") and {"chromium", "chromium-driver"} <= set(c.split()) for c in calls), calls
     script = (ROOT / "lab").read_text()

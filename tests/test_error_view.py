@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import ROOT, make_scene
+from support.scenes import ROOT, make_scene
 from shading_lab.errorview.errormap import error_map, error_map_of
 from shading_lab.errorview.exact import ExactSurfaces
 from shading_lab.errorview.heatmap import (COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY, colour_scale,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import make_scene
+from support.scenes import make_scene
 from shading_lab.errorview.errormap import error_map
 from shading_lab.errorview.heatmap import heatmap
 from shading_lab.errorview.live import LiveErrorView

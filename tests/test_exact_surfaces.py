@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import make_scene
+from support.scenes import make_scene
 from shading_lab.compare import coverage_edges
 from shading_lab.errorview.bound import exact_bound
 from shading_lab.errorview.exact import ExactSurfaces

@@ -7,7 +7,7 @@ import pytest
 
 from shading_lab.compare import compare_frame
 from shading_lab.frame import prepare
-from tests.conftest import make_scene
+from support.scenes import make_scene
 
 MODES = ("ambient", "flat", "gouraud", "phong")
 

@@ -9,7 +9,7 @@ import pytest
 
 from shading_lab import geometry
 from shading_lab.frame import projection_matrix, view_matrix
-from tests.conftest import make_scene
+from support.scenes import make_scene
 
 
 def test_face_normal_is_the_normalized_cross_product():

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import make_scene
+from support.scenes import make_scene
 
 from shading_lab.errors import ArgumentError, BudgetError, ContextError, SceneError
 

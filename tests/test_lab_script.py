@@ -1,55 +1,29 @@
-"""`./lab`'s system_deps with apt, dpkg and id replaced by fakes: libosmesa6 is installed where the distribution has
-it and skipped with a note where it does not (Mesa 25.1 removed OSMesa), and the rest is still installed."""
+"""`./lab`'s own functions, sourced under the script's `set -euo pipefail` with apt, dpkg and id replaced by fakes:
+libosmesa6 is installed where the distribution has it and skipped with a note where it does not (Mesa 25.1
+removed OSMesa), the rest is still installed, and the answers hold when apt-cache and dpkg-query print far more
+than the line that matters (a reader that stops early makes them die of SIGPIPE, which pipefail turns into "no")."""
 
 from __future__ import annotations
 
-import os
-import subprocess
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from support.lab_script import LAB, run_lab
+
 REQUIRED = ("libegl1", "libegl-mesa0", "libgl1-mesa-dri", "xvfb", "xdotool", "xauth")
-
-FAKES = {
-    "id": 'echo 0',
-    "python3": 'exit 0',
-    "dpkg-query": 'p="${@: -1}"; for i in $FAKE_INSTALLED; do [ "$i" = "$p" ] && { echo -n "install ok installed"; '
-                  'exit 0; }; done; exit 1',
-    "apt-cache": 'p="${@: -1}"; [ -f "$FAKE_DIR/updated" ] || [ -z "$FAKE_NEEDS_UPDATE" ] || exit 0; '
-                 'for c in $FAKE_CANDIDATES; do [ "$c" = "$p" ] && { printf "%s:\\n  Installed: (none)\\n'
-                 '  Candidate: 1.0\\n" "$p"; exit 0; }; done; printf "%s:\\n  Installed: (none)\\n'
-                 '  Candidate: (none)\\n" "$p"',
-    "apt-get": 'echo "$*" >> "$FAKE_DIR/apt-get.log"; [ "$1" = update ] && touch "$FAKE_DIR/updated"; exit 0',
-}
-
-
-def _system_deps(tmp_path: Path, installed: str, candidates: str, needs_update: bool = False,
-                 function: str = "system_deps"):
-    for name, body in FAKES.items():
-        fake = tmp_path / name
-        fake.write_text(f"#!/usr/bin/env bash\n{body}\n")
-        fake.chmod(0o755)
-    script = (ROOT / "lab").read_text()
-    functions = script[script.index("log() {"):script.index("python_env() {")]
-    env = {**os.environ, "PATH": f"{tmp_path}:{os.environ['PATH']}", "FAKE_DIR": str(tmp_path),
-           "FAKE_INSTALLED": installed, "FAKE_CANDIDATES": candidates,
-           "FAKE_NEEDS_UPDATE": "1" if needs_update else ""}
-    result = subprocess.run(["bash", "-c", f"set -euo pipefail\n{functions}\n{function}"], env=env,
-                            capture_output=True, text=True, timeout=60)
-    log = tmp_path / "apt-get.log"
-    return result, log.read_text().splitlines() if log.exists() else []
+REPEATS = 20
 
 
 def test_libosmesa6_is_installed_where_the_distribution_has_it(tmp_path: Path):
-    result, calls = _system_deps(tmp_path, installed=" ".join(REQUIRED), candidates=" ".join(REQUIRED) + " libosmesa6")
+    result, calls = run_lab(tmp_path, "system_deps", installed=" ".join(REQUIRED),
+                            candidates=" ".join(REQUIRED) + " libosmesa6")
     assert result.returncode == 0, result.stderr
     assert any(call.startswith("install") and call.endswith(" libosmesa6") for call in calls), calls
 
 
 def test_without_libosmesa6_the_rest_is_installed_and_a_note_says_why_osmesa_is_not(tmp_path: Path):
-    result, calls = _system_deps(tmp_path, installed="", candidates=" ".join(REQUIRED))
+    result, calls = run_lab(tmp_path, "system_deps", installed="", candidates=" ".join(REQUIRED))
     assert result.returncode == 0, result.stderr
     installs = [call for call in calls if call.startswith("install")]
     assert installs and all(p in installs[0].split() for p in REQUIRED), calls
@@ -60,7 +34,73 @@ def test_without_libosmesa6_the_rest_is_installed_and_a_note_says_why_osmesa_is_
 @pytest.mark.parametrize("osmesa", [True, False], ids=["osmesa-in-lists", "no-osmesa"])
 def test_package_lists_never_fetched_are_fetched_before_deciding(tmp_path: Path, osmesa: bool):
     candidates = " ".join(REQUIRED) + (" libosmesa6" if osmesa else "")
-    result, calls = _system_deps(tmp_path, installed=" ".join(REQUIRED), candidates=candidates, needs_update=True)
+    result, calls = run_lab(tmp_path, "system_deps", installed=" ".join(REQUIRED), candidates=candidates,
+                            needs_update=True)
     assert result.returncode == 0, result.stderr
     assert calls[:1] == ["update -q"], calls
     assert any(call.endswith(" libosmesa6") for call in calls) == osmesa, calls
+
+
+ANSWERS = f"""for i in $(seq {REPEATS}); do
+  if has_candidate libosmesa6; then echo "candidate yes"; else echo "candidate no"; fi
+  if has_candidate libnothing; then echo "none yes"; else echo "none no"; fi
+  if installed libosmesa6; then echo "installed yes"; else echo "installed no"; fi
+  if installed libnothing; then echo "absent yes"; else echo "absent no"; fi
+done"""
+
+
+def _answers(result) -> dict[str, set[str]]:
+    assert result.returncode == 0, result.stderr
+    got: dict[str, set[str]] = {}
+    for line in result.stdout.split("\n"):
+        if line:
+            what, answer = line.split()
+            got.setdefault(what, set()).add(answer)
+    return got
+
+
+def test_has_candidate_and_installed_hold_under_pipefail_with_long_output(tmp_path: Path):
+    """Debian 12's libosmesa6: a real Candidate line followed by a long version table, asked many times."""
+    result, _ = run_lab(tmp_path, ANSWERS, installed="libosmesa6", candidates="libosmesa6", long_output=True)
+    assert _answers(result) == {"candidate": {"yes"}, "none": {"no"}, "installed": {"yes"}, "absent": {"no"}}, (
+        f"lab's has_candidate/installed answered differently across {REPEATS} calls (SIGPIPE under pipefail?)")
+
+
+def test_the_fakes_break_a_check_that_stops_reading_at_its_first_match(tmp_path: Path):
+    """The long-output fakes can hit SIGPIPE: `lab` with the old `cmd | grep -q` form planted answers "no" for a
+    package that has a candidate and is installed, so the test above would see that bug come back."""
+    text = LAB.read_text()
+    for name, old in (("has_candidate", "apt-cache policy \"$1\" 2>/dev/null | grep -q 'Candidate: [^(]'"),
+                      ("installed", "dpkg-query -W -f='${Status}' \"$1\" 2>/dev/null | grep -q 'install ok installed'")):
+        start = text.index(f"{name}() {{")
+        text = text[:start] + f"{name}() {{\n  {old}\n}}\n{name}_replaced() {{" + text[start + len(name) + 4:]
+    planted = tmp_path / "lab"
+    planted.write_text(text)
+    result, _ = run_lab(tmp_path, ANSWERS, installed="libosmesa6", candidates="libosmesa6", long_output=True,
+                        lab=planted)
+    got = _answers(result)
+    assert "no" in got["candidate"] and "no" in got["installed"], got
+
+
+def test_sourcing_lab_runs_nothing_and_sets_its_shell_options(tmp_path: Path):
+    result, calls = run_lab(tmp_path, 'echo "$-" ; shopt -o pipefail | tr -s " \\t" " "')
+    assert result.returncode == 0 and calls == [], result.stderr
+    flags, pipefail = result.stdout.split("\n")[:2]
+    assert "e" in flags and "u" in flags and pipefail == "pipefail on", result.stdout
+    assert result.stderr == "", result.stderr
+
+
+def test_no_check_in_lab_pipes_into_a_reader_that_stops_early():
+    """Under pipefail `cmd | grep -q` or `cmd | head` is false whenever cmd dies of SIGPIPE: the script reads whole
+    outputs into variables instead."""
+    lines = [line for line in LAB.read_text().splitlines() if not line.lstrip().startswith("#")]
+    bad = [line for line in lines if any(f"| {reader}" in line for reader in ("grep -q", "grep -m", "head", "read"))]
+    assert bad == [], bad
+
+
+@pytest.mark.parametrize("args, parallel", [("", "-n auto"), ("-q -x tests/test_docs.py", "-n auto"),
+                                            ("-n 3", ""), ("-n2", ""), ("--numprocesses=4", ""),
+                                            ("-p no:xdist", ""), ("-m 'not slow'", "-n auto")])
+def test_test_runs_on_every_core_unless_the_arguments_choose(tmp_path: Path, args: str, parallel: str):
+    result, _ = run_lab(tmp_path, f"parallel_args {args}")
+    assert result.returncode == 0 and result.stdout.strip() == parallel, (args, result.stdout, result.stderr)

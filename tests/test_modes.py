@@ -14,7 +14,7 @@ import pytest
 from shading_lab.frame import prepare
 from shading_lab.reference.raster import rasterize
 from shading_lab.reference.render import clip_positions
-from tests.conftest import make_scene
+from support.scenes import make_scene
 
 SIZE = 48
 FOV = 60.0

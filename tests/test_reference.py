@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import make_scene
+from support.scenes import make_scene
 from shading_lab.frame import prepare
 from shading_lab.reference.render import render_frame, render_reference
 from shading_lab.scene import MODES, load_scene

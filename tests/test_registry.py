@@ -15,7 +15,7 @@ from shading_lab import modes
 from shading_lab.errors import LabError, ShaderError
 from shading_lab.features import Features, features_of
 from shading_lab.gpu.renderer import Renderer
-from tests.conftest import make_scene
+from support.scenes import make_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 

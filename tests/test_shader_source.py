@@ -12,7 +12,7 @@ from shading_lab.features import Features
 from shading_lab.glsl_preprocess import lab_condition
 from shading_lab.modes import names as mode_names
 from shading_lab.shader_source import LINE_BASE, StageSource, compose, program_sources
-from tests.conftest import make_scene
+from support.scenes import make_scene
 from shading_lab.features import features_of
 
 

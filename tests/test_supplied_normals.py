@@ -17,7 +17,7 @@ from shading_lab.errors import MeshReport, MeshWarning
 from shading_lab.image import to_8bit
 from shading_lab.meshes import MeshCache, build_mesh, face_normals
 from shading_lab.scene import SceneObject
-from tests.conftest import make_scene
+from support.scenes import make_scene
 from tests.data.make_meshes import capped_cylinder, hard_box, rotation, write_obj_corners
 
 BOXES = [((2.0, 2.0, 2.0), (0, 0, 0)), ((1.0, 2.5, 0.6), (0, 35, 0)), ((0.4, 0.4, 3.0), (25, -40, 60)),

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import make_scene
+from support.scenes import make_scene
 from shading_lab.errors import LabError
 from shading_lab.frame import prepare
 from shading_lab.truth import cast, eye_rays, render_truth, truth_image
