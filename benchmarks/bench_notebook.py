@@ -4,7 +4,7 @@ Starts an ipykernel from this Python (jupyter_client), makes a `Viewer` there (d
 640×480), and feeds it drag events as the browser's would arrive (`handle_event`), one at a time: each repeat
 times the event until jupyter-rfb has sent the frame's message on the kernel's iopub socket. jupyter-rfb's own
 draw path does the work (request_draw → get_frame → JPEG encode → comm send); the parts are the viewer's
-`render_seconds` (draw + read-back + quantize), jupyter-rfb's encode time, and the comm send; the rest of the
+`frame()` (draw + read-back + quantize, timed here around it), jupyter-rfb's encode time, and the comm send; the rest of the
 total is the event handling and one turn of the event loop. The frame confirmation a browser would send is
 written into the widget after each frame, so the viewer never waits on a frame in flight. "delivered" is when
 this process (standing in for the Jupyter server) received the message, by the same clock.
@@ -35,6 +35,15 @@ from shading_lab.notebook import Viewer
 viewer = Viewer({scene!r}, mode={mode!r}, size={size!r})
 viewer._has_visible_views = True  # as the browser's view reports once it is on screen
 _send = viewer.send
+_frame, _drawn = viewer.frame, {{"seconds": 0.0}}
+
+def _timed_frame():
+    start = time.perf_counter()
+    frame = _frame()
+    _drawn["seconds"] = time.perf_counter() - start
+    return frame
+
+viewer.frame = _timed_frame
 
 async def _bench(repeats):
     rows = []
@@ -63,7 +72,7 @@ async def _bench(repeats):
         total = time.perf_counter() - start
         viewer._frame_feedback = {{"index": msg["index"], "timestamp": msg["timestamp"], "localtime": time.time()}}
         if i >= 3:  # the first frames compile the program and fill the caches
-            rows.append({{"index": msg["index"], "total": total, "render": viewer.render_seconds,
+            rows.append({{"index": msg["index"], "total": total, "render": _drawn["seconds"],
                           "encode": viewer._rfb_stats["img_encoding_sum"] - encoded, "send": part["send"],
                           "mimetype": msg["mimetype"]}})
         await asyncio.sleep(0.02)

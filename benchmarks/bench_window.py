@@ -19,6 +19,7 @@ with the panel open (only a change of features builds one: expect 0).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import statistics
@@ -26,18 +27,31 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Iterator
 
 from common import frame_rates, load_text, window
+
+
+@contextlib.contextmanager
+def redrawn(gui, cached: bool) -> Iterator[None]:
+    """With `cached` False, the panel drawn afresh every frame (its layer's cache bypassed): the worst case, a
+    panel whose lists change every frame, as while a slider is dragged."""
+    if gui is not None and not cached:
+        gui.render = lambda target, fb_size: gui.renderer.render(gui.imgui.get_draw_data(), target, fb_size)
+    try:
+        yield
+    finally:
+        if gui is not None:
+            vars(gui).pop("render", None)
 
 
 def measure(view, mode: str, compare: bool, frames: int, repeats: int, gui=None, cached: bool = True) -> list[float]:
     """Frames per second of each repeat (`common.frame_rates`); `gui` None: no ImGui layer; `cached` False: the
     panel drawn afresh every frame."""
     view.gui = gui
-    if gui is not None:
-        gui.cache_layer = cached
     view.session.set_view(mode=mode, compare=compare)
-    return frame_rates(view, frames, repeats)
+    with redrawn(gui, cached):
+        return frame_rates(view, frames, repeats)
 
 
 def program_builds_while_dragging_p(view, gui) -> int:
@@ -62,15 +76,15 @@ def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
     """Milliseconds of the ImGui layer alone per frame (build the panel and HUD, draw them, glFinish), no scene:
     a figure less shaken by the machine's load than the difference of two frame rates."""
     view.gui = gui
-    gui.cache_layer = cached
     size = view.framebuffer_size()
     times = []
-    for _ in range(frames):
-        start = time.perf_counter()
-        view._gui_frame(size)
-        gui.render(view.ctx.screen, size)
-        view.ctx.finish()
-        times.append(1000 * (time.perf_counter() - start))
+    with redrawn(gui, cached):
+        for _ in range(frames):
+            start = time.perf_counter()
+            view._gui_frame(size)
+            gui.render(view.ctx.screen, size)
+            view.ctx.finish()
+            times.append(1000 * (time.perf_counter() - start))
     return times
 
 
@@ -103,7 +117,6 @@ def main() -> int:
         builds = program_builds_while_dragging_p(view, gui)
         alone = panel_alone_ms(view, gui, args.frames * args.repeats)
         alone_redrawn = panel_alone_ms(view, gui, args.frames * args.repeats, cached=False)
-        gui.cache_layer = True
         triangles = view.triangles
         view.session.edited = replace(view.session.edited, objects=())
         rows.append(("no objects", measure(view, "phong", False, args.frames, args.repeats)))

@@ -1,14 +1,18 @@
-"""What the benchmarks share: the load average as they quote it, the real window under its own Xvfb, and the
-frame rate of that window drawing frames back to back (imported by the bench_*.py scripts beside it)."""
+"""What the benchmarks share: the load average as they quote it, the real window under its own Xvfb (the tests'
+tests/support/xvfb.py), and the frame rate of that window drawing frames back to back (imported by the
+bench_*.py scripts beside it)."""
 
 from __future__ import annotations
 
 import contextlib
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Callable, Iterator
+
+TESTS = Path(__file__).resolve().parents[1] / "tests"
 
 
 def load_text() -> str:
@@ -20,7 +24,9 @@ def load_text() -> str:
 def window(scene: Path, size: tuple[int, int], display: str | None = None) -> Iterator:
     """A `View` of `scene` at `size` (vsync off, screenshots into a temporary folder) on `display`, or on an Xvfb
     of its own that is stopped afterwards."""
-    from shading_lab.window.xvfb import start_xvfb, stop_xvfb
+    if str(TESTS) not in sys.path:
+        sys.path.append(str(TESTS))
+    from support.xvfb import start_xvfb, stop_xvfb
 
     xvfb = None
     if display:

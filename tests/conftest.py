@@ -53,6 +53,68 @@ def artifact_dir(request) -> Path:
     return path
 
 
+@pytest.fixture(scope="module")
+def xdisplay():
+    """A private Xvfb (support.xvfb) for the module's window tests, on a display number it picks itself (so each
+    xdist worker has its own); stopped afterwards."""
+    from support.window import require_window_tools
+    from support.xvfb import XvfbError, start_xvfb, stop_xvfb
+
+    require_window_tools()
+    try:
+        proc, display = start_xvfb()
+    except XvfbError as exc:
+        pytest.fail(str(exc), pytrace=False)
+    yield display
+    stop_xvfb(proc)
+
+
+@pytest.fixture
+def launch(xdisplay, tmp_path, artifact_dir):
+    """`launch(*view_args, env=, panel=, rects=)`: a running `shading-lab view` (support.window.Window) on the
+    module's Xvfb, closed after the test; `rects` (a support.window.Rects) records the panel's rectangles."""
+    from support.window import Rects, Window
+
+    windows: list[Window] = []
+
+    def start(*args: str, env: dict | None = None, panel: bool = False, rects: Rects | None = None) -> Window:
+        windows.append(Window(xdisplay, list(args), tmp_path, artifact_dir, env, panel, rects))
+        return windows[-1]
+
+    yield start
+    for w in windows:
+        w.close()
+
+
+@pytest.fixture
+def headless(egl_renderer, tmp_path):
+    """`headless(text, mode, size)`: to_8bit of a headless EGL render of scene text (and optional shader folder).
+
+    Other shader folders render on the session renderer's context: a second context would leave that one
+    not current once released."""
+    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.gpu.renderer import Renderer
+    from shading_lab.image import to_8bit
+    from shading_lab.scene import load_scene
+
+    counter = iter(range(10**6))
+
+    def render(text: str, mode: str | None = None, size=None, shader_dir: Path | None = None) -> np.ndarray:
+        clear_mesh_cache()
+        path = tmp_path / f"expected-{next(counter)}.toml"
+        path.write_text(text)
+        scene = load_scene(path)
+        if shader_dir is None:
+            radiance = egl_renderer.render(scene, mode=mode, size=size)
+        else:
+            egl_renderer.make_current()
+            with Renderer(ctx=egl_renderer.ctx, shader_dir=shader_dir) as r:
+                radiance = r.render(scene, mode=mode, size=size)
+        return to_8bit(radiance, scene.render.gamma)
+
+    return render
+
+
 REQUIRE_OSMESA = "SHADING_LAB_REQUIRE_OSMESA"
 _OSMESA_MISSING = pytest.StashKey[tuple[str, int]]()
 

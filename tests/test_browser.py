@@ -28,7 +28,7 @@ from PIL import Image
 from shading_lab import render
 from shading_lab.image import to_8bit
 from shading_lab.scene import load_scene
-from shading_lab.window.xvfb import stop_process
+from support.xvfb import stop_process
 
 ROOT = Path(__file__).resolve().parents[1]
 TEAPOT = ROOT / "scenes" / "teapot.toml"

@@ -7,7 +7,7 @@ import pytest
 
 from support.scenes import make_scene
 from shading_lab.compare import coverage_edges
-from shading_lab.errorview.bound import exact_bound
+from support.exact_bound import exact_bound
 from shading_lab.errorview.exact import ExactSurfaces
 from shading_lab.frame import prepare
 

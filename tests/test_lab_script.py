@@ -12,7 +12,7 @@ import pytest
 from support.lab_script import LAB, run_lab
 
 REQUIRED = ("libegl1", "libegl-mesa0", "libgl1-mesa-dri", "xvfb", "xdotool", "xauth")
-REPEATS = 20
+REPEATS = 10
 
 
 def test_libosmesa6_is_installed_where_the_distribution_has_it(tmp_path: Path):

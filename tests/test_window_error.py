@@ -17,7 +17,7 @@ import pytest
 
 from shading_lab.errorview.heatmap import SHEET, colour_scale
 from shading_lab.window.error_layer import LEGEND_HEIGHT
-from test_window import TOLERANCE, _command, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+from support.window import TOLERANCE, Rects, scene_text, shading_lab_command, write
 
 SIZE = (200, 150)
 SCENE = scene_text(size=SIZE, mode="gouraud", subdivisions=1, p=30.0)
@@ -29,7 +29,7 @@ def _cli_maps(tmp_path: Path, text: str, target: str, modes: str, count: int) ->
 
     scene = write(tmp_path / f"cli-{target}-{count}.toml", text)
     out = tmp_path / f"cli-{target}-{count}.png"
-    proc = subprocess.run(_command() + ["render", str(scene), "--error", target, "--mode", modes, "-o", str(out)],
+    proc = subprocess.run(shading_lab_command() + ["render", str(scene), "--error", target, "--mode", modes, "-o", str(out)],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     sheet = np.asarray(Image.open(out).convert("RGB"))
@@ -135,12 +135,10 @@ def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, headle
 def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path) -> None:
     """The panel covers the left of the legend strip, so the HUD takes the figures (one more part of it, wrapped
     between the numbers) and moves up off the strip; without the error view it sits at the bottom."""
-    from test_window import Rects
-
     size = (720, 400)
     rects = Rects(tmp_path / "rects.json")
     w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, mode="gouraud", subdivisions=1))),
-               panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+               panel=True, rects=rects)
     w.wait_for(lambda: "hud" in rects.get(), "the HUD's rectangle")
     plain = rects.get()["hud"]
     assert plain[3] > size[1] - LEGEND_HEIGHT

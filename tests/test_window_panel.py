@@ -1,9 +1,9 @@
 """The playground: the ImGui panel driven with real X input under the suite's Xvfb, Ctrl+S scenes, PNG metadata,
 light markers, and the plain parts (TOML writer, HUD words and geometry, HiDPI arithmetic, program reuse).
 
-The window runs with `SHADING_LAB_PANEL_RECTS`, so the test knows where each control is (the panel writes
-its rectangles); every expected image is a headless render of scene text the test wrote or of the file the
-window saved, compared outside the panel's rectangle.
+The window runs under tests/support/panel_rects.py (its Gui subclassed to write the panel's rectangles), so the
+test knows where each control is; every expected image is a headless render of scene text the test wrote or of
+the file the window saved, compared outside the panel's rectangle.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from shading_lab.scene.edit import to_data
 from shading_lab.scene.write import scene_toml
 from shading_lab.window.session import Session
 
-from test_window import LIGHTS, TOLERANCE, Rects, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+from support.window import LIGHTS, TOLERANCE, Rects, scene_text, shading_lab_command, write
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (700, 400)
@@ -259,8 +259,8 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     text = playground_text()
     scene = write(tmp_path / "scene.toml", text)
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(scene), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
-    w.wait_for(lambda: {"panel", "hud", "objects[0] p field"} <= set(rects.get()), "the panel's rectangles")
+    w = launch(str(scene), panel=True, rects=rects)
+    w.wait_for(lambda: {"panel", "hud", "objects[0] p typed"} <= set(rects.get()), "the panel's rectangles")
     panel, hud = rects.get()["panel"], rects.get()["hud"]
     start = headless(text)
     w.wait_image(start, "the scene outside the panel and HUD", ignore=[panel, hud])
@@ -276,7 +276,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: "panel" in rects.get(), "G to show the panel again")
 
     # Typing into the p field: '1' and '0' are keys of the table (ambient mode), but not while a field has them.
-    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
     w.key("ctrl+a")
     w.xdotool("windowfocus", w.wid, "type", "--delay", "40", "100")
@@ -284,7 +284,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_image(headless(playground_text(p=100.0)), "p = 100 typed into the field", ignore=[panel])
     assert "· phong ·" in w.title() and "p 100 " in w.title()
 
-    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard again")
     w.key("ctrl+a")
     w.key("minus", "5")
@@ -296,7 +296,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
                  ignore=[rects.get()["panel"]])
 
     # Dragging the logarithmic p slider to the right raises p; the camera does not orbit.
-    x, y = rects.centre("objects[0] p slider", dx=1)
+    x, y = rects.centre("objects[0] p", dx=1)
     w.mouse("mousemove", x, y, "mousedown", "1", "mousemove", str(int(x) + 40), y, "mousemove", str(int(x) + 120), y,
             "mouseup", "1")
     w.wait_for(lambda: (m := re.search(r"· p ([\d.e+]+) ·", w.title())) and float(m.group(1)) > 100,
@@ -454,7 +454,6 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
     from PIL import Image
 
     from shading_lab.frame import prepare
-    from test_window import _command
 
     text = playground_text()
     scene = write(tmp_path / "scene.toml", text)
@@ -465,7 +464,8 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     fb = (2 * SIZE[0], 2 * SIZE[1])
-    subprocess.run(_command() + ["render", str(scene), "--size", f"{fb[0]}x{fb[1]}", "-o", str(tmp_path / "e.png")],
+    subprocess.run(shading_lab_command() + ["render", str(scene), "--size", f"{fb[0]}x{fb[1]}", "-o",
+                                          str(tmp_path / "e.png")],
                    check=True, capture_output=True)
     expected = np.asarray(Image.open(tmp_path / "e.png").convert("RGB")).astype(int)
     frame = np.load(out / "frame.npy").astype(int)
@@ -500,7 +500,7 @@ def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -
     labels or dividers is drawn over the panel: I (labels off) changes no pixel of the panel."""
     text = scene_text(size=(720, 400))
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, rects=rects)
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
     x0, y0, x1, y1 = (int(v) for v in rects.get()["panel"])
     assert x1 < 360, "the panel should cover only part of the left quadrants"
@@ -597,6 +597,15 @@ def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_c
     from shading_lab.window.controls import Controls
     from shading_lab.window.imgui_gl import ImguiRenderer
 
+    class CountingRenderer(ImguiRenderer):
+        """Counts the layer's redraws: its key changes only when the windows' lists are drawn into it again."""
+        layer_draws = 0
+
+        def _composite(self, *args) -> None:
+            before = self._layer_key
+            super()._composite(*args)
+            self.layer_draws += self._layer_key is not before
+
     session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
     egl_renderer.make_current()
     ctx = egl_renderer.ctx
@@ -607,7 +616,7 @@ def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_c
     context = imgui.create_context()
     try:
         imgui.get_io().set_ini_filename(None)
-        renderer, controls = ImguiRenderer(ctx), Controls()
+        renderer, controls = CountingRenderer(ctx), Controls()
         target = ctx.framebuffer([ctx.texture(size, 4)])
 
         def frame(cached: bool) -> np.ndarray:

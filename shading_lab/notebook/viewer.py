@@ -12,7 +12,6 @@ from __future__ import annotations
 import asyncio
 import base64
 import html
-import time
 from pathlib import Path
 from typing import Any
 
@@ -63,8 +62,6 @@ class Viewer(RemoteFrameBuffer):
         self._frame: np.ndarray | None = None
         self._pointer = Pointer()
         self._keys = action_for_key()
-        self.render_seconds = 0.0
-        """How long drawing and reading back the last new frame took (the benchmark reads it)."""
         self.controls = Controls(self.session, self.changed)
         self.box = ipywidgets.HBox([self, self.controls.widget])
 
@@ -132,9 +129,7 @@ class Viewer(RemoteFrameBuffer):
         if self._frame is None:
             if self._frames is None:
                 raise LabError("this viewer was closed; make a new Viewer to draw again.")
-            start = time.perf_counter()
             self._frame = self._frames.draw(self.session.shown(), self.session.state, self.size)
-            self.render_seconds = time.perf_counter() - start
             if self.session.state.wireframe or self.session.state.normals:
                 error = self._frames.overlay_error
                 if error:

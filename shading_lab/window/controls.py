@@ -79,11 +79,6 @@ class Controls:
         """One validated edit; a refusal keeps the loader's message for the panel."""
         self._apply(lambda: session.set_value(key, value))
 
-    def _note(self, name: str) -> None:
-        """Remember where the last widget is (window units), for tests that click it."""
-        lo, hi = self.imgui.get_item_rect_min(), self.imgui.get_item_rect_max()
-        self.rects[name] = (lo.x, lo.y, hi.x, hi.y)
-
     # -- sections ---------------------------------------------------------------------------------
 
     def draw(self, session: Session, height: float) -> bool:
@@ -99,7 +94,6 @@ class Controls:
             imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(imgui.ImVec4(*ERROR_RGBA), self.message)
             imgui.pop_text_wrap_pos()
-            self._note("message")
         self._view(session)
         if imgui.collapsing_header("Materials", imgui.TreeNodeFlags_.default_open):
             for i, _ in enumerate(session.edited.objects):
@@ -115,7 +109,6 @@ class Controls:
         imgui, s = self.imgui, session.state
         names = list(modes.names())
         changed, index = imgui.combo("mode", names.index(s.mode) if s.mode in names else 0, names)
-        self._note("mode")
         if changed:
             self._apply(lambda: session.set_view(mode=names[index]))
         variants = list(SPECULAR_MODELS)
@@ -125,7 +118,6 @@ class Controls:
         terms = set(s.terms)
         for term in TERMS:
             changed, on = imgui.checkbox(term, term in terms)
-            self._note(f"term {term}")
             if changed:
                 new = (terms | {term}) if on else (terms - {term})
                 self._apply(lambda new=new: session.set_view(terms=tuple(new)))
@@ -146,11 +138,9 @@ class Controls:
         p = obj.material.shininess * scale
         changed, value = imgui.slider_float("p", min(max(p, P_MIN), P_MAX), P_MIN, P_MAX, "%.4g",
                                             imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.always_clamp)
-        self._note(f"{key} p slider")
         if changed:
             self.set(session, f"{key}.material.shininess", float(value) / scale)
         changed, typed = imgui.input_float("p typed", p, 0.0, 0.0, "%.6g", imgui.InputTextFlags_.enter_returns_true)
-        self._note(f"{key} p field")
         if changed:
             self.set(session, f"{key}.material.shininess", float(typed) / scale)
         if imgui.button("p = 0"):
@@ -196,7 +186,6 @@ class Controls:
         for name in ("position", "direction", "attenuation"):
             if name in light:
                 changed, v = imgui.drag_float3(name, list(light[name]), DRAG_SPEED)
-                self._note(f"{key} {name}")
                 if changed:
                     self.set(session, f"{key}.{name}", [float(c) for c in v])
         if "cutoff" in light:
@@ -215,13 +204,11 @@ class Controls:
             self.set(session, "ambient.color", [float(c) for c in rgb])
         cam = session.camera
         changed, v = imgui.slider_float("fov y", cam.fov_y, *FOV_RANGE, "%.1f", imgui.SliderFlags_.always_clamp)
-        self._note("fov")
         if changed:
             self.set(session, "camera.fov_y", float(v))
         for name in ("near", "far"):
             changed, v = imgui.input_float(name, getattr(cam, name), 0.0, 0.0, "%.4g",
                                            imgui.InputTextFlags_.enter_returns_true)
-            self._note(name)
             if changed:
                 self.set(session, f"camera.{name}", float(v))
         if imgui.button("reset camera"):

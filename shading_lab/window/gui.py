@@ -5,21 +5,14 @@ The lab keeps its glfw callbacks and forwards each event here (the bundled glfw 
 them, and its renderer needs PyOpenGL); `wants_mouse` / `wants_keyboard` tell the window when ImGui owns
 an event, so a drag on a slider does not orbit and typing into a field does not fire the key table.
 ImGui takes queued input one event per frame, so the window keeps drawing while its queue holds events
-and for `SETTLE_FRAMES` after. With `SHADING_LAB_PANEL_RECTS=FILE` the rectangles of the panel, the HUD and the panel's named controls
-(window units; a "text input" entry while a field has the keyboard) are written to FILE as JSON whenever they
-change: the window tests click through them.
+and for `SETTLE_FRAMES` after.
 """
 
 from __future__ import annotations
 
-import json
-import os
-from pathlib import Path
-
 import glfw  # before imgui_bundle, which otherwise points pyGLFW at its own bundled library
 import moderngl
 
-from ..image import save_text
 from .controls import Controls
 from .hud import Marker
 from .imgui_gl import ImguiRenderer
@@ -27,7 +20,6 @@ from .session import Session
 
 MISSING_HINT = ("shading-lab: view: the control panel needs imgui-bundle (pip install 'shading-lab[panel]'); "
                 "the window works without it, with its keys and mouse.")
-RECTS_ENV = "SHADING_LAB_PANEL_RECTS"
 SETTLE_FRAMES = 2
 HUD_MARGIN = 6.0
 HUD_SEPARATOR = " | "
@@ -86,10 +78,7 @@ class Gui:
         self._due = SETTLE_FRAMES
         self._mouse: list[tuple[str, float, float]] = []
         self._time = glfw.get_time()
-        self._rects_file = Path(os.environ[RECTS_ENV]) if os.environ.get(RECTS_ENV) else None
-        self._rects_written: dict = {}
         self.hud_rect: tuple[float, float, float, float] | None = None
-        self.cache_layer = True
 
     # -- input ------------------------------------------------------------------------------------
 
@@ -189,7 +178,6 @@ class Gui:
             self._draw_labels(draw, labels, self._panel_right(), window_size)
         self.hud_rect = self._draw_hud(draw, hud_parts, window_size, lift) if self.hud else None
         imgui.render()
-        self._write_rects()
         return changed
 
     def _draw_hud(self, draw, parts: list[str], window_size: tuple[int, int],
@@ -248,22 +236,9 @@ class Gui:
                 draw.add_text(imgui.ImVec2(m.at[0] + MARKER_RADIUS + 2, m.at[1] - MARKER_RADIUS), color,
                               str(m.index + 1))
 
-    def _write_rects(self) -> None:
-        if self._rects_file is None:
-            return
-        rects = dict(self.controls.rects) if self.panel else {}
-        if self.hud_rect is not None:
-            rects["hud"] = self.hud_rect
-        if self.wants_keyboard():
-            rects["text input"] = (0.0, 0.0, 0.0, 0.0)
-        if rects != self._rects_written:
-            save_text(self._rects_file, json.dumps(rects))
-            self._rects_written = rects
-
     def render(self, target: moderngl.Framebuffer, fb_size: tuple[int, int]) -> None:
-        """Draw this frame's ImGui layer over `target` (the panel from its cached layer unless `cache_layer` is
-        off: the benchmark's worst case, a panel that changes every frame)."""
-        self.renderer.render(self.imgui.get_draw_data(), target, fb_size, cached=self.cache_layer)
+        """Draw this frame's ImGui layer over `target` (the panel from its cached layer)."""
+        self.renderer.render(self.imgui.get_draw_data(), target, fb_size, cached=True)
 
     def release(self) -> None:
         self.renderer.release()

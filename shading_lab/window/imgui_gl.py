@@ -90,8 +90,6 @@ class ImguiRenderer:
         self._layer_fbo: moderngl.Framebuffer | None = None
         self._layer_key: bytes | None = None
         self._layer_box: Box | None = None
-        self.layer_draws = 0
-        """How many times the layer was drawn (the rest of the frames copied it)."""
         io = imgui.get_io()
         io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
         limit = ctx.info["GL_MAX_TEXTURE_SIZE"]
@@ -229,7 +227,6 @@ class ImguiRenderer:
             ctx.scissor = None
             ctx.copy_framebuffer(self._layer, self._layer_fbo)
             self._layer_key, self._layer_box = fingerprint, box
-            self.layer_draws += 1
         if self._layer_box is None:
             return
         target.use()

@@ -17,11 +17,11 @@ import dataclasses
 
 import numpy as np
 
-from ..frame import Frame
-from ..numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed, specular_exponent,
-                        specular_only)
-from ..truth import render_truth
-from .errormap import truth_frame
+from shading_lab.errorview.errormap import truth_frame
+from shading_lab.frame import Frame
+from shading_lab.numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed,
+                                  specular_exponent, specular_only)
+from shading_lab.truth import render_truth
 
 
 def _moved(frame: Frame, k: int) -> Frame:

@@ -7,9 +7,11 @@ import select
 import subprocess
 import time
 
-from ..errors import ContextError
-
 START_TIMEOUT_S = 20
+
+
+class XvfbError(RuntimeError):
+    """Xvfb is missing or did not start; the message says which."""
 
 
 def start_xvfb(size: tuple[int, int] = (1280, 1024)) -> tuple[subprocess.Popen, str]:
@@ -26,7 +28,7 @@ def start_xvfb(size: tuple[int, int] = (1280, 1024)) -> tuple[subprocess.Popen, 
     except FileNotFoundError:
         os.close(read_fd)
         os.close(write_fd)
-        raise ContextError("Xvfb is not installed ('apt-get install xvfb'; ./lab installs it).") from None
+        raise XvfbError("Xvfb is not installed ('apt-get install xvfb'; ./lab installs it).") from None
     os.close(write_fd)
     number = b""
     deadline = time.monotonic() + START_TIMEOUT_S
@@ -40,7 +42,7 @@ def start_xvfb(size: tuple[int, int] = (1280, 1024)) -> tuple[subprocess.Popen, 
     if not number.strip().isdigit():
         proc.kill()
         error = proc.stderr.read().decode(errors="replace")[-500:] if proc.stderr else ""
-        raise ContextError(f"Xvfb did not start: {error}")
+        raise XvfbError(f"Xvfb did not start: {error}")
     return proc, f":{number.decode().strip()}"
 
 
