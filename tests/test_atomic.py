@@ -24,14 +24,10 @@ from PIL import Image
 from shading_lab import image
 from shading_lab.errors import LabError
 from shading_lab.image import atomic_write, atomic_write_new, save_npy, save_png, save_text
+from support.writes import PAUSE_MID_WRITE, SCENE, interruptible, leftovers, previous_png, wait_for_marker
 
 ROOT = Path(__file__).resolve().parent.parent
 PREVIOUS = b"previous contents\n"
-
-
-def leftovers(folder: Path) -> list[str]:
-    """Temporary files atomic_write would have left behind."""
-    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))
 
 
 def half_then(exc: BaseException):
@@ -44,12 +40,6 @@ def half_then(exc: BaseException):
         raise exc
 
     return write
-
-
-def _interruptible() -> None:
-    """Give the child the default SIGINT action: a job started in the background inherits SIGINT ignored,
-    and Python then installs no KeyboardInterrupt handler, so Ctrl-C could not be tested."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.mark.parametrize("exc", [RuntimeError("a bug in the writer"), KeyboardInterrupt()], ids=["bug", "ctrl-c"])
@@ -157,79 +147,16 @@ def test_screenshots_never_overwrite(tmp_path: Path):
 # --------------------------------------------------------------------------------------------
 # Ctrl-C sent to the command line
 
-SCENE = """\
-[render]
-size = [{w}, {h}]
-[[lights]]
-type = "point"
-position = [2.0, 2.0, 3.0]
-[[objects]]
-primitive = "torus"
-"""
-
-PAUSE_MID_WRITE = """\
-import os, sys, time
-from pathlib import Path
-import shading_lab.image as image
-
-marker = Path(sys.argv[1])
-real_fdopen = os.fdopen
-
-
-class Paused:
-    '''The temporary file, which stops after writing half of the first chunk and waits to be interrupted.'''
-
-    def __init__(self, fh):
-        self.fh, self.paused = fh, False
-
-    def write(self, data):
-        if not self.paused:
-            self.paused = True
-            self.fh.write(bytes(data)[: len(data) // 2])
-            self.fh.flush()
-            marker.write_text("writing")
-            time.sleep(60)
-        return self.fh.write(data)
-
-    def __getattr__(self, name):
-        return getattr(self.fh, name)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return self.fh.__exit__(*exc)
-
-
-image.os.fdopen = lambda fd, mode: Paused(real_fdopen(fd, mode))
-from shading_lab.cli import main
-sys.exit(main(sys.argv[2:]))
-"""
-
-
-def wait_for_marker(proc: subprocess.Popen, marker: Path, what: str = "the command never reached the pause") -> None:
-    """Wait (at most a minute) until the child has written `marker`, failing at once if it exits first."""
-    deadline = time.monotonic() + 60
-    while not marker.exists():
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline, what
-        time.sleep(0.02)
-
-
-def _previous_png(path: Path) -> bytes:
-    Image.fromarray(np.full((8, 8, 3), 77, np.uint8)).save(path)
-    return path.read_bytes()
-
 
 def test_sigint_mid_write_keeps_the_previous_file(tmp_path: Path):
     """docs/errors.md row I01: Ctrl-C while the PNG is half written: exit 130, one line, old file intact."""
     scene = tmp_path / "scene.toml"
     scene.write_text(SCENE.format(w=64, h=48))
     out = tmp_path / "out.png"
-    previous = _previous_png(out)
+    previous = previous_png(out)
     marker = tmp_path / "marker"
     proc = subprocess.Popen([sys.executable, "-c", PAUSE_MID_WRITE, str(marker), "render", str(scene), "-o", str(out)],
-                            preexec_fn=_interruptible,
+                            preexec_fn=interruptible,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         wait_for_marker(proc, marker)
@@ -253,7 +180,7 @@ def test_sigint_at_any_moment_of_a_real_run_leaves_old_or_complete_output(tmp_pa
     scene.write_text(SCENE.format(w=1024, h=768))
     out = tmp_path / "out.png"
     command = [sys.executable, "-m", "shading_lab.cli", "render", str(scene), "--mode", "all", "-o", str(out)]
-    previous = _previous_png(out)
+    previous = previous_png(out)
     start = time.monotonic()
     full = subprocess.run(command, capture_output=True, text=True, timeout=120)
     duration = time.monotonic() - start
@@ -262,7 +189,7 @@ def test_sigint_at_any_moment_of_a_real_run_leaves_old_or_complete_output(tmp_pa
     for fraction in (0.1, 0.3, 0.5, 0.7, 0.85, 0.95, 1.05, 1.2, 1.5):
         out.write_bytes(previous)
         proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                preexec_fn=_interruptible)
+                                preexec_fn=interruptible)
         time.sleep(duration * fraction)
         proc.send_signal(signal.SIGINT)
         _, stderr = proc.communicate(timeout=120)

@@ -14,7 +14,6 @@ import json
 import os
 import pickle
 import secrets
-import shutil
 import socket
 import subprocess
 import sys

@@ -36,7 +36,7 @@ from shading_lab.scene import load_scene
 from shading_lab.scene.limits import (MAX_ARRAY_ITEMS, MAX_KEY_PARTS, MAX_MESH_BYTES, MAX_SCENE_BYTES,
                                       MAX_STRING_CHARS, MAX_VALUE_CHARS)
 from shading_lab.scene.prescan import scan
-from test_atomic import SCENE as ATOMIC_SCENE
+from support.writes import SCENE as ATOMIC_SCENE
 
 HOSTILE_ROWS = {
     "I20": ("test_hostile_files::test_a_fifo_as_the_scene_is_refused_at_once",

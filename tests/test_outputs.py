@@ -21,7 +21,7 @@ from PIL import Image
 from shading_lab.errors import LabError
 NAME_MAX = 255
 from shading_lab.image import save_npy, save_png, save_text
-from test_atomic import PAUSE_MID_WRITE, SCENE, _interruptible, _previous_png, leftovers, wait_for_marker
+from support.writes import PAUSE_MID_WRITE, SCENE, interruptible, leftovers, previous_png, wait_for_marker
 
 OUTPUT_ROWS = {
     "O01": ("test_outputs::test_render_refuses_to_overwrite_its_own_scene",
@@ -161,10 +161,10 @@ def test_the_longest_legal_name_stays_usable(tmp_path: Path, letter: str):
 def test_termination_mid_write_keeps_the_previous_file_and_leaves_no_temporary(tmp_path: Path, signum: int):
     scene = _scene(tmp_path)
     out = tmp_path / "out.png"
-    previous = _previous_png(out)
+    previous = previous_png(out)
     marker = tmp_path / "marker"
     proc = subprocess.Popen([sys.executable, "-c", PAUSE_MID_WRITE, str(marker), "render", str(scene), "-o", str(out)],
-                            preexec_fn=_interruptible, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            preexec_fn=interruptible, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         wait_for_marker(proc, marker)
         assert len(leftovers(tmp_path)) == 1, "no half-written temporary file to protect"

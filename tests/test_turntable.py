@@ -17,7 +17,7 @@ from PIL import Image
 from shading_lab.cli import main
 from shading_lab.errors import LabError
 from shading_lab.progress import TerminalProgress
-from test_atomic import PAUSE_MID_WRITE, _interruptible, _previous_png, leftovers, wait_for_marker
+from support.writes import PAUSE_MID_WRITE, interruptible, leftovers, previous_png, wait_for_marker
 
 POSITION, TARGET, UP = (1.5, 1.2, 3.5), (0.3, -0.2, 0.1), (0.2, 1.0, -0.1)
 SCENE = """\
@@ -176,11 +176,11 @@ sys.exit(main(sys.argv[2:]))
 def test_ctrl_c_leaves_no_partial_file(tmp_path: Path, moment: str):
     scene = _scene(tmp_path / "scene.toml")
     out = tmp_path / "turn.png"
-    previous = _previous_png(out) if moment == "mid-write" else None
+    previous = previous_png(out) if moment == "mid-write" else None
     marker = tmp_path / "marker"
     script = PAUSE_MID_RENDER if moment == "mid-render" else PAUSE_MID_WRITE
     proc = subprocess.Popen([sys.executable, "-c", script, str(marker), "turntable", str(scene), "--frames", "6",
-                             "-o", str(out)], preexec_fn=_interruptible, stdout=subprocess.PIPE,
+                             "-o", str(out)], preexec_fn=interruptible, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         wait_for_marker(proc, marker, "the turntable never got there")
