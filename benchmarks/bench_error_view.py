@@ -11,7 +11,7 @@ plus float32 read-back) is timed in the same run, alternating frame by frame, so
 Each of R repeats times N frames of each; a repeat's figure is its median frame, and the result the median over
 the repeats (with their range). `--numpy` times the headless path instead (both images read back, difference,
 full figures and heatmap in NumPy). Prints the medians, their ratio, the frame rate, the GL renderer and the
-load average before and after (the machine is shared: quote them with the figures). The issue's target is
+load average before and after (the machine is shared: quote them with the figures). The target is
 ≥ 30 fps for the error view.
 
 `--window` times the real window instead (`View` under its own Xvfb, vsync off, the default framebuffer and the

@@ -5,7 +5,7 @@
 Prints the median seconds over N repeats of (a) the grid as the command makes its PNG sheet: parsing the two
 `--vary` lists, building the 16 cell scenes with `Scene.with_values`, drawing and reading every panel on one
 context and composing the labelled sheet; and (b) the same 16 cell scenes drawn and read back by one
-`Renderer` (context, `prepare` and read-back into the 8-bit target `render -o .png` uses included, no sheet); then their ratio. The issue's target is at
+`Renderer` (context, `prepare` and read-back into the 8-bit target `render -o .png` uses included, no sheet); then their ratio. The target is at
 most 1.5×.
 """
 

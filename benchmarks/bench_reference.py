@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_reference.py [SCENE] [--repeats N] [--backend egl|osmesa] [--profile]
 
 Prints, per mode, the median seconds of the reference (`render_frame`) and of the GPU (draw plus
-read-back, program compiled beforehand) over N repeats, and their ratio. The issue's target is the
+read-back, program compiled beforehand) over N repeats, and their ratio. The target is the
 reference under 2 s in Phong mode on the 2-core llvmpipe machine; `--profile` shows where the reference
 spends a Phong frame, split between rasterizer and shading.
 """

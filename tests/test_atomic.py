@@ -1,4 +1,4 @@
-"""Atomic outputs (issue 7, item 3): a failure or Ctrl-C while writing never leaves a partial file and
+"""Atomic outputs: a failure or Ctrl-C while writing never leaves a partial file and
 never destroys the previous one; screenshots never overwrite.
 
 Failures are injected inside the write (after part of the data is on disk), at the rename, and by

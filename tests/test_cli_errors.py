@@ -1,4 +1,4 @@
-"""Every row of docs/errors.md, run through the real command line (issue 7, acceptance).
+"""Every row of docs/errors.md, run through the real command line.
 
 Each case writes a bad input, runs `shading-lab render` in a subprocess and checks the exit code, that
 the message is one paragraph naming what docs/errors.md says it names, that no traceback is printed,

@@ -1,4 +1,4 @@
-"""The CLI's error handling covers the whole process (issue 15, item 7): Ctrl-C during the imports, output
+"""The CLI's error handling covers the whole process: Ctrl-C during the imports, output
 names the file system refuses, output folders that are files, a standard output that cannot be written or
 was closed, and names the terminal cannot encode. Never a traceback."""
 

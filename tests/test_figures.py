@@ -1,4 +1,4 @@
-"""`profile` and `lobe` (issue 11, items 4 and 5): the plotted numbers are the renderer's and the lighting
+"""`profile` and `lobe`: the plotted numbers are the renderer's and the lighting
 function's, and the shipped Mach-band scene makes Gouraud's kinks plain."""
 
 from __future__ import annotations
@@ -205,7 +205,7 @@ def test_figure_outputs_that_are_folders_or_special_files_are_refused_before_dra
 
 
 # --------------------------------------------------------------------------------------------
-# labels of mode sheets (issue 11, item 8)
+# labels of mode sheets
 
 SHEET_W, SHEET_H = 120, 90
 STRIP = 18
@@ -282,7 +282,7 @@ def test_grid_title_names_the_terms_and_drops_p_without_the_specular_term():
 
 
 # --------------------------------------------------------------------------------------------
-# compare's diff.png legend (issue 11, item 8)
+# compare's diff.png legend
 
 DW, DH = 40, 30
 

@@ -1,4 +1,4 @@
-"""Fuzzing the two doors user data comes in by: the scene loader and mesh loading (issue 7, item 2).
+"""Fuzzing the two doors user data comes in by: the scene loader and mesh loading.
 
 Any input either loads or raises the project's own error (`LabError`) with a message; nothing else may
 escape. Scenes that load must also prepare (matrices, meshes) without a floating-point error, since

@@ -1,4 +1,4 @@
-"""The lecture gallery (issue 11, item 7): every scenes/lecture/*.toml loads and names its slide and the commands
+"""The lecture gallery: every scenes/lecture/*.toml loads and names its slide and the commands
 that draw it; `shading-lab gallery` runs those very commands (at a tiny size here) and makes every figure; the
 committed docs/gallery and docs/figures.md are the ones the commands make."""
 

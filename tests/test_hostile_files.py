@@ -1,4 +1,4 @@
-"""Hostile files (issue 15, items 1, 2 and 14): special files, pathological TOML, and messages a file can forge.
+"""Hostile files: special files, pathological TOML, and messages a file can forge.
 
 - Only regular files are read, each up to a stated cap: a FIFO, a device, a folder, a socket or a symlink
   loop as the scene, as a mesh, or as a file a mesh pulls in (a glTF buffer `uri`) is refused at once with
@@ -121,7 +121,7 @@ def _glb(folder: Path, name: str, uri: str, image: str | None = None) -> Path:
     return path
 
 
-# -- item 1: only regular files, each up to its cap --------------------------------------------------------
+# -- only regular files, each up to its cap --------------------------------------------------------
 
 
 def test_a_fifo_as_the_scene_is_refused_at_once(tmp_path: Path):
@@ -262,7 +262,7 @@ def test_an_obj_material_library_that_is_a_fifo_is_not_opened(tmp_path: Path):
     assert result.returncode == 0 and (tmp_path / "out.png").stat().st_size > 0, result.stderr
 
 
-# -- item 2: the TOML pre-scan ------------------------------------------------------------------------------
+# -- the TOML pre-scan ------------------------------------------------------------------------------
 
 
 def test_a_dotted_key_of_40000_parts_is_refused_with_its_line(tmp_path: Path):
@@ -323,7 +323,7 @@ def test_the_prescan_is_linear(text: str):
     assert time.perf_counter() - start < 20
 
 
-# -- item 14: messages ---------------------------------------------------------------------------------------
+# -- messages ---------------------------------------------------------------------------------------
 
 
 def test_control_characters_in_a_key_cannot_reach_the_terminal(tmp_path: Path):

@@ -1,4 +1,4 @@
-"""Issue 15, items 3, 4, 8 and 13: oversized requests are refused before memory runs out, a scene's triangles are
+"""Oversized requests are refused before memory runs out, a scene's triangles are
 capped and its meshes built once per command, the Python API checks its arguments, and a near plane the depth
 buffer cannot hold is refused instead of drawing an empty image.
 
@@ -49,7 +49,7 @@ def _scene(**camera: float):
     return make_scene(data)
 
 
-# --- item 8: the Python API checks its arguments with the CLI's rules -------------------------------------------
+# --- the Python API checks its arguments with the CLI's rules -------------------------------------------
 
 def test_api_refuses_a_specular_model_it_does_not_know():
     """render(specular="nope") used to render Phong without a word."""
@@ -122,7 +122,7 @@ def test_a_released_renderer_says_so_and_release_twice_is_harmless():
         inner.release()
 
 
-# --- item 13: a near plane the 24-bit depth buffer cannot hold ---------------------------------------------------
+# --- a near plane the 24-bit depth buffer cannot hold ---------------------------------------------------
 
 def _coverage(image: np.ndarray, background: tuple[float, float, float]) -> np.ndarray:
     return np.abs(image - np.asarray(background, np.float32)).sum(axis=-1) > 1e-6
@@ -175,7 +175,7 @@ def test_a_far_near_ratio_the_buffer_can_hold_still_only_warns():
     assert math.isclose(scene.camera.near, 1e-5)
 
 
-# --- item 4: scene-wide totals, and each mesh built once per command ----------------------------------------------
+# --- scene-wide totals, and each mesh built once per command ----------------------------------------------
 
 TORUS = {"primitive": "torus", "major_segments": 999, "minor_segments": 1000}
 
@@ -257,7 +257,7 @@ def test_one_command_builds_each_mesh_once(tmp_path: Path, monkeypatch, capsys):
     assert len(built) == len(set(built)) == 40
 
 
-# --- item 3: the memory a command needs, estimated before anything is allocated ------------------------------------
+# --- the memory a command needs, estimated before anything is allocated ------------------------------------
 
 MEASURE = ("import contextlib, io, sys\n"
            "from shading_lab.cli import main\n"

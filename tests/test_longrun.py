@@ -1,4 +1,4 @@
-"""Long runs (issue 7, item 5): one Renderer, 2,000 frames over changing scenes, sizes and modes.
+"""Long runs: one Renderer, 2,000 frames over changing scenes, sizes and modes.
 
 Resident memory (from /proc/self/statm) may grow by less than 20 MB after a warm-up, and no GL object
 may leak. GL objects are counted three ways: the renderer's own `gl_object_count()`; the GL itself,

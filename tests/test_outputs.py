@@ -1,4 +1,4 @@
-"""Outputs never destroy what they were not asked to write (issue 15, items 9-12).
+"""Outputs never destroy what they were not asked to write.
 
 The output is never one of the command's inputs; a special file (device, FIFO) is refused rather than
 replaced, a symlink is written through; a replaced file keeps its mode and owner; SIGTERM and SIGHUP
@@ -56,7 +56,7 @@ def _scene(folder: Path, name: str = "scene.toml") -> Path:
     return path
 
 
-# -- the output is the input (item 9) ----------------------------------------------------------------------
+# -- the output is the input ----------------------------------------------------------------------
 
 
 def test_render_refuses_to_overwrite_its_own_scene(tmp_path: Path):
@@ -84,7 +84,7 @@ def test_render_to_a_different_file_still_works(tmp_path: Path):
     assert Image.open(tmp_path / "out.png").size == (32, 24)
 
 
-# -- special files as output (item 10) -----------------------------------------------------------------------
+# -- special files as output -----------------------------------------------------------------------
 
 
 def test_a_fifo_as_output_is_refused_and_stays_a_fifo(tmp_path: Path):
@@ -119,7 +119,7 @@ def test_a_symlink_is_written_through_and_stays_a_link(tmp_path: Path):
     assert leftovers(tmp_path) == []
 
 
-# -- permissions and ownership (item 11) ----------------------------------------------------------------------
+# -- permissions and ownership ----------------------------------------------------------------------
 
 
 def test_a_replaced_file_keeps_its_mode(tmp_path: Path):
@@ -141,7 +141,7 @@ def test_a_replaced_file_keeps_its_owner_where_permitted(tmp_path: Path):
     assert (info.st_uid, info.st_gid) == (4321, 4322)
 
 
-# -- long names (item 12) -----------------------------------------------------------------------------------------
+# -- long names -----------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("letter", ["a", "é"], ids=["ascii", "two-byte"])
@@ -154,7 +154,7 @@ def test_the_longest_legal_name_stays_usable(tmp_path: Path, letter: str):
     assert leftovers(tmp_path) == []
 
 
-# -- SIGTERM and SIGHUP (item 12) ------------------------------------------------------------------------------
+# -- SIGTERM and SIGHUP ------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])

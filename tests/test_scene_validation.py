@@ -1,4 +1,4 @@
-"""Scene validation in-process (issue 7, items 1 and 6): every key and value checked, messages that name
+"""Scene validation in-process: every key and value checked, messages that name
 file, line, key, the value as written and what was expected; scene files are data; mesh files are only
 read; `#include` stays inside the shader folders. The command-line view of the same errors is
 tests/test_cli_errors.py.

@@ -1,4 +1,4 @@
-"""Issue 6, the stability catalogue: every stiff or extreme case renders with no NaN/Inf, repeatably, and within
+"""The stability catalogue: every stiff or extreme case renders with no NaN/Inf, repeatably, and within
 the bound derived from measured float32 errors, in every mode, both specular variants and both backends; the
 guards are what makes that so; mesh hygiene is reported on load; `study stability` writes its report.
 
@@ -50,7 +50,7 @@ ISSUE_CASES = {
     "HDR intensities": "hdr", "zero intensities": "zero_intensity",
     "back faces from inside, one-sided": "inside_one_sided", "back faces from inside, two-sided": "inside_two_sided",
 }
-"""The issue's list, item by item, and the case that covers it (NaN/Inf meshes are rejected: tested below)."""
+"""The stability catalogue, case by case, and the test that covers each (NaN/Inf meshes are rejected: tested below)."""
 
 
 @pytest.fixture(scope="session")

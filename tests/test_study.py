@@ -24,7 +24,7 @@ ISSUE_COLUMNS = (
     "rmse_8bit", "max_8bit", "p99_8bit", "rmse_rel", "max_rel", "p99_rel", "silhouette_mismatch",
     "reference_ms", "reference_max_diff_8bit", "reference_rmse_8bit", "triangles", "mode", "specular", "tessellation",
 )
-"""What issue 5 names for every point: GPU times (render and read-back, median/min/max), errors against the truth
+"""What the study records for every point: GPU times (render and read-back, median/min/max), errors against the truth
 (RMSE, max, p99 in 8-bit and relative; silhouette separately), the reference's time and difference."""
 
 

@@ -1,7 +1,7 @@
 """Normals the mesh file supplies per face corner survive loading (OBJ `f v//vn`, glTF primitives), and averaged
 normals of such a file are taken over welded positions.
 
-Expectations are independent of the lab's own normal code where the issue asks for it: the analytic normals of a
+Expectations are independent of the lab's own normal code where it matters: the analytic normals of a
 box and a capped cylinder, and the lab's `face` mode (cross products, no file normals) for the rendered box.
 """
 

@@ -1,4 +1,4 @@
-"""`turntable` (issue 11, item 6): frame k is `render` with the camera turned by k·degrees/N about `up`; one
+"""`turntable`: frame k is `render` with the camera turned by k·degrees/N about `up`; one
 context for all frames; exact colours in PNG and WebP; an interrupted run leaves no file."""
 
 from __future__ import annotations

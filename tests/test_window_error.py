@@ -1,4 +1,4 @@
-"""The window's error view (E, issue 13 item 3), driven under the suite's Xvfb like tests/test_window.py: each
+"""The window's error view (key E), driven under the suite's Xvfb like tests/test_window.py: each
 map the window shows equals the headless error map of the same frame (`render --error ...`, or the `error_map`
 and `heatmap` it calls) within 2/255 outside each panel's legend strip, E cycles off → truth → phong →
 reference → off, the reference says "computing…" until its map is ready, the legend holds the colour bar, and the

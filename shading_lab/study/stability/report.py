@@ -18,7 +18,7 @@ from .eps import PowError
 from .evaluate import Result
 
 VISIBLE = 2.0 / 255.0
-"""An error a viewer sees: the lab's general 8-bit image tolerance (issue 3), in radiance units."""
+"""An error a viewer sees: the lab's general 8-bit image tolerance (docs/compare.md), in radiance units."""
 MAGENTA = np.array([1.0, 0.0, 1.0])
 CYAN = np.array([0.0, 1.0, 1.0])
 THUMBNAIL_SCALE = 3
