@@ -47,10 +47,10 @@ def egl_renderer():
 
 @pytest.fixture
 def artifact_dir(request) -> Path:
-    """A folder named after the test, for images written when it fails."""
-    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in request.node.name)
-    path = ARTIFACTS / safe
-    return path
+    """A folder named after the test and its module (two modules may hold tests of one name, and xdist workers
+    run them at once), for images written when it fails."""
+    name = f"{request.node.module.__name__}.{request.node.name}"
+    return ARTIFACTS / "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
 @pytest.fixture(scope="module")
@@ -117,6 +117,7 @@ def headless(egl_renderer, tmp_path):
 
 REQUIRE_OSMESA = "SHADING_LAB_REQUIRE_OSMESA"
 _OSMESA_MISSING = pytest.StashKey[tuple[str, int]]()
+_OSMESA_WHY = pytest.StashKey["str | None"]()
 
 
 def _needs_osmesa(item: pytest.Item) -> bool:
@@ -127,38 +128,63 @@ def _needs_osmesa(item: pytest.Item) -> bool:
         params is not None and "osmesa" in params.params.values())
 
 
+def _osmesa_missing(config) -> str | None:
+    """Why libOSMesa cannot be used here (asked once per process), or None."""
+    if _OSMESA_WHY not in config.stash:
+        from shading_lab.gpu.osmesa import unavailable
+
+        config.stash[_OSMESA_WHY] = unavailable()
+    return config.stash[_OSMESA_WHY]
+
+
 def pytest_configure(config):
+    """OSMesa policy: on a machine without libOSMesa the suite runs on EGL alone, its OSMesa tests deselected with a
+    notice (pytest_collection_modifyitems). A missing libOSMesa is an error instead with SHADING_LAB_REQUIRE_OSMESA=1,
+    and on CI (CI=true) wherever the distribution's apt offers libosmesa6: there deselecting would hide a broken
+    install (./lab installs it). Decided here, before collection, in the main process and each xdist worker alike."""
     config.addinivalue_line("markers", "osmesa: needs libOSMesa; deselected, with a notice, where it is missing")
-
-
-def pytest_collection_modifyitems(config, items):
-    """OSMesa policy: on a machine without libOSMesa the suite runs on EGL alone. The tests that need OSMesa are
-    deselected (counted in pytest's last line) and the reason is printed in the header and the summary. A missing
-    libOSMesa is an error instead with SHADING_LAB_REQUIRE_OSMESA=1, and on CI (CI=true) wherever the
-    distribution's apt offers libosmesa6: there deselecting would hide a broken install (./lab installs it)."""
     ci = on_ci()
     if ci:
         config.option.reportchars = "fEsxX"
-    from shading_lab.gpu.osmesa import unavailable
-
-    missing = unavailable()
+    missing = _osmesa_missing(config)
     if missing is None:
         return
     if os.environ.get(REQUIRE_OSMESA):
         raise pytest.UsageError(f"{REQUIRE_OSMESA} is set but OSMesa cannot be used: {missing}")
     candidate = apt_candidate(OSMESA_PACKAGE) if ci else None
     if candidate is not None:
-        count = sum(_needs_osmesa(item) for item in items)
         raise pytest.UsageError(
             f"CI is set and this distribution's apt offers {OSMESA_PACKAGE} {candidate}, but OSMesa cannot be used "
-            f"({missing}), so {count} tests would be deselected. Install it (./lab does: apt-get install "
+            f"({missing}), so the tests that need it would be deselected. Install it (./lab does: apt-get install "
             f"{OSMESA_PACKAGE}) or find why it does not load; on CI the OSMesa tests are deselected only where the "
             f"distribution has no {OSMESA_PACKAGE} (Mesa 25.1 removed it).")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Where libOSMesa is missing (and pytest_configure allowed it), the tests that need it are deselected (counted
+    in pytest's last line) and the reason is printed in the header and the summary."""
+    missing = _osmesa_missing(config)
+    if missing is None:
+        return
     dropped = [item for item in items if _needs_osmesa(item)]
     if dropped:
         items[:] = [item for item in items if not _needs_osmesa(item)]
         config.hook.pytest_deselected(items=dropped)
     config.stash[_OSMESA_MISSING] = (missing, len(dropped))
+
+
+def pytest_sessionfinish(session):
+    """An xdist worker hands its OSMesa notice to the main process, which prints the summary."""
+    workeroutput = getattr(session.config, "workeroutput", None)
+    if workeroutput is not None and _OSMESA_MISSING in session.config.stash:
+        workeroutput["osmesa_missing"] = session.config.stash[_OSMESA_MISSING]
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    notice = getattr(node, "workeroutput", {}).get("osmesa_missing")
+    if notice is not None:
+        node.config.stash[_OSMESA_MISSING] = tuple(notice)
 
 
 def pytest_report_collectionfinish(config, start_path, items):

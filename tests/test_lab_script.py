@@ -98,9 +98,12 @@ def test_no_check_in_lab_pipes_into_a_reader_that_stops_early():
     assert bad == [], bad
 
 
-@pytest.mark.parametrize("args, parallel", [("", "-n auto"), ("-q -x tests/test_docs.py", "-n auto"),
-                                            ("-n 3", ""), ("-n2", ""), ("--numprocesses=4", ""),
-                                            ("-p no:xdist", ""), ("-m 'not slow'", "-n auto")])
+PARALLEL = "-n auto --dist loadgroup"
+
+
+@pytest.mark.parametrize("args, parallel", [("", PARALLEL), ("-q -x tests/test_docs.py", PARALLEL), ("-n 3", ""),
+                                            ("-n2", ""), ("--numprocesses=4", ""), ("-p no:xdist", ""),
+                                            ("-m 'not slow'", PARALLEL)])
 def test_test_runs_on_every_core_unless_the_arguments_choose(tmp_path: Path, args: str, parallel: str):
     result, _ = run_lab(tmp_path, f"parallel_args {args}")
     assert result.returncode == 0 and result.stdout.strip() == parallel, (args, result.stdout, result.stderr)

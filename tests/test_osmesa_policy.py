@@ -27,7 +27,7 @@ def _fake_apt(tmp_path: Path, candidate: str) -> Path:
     return fakes
 
 
-def _collect(tmp_path: Path, candidate: str, ci: str | None) -> subprocess.CompletedProcess:
+def _collect(tmp_path: Path, candidate: str, ci: str | None, workers: int = 0) -> subprocess.CompletedProcess:
     from shading_lab.gpu.osmesa import LIBRARY_ENV
 
     env = {k: v for k, v in os.environ.items() if k not in ("CI", "SHADING_LAB_REQUIRE_OSMESA")}
@@ -35,16 +35,18 @@ def _collect(tmp_path: Path, candidate: str, ci: str | None) -> subprocess.Compl
             "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))}
     if ci is not None:
         env["CI"] = ci
-    return subprocess.run([sys.executable, "-m", "pytest", str(TARGET), "--collect-only", "-q", "-p", "no:xdist",
+    parallel = ["-n", str(workers)] if workers else ["-p", "no:xdist"]
+    return subprocess.run([sys.executable, "-m", "pytest", str(TARGET), "--collect-only", "-q", *parallel,
                            "-p", "no:cacheprovider"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
 
 
 def test_on_ci_a_libosmesa6_that_apt_offers_makes_deselecting_an_error(tmp_path: Path):
+    """Decided in pytest_configure, so the main process refuses before any xdist worker starts."""
     result = _collect(tmp_path, "22.3.6-1+deb12u2", ci="true")
     output = result.stdout + result.stderr
     assert result.returncode == pytest.ExitCode.USAGE_ERROR, output
     assert "apt offers libosmesa6 22.3.6-1+deb12u2, but OSMesa cannot be used" in output, output
-    assert "tests would be deselected" in output and "Traceback" not in output, output
+    assert "the tests that need it would be deselected" in output and "Traceback" not in output, output
 
 
 @pytest.mark.parametrize("candidate, ci", [("(none)", "true"), ("22.3.6-1+deb12u2", None)],
@@ -54,6 +56,14 @@ def test_elsewhere_the_osmesa_tests_are_deselected_with_a_notice(tmp_path: Path,
     output = result.stdout + result.stderr
     assert result.returncode == 0, output
     assert "OSMesa is not available" in output and "tests that need it are deselected" in output, output
+    assert "OSMesa not available: 3 tests deselected" in output, output
+
+
+def test_under_xdist_the_workers_notice_reaches_the_summary(tmp_path: Path):
+    result = _collect(tmp_path, "(none)", ci="true", workers=2)
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output
+    assert "OSMesa not available: 3 tests deselected" in output, output
 
 
 def test_apt_candidate_reads_the_policy(tmp_path: Path, monkeypatch):
