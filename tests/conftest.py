@@ -162,15 +162,30 @@ def pytest_configure(config):
 
 def pytest_collection_modifyitems(config, items):
     """Where libOSMesa is missing (and pytest_configure allowed it), the tests that need it are deselected (counted
-    in pytest's last line) and the reason is printed in the header and the summary."""
+    in pytest's last line) and the reason is printed in the header and the summary. Then the window tests are
+    marked slow too, and the modules that hold slow tests go first (see `_slow_modules_first`)."""
     missing = _osmesa_missing(config)
-    if missing is None:
-        return
-    dropped = [item for item in items if _needs_osmesa(item)]
-    if dropped:
-        items[:] = [item for item in items if not _needs_osmesa(item)]
-        config.hook.pytest_deselected(items=dropped)
-    config.stash[_OSMESA_MISSING] = (missing, len(dropped))
+    if missing is not None:
+        dropped = [item for item in items if _needs_osmesa(item)]
+        if dropped:
+            items[:] = [item for item in items if not _needs_osmesa(item)]
+            config.hook.pytest_deselected(items=dropped)
+        config.stash[_OSMESA_MISSING] = (missing, len(dropped))
+    for item in items:
+        if item.get_closest_marker("window") is not None:
+            item.add_marker(pytest.mark.slow)
+    items[:] = _slow_modules_first(items)
+
+
+def _slow_modules_first(items: list[pytest.Item]) -> list[pytest.Item]:
+    """The modules holding slow tests first, each module's tests kept together and in order (so a module fixture
+    is built once): xdist workers then take the long tests early and end together instead of one waiting on the
+    other's last long test. The same order in every worker, as xdist requires."""
+    modules: dict[str, list[pytest.Item]] = {}
+    for item in items:
+        modules.setdefault(item.nodeid.split("::")[0], []).append(item)
+    order = sorted(modules.values(), key=lambda group: not any(i.get_closest_marker("slow") for i in group))
+    return [item for group in order for item in group]
 
 
 def pytest_sessionfinish(session):

@@ -174,6 +174,7 @@ def test_sigint_mid_write_keeps_the_previous_file(tmp_path: Path):
     assert leftovers(tmp_path) == []
 
 
+@pytest.mark.slow
 def test_sigint_at_any_moment_of_a_real_run_leaves_old_or_complete_output(tmp_path: Path):
     """The real `shading-lab render`, interrupted at moments spread over its whole run."""
     scene = tmp_path / "scene.toml"

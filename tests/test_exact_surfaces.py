@@ -11,6 +11,9 @@ from support.exact_bound import exact_bound
 from shading_lab.errorview.exact import ExactSurfaces
 from shading_lab.frame import prepare
 
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("exact_surfaces")
+
 SIZE = [96, 72]
 MATERIAL = {"ka": [0.2, 0.2, 0.3], "kd": [0.5, 0.6, 0.7], "ks": [0.6, 0.5, 0.4], "shininess": 30.0}
 LIGHTS = {
@@ -67,6 +70,7 @@ def test_exact_surface_matches_float64_truth(exact, egl_renderer, obj, light, sp
     _check(exact, egl_renderer, _scene([OBJECTS[obj]], LIGHTS[light], CAMERAS.get(obj, CAMERA)), specular)
 
 
+@pytest.mark.slow
 def test_several_objects_occlude_each_other(exact, egl_renderer):
     objects = [{"primitive": "icosphere", "radius": 0.6, "translate": [0.3, 0.2, 0.8]},
                {"primitive": "torus", "rotate": [70, 0, 0]},

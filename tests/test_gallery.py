@@ -18,6 +18,9 @@ from shading_lab.figures.gallery import (GALLERY_FOLDER, LECTURE_DIR, arguments,
                                          read_lecture_scene)
 from shading_lab.scene import load_scene
 
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("gallery")
+
 ROOT = Path(__file__).resolve().parent.parent
 GALLERY = ROOT / GALLERY_FOLDER
 TINY = (48, 36)

@@ -300,6 +300,7 @@ MEASURED = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(MEASURED))
 def test_the_estimate_bounds_the_memory_the_command_then_uses(name: str, tmp_path: Path):
     """The peak resident memory at 768x768 minus the same command's at 8x8 (Python, the driver, the meshes) stays

@@ -124,6 +124,7 @@ def scene_for(i: int) -> Scene:
     }, Path(__file__).parent / "longrun.toml")
 
 
+@pytest.mark.slow
 def test_two_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch):
     import shading_lab.gpu.renderer as renderer_module
 

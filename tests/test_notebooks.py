@@ -22,6 +22,9 @@ from PIL import Image
 
 from shading_lab.cli import main
 
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("notebooks")
+
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 KERNEL = "shading-lab-tests"

@@ -84,6 +84,7 @@ def test_shader_command_prints_the_glsl_that_compiles():
     assert bad.returncode == 2 and "no geometry stage" in bad.stderr and "Traceback" not in bad.stderr
 
 
+@pytest.mark.slow
 def test_a_plain_pip_install_finds_its_shaders_and_scenes(tmp_path: Path):
     """Build the wheel, install it (without dependencies) into a folder, and render from elsewhere."""
     wheel_dir, target = tmp_path / "wheel", tmp_path / "site"

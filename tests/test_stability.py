@@ -34,6 +34,9 @@ from shading_lab.study.stability.evaluate import evaluate, gpu_image
 from shading_lab.study.stability.mesh_cases import MESHES
 from shading_lab.study.stability.report import THUMBNAIL_SCALE, VISIBLE, thumbnail
 
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("stability")
+
 DATA = Path(__file__).parent / "data" / "extreme"
 
 ISSUE_CASES = {
@@ -162,6 +165,7 @@ def test_measured_pow_error_follows_the_model(renderer, variant) -> None:
     assert rows[0].max_abs == 0.0
 
 
+@pytest.mark.slow
 def test_bound_holds_across_p_in_rendered_images(egl_renderer, cases) -> None:
     """The p term measured by rendering: the plane-and-sphere scene at p = 1e3 ... 1e6, lit modes, both variants."""
     worst = 0.0
@@ -177,6 +181,7 @@ def test_bound_holds_across_p_in_rendered_images(egl_renderer, cases) -> None:
     assert worst > 0.05, "the bound is far looser than the errors it should describe"
 
 
+@pytest.mark.slow
 def test_rendered_eps_is_below_eps_s(egl_renderer, cases) -> None:
     """eps measured in rendered specular images (interpolation included) stays below EPS_S, the constant the
     bound uses, in Gouraud and Phong mode with both variants."""
@@ -303,6 +308,7 @@ def test_only_the_command_module_prints() -> None:
             assert not (prints or writes), f"{path.name}:{node.lineno} prints or writes to sys.stdout/stderr"
 
 
+@pytest.mark.slow
 def test_study_stability_command(tmp_path: Path, capsys) -> None:
     from shading_lab.cli import main
 

@@ -17,6 +17,9 @@ from shading_lab.metrics import error_figures
 from shading_lab.progress import Progress
 from shading_lab.study.scenes import at_level, builtin_scene
 
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("study")
+
 LEVELS = (0, 1, 2, 3, 4)
 
 ISSUE_COLUMNS = (
@@ -141,6 +144,7 @@ json.dump([{c: r[c] for c in ev.ERROR_COLUMNS} for r in rows], sys.stdout)
 """
 
 
+@pytest.mark.slow
 def test_two_runs_agree_exactly_on_every_error_figure(egl_renderer):
     """One run here, one in a fresh process (its own context): every error figure identical, to the last bit."""
     import subprocess
@@ -162,6 +166,7 @@ def _cli(*argv: str):
     return subprocess.run([sys.executable, "-m", "shading_lab.cli", *argv], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_quick_runs_from_the_command_line(tmp_path):
     out = tmp_path / "quick"
     done = _cli("study", "error-vs-time", "--quick", "--out", str(out))
