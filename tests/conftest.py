@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from support.apt import apt_candidate, on_ci
+from support.ordering import slow_modules_first
 from support.scenes import ROOT
 
 ARTIFACTS = ROOT / "test-artifacts"
@@ -163,7 +164,7 @@ def pytest_configure(config):
 def pytest_collection_modifyitems(config, items):
     """Where libOSMesa is missing (and pytest_configure allowed it), the tests that need it are deselected (counted
     in pytest's last line) and the reason is printed in the header and the summary. Then the window tests are
-    marked slow too, and the modules that hold slow tests go first (see `_slow_modules_first`)."""
+    marked slow too, and the modules that hold slow tests go first (support.ordering)."""
     missing = _osmesa_missing(config)
     if missing is not None:
         dropped = [item for item in items if _needs_osmesa(item)]
@@ -174,18 +175,7 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.get_closest_marker("window") is not None:
             item.add_marker(pytest.mark.slow)
-    items[:] = _slow_modules_first(items)
-
-
-def _slow_modules_first(items: list[pytest.Item]) -> list[pytest.Item]:
-    """The modules holding slow tests first, each module's tests kept together and in order (so a module fixture
-    is built once): xdist workers then take the long tests early and end together instead of one waiting on the
-    other's last long test. The same order in every worker, as xdist requires."""
-    modules: dict[str, list[pytest.Item]] = {}
-    for item in items:
-        modules.setdefault(item.nodeid.split("::")[0], []).append(item)
-    order = sorted(modules.values(), key=lambda group: not any(i.get_closest_marker("slow") for i in group))
-    return [item for group in order for item in group]
+    items[:] = slow_modules_first(items)
 
 
 def pytest_sessionfinish(session):
