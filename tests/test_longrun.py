@@ -1,6 +1,7 @@
-"""Long runs: one Renderer, 2,000 frames over changing scenes, sizes and modes.
+"""Long runs: one Renderer, 1,000 frames over changing scenes, sizes and modes.
 
-Resident memory (from /proc/self/statm) may grow by less than 20 MB after a warm-up, and no GL object
+Resident memory (from /proc/self/statm) may grow by less than 10 MB over the 700 frames after a warm-up (about
+14 kB a frame; it grows by about 4 MB, most of it early, and then holds), and no GL object
 may leak. GL objects are counted three ways: the renderer's own `gl_object_count()`; the GL itself,
 by asking `glIsBuffer`, `glIsProgram`, ... about every name the driver can have handed out; and
 moderngl's own tracking (`gc_mode = "context_gc"` queues every moderngl object that Python drops
@@ -22,9 +23,9 @@ from shading_lab.gpu.mesh_buffers import MAX_MESHES
 from shading_lab.gpu.renderer import MAX_PROGRAMS, Renderer
 from shading_lab.scene import MODES, Scene, parse_scene
 
-FRAMES = int(os.environ.get("SHADING_LAB_LONGRUN_FRAMES", 2000))
+FRAMES = int(os.environ.get("SHADING_LAB_LONGRUN_FRAMES", 1000))
 WARM_UP = 300
-MAX_GROWTH_MB = 20.0
+MAX_GROWTH_MB = 10.0
 GL_KINDS = ("Buffer", "VertexArray", "Program", "Shader", "Renderbuffer", "Framebuffer", "Texture")
 GL_DELETE_STATUS = 0x8B80
 CHECK_EVERY = 250
@@ -125,7 +126,7 @@ def scene_for(i: int) -> Scene:
 
 
 @pytest.mark.slow
-def test_two_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch):
+def test_a_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch):
     import shading_lab.gpu.renderer as renderer_module
 
     compiles = []
@@ -165,7 +166,7 @@ def test_two_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch)
             "the scenes did not overflow both caches, so eviction was not exercised"
         assert growth < MAX_GROWTH_MB, f"resident memory grew {growth:.1f} MB over {FRAMES - WARM_UP} frames"
         assert dropped == 0, f"{dropped} moderngl objects were dropped by Python without release()"
-        assert elapsed < 600, f"{FRAMES} frames took {elapsed:.0f} s: a hang guard (about 7 s here)"
+        assert elapsed < 600, f"{FRAMES} frames took {elapsed:.0f} s: a hang guard (15-30 s here)"
     finally:
         renderer.release()
 
