@@ -107,3 +107,25 @@ PARALLEL = "-n auto --dist loadgroup"
 def test_test_runs_on_every_core_unless_the_arguments_choose(tmp_path: Path, args: str, parallel: str):
     result, _ = run_lab(tmp_path, f"parallel_args {args}")
     assert result.returncode == 0 and result.stdout.strip() == parallel, (args, result.stdout, result.stderr)
+
+
+def test_python_env_installs_with_the_constraints_and_again_when_they_change(tmp_path: Path):
+    """The stamp is the hash of pyproject.toml and constraints.txt: pip runs (with -c constraints.txt) on the first
+    call, not on a second one, and again once the constraints change."""
+    root, venv = tmp_path / "root", tmp_path / "venv"
+    (venv / "bin").mkdir(parents=True)
+    root.mkdir()
+    (root / "pyproject.toml").write_text((LAB.parent / "pyproject.toml").read_text())
+    (root / "constraints.txt").write_text("numpy==2.0.0\n")
+    python = venv / "bin" / "python"
+    python.write_text(f'#!/usr/bin/env bash\necho "$*" >> "{tmp_path}/pip.log"\n')
+    python.chmod(0o755)
+    script = (f'ROOT="{root}"; VENV="{venv}"; python_env; echo second >> "{tmp_path}/pip.log"; python_env; '
+              f'echo "numpy==2.0.1" > "{root}/constraints.txt"; echo third >> "{tmp_path}/pip.log"; python_env')
+    result, _ = run_lab(tmp_path, script)
+    assert result.returncode == 0, result.stderr
+    log = (tmp_path / "pip.log").read_text().split("\n")
+    installs = [i for i, line in enumerate(log) if line.startswith("-m pip install -c ")]
+    assert len(installs) == 2 and log.index("second") < installs[1] and log.index("third") < installs[1], log
+    assert installs[0] < log.index("second"), log
+    assert all(f"-c {root}/constraints.txt -e {root}[test]" in log[i] for i in installs), log
