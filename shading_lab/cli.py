@@ -1,68 +1,23 @@
-"""`shading-lab` command line: the command table, argument parsing and error reporting.
+"""`shading-lab` command line: running the chosen command and reporting its errors.
 
-Each command lives in `shading_lab/commands/<name>.py` with `add_arguments(parser)` and `run(args)`;
-only the chosen command's module is imported, so `render` never imports glfw. User mistakes arrive as
+Each command lives in `shading_lab/commands/<name>.py` with `add_arguments(parser)` and `run(args)`; the command
+table and the parser are `shading_lab.commands`', which imports only the chosen command's module, so `render` never
+imports glfw. User mistakes arrive as
 `LabError` and are printed as one paragraph with exit code 2; anything else is a bug and keeps its
 traceback.
 """
 
 from __future__ import annotations
 
-import argparse
-import importlib
 import logging
 import os
 import signal
 import sys
 import threading
-import textwrap
 import warnings
 
-from .errors import LabError, LabWarning
-
-COMMANDS: dict[str, str] = {
-    "render": "render a scene headless to PNG (8-bit) or NPY (float32 radiance)",
-    "shader": "print the exact GLSL that runs for a scene, mode and stage",
-    "compare": "render with the GPU and the NumPy reference and report their difference",
-    "view": "open the interactive window (keys toggle modes, terms, lights; live shader editing)",
-    "study": "error-vs-time sweep and numerical stability catalogue",
-    "bench": "per-frame times of each mode against a bare moderngl baseline",
-    "profile": "plot the radiance along one image row or column, one curve per mode (Mach bands, missed highlights)",
-    "lobe": "polar plots of the light a surface point sends in each direction (diffuse, Phong and Blinn lobes)",
-    "grid": "a sheet of panels sweeping one or two scene values (--vary PATH=V1,V2,...), rows × columns",
-    "turntable": "animate the camera orbiting the scene: animated PNG, lossless WebP, GIF or MP4",
-    "gallery": "draw every lecture figure of scenes/lecture/ into a folder, each by the command its scene names",
-}
-
-
-def _command_module(name: str):
-    return importlib.import_module(f"{__package__}.commands.{name}")
-
-
-def build_parser(chosen: str | None = None) -> argparse.ArgumentParser:
-    """The parser; only the chosen command's module is imported to declare its arguments."""
-    parser = argparse.ArgumentParser(
-        prog="shading-lab",
-        description="A GPU shader playground for the Phong illumination model and flat, Gouraud and Phong shading.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name, help_text in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
-        if name == chosen:
-            module = _command_module(name)
-            module.add_arguments(p)
-            p.set_defaults(func=module.run)
-    return parser
-
-
-def format_error(exc: BaseException) -> str:
-    """One paragraph; multi-line messages (compiler logs) keep their lines after the first."""
-    text = str(exc).strip()
-    head, _, rest = text.partition("\n")
-    para = textwrap.fill("shading-lab: error: " + " ".join(head.split()), width=100, break_on_hyphens=False,
-                         break_long_words=False)
-    return para + ("\n" + rest if rest else "")
-
+from .commands import COMMANDS, build_parser
+from .errors import LabError, LabWarning, format_error
 
 class Terminated(BaseException):
     """SIGTERM or SIGHUP, raised in the main thread so that every atomic write on the way out removes its

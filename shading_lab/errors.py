@@ -8,6 +8,8 @@ reorder what is shown. Every message and warning is therefore made printable whe
 
 from __future__ import annotations
 
+import textwrap
+
 
 def _escaped(char: str) -> str:
     code = ord(char)
@@ -22,6 +24,15 @@ def printable(text: str, keep: str = "") -> str:
     if text.isprintable():
         return text
     return "".join(c if c.isprintable() or c in keep else _escaped(c) for c in text)
+
+
+def format_error(exc: BaseException) -> str:
+    """One paragraph; multi-line messages (compiler logs) keep their lines after the first."""
+    text = str(exc).strip()
+    head, _, rest = text.partition("\n")
+    para = textwrap.fill("shading-lab: error: " + " ".join(head.split()), width=100, break_on_hyphens=False,
+                         break_long_words=False)
+    return para + ("\n" + rest if rest else "")
 
 
 class LabError(Exception):

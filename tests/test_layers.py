@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 import shading_lab
-from shading_lab.cli import COMMANDS
+from shading_lab.commands import COMMANDS
 
 PACKAGE = Path(shading_lab.__file__).resolve().parent
 ROOT = PACKAGE.name
@@ -200,10 +200,13 @@ def test_no_import_circles() -> None:
     assert not found, "modules that import each other, through some chain: " + "; ".join(map(", ".join, found))
 
 
-def test_cli_imports_no_command_by_name() -> None:
-    """cli.py reaches the commands only through importlib with a computed name, one command at a time."""
+def test_no_command_is_imported_by_name_but_by_its_own_parser() -> None:
+    """The command table (`shading_lab.commands`) reaches each command only through importlib with a computed name,
+    one command at a time; nothing else imports a command module, so building the parser stays cheap."""
     graph = import_graph()
-    assert not [m for m in graph[f"{ROOT}.cli"] if layer_of(m) >= layer_of(f"{ROOT}.commands")], graph[f"{ROOT}.cli"]
+    commands = {m for m in graph if m.startswith(f"{ROOT}.commands.") and m.rpartition(".")[2] in COMMANDS}
+    wrong = [f"{m} imports {t}" for m, edges in graph.items() for t in edges if t in commands]
+    assert not wrong, wrong
 
 
 _LOADED = ("import sys; from shading_lab.cli import build_parser; build_parser({chosen!r}); "
@@ -211,12 +214,13 @@ _LOADED = ("import sys; from shading_lab.cli import build_parser; build_parser({
            "'shading_lab.commands'))) + ['glfw'] * ('glfw' in sys.modules)))")
 ALLOWED: dict[str | None, tuple[str, ...]] = {
     None: (),
+    "render": ("shading_lab.commands.render_error",),
     "view": ("shading_lab.window", "shading_lab.window.keys"),
     "bench": ("shading_lab.study", "shading_lab.study.bench", "shading_lab.study.scenes"),
     "study": ("shading_lab.study",),
 }
-"""Beyond a command's own module, what building its parser may import: `view` lists its keys in its help,
-`bench` its scenes. No parser imports glfw, the window itself or the stability study."""
+"""Beyond a command's own module, what building its parser may import: `render` its --error arguments, `view` lists
+its keys in its help, `bench` its scenes. No parser imports glfw, the window itself or the stability study."""
 
 
 @pytest.mark.parametrize("chosen", [None, *COMMANDS])
@@ -224,6 +228,6 @@ def test_building_the_parser_imports_only_the_chosen_command(chosen: str | None)
     done = subprocess.run([sys.executable, "-c", _LOADED.format(chosen=chosen)], capture_output=True, text=True,
                           check=True)
     loaded = set(done.stdout.split())
-    own = {"shading_lab.commands", f"shading_lab.commands.{chosen}", "shading_lab.commands.common"} if chosen else set()
+    own = {"shading_lab.commands"} | ({f"shading_lab.commands.{chosen}", "shading_lab.commands.common"} if chosen else set())
     extra = loaded - own - set(ALLOWED.get(chosen, ()))
     assert not extra, f"building the parser for {chosen or 'no command'} imported {sorted(extra)}"

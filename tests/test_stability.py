@@ -287,14 +287,15 @@ def test_generated_mesh_cases_report_what_they_contain(cases) -> None:
 
 
 def test_only_the_command_module_prints() -> None:
-    """The study's library modules (and the bound in the core) return what they found; `command` prints it."""
+    """The study's library modules (and the bound in the core) return what they found; the command
+    (commands/study_stability.py) prints it."""
     import ast
 
     import shading_lab.study.stability as package
     from shading_lab import numerics
 
     folder = Path(package.__file__).parent
-    modules = [Path(numerics.__file__), *sorted(p for p in folder.glob("*.py") if p.name != "command.py")]
+    modules = [Path(numerics.__file__), *sorted(folder.glob("*.py"))]
     assert len(modules) >= 6
     for path in modules:
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):

@@ -1,1 +1,41 @@
-"""One module per `shading-lab` command, each with `add_arguments(parser)` and `run(args) -> int`."""
+"""One module per `shading-lab` command, each with `add_arguments(parser)` and `run(args) -> int`, and the command
+table and parser that `cli.main` runs (a gallery figure runs its command through the same parser)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+
+COMMANDS: dict[str, str] = {
+    "render": "render a scene headless to PNG (8-bit) or NPY (float32 radiance)",
+    "shader": "print the exact GLSL that runs for a scene, mode and stage",
+    "compare": "render with the GPU and the NumPy reference and report their difference",
+    "view": "open the interactive window (keys toggle modes, terms, lights; live shader editing)",
+    "study": "error-vs-time sweep and numerical stability catalogue",
+    "bench": "per-frame times of each mode against a bare moderngl baseline",
+    "profile": "plot the radiance along one image row or column, one curve per mode (Mach bands, missed highlights)",
+    "lobe": "polar plots of the light a surface point sends in each direction (diffuse, Phong and Blinn lobes)",
+    "grid": "a sheet of panels sweeping one or two scene values (--vary PATH=V1,V2,...), rows × columns",
+    "turntable": "animate the camera orbiting the scene: animated PNG, lossless WebP, GIF or MP4",
+    "gallery": "draw every lecture figure of scenes/lecture/ into a folder, each by the command its scene names",
+}
+
+
+def _command_module(name: str):
+    return importlib.import_module(f"{__name__}.{name}")
+
+
+def build_parser(chosen: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only the chosen command's module is imported to declare its arguments."""
+    parser = argparse.ArgumentParser(
+        prog="shading-lab",
+        description="A GPU shader playground for the Phong illumination model and flat, Gouraud and Phong shading.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, help_text in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if name == chosen:
+            module = _command_module(name)
+            module.add_arguments(p)
+            p.set_defaults(func=module.run)
+    return parser

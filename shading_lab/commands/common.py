@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
-import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
 from .. import modes
 from ..errors import LabError, SceneError
 from ..scene import MAX_SIZE, parse_modes
-from ..scene.prescan import scan
+from ..scene.edit import parse_set
 
 if TYPE_CHECKING:
     from ..scene import Scene
@@ -21,7 +19,6 @@ SHADER_DIR_ENV = "SHADING_LAB_SHADER_DIR"
 SET_HELP = ("change one value of the scene, e.g. --set objects[0].material.shininess=10, --set render.mode=gouraud, "
             "--set 'lights[0].color=[1, 0.2, 0.2]'; repeatable. VALUE is a TOML value; a word that is not TOML "
             "(gouraud, meshes/bunny.obj) is read as a string. Checked like the scene file (docs/scenes.md)")
-_BARE_STRING = re.compile(r"[A-Za-z][^\n\r\"'=\[\]{}]*")
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -41,30 +38,6 @@ def add_scene(p: argparse.ArgumentParser) -> None:
 
 def add_set(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help=SET_HELP)
-
-
-def parse_set(argument: str) -> tuple[str, object]:
-    """'objects[0].material.shininess=10' -> ('objects[0].material.shininess', 10); the value read as TOML."""
-    path, eq, text = argument.partition("=")
-    if not eq or not path.strip():
-        raise SceneError(f"--set {argument!r}: PATH=VALUE was expected (e.g. --set objects[0].material.shininess=10), "
-                         f"but {'there is no' if not eq else 'nothing stands before the'} '='.")
-    text = text.strip()
-    overrun = scan(f"v = {text}").overrun
-    if overrun is not None:
-        raise SceneError(f"--set {path.strip()}=...: the value holds {overrun[1]}.")
-    try:
-        parsed = tomllib.loads(f"v = {text}")
-    except tomllib.TOMLDecodeError as exc:
-        if _BARE_STRING.fullmatch(text):
-            return path.strip(), text
-        reason = re.sub(r"\s*\(at.*\)$", "", str(exc))
-        raise SceneError(f"--set {argument!r}: the value {text!r} is not a TOML value ({reason}); a number, true or "
-                         "false, a quoted string, a word, or an array like [1, 0.2, 0.2] was expected.") from None
-    if list(parsed) != ["v"]:
-        raise SceneError(f"--set {argument!r}: the value {text!r} holds more than one value; one TOML value was "
-                         "expected.")
-    return path.strip(), parsed["v"]
 
 
 def apply_sets(scene: "Scene", arguments: list[str]) -> "Scene":

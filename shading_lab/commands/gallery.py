@@ -29,7 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def _run_one(argv: list[str], shaders: Path | None = None) -> None:
     """Parse and run one command as the command line would; `shaders` for every command that draws GLSL."""
-    from ..cli import build_parser
+    from . import build_parser
 
     parser = build_parser(argv[0])
     try:

@@ -7,9 +7,9 @@ from pathlib import Path
 
 from .. import budget
 from ..errors import LabError
-from ..errorview.command import add_error_arguments, run_error
 from .common import (add_backend, add_scene, add_shaders, add_variant, check_output, mode_label, modes_of, scene_of,
                      shader_dir)
+from .render_error import add_error_arguments, run_error
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

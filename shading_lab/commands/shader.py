@@ -21,8 +21,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..features import features_of
-    from ..scene import load_scene
     from ..modes import mode as mode_entry
+    from ..scene import load_scene
     from ..shader_source import program_sources
 
     scene = load_scene(args.scene)

@@ -1,7 +1,8 @@
 """`shading-lab study error-vs-time|stability`: the lab's studies, each a subcommand.
 
 `error-vs-time` lives in `shading_lab.study.error_vs_time`; `stability` in the package `shading_lab.study.stability`,
-whose `command` module declares its own arguments and is imported only when that subcommand is chosen.
+driven by `commands/study_stability.py`, which declares its own arguments and is imported only when that subcommand
+is chosen.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from .. import budget
 from ..errors import LabError
 from .common import add_backend, add_shaders, parse_size, shader_dir
 
-STABILITY_MODULE = "shading_lab.study.stability.command"
+STABILITY_MODULE = "shading_lab.commands.study_stability"
 
 
 class _LazyParser(argparse.ArgumentParser):
@@ -56,7 +57,7 @@ def _load_stability() -> ModuleType:
         if exc.name not in (STABILITY_MODULE, STABILITY_MODULE.rpartition(".")[0]):
             raise
         raise LabError("the stability study is not part of this installation yet: the module "
-                       f"{STABILITY_MODULE} (shading_lab/study/stability/) was not found. "
+                       f"{STABILITY_MODULE} (shading_lab/commands/study_stability.py) was not found. "
                        "'shading-lab study error-vs-time' is available.") from None
 
 

@@ -45,8 +45,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..progress import TerminalProgress
     from ..figures.turntable import check_format, render_turntable, save_animation
+    from ..progress import TerminalProgress
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -21,6 +21,7 @@ from ..draw_list import prepare
 from ..errors import LabError, SceneError
 from ..paths import SHADER_DIR
 from ..scene import TERMS, Scene, load_scene, parse_modes
+from ..scene.edit import parse_set
 from .labels import font_of, terms_words
 
 GAP = 4
@@ -81,8 +82,6 @@ def split_top_level(text: str) -> list[str]:
 
 def parse_vary(argument: str) -> Sweep:
     """'objects[0].material.shininess=1,10,100' -> a Sweep; each value read by `--set`'s TOML rule."""
-    from ..commands.common import parse_set
-
     path, eq, text = argument.partition("=")
     if not eq or not path.strip() or not text.strip():
         raise SceneError(f"--vary {argument!r}: PATH=V1,V2,... was expected (e.g. --vary "

@@ -2,17 +2,20 @@
 
 The scene is written back as the TOML-shaped data a file would give (`to_data`), each path's value is
 put in place, and the whole is validated again by `parse_scene`: every range, message and did-you-mean
-of the loader holds, and the messages name where each new value came from (`--set ...`).
+of the loader holds, and the messages name where each new value came from (`--set ...`). `parse_set` reads the
+PATH=VALUE text form of one value (`--set`, and each value of `grid --vary`).
 """
 
 from __future__ import annotations
 
 import re
+import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SceneError
 from .model import Light, Scene, register_editor
+from .prescan import scan
 from .schema import LIGHTS, OBJECTS, light_keys
 from .validate import parse_scene
 
@@ -107,6 +110,34 @@ def _put(data: dict, parts: list[str | int], value: Any, where: str) -> bool:
         else:
             node = node[part]
     return True
+
+
+_BARE_STRING = re.compile(r"[A-Za-z][^\n\r\"'=\[\]{}]*")
+"""A value that is no TOML but reads as a word (gouraud, meshes/bunny.obj): taken as a string."""
+
+
+def parse_set(argument: str) -> tuple[str, object]:
+    """'objects[0].material.shininess=10' -> ('objects[0].material.shininess', 10); the value read as TOML."""
+    path, eq, text = argument.partition("=")
+    if not eq or not path.strip():
+        raise SceneError(f"--set {argument!r}: PATH=VALUE was expected (e.g. --set objects[0].material.shininess=10), "
+                         f"but {'there is no' if not eq else 'nothing stands before the'} '='.")
+    text = text.strip()
+    overrun = scan(f"v = {text}").overrun
+    if overrun is not None:
+        raise SceneError(f"--set {path.strip()}=...: the value holds {overrun[1]}.")
+    try:
+        parsed = tomllib.loads(f"v = {text}")
+    except tomllib.TOMLDecodeError as exc:
+        if _BARE_STRING.fullmatch(text):
+            return path.strip(), text
+        reason = re.sub(r"\s*\(at.*\)$", "", str(exc))
+        raise SceneError(f"--set {argument!r}: the value {text!r} is not a TOML value ({reason}); a number, true or "
+                         "false, a quoted string, a word, or an array like [1, 0.2, 0.2] was expected.") from None
+    if list(parsed) != ["v"]:
+        raise SceneError(f"--set {argument!r}: the value {text!r} holds more than one value; one TOML value was "
+                         "expected.")
+    return path.strip(), parsed["v"]
 
 
 def with_values(scene: Scene, values: Mapping[str, Any], origin: Mapping[str, str] | str = "with_values") -> Scene:

@@ -5,7 +5,7 @@ picture while its message (mapped to file:line) is printed once."""
 from __future__ import annotations
 
 from .. import modes
-from ..errors import LabError, ShaderError
+from ..errors import LabError, ShaderError, format_error
 from ..features import Features, features_of
 from ..gpu.renderer import Renderer
 from .glfw_window import glfw, say
@@ -17,8 +17,6 @@ class LiveEditing:
     """The reloading half of `View` (a mixin: it reads and replaces the view's session, renderer and overlay)."""
 
     def _report(self, exc: LabError, keeping: str) -> None:
-        from ..cli import format_error
-
         text = format_error(exc)
         if text != self._last_error:
             say(f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.", err=True)

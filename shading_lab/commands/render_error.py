@@ -1,6 +1,7 @@
 """`render SCENE --error truth|phong|reference`: the error view written as a heatmap PNG or a signed NPY.
 
-Kept out of commands/render.py, which only adds these arguments and hands over when --error is given.
+Kept out of commands/render.py, which only adds these arguments and hands over when --error is given; the error
+maps and their pictures are shading_lab/errorview/'s.
 """
 
 from __future__ import annotations
@@ -8,8 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errorview import DEFAULT_SCALE, TARGETS
 from ..scene import Scene
-from . import DEFAULT_SCALE, TARGETS
 
 
 def _positive(text: str) -> float:
@@ -37,12 +38,12 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     `shader_dir` (render's --shaders) holds the modes' GLSL; the truth and the reference need none."""
     import numpy as np
 
-    from ..commands.common import mode_label, modes_of
     from ..draw_list import prepare
+    from ..errorview.errormap import error_map
+    from ..errorview.heatmap import error_sheet, figures_text
     from ..gpu.renderer import Renderer
     from ..image import save_npy, save_png
-    from .errormap import error_map
-    from .heatmap import error_sheet, figures_text
+    from .common import mode_label, modes_of
 
     out: Path = args.output
     modes = modes_of(args, scene)

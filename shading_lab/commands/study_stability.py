@@ -1,7 +1,7 @@
 """`shading-lab study stability`: measure eps, run the catalogue, print the tables, write the report files.
 
 This is the command-line part of the study (commands/study.py imports it only when the subcommand is chosen):
-it alone prints; the measuring and the report text live in the modules beside it.
+it alone prints; the measuring and the report text live in shading_lab/study/stability/.
 """
 
 from __future__ import annotations
@@ -14,15 +14,16 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ...atomic_io import save_text
-from ...commands.common import add_shaders, shader_dir
-from ...image import save_png
-from ...modes import names as mode_names
-from ...modes import reference_names
-from .catalogue import CASE_NOTES, SPECULARS, Case, catalogue, rejected_meshes
-from .eps import LOBE_CASES, LOBE_EXPONENTS, measure_pow_error, measure_rendered_eps
-from .evaluate import Result, evaluate
-from .report import StabilityReport, case_table, contact_sheet, eps_table, pow_table, rejection_list, thumbnail
+from ..atomic_io import save_text
+from ..image import save_png
+from ..modes import names as mode_names
+from ..modes import reference_names
+from ..study.stability.catalogue import CASE_NOTES, SPECULARS, Case, catalogue, rejected_meshes
+from ..study.stability.eps import LOBE_CASES, LOBE_EXPONENTS, measure_pow_error, measure_rendered_eps
+from ..study.stability.evaluate import Result, evaluate
+from ..study.stability.report import (StabilityReport, case_table, contact_sheet, eps_table, pow_table, rejection_list,
+                                      thumbnail)
+from .common import add_shaders, shader_dir
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -63,8 +64,8 @@ def run_catalogue(renderer, cases: Sequence[Case], modes: Sequence[str], specula
 
 def run(args: argparse.Namespace) -> int:
     """Measure the pow error, run the catalogue, print both tables, write contact sheets; 1 if any case fails."""
-    from ...gpu.renderer import Renderer
-    from ...progress import Progress
+    from ..gpu.renderer import Renderer
+    from ..progress import Progress
 
     modes = tuple(args.mode or reference_names())
     speculars = tuple(args.specular or SPECULARS)
