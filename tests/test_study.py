@@ -261,8 +261,35 @@ def test_bench_command_prints_every_mode():
     done = _cli("bench", str(DEFAULT_SCENE), "--frames", "2", "--size", "64x48", "--cold", "1")
     assert done.returncode == 0, done.stderr
     for word in ("ambient", "flat", "gouraud", "phong", "bare-f32", "lab/bare", "renderer:", "cold start",
-                 "python -c pass"):
+                 "bare moderngl script", "python -c pass", "render / bare = "):
         assert word in done.stdout, word
+
+
+def test_the_bare_cold_script_draws_the_picture_render_draws(tmp_path):
+    """The cold start's floor is a baseline of the same image: the bare script's PNG, made without the lab, lies
+    within one 8-bit level of `render`'s, and the script imports nothing of shading_lab."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from PIL import Image
+
+    from shading_lab.paths import DEFAULT_SCENE
+    from shading_lab.scene import load_scene
+    from shading_lab.study import bench
+
+    spec = json.dumps(bench.bare_cold_spec(load_scene(DEFAULT_SCENE), (96, 72)))
+    script = Path(bench.__file__).with_name("bare_cold.py")
+    probe = f"import runpy, sys; sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__'); " \
+            "print(sorted(m for m in sys.modules if m.startswith('shading_lab')))"
+    done = subprocess.run([sys.executable, "-P", "-c", probe, str(script), spec, str(tmp_path / "bare.png")],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0 and done.stdout.strip() == "[]", done.stdout + done.stderr
+    assert _cli("render", str(DEFAULT_SCENE), "--size", "96x72", "-o", str(tmp_path / "lab.png")).returncode == 0
+    bare, lab = (np.asarray(Image.open(tmp_path / name), int) for name in ("bare.png", "lab.png"))
+    assert bare.shape == lab.shape == (72, 96, 3)
+    assert np.abs(bare - lab).max() <= 1 and (lab != lab[0, 0]).any()
 
 
 TIME_CLAIM = re.compile(r"\b(under|about|within|in|takes?)\s+(a|an|one|\d+(\.\d+)?)\s*"

@@ -18,8 +18,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                                  "or a study scene: sphere, uv-sphere, torus, plane)")
     p.add_argument("--frames", type=int, default=50, metavar="N", help="timed frames per mode (default 50)")
     p.add_argument("--size", type=parse_size, metavar="WxH", help="image size (default: the scene's)")
-    p.add_argument("--cold", type=int, default=5, metavar="N",
-                   help="cold-start runs of 'shading-lab render' on the default scene (default 5; 0 skips)")
+    p.add_argument("--cold", type=int, default=7, metavar="N",
+                   help="cold-start runs of 'shading-lab render' on the default scene, each beside a bare moderngl "
+                        "script drawing the same PNG (default 7; 0 skips)")
     add_backend(p)
     add_shaders(p)
     add_set(p)

@@ -6,7 +6,8 @@ context, frame by frame in turn, so the machine's noise falls on both alike. The
 twice: into an RGBA8 target read back as raw bytes (the fastest way to get the image: the baseline of
 the issue's target) and into a float32 target read back raw (the same pixels the lab keeps, to separate
 the cost of float32 from the cost of the lab's plumbing). Cold start runs `shading-lab render` as a
-fresh process and times it until it exits with the PNG written, beside a bare `python -c pass`.
+fresh process and times it until it exits with the PNG written, in turn with a bare moderngl script that draws
+the same picture (`bare_cold.py`) and with `python -c pass`.
 """
 
 from __future__ import annotations
@@ -30,7 +31,8 @@ from ..metrics import Timing, displayed
 from .scenes import builtin_scene
 
 TARGET_RATIO = 1.15
-TARGET_COLD_S = 0.6
+TARGET_COLD_RATIO = 1.2
+"""`render`'s cold start against the bare moderngl script drawing the same PNG (the median of each)."""
 BENCH_SCENES: dict[str, str] = {
     "sphere-330k": "the sphere study scene on an icosphere of 7 subdivisions (327,680 triangles)",
     "teapot": "the Utah teapot (subdivisions 8, 4,032 triangles) under a directional, a point and a spot light",
@@ -174,23 +176,69 @@ def _wall(argv: list[str]) -> float:
     return seconds
 
 
+def bare_cold_spec(scene: Scene, size: tuple[int, int]) -> dict[str, Any]:
+    """What `bare_cold.py` needs to draw `scene` as `render` does, from the lab's draw list (computed here, outside
+    the timed runs): one icosphere under directional lights, in Phong mode with the Phong specular, no gamma."""
+    frame = prepare(scene, size=size)
+    obj = scene.objects[0] if len(scene.objects) == 1 else None
+    if (obj is None or obj.primitive != "icosphere" or frame.mode != "phong" or frame.features.blinn
+            or scene.render.gamma is not None or {l.type for l in frame.lights} != {"directional"}
+            or obj.normals != "average" or not frame.items[0].cull_back):
+        raise ValueError("the bare cold-start script draws one culled icosphere (average normals) under directional "
+                         "lights in Phong mode without gamma; this scene is something else")
+    item, params = frame.items[0], dict(obj.params)
+    m = item.material
+    return {"size": list(size), "subdivisions": int(params.get("subdivisions", 3)),
+            "radius": float(params.get("radius", 1.0)), "background": list(scene.render.background),
+            "mvp": (frame.projection @ item.modelview).T.tolist(), "modelview": item.modelview.T.tolist(),
+            "nmat": item.normal_matrix.T.tolist(), "ka": list(m.ka), "kd": list(m.kd), "ks": list(m.ks),
+            "shininess": float(m.shininess), "ambient": frame.ambient.tolist(),
+            "dir_to": [l.to_light.tolist() for l in frame.lights], "dir_color": [l.color.tolist() for l in frame.lights]}
+
+
+@dataclass(frozen=True)
+class ColdStart:
+    """Wall times (ms) from process start to PNG written, the runs alternated; how far apart the two PNGs are."""
+
+    render: Timing
+    bare: Timing
+    python: Timing
+    max_levels: int
+
+    @property
+    def ratio(self) -> float:
+        return self.render.median / self.bare.median
+
+
 def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (640, 480),
-               shader_dir: Path = SHADER_DIR) -> dict[str, Timing]:
-    """Wall time from process start to PNG written for `shading-lab render`, and for `python -c pass`."""
+               shader_dir: Path = SHADER_DIR) -> ColdStart:
+    """`shading-lab render SCENE --size WxH -o x.png`, the bare moderngl script (`bare_cold.py`) drawing the same
+    picture, and `python -c pass`, each a fresh process, in turn `runs` times after one untimed run of each."""
+    import json
+
+    from PIL import Image
+
+    from ..scene import load_scene
+
+    spec = json.dumps(bare_cold_spec(load_scene(scene), size))
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "cold.png"
-        argv = _command() + ["render", str(scene), "--size", f"{size[0]}x{size[1]}", "-o", str(out)]
+        lab_png, bare_png = Path(tmp) / "lab.png", Path(tmp) / "bare.png"
+        lab = _command() + ["render", str(scene), "--size", f"{size[0]}x{size[1]}", "-o", str(lab_png)]
         if shader_dir != SHADER_DIR:
-            argv += ["--shaders", str(shader_dir)]
-        _wall(argv)
-        render, python = [], []
+            lab += ["--shaders", str(shader_dir)]
+        bare = [sys.executable, "-P", str(Path(__file__).with_name("bare_cold.py")), spec, str(bare_png)]
+        python = [sys.executable, "-c", "pass"]
+        _wall(lab), _wall(bare)
+        times: dict[str, list[float]] = {"render": [], "bare": [], "python": []}
         for _ in range(runs):
-            python.append(_wall([sys.executable, "-c", "pass"]))
-            out.unlink(missing_ok=True)
-            render.append(_wall(argv))
-            if not out.is_file():
-                raise RuntimeError(f"{' '.join(argv)} exited without writing {out}")
-    return {"render": Timing.of(render), "python": Timing.of(python)}
+            for key, argv, png in (("bare", bare, bare_png), ("render", lab, lab_png), ("python", python, None)):
+                if png is not None:
+                    png.unlink(missing_ok=True)
+                times[key].append(_wall(argv))
+                if png is not None and not png.is_file():
+                    raise RuntimeError(f"{' '.join(argv)} exited without writing {png}")
+        levels = int(np.abs(np.asarray(Image.open(lab_png), int) - np.asarray(Image.open(bare_png), int)).max())
+    return ColdStart(*(Timing.of(times[k]) for k in ("render", "bare", "python")), levels)
 
 
 def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_runs: int, backend: str,
@@ -220,12 +268,15 @@ def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_run
                  f"(lab-f32 in that mode: {worst.ratio('lab-f32'):.2f}×)")]
     if cold_runs > 0:
         cold = cold_start(cold_runs, shader_dir=shader_dir)
-        seconds = {k: (v.median * 1e-3, v.min * 1e-3, v.max * 1e-3) for k, v in cold.items()}
-        verdict = "met" if seconds["render"][0] < TARGET_COLD_S else "missed"
-        lines += ["", f"cold start, {cold_runs} runs, process start to PNG written "
-                      f"(shading-lab render {DEFAULT_SCENE.name} --size 640x480):",
-                  "  shading-lab render  {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["render"])
-                  + f"  (target < {TARGET_COLD_S} s: {verdict})",
-                  "  python -c pass      {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["python"])
-                  + "  (baseline: interpreter start)"]
+        seconds = {k: (t.median * 1e-3, t.min * 1e-3, t.max * 1e-3)
+                   for k, t in (("render", cold.render), ("bare", cold.bare), ("python", cold.python))}
+        verdict = "met" if cold.ratio <= TARGET_COLD_RATIO else "missed"
+        lines += ["", f"cold start, {cold_runs} runs of each in turn, process start to PNG written "
+                      f"({DEFAULT_SCENE.name} at 640x480; median [min–max]):",
+                  "  shading-lab render        {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["render"]),
+                  "  bare moderngl script      {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare"])
+                  + f"  (study/bare_cold.py; its PNG at most {cold.max_levels} level(s) from render's)",
+                  "  python -c pass            {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["python"])
+                  + "  (interpreter start)",
+                  f"  render / bare = {cold.ratio:.2f}×  (target ≤ {TARGET_COLD_RATIO}×: {verdict})"]
     return "\n".join(lines)
