@@ -223,37 +223,51 @@ def _grader():
     return exercises
 
 
+@pytest.fixture(scope="module")
+def graders():
+    """graders(name) -> one shading_lab.exercises.Grader per exercise, so its reference and mutant images are
+    made once for all the submissions graded here."""
+    made = {}
+
+    def get(name: str):
+        ex = _grader()
+        if name not in made:
+            exercise = ex.load_exercise(xc.EXERCISES / name)
+            made[name] = ex.Grader(exercise, ex.default_catalogue(exercise))
+        return made[name]
+
+    yield get
+    for g in made.values():
+        g.close()
+
+
 @pytest.mark.parametrize("name", LECTURE_ORDER)
-def test_grader_loads_every_exercise_and_scores_solution_and_starter(name):
-    ex = _grader()
-    exercise = ex.load_exercise(xc.EXERCISES / name)
-    full = ex.grade(exercise, xc.EXERCISES / name / "solution")
+def test_grader_gives_the_solution_full_marks_and_the_starter_none(name, graders):
+    full = graders(name).grade(xc.EXERCISES / name / "solution")
     assert full.score == full.max_score > 0
-    zero = ex.grade(exercise, xc.EXERCISES / name / "starter")
-    assert zero.score == 0 and all(c.status != "pass" for c in zero.checks)
+    zero = graders(name).grade(xc.EXERCISES / name / "starter")
+    assert zero.score == 0 and all(c.status == "fail" for c in zero.checks)
 
 
 @pytest.mark.parametrize("name,variant", VARIANTS)
-def test_grader_gives_variants_full_marks(name, variant):
-    ex = _grader()
-    report = ex.grade(ex.load_exercise(xc.EXERCISES / name), xc.VARIANTS / name / variant)
+def test_grader_gives_variants_full_marks(name, variant, graders):
+    report = graders(name).grade(xc.VARIANTS / name / variant)
     assert report.score == report.max_score
 
 
 @pytest.mark.parametrize("name,mistake", MUTANTS)
-def test_grader_names_each_planted_mistake_and_no_other(name, mistake, tmp_path):
-    ex = _grader()
+def test_grader_names_each_planted_mistake_and_no_other(name, mistake, graders, tmp_path):
     m = next(m for m in xc.mistakes() if m["id"] == mistake)
     files = xc.mutant_files(name, m)
     for path in xc.student_paths(name):
         (tmp_path / path).write_text(files[path], encoding="utf-8")
-    report = ex.grade(ex.load_exercise(xc.EXERCISES / name), tmp_path)
+    report = graders(name).grade(tmp_path)
     failed = [c for c in report.checks if c.status != "pass"]
     assert failed and report.score < report.max_score
-    named = {tuple(c.diagnosis.mistakes) for c in failed}
-    assert mistake in set(itertools.chain.from_iterable(named))
-    assert all(set(ids) <= {mistake} for ids in named), named
-
+    assert all(c.status == "fail" for c in failed)
+    named = [set(c.diagnosis.mistakes) for c in failed]
+    assert any(mistake in ids for ids in named), named
+    assert all(ids <= {mistake} for ids in named), named
 
 
 # -- Gradescope: setup.sh, run_autograder and make_zip.sh against a fake /autograder ------------------------------
