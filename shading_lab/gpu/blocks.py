@@ -1,13 +1,13 @@
-"""Packing of the uniform blocks whose std140 layout `gpu/std140.py` declares (re-exported here for the tests), and
-the one way the lab writes a per-draw buffer."""
+"""Packing of the uniform blocks whose std140 layout `shader_abi.py` declares, and the one way the lab writes a
+per-draw buffer."""
 
 from __future__ import annotations
 
 import moderngl
 import numpy as np
 
-from ..frame import DrawItem, EyeLight, Frame
-from .std140 import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout  # noqa: F401
+from ..draw_list import DrawItem, EyeLight, DrawList
+from ..shader_abi import CAMERA, DIRECTIONAL_LIGHT, LIGHTS_HEADER, OBJECT, POINT_LIGHT, SPOT_LIGHT, layout
 
 
 def write_fresh(buffer: moderngl.Buffer, data: bytes) -> None:
@@ -52,7 +52,7 @@ def _light_values(light: EyeLight) -> dict[str, np.ndarray]:
             "cone": np.array([light.cos_cutoff, light.exponent, light.cutoff])}
 
 
-def pack_lights(frame: Frame) -> bytes:
+def pack_lights(frame: DrawList) -> bytes:
     """The Lights block: ambient, then the arrays of each light type in the scene's order."""
     parts = [pack_block(LIGHTS_HEADER, {"ambient_light": frame.ambient})]
     for kind, members in (("directional", DIRECTIONAL_LIGHT), ("point", POINT_LIGHT), ("spot", SPOT_LIGHT)):

@@ -13,18 +13,18 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from ..draw_list import DrawItem, DrawList, prepare
 from ..errors import ArgumentError, ContextError, ShaderError
 from ..features import Features
-from ..frame import DrawItem, Frame, prepare
 from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING
 from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object, write_fresh
 from .context import check_same_process, check_target_size, create_context
 from .mesh_buffers import GpuMesh, MeshBuffers
 
-CAMERA_BINDING, OBJECT_BINDING, LIGHTS_BINDING = 0, 1, 2
 MAX_PROGRAMS = 32
 MAX_FAILED = 8
 TARGETS = {"float32": "f4", "rgba8": "f1"}
@@ -195,11 +195,11 @@ class Renderer:
         if self._owns_ctx:
             self.ctx.__enter__()
 
-    def draw(self, frame: Frame, fbo: moderngl.Framebuffer | None = None,
+    def draw(self, frame: DrawList, fbo: moderngl.Framebuffer | None = None,
              viewport: tuple[int, int, int, int] | None = None, clear: bool = True) -> None:
         """Draw a prepared frame into `fbo` (default: the renderer's own float32 target)."""
-        if not isinstance(frame, Frame):
-            raise ArgumentError(f"draw() takes a Frame (prepare(scene, mode=...)), not {type(frame).__name__}; "
+        if not isinstance(frame, DrawList):
+            raise ArgumentError(f"draw() takes a DrawList (prepare(scene, mode=...)), not {type(frame).__name__}; "
                                 "render(scene) draws a Scene.")
         self.make_current()
         ctx = self.ctx

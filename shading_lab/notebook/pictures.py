@@ -16,7 +16,7 @@ import moderngl
 import numpy as np
 
 from ..errors import ContextError, ShaderError
-from ..frame import prepare
+from ..draw_list import prepare
 from ..gpu.context import check_target_size
 from ..gpu.renderer import TARGETS, Renderer
 from ..image import to_8bit
@@ -28,7 +28,7 @@ from ..window.panels import panels
 from ..window.state import ViewState
 
 
-class FrameMaker:
+class PictureMaker:
     """Draws `(scene, state)` at a size; owns its context, renderer, overlay programs and framebuffer."""
 
     def __init__(self, backend: str = "auto", shader_dir: Path = SHADER_DIR, wake: Callable[[], None] = lambda: None):

@@ -1,4 +1,5 @@
-"""A scene prepared for drawing: matrices and eye-space lights in float64, shared by every renderer.
+"""A scene prepared for drawing, the `DrawList`: matrices and eye-space lights in float64, shared by every renderer
+(what one image draws; not the picture, nor a window's screen frame).
 
 Lighting happens in eye space. The model-view matrix is composed here in float64, so an object far
 from the origin (with the camera near it) loses no precision before the float32 upload.
@@ -16,7 +17,7 @@ import pyrr
 from . import modes as registry
 from .errors import ArgumentError, MeshError
 from .features import Features, features_of
-from .geometry import Mesh, build_mesh, model_matrix, normal_matrix
+from .meshes import Mesh, build_mesh, model_matrix, normal_matrix
 from .scene import SPECULAR_MODELS, Light, Material, Scene, SceneObject, limits
 from .scene.checks import scene_triangles_error
 
@@ -66,7 +67,7 @@ class DrawItem:
 
 
 @dataclass(frozen=True)
-class Frame:
+class DrawList:
     """Everything a renderer needs for one image."""
 
     scene: Scene
@@ -133,7 +134,7 @@ def check_overrides(mode: object = None, specular: object = None, size: object =
 
 
 def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
-            size: tuple[int, int] | None = None, guards: bool = True) -> Frame:
+            size: tuple[int, int] | None = None, guards: bool = True) -> DrawList:
     """Resolve overrides (checked: `ArgumentError`), build meshes and matrices, and decide the feature set."""
     if not isinstance(scene, Scene):
         raise ArgumentError(f"a Scene was expected (load one with load_scene(path)), not {type(scene).__name__}.")
@@ -159,7 +160,7 @@ def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
         mv = view @ model_matrix(obj)
         cull_back = r.cull == "back" or (r.cull == "auto" and mesh.closed and not r.two_sided)
         items.append(DrawItem(obj, mesh, obj.material, mv, normal_matrix(mv), cull_back))
-    return Frame(
+    return DrawList(
         scene=scene,
         size=r.size,
         mode=r.mode,
@@ -170,3 +171,9 @@ def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,
         lights=tuple(eye_light(l, view) for l in scene.lights),
         items=tuple(items),
     )
+
+
+def check_drawable(scene: Scene) -> None:
+    """Raise what drawing `scene` would raise (a mesh that does not build, too many triangles), drawing nothing:
+    the window and the notebook check a scene so before they take it."""
+    prepare(scene, size=(1, 1))
