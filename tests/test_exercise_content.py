@@ -241,6 +241,7 @@ def graders():
         g.close()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", LECTURE_ORDER)
 def test_grader_gives_the_solution_full_marks_and_the_starter_none(name, graders):
     full = graders(name).grade(xc.EXERCISES / name / "solution")
@@ -249,12 +250,14 @@ def test_grader_gives_the_solution_full_marks_and_the_starter_none(name, graders
     assert zero.score == 0 and all(c.status == "fail" for c in zero.checks)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,variant", VARIANTS)
 def test_grader_gives_variants_full_marks(name, variant, graders):
     report = graders(name).grade(xc.VARIANTS / name / variant)
     assert report.score == report.max_score
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,mistake", MUTANTS)
 def test_grader_names_each_planted_mistake_and_no_other(name, mistake, graders, tmp_path):
     m = next(m for m in xc.mistakes() if m["id"] == mistake)
@@ -353,6 +356,7 @@ def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
+@pytest.mark.slow
 def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
     """The real grader through run_autograder: the solution gets full marks, the starter 0, hidden checks are
     "after_published"."""
