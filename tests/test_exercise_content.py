@@ -113,6 +113,22 @@ def test_starter_holds_only_the_functions_to_write(name):
         assert f'#include "{f["path"]}"' in includes
 
 
+MAX_HARNESS_EDIT_LINES = 25
+
+
+@pytest.mark.parametrize("harness", sorted(xc.EXERCISES.glob("*/harness/*")), ids=lambda p: f"{p.parts[-3]}/{p.name}")
+def test_harness_is_the_shipped_file_with_a_few_edits(harness):
+    """A harness file is a copy of the shaders/ file it replaces with the student's calls put in: when the shipped
+    file is rewritten, this says the copies must follow (the solutions would match the reference only by luck)."""
+    import difflib
+
+    shipped = (SHADER_DIR / harness.name).read_text(encoding="utf-8").splitlines()
+    mine = harness.read_text(encoding="utf-8").splitlines()
+    changed = [line for line in difflib.unified_diff(shipped, mine, lineterm="", n=0)
+               if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+    assert len(changed) <= MAX_HARNESS_EDIT_LINES, "\n".join(changed)
+
+
 # -- solutions, starters, variants -------------------------------------------------------------------------------
 
 
