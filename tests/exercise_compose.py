@@ -11,14 +11,13 @@ import dataclasses
 import shutil
 import tomllib
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 
 from shading_lab.compare import TOLERANCE, Comparison, compare_images, gpu_pass
 from shading_lab.draw_list import DrawList, prepare
-from shading_lab.image import to_8bit
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
 
@@ -100,19 +99,19 @@ def grading_size(name: str) -> tuple[int, int]:
     return tuple(spec(name).get("grading", {}).get("size", (320, 240)))
 
 
-@lru_cache(maxsize=None)
+@cache
 def frame(name: str, check: Check) -> DrawList:
     return prepare(load_scene(EXERCISES / name / check.scene), mode=check.mode, size=grading_size(name))
 
 
-@lru_cache(maxsize=None)
+@cache
 def reference(name: str, check: Check):
     from shading_lab.reference.render import render_frame_detail
 
     return render_frame_detail(frame(name, check))
 
 
-@lru_cache(maxsize=None)
+@cache
 def derived_bound(name: str, check: Check) -> np.ndarray:
     """`compare.with_derived_bound`'s per-pixel float32 bound, computed once per check (not once per program)."""
     from shading_lab.numerics import expected
@@ -165,6 +164,3 @@ def pixels_apart(name: str, check: Check, a: np.ndarray, b: np.ndarray) -> int:
     delta = np.abs(a.astype(np.int16) - b).max(axis=2)
     return int(np.count_nonzero(mask & (delta > TOLERANCE.max_abs_diff)))
 
-
-def reference8(name: str, check: Check) -> np.ndarray:
-    return to_8bit(reference(name, check).image, frame(name, check).scene.render.gamma)

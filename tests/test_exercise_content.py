@@ -8,13 +8,12 @@ by a module-scoped cache; tests/exercise_compose.py composes them as docs/exerci
 
 from __future__ import annotations
 
-import itertools
 import re
 import tomllib
 
+import exercise_compose as xc
 import pytest
 
-import exercise_compose as xc
 from shading_lab.modes import reference_names
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
@@ -83,7 +82,7 @@ def test_exercise_toml_is_complete(name):
         for part in ("starter", "solution"):
             text = (folder / part / f["path"]).read_text(encoding="utf-8")
             for fn in f["functions"]:
-                assert re.search(rf"^\w+ {fn}\(", text, re.M), f"{part}/{f['path']} lacks {fn}"
+                assert re.search(rf"^\w+ {fn}\(", text, re.MULTILINE), f"{part}/{f['path']} lacks {fn}"
     scenes = set()
     for check in spec["checks"]:
         assert set(check) == CHECK_KEYS and check["points"] > 0
@@ -102,7 +101,7 @@ def test_starter_holds_only_the_functions_to_write(name):
     for f in xc.spec(name)["files"]:
         text = (xc.EXERCISES / name / "starter" / f["path"]).read_text(encoding="utf-8")
         assert len(text.splitlines()) <= MAX_STARTER_LINES
-        defined = re.findall(r"^\w+ (\w+)\(", text, re.M)
+        defined = re.findall(r"^\w+ (\w+)\(", text, re.MULTILINE)
         assert defined == f["functions"]
         assert text.count("TODO") >= len(f["functions"])
         assert "#" not in text
@@ -158,7 +157,7 @@ def test_correct_variant_matches_the_reference(name, variant, rendered):
 def test_every_exercise_has_correct_variants():
     assert sorted({e for e, _ in VARIANTS}) == LECTURE_ORDER
     for name, variant in VARIANTS:
-        assert set(p.name for p in (xc.VARIANTS / name / variant).iterdir()) == set(xc.student_paths(name))
+        assert {p.name for p in (xc.VARIANTS / name / variant).iterdir()} == set(xc.student_paths(name))
 
 
 # -- the catalogue -----------------------------------------------------------------------------------------------
@@ -311,7 +310,7 @@ def _run(script: str, root, **env):
     import subprocess
 
     full = {**os.environ, "AUTOGRADER_ROOT": str(root), **env}
-    return subprocess.run(["bash", str(GRADESCOPE / script)], capture_output=True, text=True, timeout=600, env=full)
+    return subprocess.run(["bash", str(GRADESCOPE / script)], check=False, capture_output=True, text=True, timeout=600, env=full)
 
 
 def test_setup_sh_installs_mesa_python_and_this_repository(tmp_path):
@@ -359,7 +358,7 @@ def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
     import zipfile
 
     out = tmp_path / "ag.zip"
-    done = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "02-phong-specular", str(out)],
+    done = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "02-phong-specular", str(out)], check=False,
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     with zipfile.ZipFile(out) as z:
@@ -368,7 +367,7 @@ def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
                 "exercises/02-phong-specular/exercise.toml"} <= names
         assert z.read("exercise").decode().strip() == "02-phong-specular"
         assert z.getinfo("run_autograder").external_attr >> 16 & 0o111
-    bad = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "nope"], capture_output=True, text=True)
+    bad = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "nope"], check=False, capture_output=True, text=True)
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
