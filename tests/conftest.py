@@ -93,7 +93,7 @@ def headless(egl_renderer, tmp_path):
 
     Other shader folders render on the session renderer's context: a second context would leave that one
     not current once released."""
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.image import to_8bit
     from shading_lab.scene import load_scene

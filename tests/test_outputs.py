@@ -20,7 +20,8 @@ from PIL import Image
 
 from shading_lab.errors import LabError
 NAME_MAX = 255
-from shading_lab.image import save_npy, save_png, save_text
+from shading_lab.atomic_io import save_text
+from shading_lab.image import save_npy, save_png
 from support.writes import PAUSE_MID_WRITE, SCENE, interruptible, leftovers, previous_png, wait_for_marker
 
 OUTPUT_ROWS = {

@@ -19,8 +19,8 @@ import pytest
 
 from shading_lab.errors import MeshError, MeshReport
 from shading_lab.features import Features
-from shading_lab.frame import prepare
-from shading_lab.geometry import build_mesh, clear_mesh_cache
+from shading_lab.draw_list import prepare
+from shading_lab.meshes import build_mesh, clear_mesh_cache
 from shading_lab.image import save_png, to_8bit
 from shading_lab.numerics import EPS_S, TAU, Expected, expected
 from shading_lab.paths import SHADER_DIR
@@ -292,14 +292,15 @@ def test_generated_mesh_cases_report_what_they_contain(cases) -> None:
 
 
 def test_only_the_command_module_prints() -> None:
-    """The study's library modules (and the bound in the core) return what they found; `command` prints it."""
+    """The study's library modules (and the bound in the core) return what they found; the command
+    (commands/study_stability.py) prints it."""
     import ast
 
     import shading_lab.study.stability as package
     from shading_lab import numerics
 
     folder = Path(package.__file__).parent
-    modules = [Path(numerics.__file__), *sorted(p for p in folder.glob("*.py") if p.name != "command.py")]
+    modules = [Path(numerics.__file__), *sorted(folder.glob("*.py"))]
     assert len(modules) >= 6
     for path in modules:
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):

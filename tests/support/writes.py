@@ -37,7 +37,7 @@ primitive = "torus"
 PAUSE_MID_WRITE = """\
 import os, sys, time
 from pathlib import Path
-import shading_lab.image as image
+import shading_lab.atomic_io as atomic_io
 
 marker = Path(sys.argv[1])
 real_fdopen = os.fdopen
@@ -68,7 +68,7 @@ class Paused:
         return self.fh.__exit__(*exc)
 
 
-image.os.fdopen = lambda fd, mode: Paused(real_fdopen(fd, mode))
+atomic_io.os.fdopen = lambda fd, mode: Paused(real_fdopen(fd, mode))
 from shading_lab.cli import main
 sys.exit(main(sys.argv[2:]))
 """
