@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from numbers import Integral
 
 import numpy as np
-import pyrr
 
 from . import modes as registry
 from .errors import ArgumentError, MeshError
@@ -22,19 +21,31 @@ from .scene import SPECULAR_MODELS, Light, Material, Scene, SceneObject, limits
 from .scene.checks import scene_triangles_error
 
 
+def _normalized(v: np.ndarray) -> np.ndarray:
+    return v / np.sqrt(np.sum(v ** 2))
+
+
 def view_matrix(scene: Scene) -> np.ndarray:
-    """gluLookAt as a column-vector float64 matrix (pyrr builds it row-major, so transpose)."""
+    """gluLookAt as a column-vector float64 matrix: the camera at the origin looking down -z, `up` towards +y."""
     cam = scene.camera
-    m = pyrr.matrix44.create_look_at(np.array(cam.position, float), np.array(cam.target, float),
-                                     np.array(cam.up, float), dtype=np.float64)
-    return np.ascontiguousarray(m.T)
+    eye = np.array(cam.position, float)
+    forward = _normalized(np.array(cam.target, float) - eye)
+    side = _normalized(np.cross(forward, np.array(cam.up, float)))
+    up = _normalized(np.cross(side, forward))
+    return np.array([[*side, -np.dot(side, eye)], [*up, -np.dot(up, eye)], [*-forward, np.dot(forward, eye)],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def projection_matrix(scene: Scene, size: tuple[int, int]) -> np.ndarray:
-    """gluPerspective for the image's aspect ratio, column-vector float64."""
+    """gluPerspective for the image's aspect ratio, column-vector float64: eye-space depths -near and -far go to
+    normalized depths -1 and +1."""
     cam = scene.camera
-    m = pyrr.matrix44.create_perspective_projection(cam.fov_y, size[0] / size[1], cam.near, cam.far, dtype=np.float64)
-    return np.ascontiguousarray(m.T)
+    top = cam.near * np.tan(cam.fov_y * np.pi / 360.0)
+    right = top * (size[0] / size[1])
+    depth = cam.far - cam.near
+    return np.array([[2.0 * cam.near / (2.0 * right), 0.0, 0.0, 0.0], [0.0, 2.0 * cam.near / (2.0 * top), 0.0, 0.0],
+                     [0.0, 0.0, -(cam.far + cam.near) / depth, -2.0 * cam.far * cam.near / depth],
+                     [0.0, 0.0, -1.0, 0.0]])
 
 
 @dataclass(frozen=True)

@@ -30,11 +30,14 @@ def to_8bit(radiance: np.ndarray, gamma: float | None = None) -> np.ndarray:
 
 
 def png_bytes(rgb8: np.ndarray) -> bytes:
-    """uint8 (H, W, 3) pixels encoded as an RGB PNG: what `save_png` writes and a notebook shows."""
+    """uint8 (H, W, 3) pixels encoded as an RGB PNG: what `save_png` writes and a notebook shows.
+
+    The buffer is named *.png, so Pillow loads only its PNG plugin (`format="PNG"` loads five)."""
     from PIL import Image
 
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(rgb8), "RGB").save(buffer, format="PNG")
+    buffer.name = "image.png"
+    Image.fromarray(np.ascontiguousarray(rgb8), "RGB").save(buffer)
     return buffer.getvalue()
 
 

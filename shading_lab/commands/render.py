@@ -26,7 +26,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..figures.labels import mode_sheet, variant_note
     from ..image import save_npy, save_png
     from ..render_api import render_modes, render_modes_8bit
 
@@ -48,7 +47,11 @@ def run(args: argparse.Namespace) -> int:
         save_npy(out, images[0] if len(images) == 1 else np.concatenate(images, axis=1))
     else:
         panels = render_modes_8bit(scene, modes, **options)
-        save_png(out, panels[0] if len(panels) == 1 else mode_sheet(panels, [mode_label(m) for m in modes],
-                                                                     variant_note(scene, args.specular)))
+        if len(panels) == 1:
+            save_png(out, panels[0])
+        else:
+            from ..figures.labels import mode_sheet, variant_note
+
+            save_png(out, mode_sheet(panels, [mode_label(m) for m in modes], variant_note(scene, args.specular)))
     print(f"wrote {out}")
     return 0

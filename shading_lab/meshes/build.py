@@ -21,7 +21,6 @@ from ..errors import MeshError, MeshReport, MeshWarning
 from ..scene import SceneObject
 from ..scene.limits import MAX_OBJECTS, MAX_SCENE_TRIANGLES
 from . import hygiene
-from .files import read_mesh_file
 from .normals import METHODS, face_normals, vertex_normals, weld
 from .primitives import PRIMITIVE_BUILDERS
 
@@ -61,6 +60,8 @@ def _source(mesh_path: str | None, primitive: str | None, params: tuple) -> tupl
     if primitive is not None:
         vertices, faces = PRIMITIVE_BUILDERS[primitive](**dict(params))
         return f"primitive '{primitive}'", vertices, faces, None, "supplies no vertex normals"
+    from .files import read_mesh_file
+
     path = Path(mesh_path)
     data = read_mesh_file(path)
     why = "supplies vertex normals for only some of its parts" if data.partial_normals else "supplies no vertex normals"

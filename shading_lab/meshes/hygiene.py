@@ -104,21 +104,27 @@ def _edges(faces: np.ndarray) -> np.ndarray:
     return np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
 
 
+def _edge_keys(edges: np.ndarray) -> np.ndarray:
+    """Each edge (a, b) as the one integer a·n + b (n: one more than the largest index), so that counting equal
+    edges sorts integers rather than rows."""
+    n = np.int64(edges.max()) + 1 if len(edges) else np.int64(1)
+    return edges[:, 0].astype(np.int64) * n + edges[:, 1]
+
+
 def is_closed(faces: np.ndarray) -> bool:
     """Every edge shared by exactly two triangles that run it in opposite directions."""
     if len(faces) == 0:
         return False
     edges = _edges(faces)
-    directed = np.unique(edges, axis=0, return_counts=True)
-    if directed[1].max() > 1:
+    if np.unique(_edge_keys(edges), return_counts=True)[1].max() > 1:
         return False
-    undirected = np.unique(np.sort(edges, axis=1), axis=0, return_counts=True)
+    undirected = np.unique(_edge_keys(np.sort(edges, axis=1)), return_counts=True)
     return bool(np.all(undirected[1] == 2))
 
 
 def check_winding(faces: np.ndarray, findings: Findings) -> None:
     """Count the edges that two faces run in the same direction (their windings disagree)."""
-    _, counts = np.unique(_edges(faces), axis=0, return_counts=True)
+    _, counts = np.unique(_edge_keys(_edges(faces)), return_counts=True)
     flipped = int(np.count_nonzero(counts > 1))
     if flipped:
         findings.add(f"winding inconsistent on {count(flipped, 'edge', 'edges')} (faces left as the file gives them)",

@@ -33,12 +33,18 @@ def weld(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     if len(vertices) == 0:
         return vertices, np.zeros(0, np.int64)
-    _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    order = np.argsort(first, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    return vertices[first[order]], rank[inverse].astype(np.int64)
+    bits = np.ascontiguousarray(vertices + 0.0, np.float64).view(np.int64).reshape(-1, 3)  # + 0.0: -0.0 is 0.0
+    order = np.lexsort(bits.T[::-1])
+    ordered = bits[order]
+    starts = np.concatenate([[True], np.any(ordered[1:] != ordered[:-1], axis=1)])
+    group = np.cumsum(starts) - 1
+    first = np.full(group[-1] + 1, len(vertices), np.int64)
+    np.minimum.at(first, group, order)
+    inverse = np.empty(len(vertices), np.int64)
+    inverse[order] = group
+    rank = np.empty(len(first), np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+    return vertices[np.sort(first)], rank[inverse]
 
 
 def _accumulate(faces: np.ndarray, per_corner: np.ndarray, n_vertices: int) -> np.ndarray:

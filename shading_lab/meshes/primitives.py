@@ -22,7 +22,8 @@ def icosphere(subdivisions: int = 3, radius: float = 1.0) -> tuple[np.ndarray, n
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     for _ in range(subdivisions):
         edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-        uniq, inverse = np.unique(edges, axis=0, return_inverse=True)
+        keys, inverse = np.unique(edges[:, 0] * len(v) + edges[:, 1], return_inverse=True)
+        uniq = np.stack([keys // len(v), keys % len(v)], axis=1)
         mid = v[uniq[:, 0]] + v[uniq[:, 1]]
         mid /= np.linalg.norm(mid, axis=1, keepdims=True)
         m = inverse.reshape(3, -1).T + len(v)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import re
 import warnings
 from pathlib import Path
@@ -81,7 +80,10 @@ class Ctx:
 
 
 def suggest(word: Any, choices: tuple[str, ...] | list[str]) -> str:
+    """' (did you mean 'x'?)' for the closest choice, or ''; difflib is imported only when a message needs it."""
     if not isinstance(word, str) or len(word) > 200:
         return ""
+    import difflib
+
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""

@@ -167,9 +167,9 @@ def _command() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "shading_lab.cli"]
 
 
-def _wall(argv: list[str]) -> float:
+def _wall(argv: list[str], env: dict[str, str] | None = None) -> float:
     t0 = time.perf_counter()
-    done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
     seconds = time.perf_counter() - t0
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(argv)} failed ({done.returncode}): {done.stderr.strip()}")
@@ -213,7 +213,10 @@ class ColdStart:
 def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (640, 480),
                shader_dir: Path = SHADER_DIR) -> ColdStart:
     """`shading-lab render SCENE --size WxH -o x.png`, the bare moderngl script (`bare_cold.py`) drawing the same
-    picture, and `python -c pass`, each a fresh process, in turn `runs` times after one untimed run of each."""
+    picture, and `python -c pass`, each a fresh process, in turn `runs` times after one untimed run of each.
+
+    The processes may write Python's bytecode cache (PYTHONDONTWRITEBYTECODE is left out of their environment), so
+    the timed runs start as an installed lab does, from compiled modules: the untimed run compiles them."""
     import json
 
     from PIL import Image
@@ -228,13 +231,14 @@ def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (
             lab += ["--shaders", str(shader_dir)]
         bare = [sys.executable, "-P", str(Path(__file__).with_name("bare_cold.py")), spec, str(bare_png)]
         python = [sys.executable, "-c", "pass"]
-        _wall(lab), _wall(bare)
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        _wall(lab, env), _wall(bare, env)
         times: dict[str, list[float]] = {"render": [], "bare": [], "python": []}
         for _ in range(runs):
             for key, argv, png in (("bare", bare, bare_png), ("render", lab, lab_png), ("python", python, None)):
                 if png is not None:
                     png.unlink(missing_ok=True)
-                times[key].append(_wall(argv))
+                times[key].append(_wall(argv, env))
                 if png is not None and not png.is_file():
                     raise RuntimeError(f"{' '.join(argv)} exited without writing {png}")
         levels = int(np.abs(np.asarray(Image.open(lab_png), int) - np.asarray(Image.open(bare_png), int)).max())
