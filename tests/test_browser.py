@@ -14,7 +14,6 @@ import json
 import os
 import pickle
 import secrets
-import shutil
 import socket
 import subprocess
 import sys
@@ -28,7 +27,7 @@ from PIL import Image
 from shading_lab import render
 from shading_lab.image import to_8bit
 from shading_lab.scene import load_scene
-from shading_lab.window.xvfb import stop_process
+from support.xvfb import stop_process
 
 ROOT = Path(__file__).resolve().parents[1]
 TEAPOT = ROOT / "scenes" / "teapot.toml"
@@ -210,12 +209,11 @@ def test_the_viewer_in_chromium_answers_a_key_and_a_drag(jupyter_lab, chromium, 
 
 
 def test_lab_installs_chromium_and_its_driver_for_test_and_shell_only(tmp_path: Path):
-    """`./lab`'s browser_deps with apt and dpkg replaced by test_lab_script.py's fakes: both packages are installed
+    """`./lab`'s browser_deps with apt and dpkg replaced by fakes (support.lab_script): both packages are installed
     when missing, and only the `test` and `shell` commands ask for them."""
-    from test_lab_script import _system_deps
+    from support.lab_script import run_lab
 
-    result, calls = _system_deps(tmp_path, installed="", candidates="chromium chromium-driver",
-                                 function="browser_deps")
+    result, calls = run_lab(tmp_path, "browser_deps", installed="", candidates="chromium chromium-driver")
     assert result.returncode == 0, result.stderr
     assert any(c.startswith("install") and {"chromium", "chromium-driver"} <= set(c.split()) for c in calls), calls
     script = (ROOT / "lab").read_text()

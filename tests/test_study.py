@@ -17,6 +17,9 @@ from shading_lab.metrics import error_figures
 from shading_lab.progress import Progress
 from shading_lab.study.scenes import at_level, builtin_scene
 
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("study")
+
 LEVELS = (0, 1, 2, 3, 4)
 
 ISSUE_COLUMNS = (
@@ -24,7 +27,7 @@ ISSUE_COLUMNS = (
     "rmse_8bit", "max_8bit", "p99_8bit", "rmse_rel", "max_rel", "p99_rel", "silhouette_mismatch",
     "reference_ms", "reference_max_diff_8bit", "reference_rmse_8bit", "triangles", "mode", "specular", "tessellation",
 )
-"""What issue 5 names for every point: GPU times (render and read-back, median/min/max), errors against the truth
+"""What the study records for every point: GPU times (render and read-back, median/min/max), errors against the truth
 (RMSE, max, p99 in 8-bit and relative; silhouette separately), the reference's time and difference."""
 
 
@@ -141,6 +144,7 @@ json.dump([{c: r[c] for c in ev.ERROR_COLUMNS} for r in rows], sys.stdout)
 """
 
 
+@pytest.mark.slow
 def test_two_runs_agree_exactly_on_every_error_figure(egl_renderer):
     """One run here, one in a fresh process (its own context): every error figure identical, to the last bit."""
     import subprocess
@@ -162,6 +166,7 @@ def _cli(*argv: str):
     return subprocess.run([sys.executable, "-m", "shading_lab.cli", *argv], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_quick_runs_from_the_command_line(tmp_path):
     out = tmp_path / "quick"
     done = _cli("study", "error-vs-time", "--quick", "--out", str(out))
@@ -261,8 +266,35 @@ def test_bench_command_prints_every_mode():
     done = _cli("bench", str(DEFAULT_SCENE), "--frames", "2", "--size", "64x48", "--cold", "1")
     assert done.returncode == 0, done.stderr
     for word in ("ambient", "flat", "gouraud", "phong", "bare-f32", "lab/bare", "renderer:", "cold start",
-                 "python -c pass"):
+                 "bare moderngl script", "python -c pass", "render / bare = "):
         assert word in done.stdout, word
+
+
+def test_the_bare_cold_script_draws_the_picture_render_draws(tmp_path):
+    """The cold start's floor is a baseline of the same image: the bare script's PNG, made without the lab, lies
+    within one 8-bit level of `render`'s, and the script imports nothing of shading_lab."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from PIL import Image
+
+    from shading_lab.paths import DEFAULT_SCENE
+    from shading_lab.scene import load_scene
+    from shading_lab.study import bench
+
+    spec = json.dumps(bench.bare_cold_spec(load_scene(DEFAULT_SCENE), (96, 72)))
+    script = Path(bench.__file__).with_name("bare_cold.py")
+    probe = f"import runpy, sys; sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__'); " \
+            "print(sorted(m for m in sys.modules if m.startswith('shading_lab')))"
+    done = subprocess.run([sys.executable, "-P", "-c", probe, str(script), spec, str(tmp_path / "bare.png")],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0 and done.stdout.strip() == "[]", done.stdout + done.stderr
+    assert _cli("render", str(DEFAULT_SCENE), "--size", "96x72", "-o", str(tmp_path / "lab.png")).returncode == 0
+    bare, lab = (np.asarray(Image.open(tmp_path / name), int) for name in ("bare.png", "lab.png"))
+    assert bare.shape == lab.shape == (72, 96, 3)
+    assert np.abs(bare - lab).max() <= 1 and (lab != lab[0, 0]).any()
 
 
 TIME_CLAIM = re.compile(r"\b(under|about|within|in|takes?)\s+(a|an|one|\d+(\.\d+)?)\s*"

@@ -17,11 +17,11 @@ import dataclasses
 
 import numpy as np
 
-from ..draw_list import DrawList
-from ..numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed, specular_exponent,
-                        specular_only)
-from ..truth import render_truth
-from .errormap import truth_frame
+from shading_lab.draw_list import DrawList
+from shading_lab.errorview.errormap import truth_frame
+from shading_lab.numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed,
+                                  specular_exponent, specular_only)
+from shading_lab.truth import render_truth
 
 
 def _moved(frame: DrawList, k: int) -> DrawList:
