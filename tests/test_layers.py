@@ -97,11 +97,11 @@ _LOADED = ("import sys; from shading_lab.cli import build_parser; build_parser({
            "'shading_lab.commands'))) + ['glfw'] * ('glfw' in sys.modules)))")
 ALLOWED: dict[str | None, tuple[str, ...]] = {
     None: (),
-    "view": ("shading_lab.window", "shading_lab.window.keys"),
+    "view": ("shading_lab.window", "shading_lab.window.keys", "shading_lab.window.ui_scale"),
     "bench": ("shading_lab.study", "shading_lab.study.bench", "shading_lab.study.scenes"),
     "study": ("shading_lab.study",),
 }
-"""Beyond a command's own module, what building its parser may import: `view` lists its keys in its help,
+"""Beyond a command's own module, what building its parser may import: `view` lists its keys in its help and checks `--ui-scale`,
 `bench` its scenes. No parser imports glfw, the window itself or the stability study."""
 
 

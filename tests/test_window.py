@@ -70,10 +70,10 @@ def write(path: Path, text: str) -> Path:
 def test_key_table_covers_the_issue_and_has_no_duplicates() -> None:
     table = action_for_key()
     for key in ("1", "2", "3", "4", "TAB", "B", "A", "D", "S", "LEFT_BRACKET", "RIGHT_BRACKET", "L", "W", "N",
-                "C", "R", "P", "H", "ESCAPE", "Q"):
+                "C", "R", "P", "H", "ESCAPE", "Q", "EQUAL", "MINUS"):
         assert key in table, key
     app_actions = {"reload", "screenshot", "help", "quit", "save_scene", "toggle_panel", "toggle_hud",
-                   "toggle_markers", "reset_camera"}
+                   "toggle_markers", "reset_camera", "ui_larger", "ui_smaller"}
     assert {b.action for b in bindings()} <= set(transitions()) | app_actions
 
 

@@ -26,11 +26,12 @@ from .. import budget
 from ..gpu.renderer import Renderer
 from ..scene import Scene, load_scene
 from .glfw_window import glfw, open_window, say
-from .camera import drag_point
+from .light_drag import drag_light
 from .error_layer import LEGEND_HEIGHT, ErrorLayer
-from .hud import Marker, framebuffer_scale, marker_at, panel_markers, quadrant_labels, status_parts
+from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, panel_markers, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .live import LiveEditing
+from .notices import TO_STDERR
 from .saving import Saving
 from .overlay import Overlay
 from .panels import panels
@@ -50,13 +51,14 @@ class View(LiveEditing, Saving):
     def __init__(self, scene_path: Path, *, mode: str | None = None, specular: str | None = None,
                  size: tuple[int, int] | None = None, shader_dir: Path, out_dir: Path | None = None,
                  vsync: bool = True, visible: bool = True, loader: Callable[[Path], Scene] = load_scene,
-                 panel: bool = True):
+                 panel: bool = True, ui_scale: float | None = None):
         self.scene_path = Path(scene_path)
         self.load = loader
         self.shader_dir = shader_dir
         self.out_dir = out_dir or Path.cwd()
         self.size_override = size
         self.session = Session(self.load(self.scene_path), mode=mode, specular=specular)
+        self.session.notices.echo = lambda text, kind: say(text, err=kind in TO_STDERR)
         prepare(self.session.shown(), size=(1, 1))
         window_size = size or self.session.file_scene.render.size
         budget.check(budget.Need("view", window_size, budget.WINDOW))
@@ -84,11 +86,10 @@ class View(LiveEditing, Saving):
         self.triangles = 0
         self._hud_inputs: tuple = ()
         self._fallback = False
-        self._refused = ""
         self._markers: list[Marker] = []
         self._light_drag: int | None = None
         self._marker_height = 1.0
-        self.gui = self._open_gui(panel)
+        self.gui = self._open_gui(panel, ui_scale)
         self._build_overlay()
         self._actions = self._action_table()
         self._keys = {}
@@ -97,7 +98,7 @@ class View(LiveEditing, Saving):
             self._keys[(getattr(glfw, f"KEY_{key}"), ctrl)] = action
         self._install_callbacks()
 
-    def _open_gui(self, shown: bool):
+    def _open_gui(self, shown: bool, ui_scale: float | None):
         from .gui import MISSING_HINT, imgui_available
 
         if not imgui_available():
@@ -105,7 +106,7 @@ class View(LiveEditing, Saving):
             return None
         from .gui import Gui
 
-        gui = Gui(self.ctx)
+        gui = Gui(self.ctx, ui_scale, glfw.get_window_content_scale(self.window)[1])
         gui.panel = gui.hud = shown
         return gui
 
@@ -120,7 +121,8 @@ class View(LiveEditing, Saving):
                                                   for name in self.session.actions()}
         actions.update(reload=self.reload, screenshot=self.request_screenshot, help=self.print_help, quit=self.quit,
                        save_scene=self.save_scene, toggle_panel=partial(self._toggle_gui, "panel"),
-                       toggle_hud=partial(self._toggle_gui, "hud"), toggle_markers=partial(self._toggle_gui, "markers"))
+                       toggle_hud=partial(self._toggle_gui, "hud"), toggle_markers=partial(self._toggle_gui, "markers"),
+                       ui_larger=partial(self._scale_gui, 1), ui_smaller=partial(self._scale_gui, -1))
         missing = [b.action for b in bindings() if b.action not in actions]
         if missing:
             raise RuntimeError(f"key table names actions that do not exist: {missing}")
@@ -135,6 +137,13 @@ class View(LiveEditing, Saving):
             say("shading-lab: view: " + MISSING_GUI, err=True)
             return
         setattr(self.gui, part, not getattr(self.gui, part))
+        self._dirty = True
+
+    def _scale_gui(self, steps: int) -> None:
+        if self.gui is None:
+            say("shading-lab: view: " + MISSING_GUI, err=True)
+            return
+        self.gui.step_scale(steps)
         self._dirty = True
 
     def do(self, action: str) -> None:
@@ -203,7 +212,8 @@ class View(LiveEditing, Saving):
         if action == glfw.PRESS and button in (glfw.MOUSE_BUTTON_LEFT, glfw.MOUSE_BUTTON_RIGHT):
             if not self._gui_has(*self._cursor):
                 self._drag = (button, *self._cursor)
-                grab = marker_at(self._markers, *self._cursor, GRAB_RADIUS) if button == glfw.MOUSE_BUTTON_LEFT else None
+                radius = GRAB_RADIUS * (self.gui.scale if self.gui is not None else 1.0)
+                grab = marker_at(self._markers, *self._cursor, radius) if button == glfw.MOUSE_BUTTON_LEFT else None
                 self._light_drag = grab
         elif action == glfw.RELEASE and self._drag is not None and self._drag[0] == button:
             self._drag = None
@@ -218,9 +228,7 @@ class View(LiveEditing, Saving):
         button, x0, y0 = self._drag
         dx, dy = x - x0, y - y0
         if self._light_drag is not None:
-            position = self.session.edited.lights[self._light_drag].position
-            point = drag_point(self.session.camera, position, dx, dy, self._marker_height)
-            self.session.set_value(f"lights[{self._light_drag}].position", list(point))
+            drag_light(self.session, self._light_drag, dx, dy, self._marker_height)
         elif button == glfw.MOUSE_BUTTON_LEFT:
             self.session.orbit(dx, dy)
         else:
@@ -287,7 +295,8 @@ class View(LiveEditing, Saving):
             # Every light, also those the shown picture leaves out (L), so each can be grabbed.
             scene = replace(self.session.shown(), lights=self.session.edited.lights)
             viewports = [viewport for _, viewport in panels(size, s.compare, s.mode)]
-            markers, self._marker_height = panel_markers(scene, viewports, size[1], scale)
+            markers, self._marker_height = panel_markers(scene, viewports, size[1], scale,
+                                                         EDGE_INSET * self.gui.scale)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
         self._hud_inputs = self._drawn_figures()
@@ -295,10 +304,6 @@ class View(LiveEditing, Saving):
         lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
         if self.gui.frame(self.session, window_size, size, hud + figures, labels, markers, lift):
             self._dirty = True
-        message = self.gui.controls.message
-        if message and message != self._refused:
-            say(f"shading-lab: view: refused: {message}", err=True)
-        self._refused = message
 
     def draw(self) -> None:
         """Draw the current state (or, if its programs do not build, the last good one), then the ImGui layer,
@@ -369,6 +374,7 @@ class View(LiveEditing, Saving):
     def step(self, wait: float) -> None:
         """One turn of the loop: files, drawing, title, then events (waiting up to `wait` s when idle)."""
         self._dirty |= self.error_layer.poll()
+        self._dirty |= self.gui is not None and self.session.notices.due()
         if self._dirty:
             self._dirty = False
             self.draw()

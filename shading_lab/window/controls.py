@@ -2,8 +2,9 @@
 
 Each control sets one `--set` key path with `Session.set_value` (the loader's validation, so a value the
 file could not hold is refused and nothing changes) or a toggle with `Session.set_view`. A refused value
-leaves its message in `message`, shown in the panel until the next accepted change. Sliders and drags are
-clamped to the key's range; a value typed into a field (or Ctrl+click on a drag) is checked by the loader.
+leaves its message in `message`, shown in the panel until the next accepted change, and is told through
+`Session.notify` (on screen, and printed). Sliders and drags are clamped to the key's range; a value typed into a
+field (or Ctrl+click on a drag) is checked by the loader.
 """
 
 from __future__ import annotations
@@ -19,8 +20,11 @@ from ..scene.edit import light_data
 from ..scene.schema import LIGHTS, light_keys
 from .session import Session
 
-P_MIN, P_MAX = 0.1, 1.0e6
-"""The logarithmic slider's range for p (0 by its own button; any value 0 or more can be typed)."""
+P_RANGE = (1.0, 1000.0)
+"""The logarithmic p slider's range: the lecture's 1 to 1000."""
+P_WIDE_RANGE = (0.1, 1.0e6)
+"""Its range with "wide p" ticked, or while p lies outside P_RANGE (0 by its own button; any value 0 or more can be
+typed)."""
 FOV_RANGE = (1.0, 179.0)
 GAMMA_RANGE = (0.5, 4.0)
 DEFAULT_GAMMA = 2.2
@@ -62,22 +66,30 @@ class Controls:
         self.imgui = imgui
         self.message = ""
         self.rects: dict[str, tuple[float, float, float, float]] = {}
+        self.wide_p = False
+        """The p sliders span P_WIDE_RANGE (the panel's "wide p" box)."""
         self._changed = False
 
     # -- helpers ----------------------------------------------------------------------------------
 
-    def _apply(self, change: Callable[[], None]) -> None:
+    def _apply(self, session: Session, change: Callable[[], None]) -> None:
         try:
             change()
         except SceneError as exc:
             self.message = str(exc)
+            session.notify(f"refused: {exc}", "refused")
             return
         self.message = ""
         self._changed = True
 
     def set(self, session: Session, key: str, value: Any) -> None:
-        """One validated edit; a refusal keeps the loader's message for the panel."""
-        self._apply(lambda: session.set_value(key, value))
+        """One validated edit; a refusal keeps the loader's message for the panel and tells it (`Session.notify`)."""
+        self._apply(session, lambda: session.set_value(key, value))
+
+    def p_range(self, p: float) -> tuple[float, float]:
+        """The p slider's range for a drawn p: the lecture's, or the wide one (ticked, or p outside the lecture's)."""
+        lo, hi = P_RANGE
+        return P_WIDE_RANGE if self.wide_p or not lo <= p <= hi else P_RANGE
 
     def _note(self, name: str) -> None:
         """Remember where the last widget is (window units), for tests that click it."""
@@ -86,11 +98,12 @@ class Controls:
 
     # -- sections ---------------------------------------------------------------------------------
 
-    def draw(self, session: Session, height: float) -> bool:
+    def draw(self, session: Session, height: float, scale: float = 1.0) -> bool:
+        """The panel at the window's left edge, `height` tall and PANEL_WIDTH × `scale` wide (the UI scale)."""
         imgui = self.imgui
         self._changed = False
         imgui.set_next_window_pos(imgui.ImVec2(0, 0), imgui.Cond_.always)
-        imgui.set_next_window_size(imgui.ImVec2(PANEL_WIDTH, height), imgui.Cond_.always)
+        imgui.set_next_window_size(imgui.ImVec2(round(PANEL_WIDTH * scale), height), imgui.Cond_.always)
         flags = imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
         imgui.begin("shading-lab", None, flags)
         pos, size = imgui.get_window_pos(), imgui.get_window_size()
@@ -117,18 +130,18 @@ class Controls:
         changed, index = imgui.combo("mode", names.index(s.mode) if s.mode in names else 0, names)
         self._note("mode")
         if changed:
-            self._apply(lambda: session.set_view(mode=names[index]))
+            self._apply(session, lambda: session.set_view(mode=names[index]))
         variants = list(SPECULAR_MODELS)
         changed, index = imgui.combo("specular", variants.index(s.specular), variants)
         if changed:
-            self._apply(lambda: session.set_view(specular=variants[index]))
+            self._apply(session, lambda: session.set_view(specular=variants[index]))
         terms = set(s.terms)
         for term in TERMS:
             changed, on = imgui.checkbox(term, term in terms)
             self._note(f"term {term}")
             if changed:
                 new = (terms | {term}) if on else (terms - {term})
-                self._apply(lambda new=new: session.set_view(terms=tuple(new)))
+                self._apply(session, lambda new=new: session.set_view(terms=tuple(new)))
             if term != TERMS[-1]:
                 imgui.same_line()
 
@@ -144,7 +157,8 @@ class Controls:
                 self.set(session, f"{key}.material.{name}", [float(c) for c in rgb])
         scale = session.state.p_scale
         p = obj.material.shininess * scale
-        changed, value = imgui.slider_float("p", min(max(p, P_MIN), P_MAX), P_MIN, P_MAX, "%.4g",
+        lo, hi = self.p_range(p)
+        changed, value = imgui.slider_float("p", min(max(p, lo), hi), lo, hi, "%.4g",
                                             imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.always_clamp)
         self._note(f"{key} p slider")
         if changed:
@@ -155,6 +169,9 @@ class Controls:
             self.set(session, f"{key}.material.shininess", float(typed) / scale)
         if imgui.button("p = 0"):
             self.set(session, f"{key}.material.shininess", 0.0)
+        imgui.same_line()
+        _, self.wide_p = imgui.checkbox("wide p (0.1 to 10^6)", self.wide_p)
+        self._note(f"{key} wide p")
         methods = list(NORMAL_METHODS)
         changed, index = imgui.combo("normals", methods.index(obj.normals), methods)
         if changed:
@@ -169,13 +186,13 @@ class Controls:
             imgui.separator_text(f"light {i + 1} ({light['type']})")
             self._light(session, i, light)
             if imgui.button("duplicate"):
-                self._apply(lambda i=i: session.duplicate_light(i))
+                self._apply(session, lambda i=i: session.duplicate_light(i))
             imgui.same_line()
             if imgui.button("remove"):
-                self._apply(lambda i=i: session.remove_light(i))
+                self._apply(session, lambda i=i: session.remove_light(i))
             imgui.pop_id()
         if imgui.button("add a light"):
-            self._apply(lambda: session.add_light(dict(NEW_LIGHT)))
+            self._apply(session, lambda: session.add_light(dict(NEW_LIGHT)))
 
     def _light(self, session: Session, i: int, light: dict[str, Any]) -> None:
         imgui = self.imgui
@@ -225,7 +242,7 @@ class Controls:
             if changed:
                 self.set(session, f"camera.{name}", float(v))
         if imgui.button("reset camera"):
-            self._apply(session.reset_camera)
+            self._apply(session, session.reset_camera)
         gamma = session.edited.render.gamma
         changed, on = imgui.checkbox("gamma", gamma is not None)
         if changed:

@@ -23,7 +23,9 @@ from ..image import save_text
 from .controls import Controls
 from .hud import Marker
 from .imgui_gl import ImguiRenderer
+from .notices import Notice
 from .session import Session
+from .ui_scale import default_ui_scale, step_ui_scale
 
 MISSING_HINT = ("shading-lab: view: the control panel needs imgui-bundle (pip install 'shading-lab[panel]'); "
                 "the window works without it, with its keys and mouse.")
@@ -38,6 +40,12 @@ MARKER = (1.0, 0.85, 0.2, 1.0)
 MARKER_ACTIVE = (0.3, 1.0, 0.4, 1.0)
 MARKER_RADIUS = 5.0
 MARKER_LINE = 2.0
+EDGE_ARROW = 12.0
+"""An off-screen light's arrow is this long (window units at scale 1)."""
+NOTICE_BACK = {"info": (0.1, 0.2, 0.35, 0.85), "saved": (0.1, 0.3, 0.15, 0.85), "refused": (0.45, 0.3, 0.05, 0.9),
+               "error": (0.55, 0.08, 0.08, 0.9)}
+NOTICE_MAX_WIDTH = 60
+"""A notice wraps at this many font heights (or the view's width, if narrower)."""
 
 
 def imgui_available() -> bool:
@@ -67,7 +75,7 @@ def _rgba(imgui, color: tuple[float, float, float, float]) -> int:
 class Gui:
     """ImGui context, renderer and controls for one window; draw with `frame(...)` then `render(...)`."""
 
-    def __init__(self, ctx: moderngl.Context):
+    def __init__(self, ctx: moderngl.Context, ui_scale: float | None = None, content_scale: float = 1.0):
         from imgui_bundle import imgui
 
         self.imgui = imgui
@@ -75,6 +83,12 @@ class Gui:
         io = imgui.get_io()
         io.set_ini_filename(None)
         self.renderer = ImguiRenderer(ctx)
+        io.fonts.add_font_default_vector()
+        self.ui_scale_override = ui_scale
+        """`--ui-scale` or the `=`/`-` keys' scale; None follows `default_ui_scale` of the window."""
+        self.content_scale = content_scale
+        self.scale = 1.0
+        self._applied_scale: float | None = None
         self.controls = Controls()
         self._keymap = _keys(imgui)
         self._mods = {glfw.KEY_LEFT_CONTROL: imgui.Key.mod_ctrl, glfw.KEY_RIGHT_CONTROL: imgui.Key.mod_ctrl,
@@ -160,6 +174,25 @@ class Gui:
         """ImGui still has queued input to take, or took some a frame ago (another frame is due)."""
         return self._due > 0 or bool(self._mouse) or self.context.input_events_queue.size() > 0
 
+    # -- the UI scale -----------------------------------------------------------------------------
+
+    def step_scale(self, steps: int) -> None:
+        """`=` (1) or `-` (-1): a larger or smaller panel, HUD and labels, from here on instead of the default."""
+        self.ui_scale_override = step_ui_scale(self.scale, steps)
+
+    def _apply_scale(self, window_size: tuple[int, int], fb_size: tuple[int, int]) -> None:
+        fb_scale = fb_size[1] / max(1, window_size[1])
+        scale = self.ui_scale_override or default_ui_scale(window_size[1], self.content_scale, fb_scale)
+        self.scale = scale
+        if scale == self._applied_scale:
+            return
+        imgui = self.imgui
+        self.context.style = imgui.Style()
+        style = imgui.get_style()
+        style.scale_all_sizes(scale)
+        style.font_scale_main = scale
+        self._applied_scale = scale
+
     # -- one frame --------------------------------------------------------------------------------
 
     def frame(self, session: Session, window_size: tuple[int, int], fb_size: tuple[int, int], hud_parts: list[str],
@@ -176,8 +209,9 @@ class Gui:
         self._time = now
         self._due = max(0, self._due - 1)
         self._feed_mouse()
+        self._apply_scale(window_size, fb_size)
         imgui.new_frame()
-        changed = self.controls.draw(session, window_size[1]) if self.panel else False
+        changed = self.controls.draw(session, window_size[1], self.scale) if self.panel else False
         if not self.panel:
             self.controls.rects.pop("panel", None)
         draw = imgui.get_foreground_draw_list()
@@ -188,6 +222,7 @@ class Gui:
         if labels and self.hud:
             self._draw_labels(draw, labels, self._panel_right(), window_size)
         self.hud_rect = self._draw_hud(draw, hud_parts, window_size, lift) if self.hud else None
+        self.notice_rects = self._draw_notices(draw, session.notices.shown(), window_size)
         imgui.render()
         self._write_rects()
         return changed
@@ -197,8 +232,9 @@ class Gui:
         """The HUD at the bottom left of the scene (right of the panel, `lift` above the bottom), wrapped between
         its parts."""
         imgui = self.imgui
-        x0 = self._panel_right() + HUD_MARGIN
-        room = window_size[0] - x0 - HUD_MARGIN
+        margin = HUD_MARGIN * self.scale
+        x0 = self._panel_right() + margin
+        room = window_size[0] - x0 - margin
         lines = [""]
         for part in parts:
             joined = f"{lines[-1]}{HUD_SEPARATOR}{part}" if lines[-1] else part
@@ -208,11 +244,32 @@ class Gui:
                 lines[-1] = joined
         text = "\n".join(lines)
         size = imgui.calc_text_size(text)
-        y1 = window_size[1] - HUD_MARGIN - lift
-        rect = (x0 - 2, y1 - size.y - 2, x0 + size.x + 2, y1 + 2)
+        y1 = window_size[1] - margin - lift
+        pad = 2 * self.scale
+        rect = (x0 - pad, y1 - size.y - pad, x0 + size.x + pad, y1 + pad)
         draw.add_rect_filled(imgui.ImVec2(*rect[:2]), imgui.ImVec2(*rect[2:]), _rgba(imgui, HUD_BACK))
         draw.add_text(imgui.ImVec2(x0, y1 - size.y), _rgba(imgui, HUD_TEXT), text)
         return rect
+
+    def _draw_notices(self, draw, notices: tuple[Notice, ...],
+                      window_size: tuple[int, int]) -> list[tuple[float, float, float, float]]:
+        """The notices at the top of the view right of the panel, newest at the bottom, each on its kind's colour,
+        wrapped to the view's width; their rectangles (window units)."""
+        imgui = self.imgui
+        pad, margin = 4 * self.scale, HUD_MARGIN * self.scale
+        x0 = self._panel_right() + margin
+        wrap = max(1.0, min(window_size[0] - x0 - margin - 2 * pad, NOTICE_MAX_WIDTH * imgui.get_font_size()))
+        y, rects = margin, []
+        for notice in notices:
+            size = imgui.calc_text_size(notice.text, False, wrap)
+            rect = (x0, y, x0 + size.x + 2 * pad, y + size.y + 2 * pad)
+            draw.add_rect_filled(imgui.ImVec2(*rect[:2]), imgui.ImVec2(*rect[2:]), _rgba(imgui, NOTICE_BACK[notice.kind]),
+                                 3 * self.scale)
+            draw.add_text(imgui.get_font(), imgui.get_font_size(), imgui.ImVec2(x0 + pad, y + pad), _rgba(imgui, HUD_TEXT),
+                          notice.text, wrap)
+            rects.append(rect)
+            y = rect[3] + pad
+        return rects
 
     def _panel_right(self) -> float:
         """The panel's right edge (window units), 0 when it is hidden: the HUD and the labels start there."""
@@ -226,27 +283,45 @@ class Gui:
         draw.push_clip_rect(imgui.ImVec2(left, 0.0), imgui.ImVec2(*window_size), False)
         for text, (x0, y0, x1, y1) in labels:
             draw.add_rect(imgui.ImVec2(x0, y0), imgui.ImVec2(x1, y1), _rgba(imgui, DIVIDER), 0.0, 1.0)
-            size = imgui.calc_text_size(text)
+            size, k = imgui.calc_text_size(text), self.scale
             x = max(x0, left)
-            if x + size.x + 7 > x1:
+            if x + size.x + 7 * k > x1:
                 continue
-            draw.add_rect_filled(imgui.ImVec2(x + 1, y0 + 1), imgui.ImVec2(x + size.x + 7, y0 + size.y + 5),
+            draw.add_rect_filled(imgui.ImVec2(x + k, y0 + k), imgui.ImVec2(x + size.x + 7 * k, y0 + size.y + 5 * k),
                                  _rgba(imgui, HUD_BACK))
-            draw.add_text(imgui.ImVec2(x + 4, y0 + 3), _rgba(imgui, HUD_TEXT), text)
+            draw.add_text(imgui.ImVec2(x + 4 * k, y0 + 3 * k), _rgba(imgui, HUD_TEXT), text)
         draw.pop_clip_rect()
 
     def _draw_markers(self, draw, markers: list[Marker], active: int | None) -> None:
-        imgui = self.imgui
+        """Rings at positions, lines along directions, a ring on a directional arrow's tail (its drag handle), and
+        for a light outside the view a filled arrow at the view's edge pointing towards it, with its number."""
+        imgui, k = self.imgui, self.scale
+        radius, line = MARKER_RADIUS * k, MARKER_LINE * k
         for m in markers:
             color = _rgba(imgui, MARKER_ACTIVE if m.index == active else MARKER)
             if m.arrow is not None:
                 a, b = imgui.ImVec2(*m.arrow[0]), imgui.ImVec2(*m.arrow[1])
-                draw.add_line(a, b, color, MARKER_LINE)
-                draw.add_circle_filled(b, MARKER_LINE * 1.5, color)
-            if m.at is not None:
-                draw.add_circle(imgui.ImVec2(*m.at), MARKER_RADIUS, color, 0, MARKER_LINE)
-                draw.add_text(imgui.ImVec2(m.at[0] + MARKER_RADIUS + 2, m.at[1] - MARKER_RADIUS), color,
-                              str(m.index + 1))
+                draw.add_line(a, b, color, line)
+                draw.add_circle_filled(b, line * 1.5, color)
+            if m.at is not None or (m.type == "directional" and m.handle is not None):
+                at = m.at if m.at is not None else m.handle
+                draw.add_circle(imgui.ImVec2(*at), radius, color, 0, line)
+                draw.add_text(imgui.ImVec2(at[0] + radius + 2 * k, at[1] - radius), color, str(m.index + 1))
+            if m.edge is not None:
+                self._draw_edge_arrow(draw, m, color)
+
+    def _draw_edge_arrow(self, draw, m: Marker, color: int) -> None:
+        imgui, k = self.imgui, self.scale
+        (x, y), (ux, uy) = m.edge
+        length, half = EDGE_ARROW * k, EDGE_ARROW * k * 0.55
+        tip = imgui.ImVec2(x + ux * length / 2, y + uy * length / 2)
+        bx, by = x - ux * length / 2, y - uy * length / 2
+        draw.add_triangle_filled(tip, imgui.ImVec2(bx - uy * half, by + ux * half),
+                                 imgui.ImVec2(bx + uy * half, by - ux * half), color)
+        label = str(m.index + 1)
+        size = imgui.calc_text_size(label)
+        cx, cy = bx - ux * (size.x / 2 + 2 * k), by - uy * (size.y / 2 + 2 * k)
+        draw.add_text(imgui.ImVec2(cx - size.x / 2, cy - size.y / 2), color, label)
 
     def _write_rects(self) -> None:
         if self._rects_file is None:

@@ -21,6 +21,8 @@ SPOT_ARROW = 0.25
 """A spot's direction is drawn this fraction of the camera's distance to its target long (world units)."""
 DIRECTIONAL_ARROW = 0.35
 """A directional light is an arrow ending at the camera target, this fraction of that distance long."""
+EDGE_INSET = 14.0
+"""An off-screen light's arrow sits this far (window units, times the UI scale) inside the view's edge."""
 
 
 def framebuffer_scale(window_size: tuple[int, int], fb_size: tuple[int, int]) -> tuple[float, float]:
@@ -65,20 +67,25 @@ def quadrant_labels(panels: list[tuple[str, Viewport]], fb_height: int,
 @dataclass(frozen=True)
 class Marker:
     """One light on screen, in window units (y down): a dot where it is (None: a directional light or behind
-    the camera) and a segment for its direction (None: a point light)."""
+    the camera), a segment for its direction (None: a point light), the point a drag grabs (the position, or a
+    directional arrow's tail), and for a point or spot light outside the view the place and outward unit
+    direction of an arrow at the view's edge (None while it is inside)."""
 
     index: int
     type: str
     at: tuple[float, float] | None
     arrow: tuple[tuple[float, float], tuple[float, float]] | None
+    handle: tuple[float, float] | None = None
+    edge: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
 def marker_at(markers: list[Marker], x: float, y: float, radius: float) -> int | None:
-    """The light whose position marker is nearest (x, y) within `radius` (window units), or None."""
+    """The light whose handle (position, or directional arrow's tail) is nearest (x, y) within `radius` (window
+    units), or None."""
     best = None
     for m in markers:
-        if m.at is not None:
-            d = float(np.hypot(m.at[0] - x, m.at[1] - y))
+        if m.handle is not None:
+            d = float(np.hypot(m.handle[0] - x, m.handle[1] - y))
             if d <= radius and (best is None or d < best[0]):
                 best = (d, m.index)
     return None if best is None else best[1]
@@ -99,8 +106,31 @@ def _to_window(points: np.ndarray, view: np.ndarray, projection: np.ndarray, siz
     return out
 
 
-def light_markers(scene: Scene, window_size: tuple[float, float], fb_size: tuple[int, int]) -> list[Marker]:
-    """Where each light of `scene` (its camera, the framebuffer's aspect) is drawn in the window."""
+def edge_arrow(eye_point: np.ndarray, projection: np.ndarray, size: tuple[float, float],
+               inset: float) -> tuple[tuple[float, float], tuple[float, float]] | None:
+    """For an eye-space point outside the view (beside it, or behind the camera): where on the view's edge, `inset`
+    inside it, an arrow points towards it, and that outward unit direction (y down); None for a point in view."""
+    x, y, z = (float(v) for v in eye_point[:3])
+    w, h = size
+    direction = np.array([x * projection[0, 0] * w / 2, -y * projection[1, 1] * h / 2])
+    if -z > 0:
+        sx, sy = direction / -z + (w / 2, h / 2)
+        if 0 <= sx <= w and 0 <= sy <= h:
+            return None
+    length = float(np.linalg.norm(direction))
+    if length == 0.0:
+        direction, length = np.array([0.0, 1.0]), 1.0
+    unit = direction / length
+    half = np.array([max(w / 2 - inset, 0.0), max(h / 2 - inset, 0.0)])
+    reach = min((half[i] / abs(unit[i]) for i in (0, 1) if unit[i] != 0.0), default=0.0)
+    at = np.array([w / 2, h / 2]) + reach * unit
+    return (float(at[0]), float(at[1])), (float(unit[0]), float(unit[1]))
+
+
+def light_markers(scene: Scene, window_size: tuple[float, float], fb_size: tuple[int, int],
+                  inset: float = EDGE_INSET) -> list[Marker]:
+    """Where each light of `scene` (its camera, the framebuffer's aspect) is drawn in the window; a point or spot
+    light outside the view gets an arrow `inset` inside the view's edge."""
     view, projection = view_matrix(scene), projection_matrix(scene, fb_size)
     cam = scene.camera
     distance = float(np.linalg.norm(np.subtract(cam.position, cam.target)))
@@ -112,7 +142,7 @@ def light_markers(scene: Scene, window_size: tuple[float, float], fb_size: tuple
             end = np.asarray(cam.target, float)
             a, b = _to_window(np.array([end - DIRECTIONAL_ARROW * distance * d, end]), view, projection,
                               window_size, cam.near)
-            out.append(Marker(i, light.type, None, (a, b) if a and b else None))
+            out.append(Marker(i, light.type, None, (a, b) if a and b else None, a if a and b else None))
             continue
         pos = np.asarray(light.position, float)
         points = [pos]
@@ -121,7 +151,8 @@ def light_markers(scene: Scene, window_size: tuple[float, float], fb_size: tuple
             points.append(pos + SPOT_ARROW * distance * d / np.linalg.norm(d))
         got = _to_window(np.array(points), view, projection, window_size, cam.near)
         arrow = (got[0], got[1]) if len(got) == 2 and got[0] and got[1] else None
-        out.append(Marker(i, light.type, got[0], arrow))
+        edge = edge_arrow(view @ np.r_[pos, 1.0], projection, window_size, inset)
+        out.append(Marker(i, light.type, got[0], arrow, got[0], edge))
     return out
 
 
@@ -130,7 +161,7 @@ def _shift(point: tuple[float, float] | None, dx: float, dy: float) -> tuple[flo
 
 
 def panel_markers(scene: Scene, viewports: list[Viewport], fb_height: int,
-                  scale: tuple[float, float]) -> tuple[list[Marker], float]:
+                  scale: tuple[float, float], inset: float = EDGE_INSET) -> tuple[list[Marker], float]:
     """The light markers of every panel (the comparison view's quadrants, each its own projection of the scene),
     in window units, and the height in window units of one panel (a drag of a marker moves the light as far as
     that panel's projection says)."""
@@ -141,9 +172,10 @@ def panel_markers(scene: Scene, viewports: list[Viewport], fb_height: int,
         size = (w / scale[0], h / scale[1])
         dx, dy = x / scale[0], (fb_height - (y + h)) / scale[1]
         if (w, h) not in projected:
-            projected[(w, h)] = light_markers(scene, size, (w, h))
+            projected[(w, h)] = light_markers(scene, size, (w, h), inset)
         for m in projected[(w, h)]:
             arrow = None if m.arrow is None else (_shift(m.arrow[0], dx, dy), _shift(m.arrow[1], dx, dy))
-            out.append(replace(m, at=_shift(m.at, dx, dy), arrow=arrow))
+            edge = None if m.edge is None else (_shift(m.edge[0], dx, dy), m.edge[1])
+            out.append(replace(m, at=_shift(m.at, dx, dy), arrow=arrow, handle=_shift(m.handle, dx, dy), edge=edge))
         height = size[1]
     return out, height

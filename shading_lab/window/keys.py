@@ -45,7 +45,11 @@ _AFTER_MODES: tuple[Binding, ...] = (
     Binding(("I",), "I", "toggle_hud", "show or hide the HUD line (mode, variant, p, terms, light, triangles, fps) "
             "and the comparison view's labels"),
     Binding(("M",), "M", "toggle_markers", "light markers: point and spot positions, spot and directional "
-            "directions"),
+            "directions, an arrow at the view's edge for a light off screen; drag a ring to move its light, a "
+            "directional arrow's tail to turn it"),
+    Binding(("EQUAL",), "=", "ui_larger", "larger panel, HUD, labels and messages (the UI scale × 1.19; "
+            "`--ui-scale` sets it at the start)"),
+    Binding(("MINUS",), "-", "ui_smaller", "smaller panel, HUD, labels and messages (the UI scale ÷ 1.19)"),
     Binding(("H",), "H", "help", "print this table"),
     Binding(("ESCAPE", "Q"), "Esc, Q", "quit", "quit"),
 )
@@ -65,7 +69,7 @@ MOUSE: tuple[tuple[str, str], ...] = (
     ("wheel", "zoom (move the camera towards or away from the target)"),
 )
 
-REPEATING: frozenset[str] = frozenset({"halve_p", "double_p", "next_mode", "next_light"})
+REPEATING: frozenset[str] = frozenset({"halve_p", "double_p", "next_mode", "next_light", "ui_larger", "ui_smaller"})
 """Actions that repeat while their key is held down."""
 
 

@@ -1,6 +1,7 @@
 """Live editing for the window: the scene, its meshes and the shaders are reloaded when they change (or on R),
 into fresh objects that replace the running ones only if they build, so an error keeps the last good
-picture while its message (mapped to file:line) is printed once."""
+picture while its message (mapped to file:line) is told once (`Session.notify`: the first error's file:line on
+screen, the whole log printed)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from .. import modes
 from ..errors import LabError, ShaderError
 from ..features import Features, features_of
 from ..gpu.renderer import Renderer
-from .glfw_window import glfw, say
+from .glfw_window import glfw
+from .notices import shader_error_line
 from .overlay import Overlay
 from .state import ViewState
 
@@ -21,7 +23,9 @@ class LiveEditing:
 
         text = format_error(exc)
         if text != self._last_error:
-            say(f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.", err=True)
+            line = shader_error_line(str(exc)) if isinstance(exc, ShaderError) else " ".join(str(exc).split())
+            self.session.notify(f"{line} (keeping {keeping})", "error",
+                                f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.")
             self._last_error = text
 
     def reload(self) -> None:
@@ -41,9 +45,10 @@ class LiveEditing:
             glfw.set_window_size(self.window, *new.render.size)
         self._last_error = ""
         self._dirty = True
-        say(f"shading-lab: view: reloaded {self.scene_path}")
+        self.session.notify(f"reloaded {self.scene_path.name}", "info",
+                            f"shading-lab: view: reloaded {self.scene_path}")
         if dropped:
-            say(f"shading-lab: view: {dropped}", err=True)
+            self.session.notify(dropped, "refused")
 
     def _programs_needed(self, state: ViewState) -> list[tuple[str, Features]]:
         """(mode, features) of every program a state draws with, as `Renderer.program` takes them."""
@@ -63,7 +68,8 @@ class LiveEditing:
             self.renderer.release()
             self.renderer = fresh
             self._last_error = ""
-            say(f"shading-lab: view: reloaded shaders from {self.shader_dir}")
+            self.session.notify(f"reloaded the shaders from {self.shader_dir.name}/", "info",
+                                f"shading-lab: view: reloaded shaders from {self.shader_dir}")
         self._build_overlay()
         self._dirty = True
 

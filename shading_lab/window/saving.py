@@ -1,12 +1,12 @@
 """Saving from the window: Ctrl+S writes the shown state as a new scene file, P the frame as a PNG with the shown
-scene in its text chunks (both numbered, never overwriting: `screenshot.py`)."""
+scene in its text chunks (both numbered, never overwriting: `screenshot.py`). Each save, and each failure, is told
+through `Session.notify` (on screen and printed)."""
 
 from __future__ import annotations
 
 from ..errors import LabError
 from ..scene import Scene
 from ..scene.write import scene_toml
-from .glfw_window import say
 from .hud import status_parts
 from .screenshot import SCENE_KEY, save_scene_as, save_screenshot
 
@@ -28,7 +28,8 @@ class Saving:
         except LabError as exc:
             self._report(exc, "the window open; the scene was not saved")
             return
-        say(f"shading-lab: view: saved {path}" + (f" ({note})" if note else ""))
+        self.session.notify(f"saved {path.name}" + (" (the light shown alone only)" if note else ""), "saved",
+                            f"shading-lab: view: saved {path}" + (f" ({note})" if note else ""))
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
         """PNG text chunks: the shown scene at the frame's size (`render` of it gives the frame) and the view."""
@@ -41,10 +42,11 @@ class Saving:
         try:
             path = save_screenshot(self.out_dir, self.read_screen(size), self.screenshot_text(size))
         except OSError as exc:
-            say(f"shading-lab: view: the screenshot could not be saved in {self.out_dir} ({exc.strerror}).", err=True)
+            self.session.notify(f"the screenshot could not be saved in {self.out_dir} ({exc.strerror}).", "error")
             return
         except LabError as exc:
             self._report(exc, "the window open; no screenshot was saved")
             return
-        say(f"shading-lab: view: saved {path} ({size[0]}x{size[1]})")
+        self.session.notify(f"saved {path.name} ({size[0]}x{size[1]})", "saved",
+                            f"shading-lab: view: saved {path} ({size[0]}x{size[1]})")
 

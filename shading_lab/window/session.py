@@ -20,7 +20,9 @@ from ..frame import prepare
 from ..geometry import clear_mesh_cache
 from ..scene import SPECULAR_MODELS, TERMS, Camera, Scene, load_scene
 from ..scene.edit import parse_path, show_path, to_data
+from ..truth import SURFACES
 from . import camera as moves
+from .notices import Notices
 from .state import ViewState, merge_reload, transitions, view_scene
 
 ORIGIN = "the viewer's controls"
@@ -38,6 +40,13 @@ class Session:
         state = ViewState.of(file_scene)
         self.state = replace(state, mode=mode or state.mode, specular=specular or state.specular)
         self._transitions: dict[str, Callable[[ViewState], ViewState]] = transitions()
+        self.notices = Notices()
+
+    def notify(self, text: str, kind: str = "info", detail: str | None = None) -> None:
+        """Tell the user something: `text` one line, drawn over the scene for a few seconds, `detail` (default
+        `text`) printed; `kind` one of `notices.KINDS` (info, saved, refused, error). Every message of the window
+        (reloads, shader and scene errors, saves and their failures, refused values, notes) goes through here."""
+        self.notices.add(text, kind, detail)
 
     # -- what is shown --------------------------------------------------------------------------
 
@@ -78,7 +87,20 @@ class Session:
             raise KeyError(f"no such action {action!r}; known: {', '.join(self._transitions)}")
         before = self.state
         self.state = self._transitions[action](self.state)
+        if action == "cycle_error" and self.state.error == "truth":
+            self._skip_truth()
         return self.state != before
+
+    def _skip_truth(self) -> None:
+        """E on a scene with an object that has no exact surface: the error view starts at the next target it can
+        show, with a one-line note."""
+        missing = next((o for o in self.edited.objects if o.primitive not in SURFACES), None)
+        if missing is None:
+            return
+        self.state = self._transitions["cycle_error"](self.state)
+        what = missing.name or (Path(missing.mesh).name if missing.mesh else missing.primitive)
+        self.notify(f"E: {what} has no exact surface, so the error view starts against {self.state.error} "
+                    "(E again for the next target)", "info")
 
     def set_view(self, **changes: Any) -> None:
         """Set toggles directly (a menu, not a key): mode, specular, terms, light; unknown values are refused."""

@@ -1,0 +1,78 @@
+"""On-screen messages: what the window tells the user (a shader error with file:line, a reload, a save and its file,
+a refused value, a note), shown over the scene for a few seconds and echoed to the terminal.
+
+Every source calls `Session.notify(text, kind, detail)`, which lands in `Notices.add`: `text` is the one line drawn
+on screen, `detail` (default: that line) what the terminal gets, e.g. the whole compiler log. No glfw, no ImGui:
+the window's `gui.py` draws `shown()`, and redraws when `due()` says the set on screen changed (a notice came or
+went).
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+SECONDS = {"info": 4.0, "saved": 6.0, "refused": 6.0, "error": 8.0}
+"""How long each kind stays on screen; `error` and `refused` go to stderr, the others to stdout."""
+KINDS = tuple(SECONDS)
+TO_STDERR = frozenset({"refused", "error"})
+ECHO_PREFIX = "shading-lab: view: "
+SHOWN_AT_ONCE = 4
+"""The newest this many notices are drawn; older ones wait their turn out."""
+KEPT = 32
+
+_LOCATION = re.compile(r"^(?P<path>[^\s:][^:]*):(?P<line>\d+)(?:\(\d+\))?: error: (?P<message>.*)$", re.MULTILINE)
+
+
+@dataclass(frozen=True)
+class Notice:
+    text: str
+    kind: str
+    until: float
+
+
+class Notices:
+    """The session's recent notices; `echo(text, kind)` (the window's terminal printer) gets each one as it comes:
+    its `detail`, or its line after ECHO_PREFIX."""
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic):
+        self.clock = clock
+        self.echo: Callable[[str, str], None] | None = None
+        self._notices: list[Notice] = []
+        self._drawn: tuple[Notice, ...] = ()
+
+    def add(self, text: str, kind: str = "info", detail: str | None = None) -> Notice:
+        if kind not in SECONDS:
+            raise ValueError(f"notice kind {kind!r} is not one of {', '.join(KINDS)}")
+        notice = Notice(" ".join(text.split()), kind, self.clock() + SECONDS[kind])
+        self._notices = [*self._notices[-(KEPT - 1):], notice]
+        if self.echo is not None:
+            self.echo(detail if detail is not None else ECHO_PREFIX + notice.text, kind)
+        return notice
+
+    def live(self) -> tuple[Notice, ...]:
+        now = self.clock()
+        return tuple(n for n in self._notices if n.until > now)[-SHOWN_AT_ONCE:]
+
+    def shown(self) -> tuple[Notice, ...]:
+        """The notices to draw now, oldest first (and remembered as drawn, for `due`)."""
+        self._drawn = self.live()
+        return self._drawn
+
+    def due(self) -> bool:
+        """Whether the notices on screen are not those that should be: one came or one ran out."""
+        return self.live() != self._drawn
+
+
+def shader_error_line(log: str) -> str:
+    """A compiler log's first error as one line, `shaders/lighting.glsl:108: `x' undeclared` (the file with its
+    folder), or the log's first line when no location is found."""
+    match = _LOCATION.search(log)
+    if match is None:
+        return log.strip().splitlines()[0] if log.strip() else "shader error"
+    path = Path(match["path"])
+    short = f"{path.parent.name}/{path.name}" if path.parent.name else path.name
+    return f"shader error at {short}:{match['line']}: {match['message'].strip()}"
