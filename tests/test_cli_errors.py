@@ -26,6 +26,7 @@ import pytest
 from test_hostile_files import HOSTILE_ROWS as FILE_ROWS
 from test_hostile_limits import HOSTILE_ROWS as LIMIT_ROWS
 from test_outputs import OUTPUT_ROWS
+from test_window_projector import WINDOW_ROWS
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -327,14 +328,16 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     text = (ROOT / "docs" / "errors.md").read_text()
     documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
     # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py; I20-I30: tests/test_hostile_files.py;
-    # I40-I48: tests/test_hostile_limits.py
-    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS)
+    # I40-I48: tests/test_hostile_limits.py; E54: tests/test_window_projector.py
+    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS) | set(WINDOW_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))
 
 
-@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS], ids=["outputs", "hostile files", "limits"])
+@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS, WINDOW_ROWS],
+                         ids=["outputs", "hostile files", "limits", "window"])
 def test_every_row_run_elsewhere_names_tests_that_exist(rows: dict) -> None:
-    """The rows other files run (test_outputs, test_hostile_files, test_hostile_limits) name real tests."""
+    """The rows other files run (test_outputs, test_hostile_files, test_hostile_limits, test_window_projector) name
+    real tests."""
     import importlib
 
     for row, names in rows.items():

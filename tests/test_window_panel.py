@@ -295,12 +295,24 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_image(headless(playground_text(p=100.0)), "a refused p changes nothing", timeout=1.0,
                  ignore=[rects.get()["panel"]])
 
-    # Dragging the logarithmic p slider to the right raises p; the camera does not orbit.
-    x, y = rects.centre("objects[0] p slider", dx=1)
-    w.mouse("mousemove", x, y, "mousedown", "1", "mousemove", str(int(x) + 40), y, "mousemove", str(int(x) + 120), y,
-            "mouseup", "1")
-    w.wait_for(lambda: (m := re.search(r"· p ([\d.e+]+) ·", w.title())) and float(m.group(1)) > 100,
-               "the slider drag to raise p")
+    # The logarithmic p slider spans the lecture's 1 to 1000, its "wide p" box 0.1 to 10^6: a drag sets p where
+    # ImGui's slider puts the cursor (grab 12 px, 2 px padding), p = lo * (hi / lo)^t. The camera does not orbit.
+    def drag_p(t0: float, t1: float, lo: float, hi: float, what: str) -> None:
+        x0, y0, x1, y1 = rects.get()["objects[0] p slider"]
+        usable_min, usable = x0 + 2 + 6, (x1 - x0) - 4 - 12
+        a, b, y = round(usable_min + t0 * usable), round(usable_min + t1 * usable), str(round((y0 + y1) / 2))
+        w.mouse("mousemove", str(a), y, "mousedown", "1", "mousemove", str((a + b) // 2), y, "mousemove", str(b), y,
+                "mouseup", "1")
+        want = lo * (hi / lo) ** ((b - usable_min) / usable)
+        w.wait_for(lambda: (m := re.search(r"· p ([\d.e+]+) ·", w.title()))
+                   and abs(math.log10(float(m.group(1)) / want)) < 0.01, f"{what}: p = {want:.4g}")
+
+    w.mouse("mousemove", *rects.centre("objects[0] wide p", dx=1), "click", "1")
+    time.sleep(0.3)
+    drag_p(0.3, 0.5, 0.1, 1.0e6, "a drag on the wide p slider")
+    w.mouse("mousemove", *rects.centre("objects[0] wide p", dx=1), "click", "1")
+    time.sleep(0.3)
+    drag_p(0.6, 0.85, 1.0, 1000.0, "a drag on the lecture's p slider")
     (tmp_path / "scene-edited-1.toml").write_text("not yours")
     time.sleep(0.3)
     w.key("ctrl+s")

@@ -87,7 +87,7 @@ def drag_direction(camera: Camera, direction: tuple[float, float, float], length
                    height_px: int) -> tuple[float, float, float]:
     """A directional light's direction d after a drag of (dx, dy) pixels on its arrow's tail, the point
     target − length·d on a sphere around the camera target: the tail follows the cursor on that sphere (on the half
-    it is on, facing the camera or not), and stops at the sphere's outline when the cursor leaves it."""
+    it is on, seen from the camera or hidden behind it), and stops at the sphere's outline when the cursor leaves it."""
     target, eye = np.array(camera.target, float), np.array(camera.position, float)
     tail = target - length * _unit(np.array(direction, float))
     ray = _unit(np.array(drag_point(camera, _vec(tail), dx, dy, height_px)) - eye)
@@ -95,7 +95,7 @@ def drag_direction(camera: Camera, direction: tuple[float, float, float], length
     b = float(oc @ ray)
     disc = b * b - (float(oc @ oc) - length * length)
     if disc >= 0:
-        facing = float((tail - target) @ oc) >= 0
+        facing = float((tail - target) @ (eye - tail)) >= 0  # the tail on the sphere's visible half
         point = eye + (-b - math.sqrt(disc) if facing else -b + math.sqrt(disc)) * ray
     else:
         point = target + length * _unit(eye - b * ray - target)

@@ -158,9 +158,11 @@ class Controls:
         scale = session.state.p_scale
         p = obj.material.shininess * scale
         lo, hi = self.p_range(p)
+        corner, width = imgui.get_cursor_screen_pos(), imgui.calc_item_width()
         changed, value = imgui.slider_float("p", min(max(p, lo), hi), lo, hi, "%.4g",
                                             imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.always_clamp)
-        self._note(f"{key} p slider")
+        # The slider's frame, without its label: where a press sets p.
+        self.rects[f"{key} p slider"] = (corner.x, corner.y, corner.x + width, corner.y + imgui.get_frame_height())
         if changed:
             self.set(session, f"{key}.material.shininess", float(value) / scale)
         changed, typed = imgui.input_float("p typed", p, 0.0, 0.0, "%.6g", imgui.InputTextFlags_.enter_returns_true)

@@ -1,13 +1,15 @@
 """The window's Dear ImGui layer (imgui-bundle, optional): the control panel, the HUD line, the comparison
-view's labels and the light markers, inside the lab's own glfw loop.
+view's labels, the light markers and the on-screen messages (`notices.py`), at the UI scale (`ui_scale.py`), inside
+the lab's own glfw loop.
 
 The lab keeps its glfw callbacks and forwards each event here (the bundled glfw backend would replace
 them, and its renderer needs PyOpenGL); `wants_mouse` / `wants_keyboard` tell the window when ImGui owns
 an event, so a drag on a slider does not orbit and typing into a field does not fire the key table.
 ImGui takes queued input one event per frame, so the window keeps drawing while its queue holds events
-and for `SETTLE_FRAMES` after. With `SHADING_LAB_PANEL_RECTS=FILE` the rectangles of the panel, the HUD and the panel's named controls
-(window units; a "text input" entry while a field has the keyboard) are written to FILE as JSON whenever they
-change: the window tests click through them.
+and for `SETTLE_FRAMES` after. With `SHADING_LAB_PANEL_RECTS=FILE` the rectangles of the panel, the HUD and the panel's named
+controls (window units; a "text input" entry while a field has the keyboard; "notice N" for each on-screen message,
+"notice texts" their kinds and words) are written to FILE as JSON whenever they change: the window tests click
+through them and read them.
 """
 
 from __future__ import annotations
@@ -103,6 +105,9 @@ class Gui:
         self._rects_file = Path(os.environ[RECTS_ENV]) if os.environ.get(RECTS_ENV) else None
         self._rects_written: dict = {}
         self.hud_rect: tuple[float, float, float, float] | None = None
+        self.notice_rects: list[tuple[float, float, float, float]] = []
+        self.notices: list[tuple[str, str]] = []
+        """(kind, text) of the notices drawn in the last frame (shown with the HUD)."""
         self.cache_layer = True
 
     # -- input ------------------------------------------------------------------------------------
@@ -178,7 +183,7 @@ class Gui:
 
     def step_scale(self, steps: int) -> None:
         """`=` (1) or `-` (-1): a larger or smaller panel, HUD and labels, from here on instead of the default."""
-        self.ui_scale_override = step_ui_scale(self.scale, steps)
+        self.ui_scale_override = step_ui_scale(self.ui_scale_override or self.scale, steps)
 
     def _apply_scale(self, window_size: tuple[int, int], fb_size: tuple[int, int]) -> None:
         fb_scale = fb_size[1] / max(1, window_size[1])
@@ -222,7 +227,9 @@ class Gui:
         if labels and self.hud:
             self._draw_labels(draw, labels, self._panel_right(), window_size)
         self.hud_rect = self._draw_hud(draw, hud_parts, window_size, lift) if self.hud else None
-        self.notice_rects = self._draw_notices(draw, session.notices.shown(), window_size)
+        notices = session.notices.shown()
+        self.notices = [(n.kind, n.text) for n in notices] if self.hud else []
+        self.notice_rects = self._draw_notices(draw, notices, window_size) if self.hud else []
         imgui.render()
         self._write_rects()
         return changed
@@ -329,6 +336,10 @@ class Gui:
         rects = dict(self.controls.rects) if self.panel else {}
         if self.hud_rect is not None:
             rects["hud"] = self.hud_rect
+        for i, rect in enumerate(self.notice_rects):
+            rects[f"notice {i}"] = rect
+        if self.notices:
+            rects["notice texts"] = self.notices
         if self.wants_keyboard():
             rects["text input"] = (0.0, 0.0, 0.0, 0.0)
         if rects != self._rects_written:
