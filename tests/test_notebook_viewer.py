@@ -263,10 +263,9 @@ def test_every_mode_opens(viewer):
 
 def test_e_shows_the_window_error_view_and_the_reference_map_arrives_on_the_loop(viewer):
     plain = viewer.get_frame()
-    for _ in range(2):
-        viewer.press("e")
-        assert viewer.session.state.error is not None
-        assert not np.array_equal(viewer.get_frame(), plain), viewer.session.state.error
+    viewer.press("e")  # the teapot has no exact surface: E starts against Phong, with a note
+    assert viewer.session.state.error == "phong" and "no exact surface" in viewer.session.notices.live()[-1].text
+    assert not np.array_equal(viewer.get_frame(), plain)
     viewer.press("e")  # its first draw starts the reference job: inside the loop, as in a kernel
     assert viewer.session.state.error == "reference"
     drawn: list = []

@@ -22,7 +22,8 @@ def session() -> Session:
 def test_actions_are_the_key_tables_state_changes(session: Session) -> None:
     from shading_lab.window.keys import bindings
 
-    window_only = {"reload", "screenshot", "help", "quit", "save_scene", "toggle_panel", "toggle_hud", "toggle_markers"}
+    window_only = {"reload", "screenshot", "help", "quit", "save_scene", "toggle_panel", "toggle_hud", "toggle_markers",
+                   "ui_larger", "ui_smaller"}
     assert {b.action for b in bindings()} - window_only <= set(session.actions())
     assert session.do("mode_flat") and session.state.mode == "flat"
     assert not session.do("mode_flat")
