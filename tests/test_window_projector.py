@@ -9,7 +9,6 @@ test's own projection (`on_screen`), not the window's markers.
 from __future__ import annotations
 
 import math
-import re
 import shutil
 import subprocess
 import time
@@ -169,8 +168,9 @@ def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Pa
         assert math.isclose(np.linalg.norm(new), 1.0)
         assert np.allclose(on_screen(frame, target - length * new, size), start + (9.0, -6.0), atol=1e-6)
         eye = np.array(cam.position)
-        seen = lambda v: np.sign((-v) @ (eye - (target - length * v)))  # noqa: E731 (tail's normal towards the eye)
-        assert seen(new) == seen(d)
+        tails = [target - length * v for v in (d, new)]
+        assert np.sign((tails[0] - target) @ (eye - tails[0])) == np.sign((tails[1] - target) @ (eye - tails[1])), \
+            "the tail changed from the sphere's seen half to its hidden one, or back"
     far = np.array(drag_direction(cam, (0.0, 0.0, -1.0), length, 900.0, 0.0, size[1]))
     assert math.isclose(np.linalg.norm(far), 1.0) and np.all(np.isfinite(far))
 
@@ -182,7 +182,7 @@ def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Pa
 def _text_height(shot: np.ndarray, rect) -> int:
     """The height in pixels of the first line of white text inside `rect` (window units = pixels under Xvfb):
     from its top row with a white pixel to the last row of that run."""
-    x0, y0, x1, y1 = (int(round(v)) for v in rect)
+    x0, y0, x1, y1 = (round(v) for v in rect)
     white = (shot[y0:y1, x0:x1] > 200).all(axis=2).any(axis=1)
     rows = np.flatnonzero(white)
     assert len(rows), "no text in the rectangle"
@@ -195,8 +195,8 @@ def _text_height(shot: np.ndarray, rect) -> int:
 @pytest.mark.window
 def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path) -> None:
     """1280 × 800: the HUD's text is at least 18 px high by default, `-` three times brings it to ImGui's 13 px and
-    `=` back; a save, a shader error with its file:line and the reload that fixes it are shown on screen (in the
-    rectangles and words the window reports) and go again after their seconds."""
+    `=` back; a save, a refused value, a shader error with its file:line and the reload that fixes it are shown on
+    screen (in the rectangles and words the window reports) and go again after their seconds."""
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, shaders)
     original = (shaders / "lighting.glsl").read_text()
@@ -228,6 +228,12 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     assert notice[0] >= rects.get()["panel"][2] and _text_height(w.shot(), notice) >= 14
     assert "saved" in w.stdout()
     w.wait_for(lambda: "notice 0" not in rects.get(), "the notice to go", timeout=10)
+    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
+    w.key("ctrl+a")
+    w.key("minus", "5", "Return")
+    w.wait_for(lambda: any(kind == "refused" and "shininess" in text and "0 or more" in text
+                           for kind, text in rects.get().get("notice texts", [])), "the refused p on screen")
 
     lines = original.splitlines()
     bad = next(i for i, line in enumerate(lines, 1) if "vec3 ambient_term()" in line) + 1
@@ -257,7 +263,7 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     from shading_lab.window.hud import DIRECTIONAL_ARROW, EDGE_INSET
 
     size = (700, 400)
-    point = '[[lights]]\ntype = "point"\nposition = [%g, %g, %g]\ncolor = [0.3, 0.5, 0.9]\n' % FAR_RIGHT
+    point = '[[lights]]\ntype = "point"\nposition = [{:g}, {:g}, {:g}]\ncolor = [0.3, 0.5, 0.9]\n'.format(*FAR_RIGHT)
     text = scene_text(size=size, lights=(DIRECTIONAL, point))
     scene_path = write(tmp_path / "scene.toml", text)
     w = launch(str(scene_path))

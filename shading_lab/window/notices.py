@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import re
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 SECONDS = {"info": 4.0, "saved": 6.0, "refused": 6.0, "error": 8.0}
 """How long each kind stays on screen; `error` and `refused` go to stderr, the others to stdout."""
