@@ -59,11 +59,11 @@ def test_a_ui_scale_out_of_range_is_refused_before_a_window_opens(value: str, tm
 
 
 def test_notices_stay_their_time_and_echo_once() -> None:
-    from shading_lab.window.notices import SECONDS, SHOWN_AT_ONCE, Notices
+    from shading_lab.window.notices import SECONDS, SHOWN_AT_ONCE, Notices, terminal_text
 
     now = [100.0]
     notices, echoed = Notices(clock=lambda: now[0]), []
-    notices.echo = lambda text, kind: echoed.append((kind, text))
+    notices.echo = lambda notice, detail: echoed.append((notice.kind, terminal_text(notice, detail)))
     assert notices.shown() == () and not notices.due()
     notices.add("saved a.toml", "saved", "shading-lab: view: saved /x/a.toml")
     notices.add("reloaded   s.toml\n", "info")

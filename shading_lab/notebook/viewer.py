@@ -23,6 +23,7 @@ from ..image import png_bytes
 from ..paths import SHADER_DIR
 from ..scene import Scene, load_scene
 from ..window.keys import action_for_key, help_text
+from ..window.notices import TO_STDERR
 from ..window.session import Session
 from . import require
 
@@ -66,6 +67,7 @@ class Viewer(RemoteFrameBuffer):
         self.render_seconds = 0.0
         """How long drawing and reading back the last new frame took (the benchmark reads it)."""
         self.controls = Controls(self.session, self.changed)
+        self.session.notices.echo = lambda notice, _: self.controls.say(notice.text, refused=notice.kind in TO_STDERR)
         self.box = ipywidgets.HBox([self, self.controls.widget])
 
     # -- events ---------------------------------------------------------------------------------

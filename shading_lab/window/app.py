@@ -31,7 +31,7 @@ from .error_layer import LEGEND_HEIGHT, ErrorLayer
 from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, panel_markers, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .live import LiveEditing
-from .notices import TO_STDERR
+from .notices import TO_STDERR, terminal_text
 from .saving import Saving
 from .overlay import Overlay
 from .panels import panels
@@ -58,7 +58,8 @@ class View(LiveEditing, Saving):
         self.out_dir = out_dir or Path.cwd()
         self.size_override = size
         self.session = Session(self.load(self.scene_path), mode=mode, specular=specular)
-        self.session.notices.echo = lambda text, kind: say(text, err=kind in TO_STDERR)
+        self.session.notices.echo = lambda notice, detail: say(terminal_text(notice, detail),
+                                                               err=notice.kind in TO_STDERR)
         prepare(self.session.shown(), size=(1, 1))
         window_size = size or self.session.file_scene.render.size
         budget.check(budget.Need("view", window_size, budget.WINDOW))

@@ -35,12 +35,12 @@ class Notice:
 
 
 class Notices:
-    """The session's recent notices; `echo(text, kind)` (the window's terminal printer) gets each one as it comes:
-    its `detail`, or its line after ECHO_PREFIX."""
+    """The session's recent notices; `echo(notice, detail)` (the window's terminal printer, the notebook's message
+    line) gets each one as it comes."""
 
     def __init__(self, clock: Callable[[], float] = time.monotonic):
         self.clock = clock
-        self.echo: Callable[[str, str], None] | None = None
+        self.echo: Callable[[Notice, str | None], None] | None = None
         self._notices: list[Notice] = []
         self._drawn: tuple[Notice, ...] = ()
 
@@ -50,7 +50,7 @@ class Notices:
         notice = Notice(" ".join(text.split()), kind, self.clock() + SECONDS[kind])
         self._notices = [*self._notices[-(KEPT - 1):], notice]
         if self.echo is not None:
-            self.echo(detail if detail is not None else ECHO_PREFIX + notice.text, kind)
+            self.echo(notice, detail)
         return notice
 
     def live(self) -> tuple[Notice, ...]:
@@ -65,6 +65,11 @@ class Notices:
     def due(self) -> bool:
         """Whether the notices on screen are not those that should be: one came or one ran out."""
         return self.live() != self._drawn
+
+
+def terminal_text(notice: Notice, detail: str | None) -> str:
+    """What the window prints for a notice: its detail, or its line after ECHO_PREFIX."""
+    return detail if detail is not None else ECHO_PREFIX + notice.text
 
 
 def shader_error_line(log: str) -> str:
