@@ -1,8 +1,10 @@
 """On-screen messages: what the window tells the user (a shader error with file:line, a reload, a save and its file,
-a refused value, a note), shown over the scene for a few seconds and echoed to the terminal.
+a refused value, a note), shown over the scene for a few seconds and echoed to the terminal (the notebook's Viewer
+shows them on its message line).
 
 Every source calls `Session.notify(text, kind, detail)`, which lands in `Notices.add`: `text` is the one line drawn
-on screen, `detail` (default: that line) what the terminal gets, e.g. the whole compiler log. No glfw, no ImGui:
+on screen, `detail` what the terminal gets instead of `ECHO_PREFIX + text`, e.g. the whole compiler log. No glfw, no
+ImGui:
 the window's `gui.py` draws `shown()`, and redraws when `due()` says the set on screen changed (a notice came or
 went).
 """
