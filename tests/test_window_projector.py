@@ -128,7 +128,7 @@ def test_p_slider_range_and_a_refusal_is_told(tmp_path: Path) -> None:
 
 
 def test_off_screen_lights_get_an_arrow_at_the_views_edge(tmp_path: Path) -> None:
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.hud import light_markers
 
     size = (200, 100)
@@ -154,7 +154,7 @@ def test_off_screen_lights_get_an_arrow_at_the_views_edge(tmp_path: Path) -> Non
 
 
 def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Path) -> None:
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.camera import drag_direction
 
     size = (400, 300)
@@ -259,7 +259,7 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     centre towards it; a drag from a directional light's arrow tail turns the light so that the tail (at
     0.35 × the camera's distance from the target, hud.DIRECTIONAL_ARROW) lies under the cursor where it was let
     go."""
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.hud import DIRECTIONAL_ARROW, EDGE_INSET
 
     size = (700, 400)

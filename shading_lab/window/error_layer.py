@@ -23,15 +23,16 @@ from typing import Callable
 import moderngl
 import numpy as np
 
+from ..draw_list import DrawList, prepare
 from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
-from ..errorview.heatmap import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
-from ..frame import Frame, prepare
 from ..gpu.blocks import pack_block, write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..image import font_of
+from ..palette import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from ..shader_abi import PLACEMENT, PLACEMENT_BINDING
 from ..shader_source import stage_sources
 from .glyphs import draw_text, text_width
 from .panels import Viewport
@@ -43,9 +44,6 @@ MARGIN = 3
 BAR_HEIGHT = 7
 COMPUTING = "computing…"
 NO_MAP = "no map (the message above)"
-PLACEMENT = (("origin", "vec4"),)
-PLACEMENT_BINDING = 6
-"""Uniform block binding of the Placement block (0-2 the lab's programs, 3-4 the error view, 5 the panel)."""
 KEPT_REFERENCE_MAPS = 8
 """Reference maps kept (the least recently shown go first), so a view already computed shows at once."""
 
@@ -138,7 +136,7 @@ def message_image(width: int, height: int, text: str) -> np.ndarray:
     return np.asarray(sheet)
 
 
-def _reference_map(image: np.ndarray, covered: np.ndarray, frame: Frame, scale: float) -> tuple[np.ndarray, tuple]:
+def _reference_map(image: np.ndarray, covered: np.ndarray, frame: DrawList, scale: float) -> tuple[np.ndarray, tuple]:
     """The worker's job: the float64 reference of the frame, the metric, the heatmap (no GL)."""
     from ..errorview.errormap import error_map_of
     from ..errorview.heatmap import heatmap
@@ -237,7 +235,7 @@ class ErrorLayer:
 
     # -- the reference, off the GL thread ------------------------------------------------------
 
-    def _reference_result(self, renderer: Renderer, frame: Frame, key: tuple, scale: float,
+    def _reference_result(self, renderer: Renderer, frame: DrawList, key: tuple, scale: float,
                           label: str) -> PanelResult | None:
         """The panel's reference map if computed; else starts it when no job is running, and returns None."""
         self._collect()
@@ -327,7 +325,7 @@ class ErrorLayer:
             self._blit(screen, texture, legend, shader_dir)
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
-    def _panel(self, renderer: Renderer, frame: Frame, target: str, scale: float, label: str,
+    def _panel(self, renderer: Renderer, frame: DrawList, target: str, scale: float, label: str,
                index: int) -> tuple[moderngl.Texture | None, str | Callable[[], str], str | None, Viewport | None]:
         """The panel's map texture (or None), its legend line, the message when there is no map, and the part of
         the map that differs from the background the screen was cleared to (None: all of it). The live map's
