@@ -151,6 +151,7 @@ def test_off_screen_lights_get_an_arrow_at_the_views_edge(tmp_path: Path) -> Non
     assert got[1].at is None and np.sign(ux) == np.sign(eye[0]) and np.sign(uy) == np.sign(-eye[1])
     assert math.isclose(min(bx - 10, size[0] - 10 - bx, by - 10, size[1] - 10 - by), 0.0, abs_tol=1e-9)
     assert got[2].edge is None and np.allclose(got[2].at, on_screen(frame, inside, size))
+    assert got[0].handle is None and got[2].handle == got[2].at, "only a light in view has a ring to grab"
 
 
 def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Path) -> None:

@@ -310,8 +310,8 @@ class Gui:
                 a, b = imgui.ImVec2(*m.arrow[0]), imgui.ImVec2(*m.arrow[1])
                 draw.add_line(a, b, color, line)
                 draw.add_circle_filled(b, line * 1.5, color)
-            if m.at is not None or (m.type == "directional" and m.handle is not None):
-                at = m.at if m.at is not None else m.handle
+            if m.handle is not None:  # a ring where a drag grabs: in view, not off in a neighbour's quadrant
+                at = m.handle
                 draw.add_circle(imgui.ImVec2(*at), radius, color, 0, line)
                 draw.add_text(imgui.ImVec2(at[0] + radius + 2 * k, at[1] - radius), color, str(m.index + 1))
             if m.edge is not None:

@@ -67,9 +67,9 @@ def quadrant_labels(panels: list[tuple[str, Viewport]], fb_height: int,
 @dataclass(frozen=True)
 class Marker:
     """One light on screen, in window units (y down): a dot where it is (None: a directional light or behind
-    the camera), a segment for its direction (None: a point light), the point a drag grabs (the position, or a
-    directional arrow's tail), and for a point or spot light outside the view the place and outward unit
-    direction of an arrow at the view's edge (None while it is inside)."""
+    the camera), a segment for its direction (None: a point light), the point a drag grabs (the position while
+    it is in view, or a directional arrow's tail), and for a point or spot light outside the view the place and
+    outward unit direction of an arrow at the view's edge (None while it is inside)."""
 
     index: int
     type: str
@@ -152,7 +152,7 @@ def light_markers(scene: Scene, window_size: tuple[float, float], fb_size: tuple
         got = _to_window(np.array(points), view, projection, window_size, cam.near)
         arrow = (got[0], got[1]) if len(got) == 2 and got[0] and got[1] else None
         edge = edge_arrow(view @ np.r_[pos, 1.0], projection, window_size, inset)
-        out.append(Marker(i, light.type, got[0], arrow, got[0], edge))
+        out.append(Marker(i, light.type, got[0], arrow, got[0] if edge is None else None, edge))
     return out
 
 
