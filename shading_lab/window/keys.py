@@ -48,7 +48,7 @@ _AFTER_MODES: tuple[Binding, ...] = (
             "directions, an arrow at the view's edge for a light off screen; drag a ring to move its light, a "
             "directional arrow's tail to turn it"),
     Binding(("EQUAL",), "=", "ui_larger", "larger panel, HUD, labels and messages (the UI scale × 1.19; "
-            "`--ui-scale` sets it at the start)"),
+            "--ui-scale sets it at the start)"),
     Binding(("MINUS",), "-", "ui_smaller", "smaller panel, HUD, labels and messages (the UI scale ÷ 1.19)"),
     Binding(("H",), "H", "help", "print this table"),
     Binding(("ESCAPE", "Q"), "Esc, Q", "quit", "quit"),
