@@ -180,28 +180,31 @@ def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Pa
 # The real window
 
 
-def _text_height(shot: np.ndarray, rect) -> int:
-    """The height in pixels of the first line of white text inside `rect` (window units = pixels under Xvfb):
-    from its top row with a white pixel to the last row of that run."""
+def _text_height(shot: np.ndarray, rect, longest: bool = False) -> int:
+    """The height in pixels of the first (or the `longest`) run of rows holding white pixels inside `rect` (window
+    units = pixels under Xvfb): a line of the HUD's white text, from its highest ink to its lowest. Columns and rows
+    white over most of the rectangle are the comparison view's dividers, not text, and are left out."""
     x0, y0, x1, y1 = (round(v) for v in rect)
-    white = (shot[y0:y1, x0:x1] > 200).all(axis=2).any(axis=1)
-    rows = np.flatnonzero(white)
+    white = (shot[y0:y1, x0:x1] > 200).all(axis=2)
+    white[:, white.mean(axis=0) > 0.6] = False
+    white[white.mean(axis=1) > 0.5] = False
+    rows = np.flatnonzero(white.any(axis=1))
     assert len(rows), "no text in the rectangle"
-    run = 1
-    while run < len(rows) and rows[run] == rows[0] + run:
-        run += 1
-    return run
+    runs = np.split(rows, np.flatnonzero(np.diff(rows) > 1) + 1)
+    return max(len(r) for r in runs) if longest else len(runs[0])
 
 
 @pytest.mark.window
 def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path) -> None:
     """1280 × 800: the HUD's text is at least 18 px high by default, `-` three times brings it to ImGui's 13 px and
     `=` back; a save, a refused value, a shader error with its file:line and the reload that fixes it are shown on
-    screen (in the rectangles and words the window reports) and go again after their seconds."""
+    screen (in the rectangles and words the window reports) and go again after their seconds; the comparison view's
+    labels are as tall as the HUD's text."""
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, shaders)
     original = (shaders / "lighting.glsl").read_text()
-    scene = write(tmp_path / "scene.toml", scene_text(size=(1280, 800)))
+    # No specular term: no scene pixel is white (> 200 in every channel), only the text and the dividers.
+    scene = write(tmp_path / "scene.toml", scene_text(size=(1280, 800), terms=("ambient", "diffuse")))
     rects = Rects(tmp_path / "rects.json")
     w = launch(str(scene), "--shaders", str(shaders), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
@@ -247,6 +250,14 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     w.wait_for(lambda: any(kind == "info" and text.startswith("reloaded the shaders")
                            for kind, text in rects.get().get("notice texts", [])), "the reload on screen")
     w.wait_for(lambda: "notice 0" not in rects.get(), "the error and the reload to go", timeout=12)
+
+    # The comparison view's labels: "Phong" (P to g) in the strip below the row divider, right of x = 640 (the
+    # bottom right quadrant's label, whether the quadrants tile the window or the room right of the panel).
+    before = w.shot()
+    w.key("c")
+    shot = w.wait_change(before, "C: the comparison view", by=TOLERANCE, settle=0.5)
+    label = _text_height(shot, (640, 395, 1280, 445), longest=True)
+    assert label >= 18, f"the comparison labels' text is {label} px high at 1280 x 800"
     assert w.quit() == 0
 
 
