@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from shading_lab.paths import SHADER_DIR
+from shading_lab.window.notices import SECONDS
 from shading_lab.scene import load_scene
 from shading_lab.window.session import Session
 
@@ -77,6 +78,15 @@ def test_notices_stay_their_time_and_echo_once() -> None:
     for i in range(SHOWN_AT_ONCE + 2):
         notices.add(f"n{i}", "error")
     assert [n.text for n in notices.shown()] == [f"n{i}" for i in range(2, SHOWN_AT_ONCE + 2)]
+    notices.add("shader error at a.glsl:3", "error", pin="shader")
+    notices.add("shader error at a.glsl:4", "error", pin="shader")
+    # The pinned one first (the second replaced the first), then the newest timed ones: SHOWN_AT_ONCE in all.
+    newest = [f"n{i}" for i in range(3, SHOWN_AT_ONCE + 2)]
+    assert [n.text for n in notices.shown()] == ["shader error at a.glsl:4", *newest]
+    now[0] += 1000.0
+    assert [n.text for n in notices.shown()] == ["shader error at a.glsl:4"]
+    notices.unpin("shader")
+    assert notices.due() and notices.shown() == ()
     with pytest.raises(ValueError):
         notices.add("x", "loud")
 
@@ -246,6 +256,9 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     w.wait_for(lambda: any(kind == "error" and f"shaders/lighting.glsl:{bad}:" in text
                            for kind, text in rects.get().get("notice texts", [])), "the shader error on screen")
     assert f"shaders/lighting.glsl:{bad}" in w.stderr() and "Traceback" not in w.stderr()
+    time.sleep(SECONDS["error"] + 1.0)
+    assert any(kind == "error" and f"shaders/lighting.glsl:{bad}:" in text
+               for kind, text in rects.get().get("notice texts", [])), "the shader error left while the file is broken"
     write(shaders / "lighting.glsl", original)
     w.wait_for(lambda: any(kind == "info" and text.startswith("reloaded the shaders")
                            for kind, text in rects.get().get("notice texts", [])), "the reload on screen")

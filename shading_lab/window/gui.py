@@ -6,10 +6,10 @@ The lab keeps its glfw callbacks and forwards each event here (the bundled glfw 
 them, and its renderer needs PyOpenGL); `wants_mouse` / `wants_keyboard` tell the window when ImGui owns
 an event, so a drag on a slider does not orbit and typing into a field does not fire the key table.
 ImGui takes queued input one event per frame, so the window keeps drawing while its queue holds events
-and for `SETTLE_FRAMES` after. With `SHADING_LAB_PANEL_RECTS=FILE` the rectangles of the panel, the HUD and the panel's named
-controls (window units; a "text input" entry while a field has the keyboard; "notice N" for each on-screen message,
-"notice texts" their kinds and words) are written to FILE as JSON whenever they change: the window tests click
-through them and read them.
+and for `SETTLE_FRAMES` after. With `SHADING_LAB_PANEL_RECTS=FILE` the rectangles of the panel, the HUD and the
+panel's named controls (window units; a "text input" entry while a field has the keyboard; "notice N" for each
+on-screen message, "notice texts" their kinds and words) are written to FILE as JSON whenever they change: the
+window tests click through them and read them.
 """
 
 from __future__ import annotations
@@ -270,10 +270,10 @@ class Gui:
         for notice in notices:
             size = imgui.calc_text_size(notice.text, False, wrap)
             rect = (x0, y, x0 + size.x + 2 * pad, y + size.y + 2 * pad)
-            draw.add_rect_filled(imgui.ImVec2(*rect[:2]), imgui.ImVec2(*rect[2:]), _rgba(imgui, NOTICE_BACK[notice.kind]),
-                                 3 * self.scale)
-            draw.add_text(imgui.get_font(), imgui.get_font_size(), imgui.ImVec2(x0 + pad, y + pad), _rgba(imgui, HUD_TEXT),
-                          notice.text, wrap)
+            back = _rgba(imgui, NOTICE_BACK[notice.kind])
+            draw.add_rect_filled(imgui.ImVec2(*rect[:2]), imgui.ImVec2(*rect[2:]), back, 3 * self.scale)
+            draw.add_text(imgui.get_font(), imgui.get_font_size(), imgui.ImVec2(x0 + pad, y + pad),
+                          _rgba(imgui, HUD_TEXT), notice.text, wrap)
             rects.append(rect)
             y = rect[3] + pad
         return rects

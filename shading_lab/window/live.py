@@ -18,14 +18,17 @@ from .state import ViewState
 class LiveEditing:
     """The reloading half of `View` (a mixin: it reads and replaces the view's session, renderer and overlay)."""
 
-    def _report(self, exc: LabError, keeping: str) -> None:
+    def _report(self, exc: LabError, keeping: str, pin: str | None = None) -> None:
+        """Tell an error once (`Session.notify`); a shader error, and a scene error given `pin`, stays on screen
+        until the file builds again (`_reload_shaders`, `_reload_scene` unpin it)."""
         from ..cli import format_error
 
         text = format_error(exc)
         if text != self._last_error:
             line = shader_error_line(str(exc)) if isinstance(exc, ShaderError) else " ".join(str(exc).split())
             self.session.notify(f"{line} (keeping {keeping})", "error",
-                                f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.")
+                                f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.",
+                                pin or ("shader" if isinstance(exc, ShaderError) else None))
             self._last_error = text
 
     def reload(self) -> None:
@@ -38,8 +41,9 @@ class LiveEditing:
         try:
             new, dropped = self.session.reload_file(self.scene_path, self.load, fresh_meshes)
         except LabError as exc:
-            self._report(exc, "the last good scene")
+            self._report(exc, "the last good scene", pin="scene")
             return
+        self.session.notices.unpin("scene")
         self.watcher.track_scene(new)
         if self.size_override is None and new.render.size != old.render.size:
             glfw.set_window_size(self.window, *new.render.size)
@@ -68,6 +72,7 @@ class LiveEditing:
             self.renderer.release()
             self.renderer = fresh
             self._last_error = ""
+            self.session.notices.unpin("shader")
             self.session.notify(f"reloaded the shaders from {self.shader_dir.name}/", "info",
                                 f"shading-lab: view: reloaded shaders from {self.shader_dir}")
         self._build_overlay()

@@ -11,6 +11,7 @@ went).
 
 from __future__ import annotations
 
+import math
 import re
 import time
 from collections.abc import Callable
@@ -44,20 +45,32 @@ class Notices:
         self.clock = clock
         self.echo: Callable[[Notice, str | None], None] | None = None
         self._notices: list[Notice] = []
+        self._pinned: dict[str, Notice] = {}
         self._drawn: tuple[Notice, ...] = ()
 
-    def add(self, text: str, kind: str = "info", detail: str | None = None) -> Notice:
+    def add(self, text: str, kind: str = "info", detail: str | None = None, pin: str | None = None) -> Notice:
+        """A notice for its kind's seconds; with `pin`, one that stays (replacing the last one pinned under that
+        key) until `unpin(pin)`: a shader or scene error, while the file stays broken."""
         if kind not in SECONDS:
             raise ValueError(f"notice kind {kind!r} is not one of {', '.join(KINDS)}")
-        notice = Notice(" ".join(text.split()), kind, self.clock() + SECONDS[kind])
-        self._notices = [*self._notices[-(KEPT - 1):], notice]
+        notice = Notice(" ".join(text.split()), kind, math.inf if pin else self.clock() + SECONDS[kind])
+        if pin:
+            self._pinned[pin] = notice
+        else:
+            self._notices = [*self._notices[-(KEPT - 1):], notice]
         if self.echo is not None:
             self.echo(notice, detail)
         return notice
 
+    def unpin(self, key: str) -> None:
+        self._pinned.pop(key, None)
+
     def live(self) -> tuple[Notice, ...]:
+        """The pinned notices, then the newest timed ones still due, SHOWN_AT_ONCE in all."""
         now = self.clock()
-        return tuple(n for n in self._notices if n.until > now)[-SHOWN_AT_ONCE:]
+        pinned = tuple(self._pinned.values())[:SHOWN_AT_ONCE]
+        timed = tuple(n for n in self._notices if n.until > now)
+        return pinned + (timed[len(timed) - (SHOWN_AT_ONCE - len(pinned)):] if len(pinned) < SHOWN_AT_ONCE else ())
 
     def shown(self) -> tuple[Notice, ...]:
         """The notices to draw now, oldest first (and remembered as drawn, for `due`)."""

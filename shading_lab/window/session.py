@@ -42,11 +42,12 @@ class Session:
         self._transitions: dict[str, Callable[[ViewState], ViewState]] = transitions()
         self.notices = Notices()
 
-    def notify(self, text: str, kind: str = "info", detail: str | None = None) -> None:
-        """Tell the user something: `text` one line, drawn over the scene for a few seconds, `detail` (default
-        `text`) printed; `kind` one of `notices.KINDS` (info, saved, refused, error). Every message of the window
-        (reloads, shader and scene errors, saves and their failures, refused values, notes) goes through here."""
-        self.notices.add(text, kind, detail)
+    def notify(self, text: str, kind: str = "info", detail: str | None = None, pin: str | None = None) -> None:
+        """Tell the user something: `text` one line, drawn over the scene for a few seconds (with `pin`, until
+        `notices.unpin(pin)`), `detail` (default `text`) printed; `kind` one of `notices.KINDS` (info, saved,
+        refused, error). Every message of the window (reloads, shader and scene errors, saves and their failures,
+        refused values, notes) goes through here."""
+        self.notices.add(text, kind, detail, pin)
 
     # -- what is shown --------------------------------------------------------------------------
 
