@@ -6,7 +6,7 @@ screen, the whole log printed)."""
 from __future__ import annotations
 
 from .. import modes
-from ..errors import LabError, ShaderError
+from ..errors import LabError, ShaderError, format_error
 from ..features import Features, features_of
 from ..gpu.renderer import Renderer
 from .glfw_window import glfw
@@ -21,8 +21,6 @@ class LiveEditing:
     def _report(self, exc: LabError, keeping: str, pin: str | None = None) -> None:
         """Tell an error once (`Session.notify`); a shader error, and a scene error given `pin`, stays on screen
         until the file builds again (`_reload_shaders`, `_reload_scene` unpin it)."""
-        from ..cli import format_error
-
         text = format_error(exc)
         if text != self._last_error:
             line = shader_error_line(str(exc)) if isinstance(exc, ShaderError) else " ".join(str(exc).split())
