@@ -1,9 +1,9 @@
 """The playground: the ImGui panel driven with real X input under the suite's Xvfb, Ctrl+S scenes, PNG metadata,
 light markers, and the plain parts (TOML writer, HUD words and geometry, HiDPI arithmetic, program reuse).
 
-The window runs with `SHADING_LAB_PANEL_RECTS`, so the test knows where each control is (the panel writes
-its rectangles); every expected image is a headless render of scene text the test wrote or of the file the
-window saved, compared outside the panel's rectangle.
+The window runs under tests/support/panel_rects.py (its Gui subclassed to write the panel's rectangles), so the
+test knows where each control is; every expected image is a headless render of scene text the test wrote or of
+the file the window saved, compared outside the panel's rectangle.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from shading_lab.scene.edit import to_data
 from shading_lab.scene.write import scene_toml
 from shading_lab.window.session import Session
 
-from test_window import LIGHTS, TOLERANCE, Rects, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+from support.window import LIGHTS, TOLERANCE, Rects, scene_text, shading_lab_command, write
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (700, 400)
@@ -259,8 +259,8 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     text = playground_text()
     scene = write(tmp_path / "scene.toml", text)
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(scene), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
-    w.wait_for(lambda: {"panel", "hud", "objects[0] p field"} <= set(rects.get()), "the panel's rectangles")
+    w = launch(str(scene), panel=True, rects=rects)
+    w.wait_for(lambda: {"panel", "hud", "objects[0] p typed"} <= set(rects.get()), "the panel's rectangles")
     panel, hud = rects.get()["panel"], rects.get()["hud"]
     start = headless(text)
     w.wait_image(start, "the scene outside the panel and HUD", ignore=[panel, hud])
@@ -276,7 +276,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: "panel" in rects.get(), "G to show the panel again")
 
     # Typing into the p field: '1' and '0' are keys of the table (ambient mode), but not while a field has them.
-    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
     w.key("ctrl+a")
     w.xdotool("windowfocus", w.wid, "type", "--delay", "40", "100")
@@ -284,7 +284,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_image(headless(playground_text(p=100.0)), "p = 100 typed into the field", ignore=[panel])
     assert "· phong ·" in w.title() and "p 100 " in w.title()
 
-    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard again")
     w.key("ctrl+a")
     w.key("minus", "5")
@@ -298,7 +298,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     # The logarithmic p slider spans the lecture's 1 to 1000, its "wide p" box 0.1 to 10^6: a drag sets p where
     # ImGui's slider puts the cursor (grab 12 px, 2 px padding), p = lo * (hi / lo)^t. The camera does not orbit.
     def drag_p(t0: float, t1: float, lo: float, hi: float, what: str) -> None:
-        x0, y0, x1, y1 = rects.get()["objects[0] p slider"]
+        x0, y0, x1, y1 = rects.get()["objects[0] p frame"]
         usable_min, usable = x0 + 2 + 6, (x1 - x0) - 4 - 12
         a, b, y = round(usable_min + t0 * usable), round(usable_min + t1 * usable), str(round((y0 + y1) / 2))
         w.mouse("mousemove", str(a), y, "mousedown", "1", "mousemove", str((a + b) // 2), y, "mousemove", str(b), y,
@@ -307,10 +307,10 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
         w.wait_for(lambda: (m := re.search(r"· p ([\d.e+]+) ·", w.title()))
                    and abs(math.log10(float(m.group(1)) / want)) < 0.01, f"{what}: p = {want:.4g}")
 
-    w.mouse("mousemove", *rects.centre("objects[0] wide p", dx=1), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] wide p (0.1 to 10^6)", dx=1), "click", "1")
     time.sleep(0.3)
     drag_p(0.3, 0.5, 0.1, 1.0e6, "a drag on the wide p slider")
-    w.mouse("mousemove", *rects.centre("objects[0] wide p", dx=1), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] wide p (0.1 to 10^6)", dx=1), "click", "1")
     time.sleep(0.3)
     drag_p(0.6, 0.85, 1.0, 1000.0, "a drag on the lecture's p slider")
     (tmp_path / "scene-edited-1.toml").write_text("not yours")
@@ -466,7 +466,6 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
     from PIL import Image
 
     from shading_lab.draw_list import prepare
-    from test_window import _command
 
     text = playground_text()
     scene = write(tmp_path / "scene.toml", text)
@@ -477,7 +476,8 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     fb = (2 * SIZE[0], 2 * SIZE[1])
-    subprocess.run(_command() + ["render", str(scene), "--size", f"{fb[0]}x{fb[1]}", "-o", str(tmp_path / "e.png")],
+    subprocess.run(shading_lab_command() + ["render", str(scene), "--size", f"{fb[0]}x{fb[1]}", "-o",
+                                          str(tmp_path / "e.png")],
                    check=True, capture_output=True)
     expected = np.asarray(Image.open(tmp_path / "e.png").convert("RGB")).astype(int)
     frame = np.load(out / "frame.npy").astype(int)
@@ -512,7 +512,7 @@ def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -
     labels or dividers is drawn over the panel: I (labels off) changes no pixel of the panel."""
     text = scene_text(size=(720, 400))
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, rects=rects)
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
     x0, y0, x1, y1 = (int(v) for v in rects.get()["panel"])
     assert x1 < 360, "the panel should cover only part of the left quadrants"
@@ -609,6 +609,15 @@ def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_c
     from shading_lab.window.controls import Controls
     from shading_lab.window.imgui_gl import ImguiRenderer
 
+    class CountingRenderer(ImguiRenderer):
+        """Counts the layer's redraws: its key changes only when the windows' lists are drawn into it again."""
+        layer_draws = 0
+
+        def _composite(self, *args) -> None:
+            before = self._layer_key
+            super()._composite(*args)
+            self.layer_draws += self._layer_key is not before
+
     session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
     egl_renderer.make_current()
     ctx = egl_renderer.ctx
@@ -619,7 +628,7 @@ def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_c
     context = imgui.create_context()
     try:
         imgui.get_io().set_ini_filename(None)
-        renderer, controls = ImguiRenderer(ctx), Controls()
+        renderer, controls = CountingRenderer(ctx), Controls()
         target = ctx.framebuffer([ctx.texture(size, 4)])
 
         def frame(cached: bool) -> np.ndarray:

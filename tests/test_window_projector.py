@@ -18,12 +18,11 @@ import numpy as np
 import pytest
 
 from shading_lab.paths import SHADER_DIR
-from shading_lab.window.notices import SECONDS
 from shading_lab.scene import load_scene
+from shading_lab.window.notices import SECONDS
 from shading_lab.window.session import Session
 
-from test_window import (TOLERANCE, Rects, _command, headless, launch, scene_text, write,  # noqa: F401 (fixtures)
-                         xdisplay)
+from support.window import TOLERANCE, Rects, scene_text, shading_lab_command, write
 from test_window_panel import on_screen
 
 WINDOW_ROWS = {"E54": ("test_window_projector::test_a_ui_scale_out_of_range_is_refused_before_a_window_opens",)}
@@ -53,7 +52,7 @@ def test_default_ui_scale_follows_the_window_height_and_the_screen() -> None:
 def test_a_ui_scale_out_of_range_is_refused_before_a_window_opens(value: str, tmp_path: Path) -> None:
     """docs/errors.md E54: argparse's usage line and the expected range, exit 2, no traceback, no window."""
     scene = write(tmp_path / "s.toml", scene_text())
-    proc = subprocess.run(_command() + ["view", str(scene), "--ui-scale", value], capture_output=True, text=True,
+    proc = subprocess.run(shading_lab_command() + ["view", str(scene), "--ui-scale", value], capture_output=True, text=True,
                           timeout=60)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert f"argument --ui-scale: ui scale '{value}': a number from 0.5 to 4 was expected" in proc.stderr
@@ -216,7 +215,7 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     # No specular term: no scene pixel is white (> 200 in every channel), only the text and the dividers.
     scene = write(tmp_path / "scene.toml", scene_text(size=(1280, 800), terms=("ambient", "diffuse")))
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(scene), "--shaders", str(shaders), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w = launch(str(scene), "--shaders", str(shaders), panel=True, rects=rects)
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
     time.sleep(0.3)
     big = _text_height(w.shot(), rects.get()["hud"])
@@ -242,7 +241,7 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     assert notice[0] >= rects.get()["panel"][2] and _text_height(w.shot(), notice) >= 14
     assert "saved" in w.stdout()
     w.wait_for(lambda: "notice 0" not in rects.get(), "the notice to go", timeout=10)
-    w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
+    w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
     w.key("ctrl+a")
     w.key("minus", "5", "Return")

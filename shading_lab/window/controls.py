@@ -91,11 +91,6 @@ class Controls:
         lo, hi = P_RANGE
         return P_WIDE_RANGE if self.wide_p or not lo <= p <= hi else P_RANGE
 
-    def _note(self, name: str) -> None:
-        """Remember where the last widget is (window units), for tests that click it."""
-        lo, hi = self.imgui.get_item_rect_min(), self.imgui.get_item_rect_max()
-        self.rects[name] = (lo.x, lo.y, hi.x, hi.y)
-
     # -- sections ---------------------------------------------------------------------------------
 
     def draw(self, session: Session, height: float, scale: float = 1.0) -> bool:
@@ -112,7 +107,6 @@ class Controls:
             imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(imgui.ImVec4(*ERROR_RGBA), self.message)
             imgui.pop_text_wrap_pos()
-            self._note("message")
         self._view(session)
         if imgui.collapsing_header("Materials", imgui.TreeNodeFlags_.default_open):
             for i, _ in enumerate(session.edited.objects):
@@ -128,7 +122,6 @@ class Controls:
         imgui, s = self.imgui, session.state
         names = list(modes.names())
         changed, index = imgui.combo("mode", names.index(s.mode) if s.mode in names else 0, names)
-        self._note("mode")
         if changed:
             self._apply(session, lambda: session.set_view(mode=names[index]))
         variants = list(SPECULAR_MODELS)
@@ -138,7 +131,6 @@ class Controls:
         terms = set(s.terms)
         for term in TERMS:
             changed, on = imgui.checkbox(term, term in terms)
-            self._note(f"term {term}")
             if changed:
                 new = (terms | {term}) if on else (terms - {term})
                 self._apply(session, lambda new=new: session.set_view(terms=tuple(new)))
@@ -158,22 +150,17 @@ class Controls:
         scale = session.state.p_scale
         p = obj.material.shininess * scale
         lo, hi = self.p_range(p)
-        corner, width = imgui.get_cursor_screen_pos(), imgui.calc_item_width()
         changed, value = imgui.slider_float("p", min(max(p, lo), hi), lo, hi, "%.4g",
                                             imgui.SliderFlags_.logarithmic | imgui.SliderFlags_.always_clamp)
-        # The slider's frame, without its label: where a press sets p.
-        self.rects[f"{key} p slider"] = (corner.x, corner.y, corner.x + width, corner.y + imgui.get_frame_height())
         if changed:
             self.set(session, f"{key}.material.shininess", float(value) / scale)
         changed, typed = imgui.input_float("p typed", p, 0.0, 0.0, "%.6g", imgui.InputTextFlags_.enter_returns_true)
-        self._note(f"{key} p field")
         if changed:
             self.set(session, f"{key}.material.shininess", float(typed) / scale)
         if imgui.button("p = 0"):
             self.set(session, f"{key}.material.shininess", 0.0)
         imgui.same_line()
         _, self.wide_p = imgui.checkbox("wide p (0.1 to 10^6)", self.wide_p)
-        self._note(f"{key} wide p")
         methods = list(NORMAL_METHODS)
         changed, index = imgui.combo("normals", methods.index(obj.normals), methods)
         if changed:
@@ -215,7 +202,6 @@ class Controls:
         for name in ("position", "direction", "attenuation"):
             if name in light:
                 changed, v = imgui.drag_float3(name, list(light[name]), DRAG_SPEED)
-                self._note(f"{key} {name}")
                 if changed:
                     self.set(session, f"{key}.{name}", [float(c) for c in v])
         if "cutoff" in light:
@@ -234,13 +220,11 @@ class Controls:
             self.set(session, "ambient.color", [float(c) for c in rgb])
         cam = session.camera
         changed, v = imgui.slider_float("fov y", cam.fov_y, *FOV_RANGE, "%.1f", imgui.SliderFlags_.always_clamp)
-        self._note("fov")
         if changed:
             self.set(session, "camera.fov_y", float(v))
         for name in ("near", "far"):
             changed, v = imgui.input_float(name, getattr(cam, name), 0.0, 0.0, "%.4g",
                                            imgui.InputTextFlags_.enter_returns_true)
-            self._note(name)
             if changed:
                 self.set(session, f"camera.{name}", float(v))
         if imgui.button("reset camera"):
