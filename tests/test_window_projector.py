@@ -207,7 +207,7 @@ def _text_height(shot: np.ndarray, rect, longest: bool = False) -> int:
 def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path) -> None:
     """1280 × 800: the HUD's text is at least 18 px high by default, `-` three times brings it to ImGui's 13 px and
     `=` back; a save, a refused value, a shader error with its file:line and the reload that fixes it are shown on
-    screen (in the rectangles and words the window reports) and go again after their seconds; the comparison view's
+    screen (in the rectangles and words support/panel_rects.py records) and go again after their seconds; the comparison view's
     labels are as tall as the HUD's text."""
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, shaders)
