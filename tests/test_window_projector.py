@@ -74,7 +74,10 @@ def test_notices_stay_their_time_and_echo_once() -> None:
     assert notices.due() and [n.kind for n in notices.shown()] == ["saved"]
     now[0] += SECONDS["saved"]
     assert notices.due() and notices.shown() == ()
-    for i in range(SHOWN_AT_ONCE + 2):
+    for i in range(SHOWN_AT_ONCE - 1):
+        notices.add(f"n{i}", "error")
+    assert [n.text for n in notices.shown()] == [f"n{i}" for i in range(SHOWN_AT_ONCE - 1)]
+    for i in range(SHOWN_AT_ONCE - 1, SHOWN_AT_ONCE + 2):
         notices.add(f"n{i}", "error")
     assert [n.text for n in notices.shown()] == [f"n{i}" for i in range(2, SHOWN_AT_ONCE + 2)]
     notices.add("shader error at a.glsl:3", "error", pin="shader")

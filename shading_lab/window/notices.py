@@ -70,7 +70,8 @@ class Notices:
         now = self.clock()
         pinned = tuple(self._pinned.values())[:SHOWN_AT_ONCE]
         timed = tuple(n for n in self._notices if n.until > now)
-        return pinned + (timed[len(timed) - (SHOWN_AT_ONCE - len(pinned)):] if len(pinned) < SHOWN_AT_ONCE else ())
+        return pinned + timed[max(0, len(timed) - (SHOWN_AT_ONCE - len(pinned))):] if len(pinned) < SHOWN_AT_ONCE \
+            else pinned
 
     def shown(self) -> tuple[Notice, ...]:
         """The notices to draw now, oldest first (and remembered as drawn, for `due`)."""
