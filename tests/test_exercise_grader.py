@@ -282,3 +282,21 @@ def test_a_grading_process_killed_mid_render_is_crashed(cache, tmp_path, monkeyp
     assert "killed by SIGSEGV" in report.checks[0].details[0]
     assert report.checks[1].status == "timed out" and len(_Recorded.pids) >= 2
     assert all(_gone(pid) for pid in _Recorded.pids)
+
+
+def test_the_regions_agree_with_the_reference_shading(grader):
+    """Independently of regions.py's geometry: the side facing away is where the reference's diffuse term alone is
+    0 (n·l ≤ 0), the lit side where it is not; the silhouette band runs along the outline."""
+    gc = grader.exercise.graded[0]
+    masks = grader.data.regions(gc)
+    ref = grader.data.reference(gc)
+    covered = ref.owner >= 0
+    dark = covered & (grader.data.reference(gc, ("diffuse",)).image.max(axis=2) == 0)
+    agree = np.count_nonzero((masks["facing away"] == dark) & covered) / np.count_nonzero(covered)
+    assert agree > 0.99 and dark.sum() > 100, agree
+    assert not (masks["lit side"] & masks["facing away"]).any()
+    assert ((masks["lit side"] | masks["facing away"]) == covered).all()
+    from shading_lab.compare import coverage_edges
+
+    edge = coverage_edges(covered) & covered
+    assert (masks["silhouette"] >= edge).all() and masks["silhouette"].sum() < 3 * edge.sum()
