@@ -54,7 +54,8 @@ class Worker:
         if threads:
             env["LP_NUM_THREADS"] = str(threads)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "shading_lab.exercises.worker", str(shader_dir), str(self.out_dir), str(memory)],
+            [sys.executable, "-m", "shading_lab.exercises.worker", str(shader_dir), str(self.out_dir), str(memory),
+             str(os.getpid())],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, start_new_session=True, env=env,
             cwd=self.out_dir)
         self._buffer = b""

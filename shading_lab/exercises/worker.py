@@ -1,6 +1,6 @@
 """The grading child process: renders one composed shader folder, request by request, and nothing else.
 
-    python -m shading_lab.exercises.worker SHADER_DIR OUT_DIR MEMORY_BYTES
+    python -m shading_lab.exercises.worker SHADER_DIR OUT_DIR MEMORY_BYTES PARENT_PID
 
 It limits its own address space (RLIMIT_AS) and core dumps before it loads the GL driver, answers
 {"ready": renderer string} on stdout, then reads one JSON request per line on stdin
@@ -16,9 +16,25 @@ from __future__ import annotations
 import json
 import os
 import resource
+import signal
 import sys
 import time
 from pathlib import Path
+
+
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent: int) -> None:
+    """Linux: SIGKILL when the grader dies, even by SIGKILL itself (a new session is out of reach of its Ctrl-C)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the grader died before the signal was asked for
+        os._exit(1)
 
 
 def _limit_memory(limit: int) -> None:
@@ -85,7 +101,8 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
 
 
 def main(argv: list[str]) -> int:
-    shader_dir, out_dir, memory = Path(argv[0]), Path(argv[1]), int(argv[2])
+    shader_dir, out_dir, memory, parent = Path(argv[0]), Path(argv[1]), int(argv[2]), int(argv[3])
+    _die_with_parent(parent)
     _keep_protocol_apart()
     _limit_memory(memory)
     _serve(shader_dir, out_dir)
