@@ -2,8 +2,8 @@
 
 `errormap.error_map(renderer, frame, target)` measures one frame (headless or on a window's context);
 `exact.ExactSurfaces` draws the exact surfaces on the GPU; `live.LiveErrorView` keeps the whole map on the GPU
-for a view at the frame rate; `heatmap` turns maps into pictures; `command` is `render --error`. Only the names
-below live here, so the CLI can import the command without GL or NumPy.
+for a view at the frame rate; `heatmap` turns maps into pictures (`commands/render_error.py` is `render --error`).
+Only the names below live here, so the CLI can declare its arguments without GL or NumPy.
 """
 
 TARGETS: tuple[str, ...] = ("truth", "phong", "reference")
