@@ -3,7 +3,6 @@ tomllib's syntax errors in the loader's form."""
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from pathlib import Path
@@ -22,7 +21,12 @@ def show_value(value: Any, depth: int = 0) -> str:
     if isinstance(value, bool):
         text = "true" if value else "false"
     elif isinstance(value, str):
-        text = json.dumps(value, ensure_ascii=False)
+        if value.isprintable() and '"' not in value and "\\" not in value:
+            text = f'"{value}"'  # what json.dumps writes for it, without importing json for every object's origin
+        else:
+            import json
+
+            text = json.dumps(value, ensure_ascii=False)
     elif isinstance(value, int):
         digits = int(abs(value).bit_length() * math.log10(2)) + 1
         text = str(value) if abs(value) < 10**30 else f"{'-' if value < 0 else ''}an integer of about {digits} digits"
