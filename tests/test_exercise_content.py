@@ -1,4 +1,4 @@
-"""The shipped exercises (issue 22): folders that load, solutions that match the NumPy reference in every check,
+"""The shipped exercises: folders that load, solutions that match the NumPy reference in every check,
 starters that compile and pass none, correct variants that pass all, and a mistake catalogue whose every entry
 applies to its solution and changes the picture beyond the tolerance, told apart from the other mistakes.
 
@@ -8,13 +8,12 @@ by a module-scoped cache; tests/exercise_compose.py composes them as docs/exerci
 
 from __future__ import annotations
 
-import itertools
 import re
 import tomllib
 
+import exercise_compose as xc
 import pytest
 
-import exercise_compose as xc
 from shading_lab.modes import reference_names
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
@@ -83,7 +82,7 @@ def test_exercise_toml_is_complete(name):
         for part in ("starter", "solution"):
             text = (folder / part / f["path"]).read_text(encoding="utf-8")
             for fn in f["functions"]:
-                assert re.search(rf"^\w+ {fn}\(", text, re.M), f"{part}/{f['path']} lacks {fn}"
+                assert re.search(rf"^\w+ {fn}\(", text, re.MULTILINE), f"{part}/{f['path']} lacks {fn}"
     scenes = set()
     for check in spec["checks"]:
         assert set(check) == CHECK_KEYS and check["points"] > 0
@@ -102,7 +101,7 @@ def test_starter_holds_only_the_functions_to_write(name):
     for f in xc.spec(name)["files"]:
         text = (xc.EXERCISES / name / "starter" / f["path"]).read_text(encoding="utf-8")
         assert len(text.splitlines()) <= MAX_STARTER_LINES
-        defined = re.findall(r"^\w+ (\w+)\(", text, re.M)
+        defined = re.findall(r"^\w+ (\w+)\(", text, re.MULTILINE)
         assert defined == f["functions"]
         assert text.count("TODO") >= len(f["functions"])
         assert "#" not in text
@@ -111,6 +110,22 @@ def test_starter_holds_only_the_functions_to_write(name):
     includes = "".join((xc.EXERCISES / name / "harness" / h).read_text() for h in harness)
     for f in xc.spec(name)["files"]:
         assert f'#include "{f["path"]}"' in includes
+
+
+MAX_HARNESS_EDIT_LINES = 25
+
+
+@pytest.mark.parametrize("harness", sorted(xc.EXERCISES.glob("*/harness/*")), ids=lambda p: f"{p.parts[-3]}/{p.name}")
+def test_harness_is_the_shipped_file_with_a_few_edits(harness):
+    """A harness file is a copy of the shaders/ file it replaces with the student's calls put in: when the shipped
+    file is rewritten, this says the copies must follow (the solutions would match the reference only by luck)."""
+    import difflib
+
+    shipped = (SHADER_DIR / harness.name).read_text(encoding="utf-8").splitlines()
+    mine = harness.read_text(encoding="utf-8").splitlines()
+    changed = [line for line in difflib.unified_diff(shipped, mine, lineterm="", n=0)
+               if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+    assert len(changed) <= MAX_HARNESS_EDIT_LINES, "\n".join(changed)
 
 
 # -- solutions, starters, variants -------------------------------------------------------------------------------
@@ -142,7 +157,7 @@ def test_correct_variant_matches_the_reference(name, variant, rendered):
 def test_every_exercise_has_correct_variants():
     assert sorted({e for e, _ in VARIANTS}) == LECTURE_ORDER
     for name, variant in VARIANTS:
-        assert set(p.name for p in (xc.VARIANTS / name / variant).iterdir()) == set(xc.student_paths(name))
+        assert {p.name for p in (xc.VARIANTS / name / variant).iterdir()} == set(xc.student_paths(name))
 
 
 # -- the catalogue -----------------------------------------------------------------------------------------------
@@ -223,37 +238,54 @@ def _grader():
     return exercises
 
 
+@pytest.fixture(scope="module")
+def graders():
+    """graders(name) -> one shading_lab.exercises.Grader per exercise, so its reference and mutant images are
+    made once for all the submissions graded here."""
+    made = {}
+
+    def get(name: str):
+        ex = _grader()
+        if name not in made:
+            exercise = ex.load_exercise(xc.EXERCISES / name)
+            made[name] = ex.Grader(exercise, ex.default_catalogue(exercise))
+        return made[name]
+
+    yield get
+    for g in made.values():
+        g.close()
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("name", LECTURE_ORDER)
-def test_grader_loads_every_exercise_and_scores_solution_and_starter(name):
-    ex = _grader()
-    exercise = ex.load_exercise(xc.EXERCISES / name)
-    full = ex.grade(exercise, xc.EXERCISES / name / "solution")
+def test_grader_gives_the_solution_full_marks_and_the_starter_none(name, graders):
+    full = graders(name).grade(xc.EXERCISES / name / "solution")
     assert full.score == full.max_score > 0
-    zero = ex.grade(exercise, xc.EXERCISES / name / "starter")
-    assert zero.score == 0 and all(c.status != "pass" for c in zero.checks)
+    zero = graders(name).grade(xc.EXERCISES / name / "starter")
+    assert zero.score == 0 and all(c.status == "fail" for c in zero.checks)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,variant", VARIANTS)
-def test_grader_gives_variants_full_marks(name, variant):
-    ex = _grader()
-    report = ex.grade(ex.load_exercise(xc.EXERCISES / name), xc.VARIANTS / name / variant)
+def test_grader_gives_variants_full_marks(name, variant, graders):
+    report = graders(name).grade(xc.VARIANTS / name / variant)
     assert report.score == report.max_score
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,mistake", MUTANTS)
-def test_grader_names_each_planted_mistake_and_no_other(name, mistake, tmp_path):
-    ex = _grader()
+def test_grader_names_each_planted_mistake_and_no_other(name, mistake, graders, tmp_path):
     m = next(m for m in xc.mistakes() if m["id"] == mistake)
     files = xc.mutant_files(name, m)
     for path in xc.student_paths(name):
         (tmp_path / path).write_text(files[path], encoding="utf-8")
-    report = ex.grade(ex.load_exercise(xc.EXERCISES / name), tmp_path)
+    report = graders(name).grade(tmp_path)
     failed = [c for c in report.checks if c.status != "pass"]
     assert failed and report.score < report.max_score
-    named = {tuple(c.diagnosis.mistakes) for c in failed}
-    assert mistake in set(itertools.chain.from_iterable(named))
-    assert all(set(ids) <= {mistake} for ids in named), named
-
+    assert all(c.status == "fail" for c in failed)
+    named = [set(c.diagnosis.mistakes) for c in failed]
+    assert any(mistake in ids for ids in named), named
+    assert all(ids <= {mistake} for ids in named), named
 
 
 # -- Gradescope: setup.sh, run_autograder and make_zip.sh against a fake /autograder ------------------------------
@@ -278,7 +310,7 @@ def _run(script: str, root, **env):
     import subprocess
 
     full = {**os.environ, "AUTOGRADER_ROOT": str(root), **env}
-    return subprocess.run(["bash", str(GRADESCOPE / script)], capture_output=True, text=True, timeout=600, env=full)
+    return subprocess.run(["bash", str(GRADESCOPE / script)], check=False, capture_output=True, text=True, timeout=600, env=full)
 
 
 def test_setup_sh_installs_mesa_python_and_this_repository(tmp_path):
@@ -326,7 +358,7 @@ def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
     import zipfile
 
     out = tmp_path / "ag.zip"
-    done = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "02-phong-specular", str(out)],
+    done = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "02-phong-specular", str(out)], check=False,
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     with zipfile.ZipFile(out) as z:
@@ -335,10 +367,11 @@ def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
                 "exercises/02-phong-specular/exercise.toml"} <= names
         assert z.read("exercise").decode().strip() == "02-phong-specular"
         assert z.getinfo("run_autograder").external_attr >> 16 & 0o111
-    bad = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "nope"], capture_output=True, text=True)
+    bad = subprocess.run(["bash", str(GRADESCOPE / "make_zip.sh"), "nope"], check=False, capture_output=True, text=True)
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
+@pytest.mark.slow
 def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
     """The real grader through run_autograder: the solution gets full marks, the starter 0, hidden checks are
     "after_published"."""

@@ -12,7 +12,6 @@ from __future__ import annotations
 import asyncio
 import base64
 import html
-import time
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +22,7 @@ from ..image import png_bytes
 from ..paths import SHADER_DIR
 from ..scene import Scene, load_scene
 from ..window.keys import action_for_key, help_text
+from ..window.notices import TO_STDERR
 from ..window.session import Session
 from . import require
 
@@ -63,9 +63,8 @@ class Viewer(RemoteFrameBuffer):
         self._frame: np.ndarray | None = None
         self._pointer = Pointer()
         self._keys = action_for_key()
-        self.render_seconds = 0.0
-        """How long drawing and reading back the last new frame took (the benchmark reads it)."""
         self.controls = Controls(self.session, self.changed)
+        self.session.notices.echo = lambda notice, _: self.controls.say(notice.text, refused=notice.kind in TO_STDERR)
         self.box = ipywidgets.HBox([self, self.controls.widget])
 
     # -- events ---------------------------------------------------------------------------------
@@ -132,9 +131,7 @@ class Viewer(RemoteFrameBuffer):
         if self._frame is None:
             if self._pictures is None:
                 raise LabError("this viewer was closed; make a new Viewer to draw again.")
-            start = time.perf_counter()
             self._frame = self._pictures.draw(self.session.shown(), self.session.state, self.size)
-            self.render_seconds = time.perf_counter() - start
             if self.session.state.wireframe or self.session.state.normals:
                 error = self._pictures.overlay_error
                 if error:
