@@ -64,6 +64,10 @@ def tolerance_of(exercise: Exercise) -> Tolerance:
                      max_coverage_share=TOLERANCE.max_coverage_share * f, erosion_px=TOLERANCE.erosion_px)
 
 
+class _NotRendered(Exception):
+    """A mutant's render that did not come back (its child died): nothing is memoized."""
+
+
 class ExerciseData:
     """The exercise's expectations, computed on first use, shared by every submission (thread-safe)."""
 
@@ -230,7 +234,7 @@ class ExerciseData:
                                                                  shaders=folder)
                 self.mutant_renders += 1
                 if rendered.status != "ok":
-                    return None
+                    raise _NotRendered(rendered.status)
                 ref = self.reference(gc)
                 same = self.compare(gc, rendered.image, rendered.coverage, ref).passed
                 data = {"image": rendered.image, "coverage": rendered.coverage, "same": np.array(same)}
@@ -241,7 +245,10 @@ class ExerciseData:
             owner = np.where(data["coverage"], np.maximum(ref.owner, 0), -1)
             return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
 
-        return self._memoized(("mutant", gc, mistake.id, renderer), compute)
+        try:
+            return self._memoized(("mutant", gc, mistake.id, renderer), compute)
+        except _NotRendered:  # not kept: the next submission tries again with a fresh child
+            return None
 
     def close(self) -> None:
         if self._mutant_worker is not None:
