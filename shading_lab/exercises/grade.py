@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..features import features_of
 from ..paths import SHADER_DIR
 from .compose import Refused, compose, looks_like_path, read_submission
 from .expected import ExerciseData
@@ -171,6 +172,8 @@ class Grader:
             return list(terms)
         off = []
         for term in terms:
+            if not _computed(gc, term):
+                continue
             rendered = worker.render(gc.check.scene_path, gc.mode, self.exercise.size, (term,))
             if rendered.status != "ok":
                 continue
@@ -178,6 +181,13 @@ class Grader:
             if not self.data.matches(gc, rendered.image, rendered.coverage, ref):
                 off.append(term)
         return off
+
+
+def _computed(gc: GradedCheck, term: str) -> bool:
+    """Whether the scene's program computes a term at all: no kd > 0 (ks > 0) anywhere compiles no diffuse
+    (specular) code, so that term alone is black for every submission and cannot be the one that is off."""
+    features = features_of(gc.check.scene.with_render(terms=(term,)))
+    return {"ambient": features.ambient, "diffuse": features.diffuse, "specular": features.specular}[term]
 
 
 def grade(exercise: Exercise, submission: str | Path, catalogue: Catalogue | None = None,
