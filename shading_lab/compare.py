@@ -164,7 +164,11 @@ class Comparison:
 
     def failures(self) -> list[str]:
         """Each way this comparison breaks the tolerance, in words; empty when it passes."""
+        from .nonfinite import finding
+
         tol, out = self.tolerance, []
+        out += [text for image, what in ((self.gpu, "the GPU image"), (self.reference, "the reference image"))
+                if (text := finding(image, what)) is not None]
         if self.over_count:
             worst = int(self.delta[self.over_mask].max())
             out.append(f"max |Δ| {worst}/255 > {tol.max_abs_diff}/255 on {self.over_count} of "

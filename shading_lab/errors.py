@@ -95,3 +95,7 @@ class SceneWarning(LabWarning):
 
     The message is one sentence naming the file, line and key ("FILE, line N: key 'K': ...").
     """
+
+
+class PixelWarning(LabWarning):
+    """An image that holds NaN or Inf pixels (an edited shader, a user's arithmetic): `nonfinite.warn`."""

@@ -28,14 +28,21 @@ def to_8bit(radiance: np.ndarray, gamma: float | None = None) -> np.ndarray:
     """Radiance (H, W, 3) to the uint8 image a PNG holds: round(clamp(R, 0, 1)^(1/gamma) · 255).
 
     `gamma=None` (the scene's default) is classic OpenGL output, round(clamp(R, 0, 1) · 255); pass
-    `scene.render.gamma` to match `render -o x.png`. NaN or Inf raise ValueError (they would be a bug).
+    `scene.render.gamma` to match `render -o x.png`. A pixel with a NaN or Inf channel is drawn in
+    `nonfinite.MARK` (magenta), never an error: the lab's one rule for them (docs/numerics.md).
     """
-    if not np.all(np.isfinite(radiance)):
-        raise ValueError("image contains NaN or Inf")
+    from . import nonfinite
+
+    bad = nonfinite.mask(radiance)
     x = np.clip(radiance, 0.0, 1.0)
+    if bad.any():
+        x = np.nan_to_num(x, nan=0.0)
     if gamma is not None:
         x = x ** (1.0 / gamma)
-    return np.round(x * 255.0).astype(np.uint8)
+    out = np.round(x * 255.0).astype(np.uint8)
+    if bad.any():
+        out[bad] = nonfinite.MARK if out.ndim == 3 and out.shape[-1] == 3 else 255
+    return out
 
 
 def _umask() -> int:
@@ -178,10 +185,27 @@ def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None]) -
     return given
 
 
-def output_folder(path: str | Path) -> Path:
+def output_folder(path: str | Path, create: bool = True) -> Path:
     """A folder for a command's several outputs (compare, studies), made if missing; a file in its place, a
-    parent that is a file, or a folder that cannot be written is a LabError before any work starts."""
+    parent that is a file, or a folder that cannot be written is a LabError before any work starts.
+
+    With create=False nothing is made: the folder, or the nearest folder above it that exists, is checked
+    instead, and the first write makes the rest (`atomic_write` makes missing parents), so a command refused
+    later leaves no empty folder behind."""
     path = Path(path)
+    if not create:
+        existing = path
+        while not existing.exists() and existing != existing.parent:
+            if existing.is_symlink():
+                break
+            existing = existing.parent
+        if existing.exists() and not existing.is_dir():
+            where = "exists and is not a folder" if existing == path else f"lies under {existing}, which is a file"
+            raise LabError(f"{path}: {where}; a folder for the outputs was expected.")
+        if existing.exists() and not os.access(existing, os.W_OK | os.X_OK):
+            what = "the output folder" if existing == path else f"{existing}, where the output folder would be made,"
+            raise LabError(f"{path}: {what} cannot be written (permission denied); a writable folder was expected.")
+        return path
     try:
         path.mkdir(parents=True, exist_ok=True)
     except FileExistsError:

@@ -30,16 +30,19 @@ def render_modes_8bit(scene: Scene, modes: list[str], specular: str | None = Non
                       shader_dir: Path = SHADER_DIR) -> list[np.ndarray]:
     """uint8 (H, W, 3) images as a PNG shows them: drawn into an 8-bit target unless a gamma needs float32.
 
-    Both paths give the same bytes (GL's clamp-and-round on write equals `image.to_8bit`; tested).
+    Both paths give the same bytes (GL's clamp-and-round on write equals `image.to_8bit`; tested). NaN or Inf
+    from an edited shader is drawn magenta, with a warning (`nonfinite`).
     """
-    from .gpu.renderer import Renderer
+    from .gpu.renderer import Renderer, eight_bit_target
+    from .nonfinite import warn_drawn
 
     gamma = scene.render.gamma
-    with Renderer(backend=backend, target="rgba8" if gamma is None else "float32", shader_dir=shader_dir) as renderer:
+    with Renderer(backend=backend, target=eight_bit_target(gamma, shader_dir), shader_dir=shader_dir) as renderer:
         out = []
         for m in modes:
             renderer.draw(prepare(scene, mode=m, specular=specular, size=size))
             out.append(renderer.read_rgb8(gamma))
+        warn_drawn(renderer.nonfinite_pixels, f"the {'image' if len(modes) == 1 else f'{len(modes)} images'}")
         return out
 
 

@@ -512,7 +512,7 @@ EDGE_SCENE = st.fixed_dictionaries({
 
 def test_scenes_at_the_limits_render_finite_images():
     """Every scene validation accepts, even with numbers at 1e15 and 1e-15, renders without NaN or
-    infinity on the GPU (to_8bit refuses those, so one would end in a traceback). Underflow is let
+    infinity on the GPU (to_8bit would draw those magenta, hiding a bug). Underflow is let
     through here: the float32 upload of a matrix entry like 1e-44 rounds it to 0, which is the right
     answer, and only conftest's strict np.seterr would call it an error; overflow and invalid
     operations still raise."""

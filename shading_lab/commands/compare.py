@@ -37,9 +37,10 @@ def run(args: argparse.Namespace) -> int:
     require_reference(modes)
     budget.check(budget.Need("compare", args.size or scene.render.size, budget.REFERENCE, len(modes)))
     out: Path = args.out or Path("compare-out") / args.scene.stem
-    output_folder(out)
+    shaders = shader_dir(args)
+    output_folder(out, create=False)
     frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
-    with Renderer(backend=args.backend, shader_dir=shader_dir(args)) as renderer:
+    with Renderer(backend=args.backend, shader_dir=shaders) as renderer:
         w, h = frames[0].size
         print(f"scene {args.scene}  {w}x{h}  specular {frames[0].scene.render.specular}  "
               f"on {renderer.renderer_string}")

@@ -26,7 +26,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..figures.profile import plot_profile, render_profile, save_profile_csv
+    from ..figures.profile import profile_png, render_profile, save_profile_csv
+    from ..image import atomic_write
+
     out: Path = args.output
     if out.suffix.lower() not in (".png", ".csv"):
         raise LabError(f"{out}: the output file must end in .png (plot, with a .csv beside it) or .csv (values).")
@@ -44,11 +46,14 @@ def run(args: argparse.Namespace) -> int:
     axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
     profile = render_profile(scene, modes, axis, index, specular=args.specular, size=args.size,
                              backend=args.backend, shader_dir=shaders)
-    save_profile_csv(csv, profile)
-    print(f"wrote {csv}")
+    png = None
     if out.suffix.lower() == ".png":
         specular = args.specular or scene.render.specular
         variant = f" · {specular} specular" if "specular" in scene.render.terms else ""
-        plot_profile(profile, out, title=f"{args.scene.name}: {axis} {index}{variant} · linear radiance")
+        png = profile_png(profile, title=f"{args.scene.name}: {axis} {index}{variant} · linear radiance")
+    save_profile_csv(csv, profile)
+    print(f"wrote {csv}")
+    if png is not None:
+        atomic_write(out, lambda fh: fh.write(png))
         print(f"wrote {out}")
     return 0

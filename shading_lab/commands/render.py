@@ -26,6 +26,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .. import nonfinite
     from ..figures.labels import mode_sheet, variant_note
     from ..image import save_npy, save_png
     from ..render_api import render_modes, render_modes_8bit
@@ -45,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
     options = {"specular": args.specular, "size": args.size, "backend": args.backend, "shader_dir": shaders}
     if npy:
         images = render_modes(scene, modes, **options)
+        for mode, image in zip(modes, images):
+            nonfinite.warn(image, f"the {mode} image", f"kept as they are in {out}")
         save_npy(out, images[0] if len(images) == 1 else np.concatenate(images, axis=1))
     else:
         panels = render_modes_8bit(scene, modes, **options)

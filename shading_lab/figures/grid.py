@@ -147,11 +147,12 @@ def render_grid(grid: Grid, eight_bit: bool, specular: str | None = None, size: 
                 backend: str = "auto", progress: Steps | None = None, shader_dir: Path = SHADER_DIR) -> np.ndarray:
     """(rows, cols, H, W, 3) panels on one context: uint8 as `render -o .png` writes them, or float32 radiance
     as `render -o .npy` does."""
-    from ..gpu.renderer import Renderer
+    from ..gpu.renderer import Renderer, eight_bit_target
+    from ..nonfinite import warn, warn_drawn
 
     size = panel_size(grid, size)
     flat = _flat(grid)
-    float_target = not eight_bit or any(c.scene.render.gamma is not None for c in flat)
+    float_target = not eight_bit or any(eight_bit_target(c.scene.render.gamma, shader_dir) == "float32" for c in flat)
     budget.check(budget.image_need("grid", size, len(flat), not eight_bit, float_target))
     panels = []
     with Renderer(backend=backend, target="float32" if float_target else "rgba8", shader_dir=shader_dir) as renderer:
@@ -160,6 +161,9 @@ def render_grid(grid: Grid, eight_bit: bool, specular: str | None = None, size: 
             panels.append(renderer.read_rgb8(c.scene.render.gamma) if eight_bit else renderer.read())
             if progress is not None:
                 progress.step(f"panel {i + 1}")
+        warn_drawn(renderer.nonfinite_pixels, f"the {len(flat)} panels")
+    if not eight_bit:
+        warn(np.stack(panels), f"the {len(flat)} panels", "kept as they are in the .npy file")
     rows, cols = len(grid.cells), len(grid.cells[0])
     return np.stack(panels).reshape(rows, cols, *panels[0].shape)
 

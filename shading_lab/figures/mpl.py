@@ -32,3 +32,16 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 100) -> Path:
         return atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=dpi))
     finally:
         plt.close(fig)
+
+
+def figure_png(fig: Any, dpi: int = 100) -> bytes:
+    """A figure as PNG bytes, in memory, and closed: for commands that draw everything before the first write."""
+    import io
+
+    plt = pyplot("saving a figure")
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=dpi)
+    finally:
+        plt.close(fig)
+    return buffer.getvalue()

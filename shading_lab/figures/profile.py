@@ -65,10 +65,13 @@ def render_profile(scene: Scene, modes: list[str], axis: str, index: int, specul
                    size: tuple[int, int] | None = None, backend: str = "auto",
                    shader_dir: Path = SHADER_DIR) -> Profile:
     """Render the scene in each mode on one context (as `render` does to NPY) and keep the line to profile."""
+    from ..nonfinite import MARK_NAME, warn
     from ..render_api import render_modes
 
     check_line(axis, index, size or scene.render.size)
     images = render_modes(scene, modes, specular=specular, size=size, backend=backend, shader_dir=shader_dir)
+    for mode, image in zip(modes, images):
+        warn(image, f"the {mode} image", f"drawn {MARK_NAME} in the plot, written as nan or inf in the CSV")
     edges = edge_crossings(prepare(scene, mode=modes[0], specular=specular, size=size), axis, index)
     return Profile(axis, index, tuple(modes), tuple(images), scene.render.gamma, edges)
 
@@ -122,9 +125,10 @@ def save_profile_csv(path: str | Path, profile: Profile) -> Path:
     return save_text(path, profile_csv(profile))
 
 
-def plot_profile(profile: Profile, path: str | Path, title: str = "") -> Path:
-    """The curves above the images (as the PNG shows them), the profiled line marked on each; PNG, atomic."""
-    from .mpl import MODE_COLORS, pyplot, save_figure
+def profile_png(profile: Profile, title: str = "") -> bytes:
+    """The curves above the images (as the PNG shows them), the profiled line marked on each, as PNG bytes drawn
+    in memory: `profile` draws them before it writes any file, so a plot that fails leaves the CSV as it was."""
+    from .mpl import MODE_COLORS, figure_png, pyplot
 
     plt = pyplot("the profile plot")
     values = profile.values
@@ -167,4 +171,4 @@ def plot_profile(profile: Profile, path: str | Path, title: str = "") -> Path:
         ax.set_xticks([])
         ax.set_yticks([])
     fig.tight_layout()
-    return save_figure(fig, path)
+    return figure_png(fig)

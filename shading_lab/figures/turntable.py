@@ -85,12 +85,13 @@ def render_turntable(scene: Scene, modes: list[str], frames: int, degrees: float
                      shader_dir: Path = SHADER_DIR) -> list[np.ndarray]:
     """uint8 (H, W, 3) frames as `render` writes them to PNG; several modes side by side, labelled (`labels`,
     default the mode names)."""
-    from ..gpu.renderer import Renderer
+    from ..gpu.renderer import Renderer, eight_bit_target
+    from ..nonfinite import warn_drawn
 
     check_memory(frames, size or scene.render.size, len(modes))
     gamma = scene.render.gamma
     out = []
-    with Renderer(backend=backend, target="rgba8" if gamma is None else "float32", shader_dir=shader_dir) as renderer:
+    with Renderer(backend=backend, target=eight_bit_target(gamma, shader_dir), shader_dir=shader_dir) as renderer:
         for k, angle in enumerate(frame_angles(frames, degrees)):
             turned = orbit(scene, angle)
             panels = []
@@ -100,6 +101,7 @@ def render_turntable(scene: Scene, modes: list[str], frames: int, degrees: float
             out.append(panels[0] if len(panels) == 1 else mode_sheet(panels, labels or modes, variant_note(scene, specular)))
             if progress is not None:
                 progress.step(f"frame {k + 1} at {angle:g}°")
+        warn_drawn(renderer.nonfinite_pixels, f"the {frames} frames")
     return out
 
 

@@ -30,6 +30,14 @@ MAX_FAILED = 8
 TARGETS = {"float32": "f4", "rgba8": "f1"}
 
 
+def eight_bit_target(gamma: float | None, shader_dir: Path = SHADER_DIR) -> str:
+    """The headless target for 8-bit output: "rgba8" (GL's own clamp and round) only without a gamma and with the
+    shipped shaders. An edited shader may write NaN, which an 8-bit target hides; float32 keeps it, so that
+    `read_rgb8` counts it and `to_8bit` draws it magenta (the rule of `nonfinite`)."""
+    shipped = Path(shader_dir).resolve() == SHADER_DIR.resolve()
+    return "rgba8" if gamma is None and shipped else "float32"
+
+
 def compile_program(ctx: moderngl.Context, sources: dict[str, StageSource]) -> moderngl.Program:
     """Build a program from composed stages; a failure becomes a ShaderError with the log mapped to file:line."""
     kwargs = {"vertex": "vertex_shader", "geometry": "geometry_shader", "fragment": "fragment_shader"}
@@ -79,6 +87,8 @@ class Renderer:
         else:
             self.ctx, self.backend, self._owns_ctx = ctx, "window", False
         self.shader_dir = Path(shader_dir)
+        self.nonfinite_pixels = 0
+        """NaN or Inf pixels that `read_rgb8` has drawn magenta so far (`nonfinite`)."""
         self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
         self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
         self._meshes = MeshBuffers(self.ctx)
@@ -247,8 +257,11 @@ class Renderer:
         if self.target == "rgba8":
             raise ValueError("gamma needs the float32 target: an 8-bit target has already rounded the radiance")
         from ..image import to_8bit
+        from ..nonfinite import count
 
-        return to_8bit(self.read(), gamma)
+        image = self.read()
+        self.nonfinite_pixels += count(image)
+        return to_8bit(image, gamma)
 
     def _read_raw(self, dtype: type, gl_dtype: str) -> np.ndarray:
         """Read RGBA as stored (the cheapest read-back) and return the flipped RGB view of it: no copy."""

@@ -354,6 +354,8 @@ class View(LiveEditing, Saving):
             parts.append(" | ".join(self.error_layer.last_text) or f"error vs {s.error}")
         if self._fallback:
             parts.append("shader error: showing the last good program" if self._good else "shader error")
+        if self.notice:
+            parts.append(self.notice)
         return " · ".join(parts)
 
     def _update_title(self) -> None:

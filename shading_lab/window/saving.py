@@ -1,18 +1,59 @@
 """Saving from the window: Ctrl+S writes the shown state as a new scene file, P the frame as a PNG with the shown
-scene in its text chunks (both numbered, never overwriting: `screenshot.py`)."""
+scene in its text chunks (both numbered, never overwriting: `screenshot.py`).
+
+A save never ends the window. Where the first folder cannot take the file (read-only, a full disk), the next of
+`fallback_folders` does (the current folder, then $XDG_DATA_HOME/shading-lab), and `notify` says where it went
+and why; where none can, `notify` says so and the edits stay in the window for another try."""
 
 from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
 
 from ..errors import LabError
 from ..scene import Scene
 from ..scene.write import scene_toml
 from .glfw_window import say
 from .hud import status_parts
-from .screenshot import SCENE_KEY, save_scene_as, save_screenshot
+from .screenshot import SCENE_KEY, fallback_folders, save_scene_in, save_screenshot
+
+
+def save_with_fallback(first: Path, write_in: Callable[[Path], Path]) -> tuple[Path | None, list[str]]:
+    """`write_in(folder)` for `first`, then each fallback folder until one works (made if missing): the path written,
+    or None, and why each folder tried before it failed ('FOLDER: reason')."""
+    failures: list[str] = []
+    for folder in fallback_folders(first):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            return write_in(folder), failures
+        except LabError as exc:
+            failures.append(str(exc))
+        except OSError as exc:
+            failures.append(f"{folder}: {exc.strerror or exc}")
+    return None, failures
 
 
 class Saving:
     """The saving half of `View` (a mixin: it reads the view's session, scene path, frame and title figures)."""
+
+    notice: str = ""
+    """The last save's message, shown on screen (the title) until the next one."""
+
+    def notify(self, text: str, err: bool = False) -> None:
+        """A message for the person at the window: on screen (`notice`, in the title) and on the terminal."""
+        self.notice = text
+        say(f"shading-lab: view: {text}", err=err)
+
+    def _saved_where(self, what: str, first: Path, write_in: Callable[[Path], Path], detail: str = "") -> Path | None:
+        path, failures = save_with_fallback(first, write_in)
+        if path is None:
+            self.notify(f"{what} was not saved: {'; '.join(failures)}. The window stays open with every edit; fix "
+                        "a folder and press the key again.", err=True)
+        elif failures:
+            self.notify(f"saved {path}{detail} instead ({'; '.join(failures)}).", err=True)
+        else:
+            self.notify(f"saved {path}{detail}")
+        return path
 
     def saved_scene(self) -> Scene:
         """What Ctrl+S writes: the session's scene to save, at the framebuffer's size (the picture on screen)."""
@@ -23,12 +64,8 @@ class Saving:
         note = self.session.saved_note()
         text = scene_toml(self.saved_scene(), self.scene_path.parent,
                           f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else ""))
-        try:
-            path = save_scene_as(self.scene_path, text)
-        except LabError as exc:
-            self._report(exc, "the window open; the scene was not saved")
-            return
-        say(f"shading-lab: view: saved {path}" + (f" ({note})" if note else ""))
+        self._saved_where("the scene", self.scene_path.parent,
+                          lambda folder: save_scene_in(folder, self.scene_path, text), f" ({note})" if note else "")
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
         """PNG text chunks: the shown scene at the frame's size (`render` of it gives the frame) and the view."""
@@ -38,13 +75,7 @@ class Saving:
                 SCENE_KEY: scene_toml(shown, comment=f"shown by shading-lab view from {self.scene_path.name}")}
 
     def _save_screenshot(self, size: tuple[int, int]) -> None:
-        try:
-            path = save_screenshot(self.out_dir, self.read_screen(size), self.screenshot_text(size))
-        except OSError as exc:
-            say(f"shading-lab: view: the screenshot could not be saved in {self.out_dir} ({exc.strerror}).", err=True)
-            return
-        except LabError as exc:
-            self._report(exc, "the window open; no screenshot was saved")
-            return
-        say(f"shading-lab: view: saved {path} ({size[0]}x{size[1]})")
+        pixels, text = self.read_screen(size), self.screenshot_text(size)
+        self._saved_where("the screenshot", self.out_dir, lambda folder: save_screenshot(folder, pixels, text),
+                          f" ({size[0]}x{size[1]})")
 
