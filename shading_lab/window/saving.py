@@ -33,6 +33,20 @@ def save_with_fallback(first: Path, write_in: Callable[[Path], Path]) -> tuple[P
     return None, failures
 
 
+def reload_problem(text: str, scene_path: Path) -> str | None:
+    """Why `text` would fail to load as a scene file beside `scene_path`, or None: Ctrl+S writes only files that
+    load (a value the keys pushed past the loader's limits would otherwise make a file that cannot be opened)."""
+    import tomllib
+
+    from ..scene import parse_scene
+
+    try:
+        parse_scene(tomllib.loads(text), scene_path)
+    except (LabError, tomllib.TOMLDecodeError) as exc:
+        return str(exc)
+    return None
+
+
 class Saving:
     """The saving half of `View` (a mixin: it reads the view's session, scene path, frame and title figures)."""
 
@@ -60,12 +74,19 @@ class Saving:
         return self.session.saved().with_render(size=tuple(self.framebuffer_size()))
 
     def save_scene(self) -> None:
-        """Ctrl+S: the shown state as a new `NAME-edited-N.toml` beside the scene file."""
+        """Ctrl+S: the shown state as a new `NAME-edited-N.toml` beside the scene file (or in a fallback folder,
+        its mesh paths then relative to that folder); never a file that would not load again."""
         note = self.session.saved_note()
-        text = scene_toml(self.saved_scene(), self.scene_path.parent,
-                          f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else ""))
+        scene = self.saved_scene()
+        comment = f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else "")
+        problem = reload_problem(scene_toml(scene, self.scene_path.parent, comment), self.scene_path)
+        if problem is not None:
+            self.notify(f"the scene was not saved: the file would not load again ({problem}). The window stays open "
+                        "with every edit.", err=True)
+            return
         self._saved_where("the scene", self.scene_path.parent,
-                          lambda folder: save_scene_in(folder, self.scene_path, text), f" ({note})" if note else "")
+                          lambda folder: save_scene_in(folder, self.scene_path, scene_toml(scene, folder, comment)),
+                          f" ({note})" if note else "")
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
         """PNG text chunks: the shown scene at the frame's size (`render` of it gives the frame) and the view."""

@@ -12,6 +12,7 @@ from typing import Callable
 from .. import modes
 from ..errorview import TARGETS as ERROR_TARGETS
 from ..scene import TERMS, Camera, Scene
+from ..scene.limits import MAX_MAGNITUDE
 
 MAX_P_STEPS = 16
 """`[`/`]` scale p by 2^k with |k| ≤ this, so p stays a normal float however long a key is held."""
@@ -92,12 +93,18 @@ def transitions() -> dict[str, Callable[[ViewState], ViewState]]:
     return {**per_mode, **_FIXED_TRANSITIONS}
 
 
+def scaled_p(p: float, scale: float) -> float:
+    """p · 2**p_steps, clamped to the largest exponent a scene file may hold (MAX_MAGNITUDE), so that what the
+    window shows can always be saved and loaded again."""
+    return min(p * scale, MAX_MAGNITUDE)
+
+
 def view_scene(scene: Scene, state: ViewState, camera: Camera) -> Scene:
     """The scene as the window shows it: the state's mode, variant, terms, p, lights, and the user's camera."""
     scale = state.p_scale
     objects = scene.objects
     if state.p_steps:
-        objects = tuple(replace(o, material=replace(o.material, shininess=o.material.shininess * scale))
+        objects = tuple(replace(o, material=replace(o.material, shininess=scaled_p(o.material.shininess, scale)))
                         for o in objects)
     lights = scene.lights if state.light is None else (scene.lights[state.light],)
     shown = replace(scene, objects=objects, lights=lights, camera=camera)
