@@ -68,7 +68,7 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
             raise ArgumentError(f"render() takes a Scene or the path of a scene file, not {type(scene).__name__}.")
         scene = load_scene(scene)
     if mode is None or (isinstance(mode, str) and "," not in mode and mode != "all"):
-        modes = [mode or scene.render.mode]
+        modes = [scene.render.mode if mode is None else mode]
         single = True
     else:
         modes, single = mode, False

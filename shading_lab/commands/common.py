@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Callable
 from .. import modes
 from ..errors import LabError, SceneError
 from ..scene import MAX_SIZE, parse_modes
+from ..scene.edit import brief
 from ..scene.prescan import scan
 
 if TYPE_CHECKING:
@@ -51,16 +52,20 @@ def parse_set(argument: str) -> tuple[str, object]:
                          f"but {'there is no' if not eq else 'nothing stands before the'} '='.")
     text = text.strip()
     overrun = scan(f"v = {text}").overrun
+    if overrun is not None and _BARE_STRING.fullmatch(text):
+        overrun = scan(f"v = '{text}'").overrun  # a bare word is a string: the string cap, not the number cap
+        if overrun is None:
+            return path.strip(), text
     if overrun is not None:
-        raise SceneError(f"--set {path.strip()}=...: the value holds {overrun[1]}.")
+        raise SceneError(f"--set {brief(path.strip())}=...: the value holds {overrun[1]}.")
     try:
         parsed = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError as exc:
         if _BARE_STRING.fullmatch(text):
             return path.strip(), text
         reason = re.sub(r"\s*\(at.*\)$", "", str(exc))
-        raise SceneError(f"--set {argument!r}: the value {text!r} is not a TOML value ({reason}); a number, true or "
-                         "false, a quoted string, a word, or an array like [1, 0.2, 0.2] was expected.") from None
+        raise SceneError(f"--set {brief(argument)!r}: the value {brief(text)!r} is not a TOML value ({reason}); a "
+                         "number, true or false, a quoted string, a word, or an array like [1, 0.2, 0.2] was expected.") from None
     if list(parsed) != ["v"]:
         raise SceneError(f"--set {argument!r}: the value {text!r} holds more than one value; one TOML value was "
                          "expected.")
@@ -74,7 +79,7 @@ def apply_sets(scene: "Scene", arguments: list[str]) -> "Scene":
     values, origins = {}, {}
     for argument in arguments:
         path, value = parse_set(argument)
-        values[path], origins[path] = value, f"--set {argument}"
+        values[path], origins[path] = value, f"--set {brief(argument)}"
     return scene.with_values(values, origins)
 
 

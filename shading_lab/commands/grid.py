@@ -37,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
     for path in outputs:
         check_output(path, scene, shaders)
     sweeps = [parse_vary(v) for v in args.vary]
-    grid = build_grid(scene, sweeps, modes_of(args, scene) if args.mode else [None])
+    options = {name: f"--{name}" for name in ("mode", "specular", "size") if getattr(args, name) is not None}
+    grid = build_grid(scene, sweeps, modes_of(args, scene) if args.mode else [None], options)
     size = panel_size(grid, args.size)
     total = len(grid.cells) * len(grid.cells[0])
     panels = render_grid(grid, eight_bit=not npy, specular=args.specular, size=size, backend=args.backend,

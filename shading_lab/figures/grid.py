@@ -8,6 +8,7 @@ command's sheet from Python (`shading_lab.grid`), shown by a notebook as that PN
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,14 +101,45 @@ def parse_vary(argument: str) -> Sweep:
     return Sweep(path.strip(), tuple(values), tuple(texts))
 
 
-def build_grid(scene: Scene, sweeps: list[Sweep], modes: list[str | None]) -> Grid:
+OVERRIDDEN = {"render.mode": "mode", "render.specular": "specular", "render.size": "size"}
+"""The key paths a grid's own option replaces in every panel, by the option's name (--mode, mode=...)."""
+
+
+def _normalized(sweep: Sweep) -> Sweep:
+    """The sweep with its key path spelt as the loader spells it: objects[00] and objects[0] are one key."""
+    from ..scene.edit import parse_path, show_path
+
+    return dataclasses.replace(sweep, path=show_path(parse_path(sweep.path, f"--vary {sweep.path}")))
+
+
+def _overlaps(a: str, b: str) -> bool:
+    """One key path is the other or holds it (render and render.mode; objects[0] and objects[0].material)."""
+    return a == b or b.startswith(a + ".") or b.startswith(a + "[") or a.startswith(b + ".") or a.startswith(b + "[")
+
+
+def build_grid(scene: Scene, sweeps: list[Sweep], modes: list[str | None],
+               options: Mapping[str, str] | None = None) -> Grid:
     """Every cell's scene, validated by the loader (a SceneError names the --vary value), before any drawing.
 
-    A 1-D sweep gives a row per mode; a 2-D sweep takes one mode (several: a LabError)."""
+    A 1-D sweep gives a row per mode; a 2-D sweep takes one mode (several: a LabError). Paths are compared as the
+    loader spells them. `options` names each option given that replaces a key in every panel ("mode": "--mode");
+    a sweep of that key is refused (its panels would all look alike under different labels)."""
     if not 1 <= len(sweeps) <= 2:
         raise LabError(f"grid takes one or two --vary (rows, or rows × columns); {len(sweeps)} were given.")
-    if len(sweeps) == 2 and sweeps[0].path == sweeps[1].path:
-        raise LabError(f"--vary {sweeps[0].path} is given twice; two different paths were expected.")
+    written = [s.path for s in sweeps]
+    sweeps = [_normalized(s) for s in sweeps]
+    if len(sweeps) == 2 and _overlaps(sweeps[0].path, sweeps[1].path):
+        same = sweeps[0].path == sweeps[1].path
+        raise LabError(f"the sweeps of {written[0]} and {written[1]} "
+                       f"{f'name the same key, {sweeps[0].path}' if same else 'overlap (one key holds the other)'}; "
+                       "two different keys were expected.")
+    for sweep in sweeps:
+        for key, name in OVERRIDDEN.items():
+            if (options or {}).get(name) and _overlaps(sweep.path, key):
+                flag = options[name]
+                raise LabError(f"the sweep of {sweep.path} changes {key}, but {flag} sets {key} for every panel, so "
+                               f"the panels would be drawn alike under different labels; the sweep or {flag}, not "
+                               "both, was expected.")
     if len(sweeps) == 2 and len(modes) > 1:
         raise LabError(f"a two-dimensional grid draws one mode, but --mode asked for {', '.join(map(str, modes))}; "
                        "run grid once per mode (or vary render.mode as one of the two axes).")
@@ -139,7 +171,7 @@ def panel_size(grid: Grid, size: tuple[int, int] | None) -> tuple[int, int]:
     sizes = {c.scene.render.size for c in _flat(grid)}
     if len(sizes) > 1:
         raise LabError("the grid's panels would have different sizes (" + ", ".join(f"{w}x{h}" for w, h in
-                       sorted(sizes)) + "); one size for every panel was expected: give --size WxH.")
+                       sorted(sizes)) + "); one size for every panel was expected (a sheet's panels share one size, so render.size cannot be swept).")
     return sizes.pop()
 
 
@@ -244,7 +276,42 @@ def sheet(panels: np.ndarray, grid: Grid, heading: str) -> Picture:
 
 def value_text(value: Any) -> str:
     """A header's text for a value given from Python: a word as it is, anything else as TOML/JSON writes it."""
-    return value if isinstance(value, str) else json.dumps(value)
+    return value if isinstance(value, str) else json.dumps(value, default=repr)
+
+
+def _python_value(value: Any) -> Any:
+    """NumPy scalars and arrays as the Python numbers and lists a TOML file would give."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_python_value(v) for v in value]
+    return value
+
+
+def api_sweeps(vary: Any) -> list[Sweep]:
+    """`grid(vary=...)` checked: a dict of one or two key paths, each with a list (tuple, array, range) of values."""
+    from ..errors import ArgumentError
+
+    example = "e.g. vary={'objects[0].material.shininess': [1, 10, 100]}"
+    if not isinstance(vary, Mapping) or not 1 <= len(vary) <= 2:
+        raise ArgumentError(f"grid(vary={vary!r}): a dict of one or two key paths, each with a list of values, was "
+                            f"expected ({example}).")
+    sweeps = []
+    for path, values in vary.items():
+        if not isinstance(path, str):
+            raise ArgumentError(f"grid(vary=...): the key {path!r} is not a key path; a string like "
+                                f"'objects[0].material.shininess' was expected ({example}).")
+        if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, (Sequence, np.ndarray, range)):
+            raise ArgumentError(f"grid(vary=...): {path} has the value {values!r}; a list of values (a row of panels) "
+                                f"was expected ({example}).")
+        values = [_python_value(v) for v in values]
+        if not values:
+            raise ArgumentError(f"grid(vary=...): {path} has no values; one or more values per key path were "
+                                "expected.")
+        sweeps.append(Sweep(path, tuple(values), tuple(value_text(v) for v in values)))
+    return sweeps
 
 
 def grid(scene: Scene | str | Path, vary: Mapping[str, Sequence[Any]], mode: str | list[str] | None = None,
@@ -255,17 +322,22 @@ def grid(scene: Scene | str | Path, vary: Mapping[str, Sequence[Any]], mode: str
     `vary` maps one key path to its values (a row of panels; several modes: a row per mode), or two paths
     (rows × columns, one mode): `grid("scene.toml", {"objects[0].material.shininess": [1, 10, 100]})`.
     """
+    from ..errors import ArgumentError
+    from ..frame import check_overrides
+
     if not isinstance(scene, Scene):
+        if not isinstance(scene, (str, Path)):
+            raise ArgumentError(f"grid() takes a Scene or the path of a scene file, not {type(scene).__name__}.")
         scene = load_scene(scene)
-    empty = [path for path, values in vary.items() if not len(values)]
-    if empty:
-        raise LabError(f"grid(vary=...): {empty[0]} has no values; one or more values per key path were expected.")
-    sweeps = [Sweep(path, tuple(values), tuple(value_text(v) for v in values)) for path, values in vary.items()]
+    sweeps = api_sweeps(vary)
+    check_overrides(specular=specular, size=size)
     try:
         modes: list[str | None] = [None] if mode is None else list(parse_modes(mode))
-    except ValueError as exc:
-        raise LabError(f"grid(mode={mode!r}): {exc}.") from None
-    built = build_grid(scene, sweeps, modes)
+    except (ValueError, TypeError) as exc:
+        raise ArgumentError(f"grid(mode={mode!r}): {exc}.") from None
+    options = {name: f"grid({name}={value!r})" for name, value in (("mode", mode), ("specular", specular),
+                                                                   ("size", size)) if value is not None}
+    built = build_grid(scene, sweeps, modes, options)
     panels = render_grid(built, eight_bit=True, specular=specular, size=size, backend=backend, shader_dir=shader_dir)
     name = scene.path.name if scene.path else "scene"
     return sheet(panels, built, title(built, name, specular))

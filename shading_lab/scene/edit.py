@@ -11,25 +11,40 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..errors import SceneError
-from .model import Light, Scene
-from .schema import LIGHTS, OBJECTS, light_keys
+from ..errors import ArgumentError, SceneError
+from .limits import MAX_KEY_PARTS
+from .model import LIGHT_TYPES, Light, Scene
+from .schema import LIGHTS, OBJECTS, PARAM_KEYS, light_keys
 from .validate import parse_scene
 
 _PART = re.compile(r"([A-Za-z0-9_-]+)((?:\[\d+\])*)")
 
 
 def parse_path(path: str, where: str) -> list[str | int]:
-    """'objects[0].material.shininess' -> ['objects', 0, 'material', 'shininess'], or a SceneError."""
+    """'objects[0].material.shininess' -> ['objects', 0, 'material', 'shininess'], or a SceneError.
+
+    A path of more than MAX_KEY_PARTS parts is refused, as in a file, before it is split (a count, linear)."""
+    if not isinstance(path, str):
+        raise ArgumentError(f"{where}: a key path is a string like 'objects[0].material.shininess', not "
+                            f"{type(path).__name__} {path!r}.")
+    count = path.count(".") + path.count("[") + 1
+    if count > MAX_KEY_PARTS:
+        raise SceneError(f"{where}: the key path {brief(path)!r} has {count:,} parts; a scene's keys have at most 4 "
+                         f"(objects[0].material.kd), and at most {MAX_KEY_PARTS} were expected (MAX_KEY_PARTS).")
     parts: list[str | int] = []
     for text in path.strip().split("."):
         m = _PART.fullmatch(text.strip())
         if m is None:
-            raise SceneError(f"{where}: {path!r} is not a key path; one like objects[0].material.shininess (keys "
+            raise SceneError(f"{where}: {brief(path)!r} is not a key path; one like objects[0].material.shininess (keys "
                              "joined by '.', an entry of an array by [index]) was expected.")
         parts.append(m.group(1))
         parts += [int(i) for i in re.findall(r"\d+", m.group(2))]
     return parts
+
+
+def brief(text: str, limit: int = 80) -> str:
+    """`text` for a message: as it is, or its first `limit` characters and how many more there are."""
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text) - limit:,} more characters)"
 
 
 def show_path(parts: list[str | int]) -> str:
@@ -109,18 +124,45 @@ def _put(data: dict, parts: list[str | int], value: Any, where: str) -> bool:
     return True
 
 
+def _switch_type(data: dict, parts: list[str | int], value: Any) -> None:
+    """A path that changes an object's shape (`primitive`, `mesh`) or a light's `type` keeps only the keys the new
+    kind has: the defaults `to_data` wrote for the old one (an icosphere's radius) would be refused as keys the
+    new one lacks, in a message about a key the user never wrote."""
+    if len(parts) != 3 or not isinstance(parts[1], int) or parts[0] not in (OBJECTS.name, LIGHTS.name):
+        return
+    tables = data.get(parts[0])
+    if not isinstance(tables, list) or parts[1] >= len(tables) or not isinstance(tables[parts[1]], dict):
+        return
+    table = tables[parts[1]]
+    if parts[0] == OBJECTS.name and parts[2] in ("primitive", "mesh"):
+        for key in ("primitive", "mesh", *PARAM_KEYS):
+            table.pop(key, None)
+    elif parts[0] == LIGHTS.name and parts[2] == "type" and value in LIGHT_TYPES and value != table.get("type"):
+        keep = set(light_keys(value))
+        for key in [k for k in table if k not in keep]:
+            del table[key]
+
+
 def with_values(scene: Scene, values: Mapping[str, Any], origin: Mapping[str, str] | str = "with_values") -> Scene:
     """See `Scene.with_values`."""
+    if not isinstance(values, Mapping):
+        raise ArgumentError(f"with_values({values!r}): a dict of key path -> value was expected, e.g. "
+                            "{'objects[0].material.shininess': 10}.")
     path = scene.path or Path("<scene>")
     data = to_data(scene)
     origins: dict[str, str] = {}
     missing: list[tuple[str, list[str | int]]] = []
+    parsed = []
     for key, value in values.items():
         given = origin if isinstance(origin, str) else origin.get(key, "with_values")
         where = f"{path}, {given}"
         parts = parse_path(key, where)
         origins[show_path(parts)] = given
-        if not _put(data, parts, _plain(value), where):
+        parsed.append((where, parts, _plain(value)))
+    for _, parts, value in parsed:
+        _switch_type(data, parts, value)
+    for where, parts, value in parsed:
+        if not _put(data, parts, value, where):
             missing.append((where, parts))
     edited = parse_scene(data, path, scene.text, origins)
     for where, parts in missing:

@@ -49,6 +49,10 @@ def parse_modes(modes: str | list[str] | tuple[str, ...], every: tuple[str, ...]
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise ValueError(f"{str(m)!r} is not a shading mode{hint}; one of {', '.join(known)}, a comma-separated "
                              "list of them (gouraud,phong) or 'all' was expected")
+    twice = sorted({m for m in chosen if chosen.count(m) > 1})
+    if twice:
+        raise ValueError(f"{', '.join(map(repr, twice))} {'is' if len(twice) == 1 else 'are'} named more than once "
+                         "(directly or through 'all'); each mode once was expected")
     if not chosen:
         raise ValueError(f"no mode was given; one of {', '.join(known)}, a comma-separated list of them or 'all' "
                          "was expected")
