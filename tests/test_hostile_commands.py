@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from PIL import Image
@@ -317,3 +317,300 @@ def test_compare_refused_makes_no_output_folder(tmp_path, monkeypatch, case):
         argv = ["bad.toml"]
     assert main(["compare", *argv, "--size", "16x12"]) == 2
     assert not (tmp_path / "compare-out").exists()
+
+
+# --- 5 and 11. the notebook Viewer: budget on resize, every event checked at the boundary ---------------------------
+
+@pytest.fixture
+def viewer():
+    pytest.importorskip("jupyter_rfb")
+    from shading_lab.notebook.viewer import Viewer
+
+    v = Viewer(SCENE, size=(48, 36))
+    yield v
+    v.close()
+
+
+def test_a_resize_over_the_memory_budget_is_refused_in_the_widget(viewer, monkeypatch):
+    """Cause 5: a resize to 12,000 x 12,000 under a 64 MiB limit keeps the old size and says why in the widget."""
+    monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "64M")
+    viewer.handle_event({"type": "resize", "width": 12000, "height": 12000, "pwidth": 12000, "pheight": 12000})
+    assert viewer.size == (48, 36)
+    assert "the notebook viewer at 12000x12000 would need about" in viewer.controls.message.value
+    assert "keeps 48x36" in viewer.controls.message.value
+    assert viewer.get_frame().shape == (36, 48, 3)
+    viewer.handle_event({"type": "resize", "width": 64, "height": 48})
+    assert viewer.size == (64, 48) and viewer.get_frame().shape == (48, 64, 3)
+
+
+def test_a_viewer_larger_than_the_budget_is_refused_when_made(monkeypatch):
+    pytest.importorskip("jupyter_rfb")
+    from shading_lab.errors import BudgetError
+    from shading_lab.notebook.viewer import Viewer
+
+    monkeypatch.setenv("SHADING_LAB_MEMORY_LIMIT", "64M")
+    with pytest.raises(BudgetError, match="the notebook viewer at 8000x8000"):
+        Viewer(SCENE, size=(8000, 8000))
+
+
+BAD_EVENTS = [
+    {"type": "resize"}, {"type": "resize", "width": "wide", "height": 10}, {"type": "resize", "width": 10,
+                                                                          "height": math.nan},
+    {"type": "resize", "width": 0, "height": 10}, {"type": "resize", "width": 1e30, "height": 10},
+    {"type": "key_down", "key": None}, {"type": "key_down"}, {"type": "pointer_down", "x": math.nan, "y": 1,
+                                                              "button": 1},
+    {"type": "pointer_move", "x": math.inf, "y": 0}, {"type": "wheel", "dy": "up"}, {"type": "nothing"}, "resize",
+    None, {"type": "pointer_down", "x": 1, "y": 1, "button": 1, "modifiers": 5},
+]
+
+
+@pytest.mark.parametrize("event", BAD_EVENTS, ids=range(len(BAD_EVENTS)))
+def test_a_bad_event_is_dropped_and_counted(viewer, event):
+    """Cause 11: each bad field drops the event (counted, with its reason) and the widget keeps working."""
+    camera = viewer.session.camera
+    viewer.handle_event(event)
+    assert viewer.dropped_events == 1 and viewer.last_dropped.startswith("a browser event was dropped: ")
+    assert viewer.session.camera == camera and viewer.size == (48, 36)
+    viewer.handle_event({"type": "pointer_down", "x": 10, "y": 10, "button": 1, "modifiers": ()})
+    viewer.handle_event({"type": "pointer_move", "x": 30, "y": 20, "button": 1, "modifiers": ()})
+    assert viewer.session.camera != camera and viewer.get_frame().shape == (36, 48, 3)
+
+
+def test_a_wheel_of_1e9_is_clamped_to_ten_notches(viewer):
+    """Cause 11: dy = 1e9 no longer overflows the zoom's power; it moves as ten notches do."""
+    from shading_lab.window import camera as moves
+
+    expected = moves.zoom(viewer.session.camera, -10)
+    viewer.handle_event({"type": "wheel", "x": 1, "y": 1, "dy": 1e9, "modifiers": ()})
+    assert viewer.session.camera == expected and viewer.dropped_events == 0
+
+
+FIELD = st.one_of(st.none(), st.booleans(), st.integers(-10**20, 10**20), st.floats(allow_nan=True),
+                  st.text(max_size=4), st.lists(st.text(max_size=3), max_size=2))
+EVENT = st.fixed_dictionaries({"type": st.sampled_from(["resize", "pointer_down", "pointer_move", "pointer_up",
+                                                        "wheel", "key_down", "other"])},
+                              optional={k: FIELD for k in ("x", "y", "dx", "dy", "width", "height", "pwidth",
+                                                           "pheight", "button", "key", "modifiers")})
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(EVENT, min_size=1, max_size=6))
+def test_no_event_dict_breaks_the_viewer(viewer, events):
+    """Cause 11 (property): any sequence of event dicts leaves a finite camera, a size within the limits and a
+    widget that still draws; each event is either used or counted as dropped."""
+    before = viewer.dropped_events
+    for event in events:
+        viewer.handle_event(event)
+    camera = viewer.session.camera
+    assert all(math.isfinite(v) for v in (*camera.position, *camera.target))
+    assert viewer.dropped_events - before <= len(events)
+    w, h = viewer.size
+    assert 1 <= w <= 16384 and 1 <= h <= 16384 and math.isfinite(viewer._css_height)
+    viewer.handle_event({"type": "resize", "width": 48, "height": 36})
+    viewer.session.reset_camera()
+    assert viewer.get_frame().shape == (36, 48, 3)
+
+
+# --- 6. sweeps draw what they label ------------------------------------------------------------------------------
+
+def _grid_cli(tmp_path, *args: str) -> int:
+    return main(["grid", str(SCENE), "--size", "16x12", *args, "-o", str(tmp_path / "g.png")])
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["--vary", "objects[0].material.shininess=1,2", "--vary", "objects[00].material.shininess=3,4"],
+     "name the same key, objects[0].material.shininess"),
+    (["--vary", "objects[0].material={shininess=1},{shininess=2}", "--vary", "objects[0].material.shininess=3,4"],
+     "overlap (one key holds the other)"),
+    (["--vary", "render.mode=flat,phong", "--mode", "gouraud"], "but --mode sets render.mode for every panel"),
+    (["--vary", "render.specular=phong,blinn", "--specular", "blinn"], "but --specular sets render.specular"),
+    (["--vary", "render=[], []", "--mode", "phong"], "but --mode sets render.mode"),
+])
+def test_a_sweep_that_would_be_labelled_but_not_drawn_is_refused(tmp_path, capsys, args, expect):
+    """Cause 6: key paths compared as the loader spells them; a sweep an option overrides is refused."""
+    assert _grid_cli(tmp_path, *args) == 2
+    assert expect in " ".join(capsys.readouterr().err.split())
+    assert not (tmp_path / "g.png").exists()
+
+
+def test_the_grid_api_refuses_the_same_sweeps():
+    import shading_lab
+
+    with pytest.raises(LabError, match=r"grid\(mode='gouraud'\) sets render.mode"):
+        shading_lab.grid(SCENE, {"render.mode": ["flat", "phong"]}, mode="gouraud", size=(16, 12))
+    with pytest.raises(LabError, match="name the same key"):
+        shading_lab.grid(SCENE, {"lights[0].color": [[1, 1, 1]], "lights[000].color": [[1, 0, 0]]}, size=(16, 12))
+
+
+PATH_PART = st.one_of(st.sampled_from(["objects", "lights", "material", "shininess", "render", "mode", "kd"]),
+                      st.integers(0, 3).map(lambda i: f"[{'0' * (i % 2)}{i}]"))
+
+
+@PROPERTY
+@given(st.lists(PATH_PART, min_size=1, max_size=5), st.lists(PATH_PART, min_size=1, max_size=5))
+def test_two_sweeps_are_refused_exactly_when_their_keys_overlap(a, b):
+    """Cause 6 (property): for any two key paths, build_grid refuses them as one axis pair exactly when the
+    loader's spellings are equal or one holds the other; otherwise the loader alone decides."""
+    from shading_lab.errors import SceneError
+    from shading_lab.figures.grid import Sweep, build_grid
+    from shading_lab.scene.edit import parse_path, show_path
+
+    def spelt(parts):
+        return "".join(p if p.startswith("[") else ("." + p if i else p) for i, p in enumerate(parts))
+
+    pa, pb = spelt(a), spelt(b)
+    try:
+        na, nb = show_path(parse_path(pa, "x")), show_path(parse_path(pb, "x"))
+    except SceneError:
+        return
+    overlap = na == nb or nb.startswith((na + ".", na + "[")) or na.startswith((nb + ".", nb + "["))
+    scene = load_scene(SCENE)
+    try:
+        build_grid(scene, [Sweep(pa, (1,), ("1",)), Sweep(pb, (2,), ("2",))], [None])
+    except SceneError:
+        assert not overlap, "an overlapping pair reached the loader"
+    except LabError as exc:
+        assert overlap == ("same key" in str(exc) or "overlap" in str(exc)), str(exc)
+    else:
+        assert not overlap
+
+
+# --- 7-10. --set and the API ---------------------------------------------------------------------------------------
+
+def test_switching_a_primitive_or_a_light_type_carries_only_the_new_types_keys():
+    """Cause 7: primitive=cube on an icosphere, type=point on a directional light; a refusal names what was written."""
+    from shading_lab.commands.common import apply_sets
+    from shading_lab.errors import SceneError
+
+    scene = load_scene(SCENE)
+    assert scene.objects[0].primitive == "icosphere" and scene.lights[0].type == "directional"
+    cube = apply_sets(scene, ["objects[0].primitive=cube"])
+    assert cube.objects[0].primitive == "cube" and dict(cube.objects[0].params) == {"size": 2.0}
+    torus = apply_sets(scene, ["objects[0].primitive=torus", "objects[0].major_segments=12"])
+    assert dict(torus.objects[0].params)["major_segments"] == 12
+    assert apply_sets(scene, ["lights[0].type=spot"]).lights[0].type == "spot"
+    assert cube.objects[0].material == scene.objects[0].material
+    with pytest.raises(SceneError, match=r"key 'objects\[0\]\.radius' = 2 is not a key of an object with primitive"):
+        apply_sets(scene, ["objects[0].primitive=cube", "objects[0].radius=2"])
+    with pytest.raises(SceneError, match=r"--set objects\[0\]\.primitive=cub.*did you mean 'cube'"):
+        apply_sets(scene, ["objects[0].primitive=cub"])
+
+
+def test_a_bare_word_over_100_characters_is_a_string():
+    """Cause 8: a long mesh path without quotes is read as the quoted one is (the string cap: 4096)."""
+    from shading_lab.commands.common import parse_set
+    from shading_lab.errors import SceneError
+
+    word = "meshes/" + "m" * 150 + ".obj"
+    assert parse_set(f"objects[0].mesh={word}") == parse_set(f"objects[0].mesh='{word}'") == ("objects[0].mesh", word)
+    with pytest.raises(SceneError, match="MAX_STRING_CHARS"):
+        parse_set("objects[0].mesh=" + "m" * 5000)
+    with pytest.raises(SceneError, match="MAX_VALUE_CHARS"):
+        parse_set("objects[0].material.shininess=" + "7" * 200)
+
+
+def test_a_key_path_of_12000_parts_is_refused_at_once():
+    """Cause 9: the file's cap of 16 parts, by a count; the message is short."""
+    import time
+
+    from shading_lab.commands.common import apply_sets
+    from shading_lab.errors import SceneError
+
+    scene = load_scene(SCENE)
+    start = time.perf_counter()
+    with pytest.raises(SceneError, match="has 12,000 parts.*at most 16 were expected") as info:
+        apply_sets(scene, [".".join(["a"] * 12000) + "=1"])
+    assert time.perf_counter() - start < 1.0 and len(str(info.value)) < 600
+    apply_sets(scene, ["objects[0].material.shininess=3"])
+    with pytest.raises(SceneError, match="has 17 parts"):
+        apply_sets(scene, [".".join(["a"] * 17) + "=1"])
+
+
+SET_VALUE = st.one_of(st.integers(), st.floats(allow_nan=True), st.text(max_size=30), st.booleans(),
+                      st.text(alphabet="abcxyz/._-", min_size=90, max_size=200))
+SET_PATH = st.lists(PATH_PART, min_size=1, max_size=20).map(
+    lambda parts: "".join(p if p.startswith("[") else ("." + p if i else p) for i, p in enumerate(parts)))
+
+
+@PROPERTY
+@given(SET_PATH, SET_VALUE)
+def test_any_set_path_and_value_is_applied_or_refused_in_one_paragraph(path, value):
+    """Causes 7-9 (property): any --set PATH=VALUE gives a scene or a LabError, never another exception, and a
+    refusal is one short paragraph."""
+    from shading_lab.commands.common import apply_sets
+
+    text = value if isinstance(value, str) else str(value).lower()
+    try:
+        apply_sets(load_scene(SCENE), [f"{path}={text}"])
+    except LabError as exc:
+        assert "\n" not in str(exc) and len(str(exc)) < 2000, str(exc)
+
+
+@pytest.mark.parametrize("call, expect", [
+    (lambda sl: sl.grid(SCENE, {"objects[0].material.shininess": [1, 2]}, size="64x48"), r"size='64x48'"),
+    (lambda sl: sl.grid(5, {"objects[0].material.shininess": [1, 2]}), "takes a Scene or the path"),
+    (lambda sl: sl.grid(SCENE, ["objects[0].material.shininess"]), "a dict of one or two key paths"),
+    (lambda sl: sl.grid(SCENE, {"objects[0].material.shininess": 5}), "has the value 5; a list of values"),
+    (lambda sl: sl.grid(SCENE, {5: [1]}), "the key 5 is not a key path"),
+    (lambda sl: sl.load_scene(SCENE).with_values({5: 1}), "a key path is a string"),
+    (lambda sl: sl.load_scene(SCENE).with_values([("a", 1)]), "a dict of key path -> value"),
+    (lambda sl: sl.render(SCENE, mode="", size=(8, 8)), r"render\(mode=''\): '' is not a shading mode"),
+    (lambda sl: sl.render(SCENE, mode=["phong", "phong"], size=(8, 8)), "'phong' is named more than once"),
+])
+def test_the_api_checks_its_arguments(call, expect):
+    """Cause 10: each wrong argument is an ArgumentError naming it, not a TypeError or AttributeError."""
+    import shading_lab
+    from shading_lab.errors import ArgumentError
+
+    with pytest.raises(ArgumentError, match=expect):
+        call(shading_lab)
+
+
+def test_grid_takes_numpy_values():
+    """Cause 10: np.arange values are drawn and labelled as the numbers they are."""
+    import shading_lab
+
+    picture = shading_lab.grid(SCENE, {"objects[0].material.shininess": np.arange(1, 3)}, size=(16, 12))
+    assert picture.shape[0] > 12 and picture.dtype == np.uint8
+
+
+# --- 12. Ctrl+S never writes a file that fails to load --------------------------------------------------------------
+
+def test_p_doubled_16_times_from_1e12_saves_a_file_that_loads(places):
+    """Cause 12: p = 1e12 and ] sixteen times: the shown and saved p stop at the loader's 1e15."""
+    scene_dir, cwd, _ = places
+    text = (scene_dir / "demo.toml").read_text()
+    (scene_dir / "demo.toml").write_text(text.replace("shininess = ", "shininess = 1e12 #", 1))
+    view = _view(scene_dir / "demo.toml", cwd)
+    assert view.session.file_scene.objects[0].material.shininess == 1e12
+    for _ in range(16):
+        view.session.do("double_p")
+    view.save_scene()
+    saved = sorted(scene_dir.glob("demo-edited-*.toml"))
+    assert len(saved) == 1, view.notice
+    assert load_scene(saved[0]).objects[0].material.shininess == 1e15
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(st.sampled_from(["double_p", "halve_p", "toggle_ambient", "toggle_diffuse", "toggle_specular",
+                                 "next_light", "reset_camera"]), max_size=40),
+       st.sampled_from([0.0, 1e-30, 1.0, 1e12, 1e15]))
+@example(["double_p"], 1e15)
+@example(["halve_p"] * 40, 1e-30)
+def test_every_saved_scene_loads(tmp_path_factory, actions, p):
+    """Cause 12 (property): whatever keys were pressed, Ctrl+S writes a file, and every file it writes loads."""
+    from shading_lab.window.session import Session
+
+    folder = tmp_path_factory.mktemp("saves")
+    scene_path = folder / "demo.toml"
+    scene_path.write_text(SCENE.read_text())
+    view = _view(scene_path, folder)
+    view.session = Session(load_scene(scene_path).with_values({"objects[0].material.shininess": p}))
+    known = set(view.session.actions())
+    for action in actions:
+        if action in known:
+            view.session.do(action)
+    view.save_scene()
+    saved = list(folder.glob("demo-edited-*.toml"))
+    assert len(saved) == 1, view.notice
+    load_scene(saved[0])

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import budget
 from ..errors import LabError
 from ..image import png_bytes
 from ..paths import SHADER_DIR
@@ -30,7 +31,7 @@ ipywidgets = require("ipywidgets")
 RemoteFrameBuffer = require("jupyter_rfb").RemoteFrameBuffer
 
 from .controls import Controls  # noqa: E402  (imports ipywidgets: after the extra's check)
-from .events import Pointer, key_action  # noqa: E402
+from .events import BadEvent, Pointer, checked_event, key_action  # noqa: E402
 from .frames import FrameMaker  # noqa: E402
 
 POINTER_EVENTS = frozenset({"pointer_down", "pointer_move", "pointer_up", "wheel"})
@@ -54,6 +55,7 @@ class Viewer(RemoteFrameBuffer):
             raise TypeError(f"Viewer() takes a Scene or the path of a scene file, not {type(scene_or_path).__name__}")
         self.session = Session(scene, mode=mode, specular=specular)
         width, height = size or scene.render.size
+        budget.check(budget.Need("the notebook viewer", (int(width), int(height)), budget.WINDOW))
         super().__init__(css_width=f"{width}px", css_height=f"{height}px", **kwargs)
         self.size: tuple[int, int] = (int(width), int(height))
         """The frame's size in device pixels: the widget's, as its last resize event gave it."""
@@ -63,6 +65,9 @@ class Viewer(RemoteFrameBuffer):
         self._frame: np.ndarray | None = None
         self._pointer = Pointer()
         self._keys = action_for_key()
+        self.dropped_events = 0
+        """Browser events dropped because a field could not be used (`handle_event`)."""
+        self.last_dropped = ""
         self.render_seconds = 0.0
         """How long drawing and reading back the last new frame took (the benchmark reads it)."""
         self.controls = Controls(self.session, self.changed)
@@ -71,21 +76,40 @@ class Viewer(RemoteFrameBuffer):
     # -- events ---------------------------------------------------------------------------------
 
     def handle_event(self, event: dict[str, Any]) -> None:
-        """One browser event (jupyter-rfb's renderview spec): resize, pointer, wheel or key_down."""
-        kind = event.get("type") or event.get("event_type")
+        """One browser event (jupyter-rfb's renderview spec): resize, pointer, wheel or key_down.
+
+        Every field is checked first (`events.checked_event`): an event that cannot be used is dropped and
+        counted (`dropped_events`, the reason in `last_dropped`), and the widget goes on as before it."""
+        try:
+            event = checked_event(event)
+        except BadEvent as exc:
+            self.dropped_events += 1
+            self.last_dropped = f"a browser event was dropped: {exc}"
+            return
+        kind = event["type"]
         if kind == "resize":
-            size = (int(event.get("pwidth") or event["width"]), int(event.get("pheight") or event["height"]))
-            self._css_height = float(event.get("height", size[1]))
-            if size[0] > 0 and size[1] > 0 and size != self.size:
-                self.size = size
-                self.changed(controls=False)
+            self._resize(event["size"], event["css_height"])
         elif kind in POINTER_EVENTS:
             if self._pointer.apply(event, self.session, max(1, round(self._css_height))):
                 self.changed(controls=False)
         elif kind == "key_down":
-            self.press(event.get("key", ""), tuple(event.get("modifiers", ())))
+            self.press(event["key"], event["modifiers"])
         elif kind == "close":
             self._release()
+
+    def _resize(self, size: tuple[int, int], css_height: float) -> None:
+        """A new widget size, if the memory budget allows its frames (as `view` checks its window); a size over
+        the budget keeps the last one and says why in the widget."""
+        if size == self.size:
+            self._css_height = css_height
+            return
+        try:
+            budget.check(budget.Need("the notebook viewer", size, budget.WINDOW))
+        except LabError as exc:
+            self.controls.say(f"{exc} The viewer keeps {self.size[0]}x{self.size[1]}.", refused=True)
+            return
+        self.size, self._css_height = size, css_height
+        self.changed(controls=False)
 
     def press(self, browser_key: str, modifiers: tuple[str, ...] = ()) -> None:
         """A key of the window's key table, named as the browser names it ('1', 'Tab', 'b', '['), with the
@@ -161,6 +185,10 @@ class Viewer(RemoteFrameBuffer):
         except LabError as exc:
             self.controls.say(str(exc), refused=True)
             return None
+        except MemoryError:
+            self.controls.say(f"a {self.size[0]}x{self.size[1]} frame needs more memory than there is; keeping the last "
+                              "picture (make the widget smaller).", refused=True)
+            return None
 
     def snapshot(self, pixel_ratio: float | None = None):
         """The current frame as jupyter-rfb's snapshot (an IPython display object holding the array)."""
@@ -192,6 +220,8 @@ class Viewer(RemoteFrameBuffer):
 
     def close(self, *args: Any, **kwargs: Any) -> None:
         """Close the widget and its controls and release the GL context."""
+        if "controls" not in self.__dict__:
+            return  # refused while it was made (a size over the memory budget): nothing was opened
         super().close(*args, **kwargs)
         self._release()
         self.controls.widget.close()
