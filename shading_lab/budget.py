@@ -48,6 +48,10 @@ REFERENCE = Rate(520, 40, "the GPU image and the float64 reference rasterizer's 
                           "arrays, and the difference images per mode")
 ANIMATION = Rate(8, 20, "the framebuffer and every frame's panels, held until the file is written, with the "
                         "encoder's copies")
+PROFILE_PLOT = Rate(105, 28, "a float32 render per mode, their 8-bit copies, and matplotlib's resampled RGBA images "
+                              "while it draws and encodes the plot")
+"""`profile -o x.png`: measured (1, 3 and 4 modes at 1024² and 2048²: 83 bytes per pixel once and 22 per mode, the
+peak while matplotlib draws one image), plus 25 %; `-o x.csv` draws no plot and needs `NPY`."""
 BENCH = Rate(10, 60, "a float32 framebuffer and read-back per program, and the bare moderngl baseline's")
 WINDOW = Rate(140, 0, "the window's framebuffer and depth, the X server's and the client's copies, the error "
                       "view's float32 images, heatmap, figures and depth buffers, the gamma pass's float32 target, the "
@@ -170,6 +174,11 @@ def check(need: Need) -> None:
     raise BudgetError(f"{need.what}{panels} at {w}x{h} would need about {_gib(need.bytes)} of memory ({need.rate.parts}: "
                       f"{need.per_pixel:g} bytes per pixel); the limit is {_gib(limit)} ({source}); {advice}. "
                       "Nothing was drawn.")
+
+
+def profile_need(size: tuple[int, int], modes: int, plot: bool) -> Need:
+    """`profile`: one float32 image per mode, and matplotlib's copies when it draws the plot (`PROFILE_PLOT`)."""
+    return Need("profile", size, PROFILE_PLOT if plot else NPY, modes)
 
 
 def image_need(what: str, size: tuple[int, int], panels: int, npy: bool, float_target: bool = False) -> Need:

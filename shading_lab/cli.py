@@ -8,17 +8,33 @@ traceback.
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import logging
 import os
 import signal
-import sys
 import threading
-import textwrap
-import warnings
 
-from .errors import LabError, LabWarning
+INTERRUPTED = "shading-lab: interrupted; no output was left half-written."
+
+
+def _interrupted_while_starting(_signum: int, _frame: object) -> None:
+    """Ctrl-C while this module and its imports load (before `main` can catch it): the one line `main` prints,
+    exit status 130, and no traceback; nothing has been written yet."""
+    os.write(2, (INTERRUPTED + "\n").encode())
+    os._exit(130)
+
+
+_STARTING = threading.current_thread() is threading.main_thread() and \
+    signal.getsignal(signal.SIGINT) is signal.default_int_handler
+if _STARTING:
+    signal.signal(signal.SIGINT, _interrupted_while_starting)
+
+import argparse  # noqa: E402  (after the Ctrl-C handler: these imports are what it covers)
+import importlib  # noqa: E402
+import logging  # noqa: E402
+import sys  # noqa: E402
+import textwrap  # noqa: E402
+import warnings  # noqa: E402
+
+from .errors import LabError, LabWarning  # noqa: E402
 
 COMMANDS: dict[str, str] = {
     "render": "render a scene headless to PNG (8-bit) or NPY (float32 radiance)",
@@ -172,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
             print(format_error(exc), file=sys.stderr)
             return 2
     except KeyboardInterrupt:
-        print("shading-lab: interrupted; no output was left half-written.", file=sys.stderr)
+        print(INTERRUPTED, file=sys.stderr)
         return 130
     except Terminated as exc:
         name = signal.Signals(exc.signum).name
@@ -201,6 +217,9 @@ def _run(argv: list[str]) -> int:
         warnings.showwarning = lab_warnings(warnings.showwarning)
         return int(args.func(args) or 0)
 
+
+if _STARTING and signal.getsignal(signal.SIGINT) is _interrupted_while_starting:
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # from here on `main` catches KeyboardInterrupt
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -17,8 +17,12 @@ from .glsl_preprocess import Include, Line, active, inactive, parse
 from .glsl_prune import drop_unused
 from .modes import mode as mode_entry
 from .paths import SHADER_DIR
+from .safe_files import UnusableFile, describe_size, read_regular
 
 MAX_INCLUDE_DEPTH = 16
+MAX_SHADER_BYTES = 1 << 20
+"""The largest shader file read (1 MiB; the lab's largest is under 9 KB): a 50 MB file took 8-10 s and 470 MB to
+refuse or compile, as mesh files have MAX_MESH_BYTES."""
 LINE_BASE = 10000
 """`#line` numbers are `file_index * LINE_BASE + line`: Mesa reports the line but drops the source-string
 number, so the file is encoded in the line number too (drivers that keep the source number agree)."""
@@ -111,9 +115,10 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
             return
         done.add(file)
         try:
-            text = file.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ShaderError(f"{display_path(file)}: cannot be read ({exc.strerror}).") from None
+            text = read_regular(file, MAX_SHADER_BYTES, "a shader file").decode("utf-8")
+        except UnusableFile as exc:
+            raise ShaderError(f"{display_path(file)}: {exc.reason}; a shader file (a regular file of at most "
+                              f"{describe_size(MAX_SHADER_BYTES)}, MAX_SHADER_BYTES) was expected.") from None
         except UnicodeDecodeError as exc:
             raise ShaderError(f"{display_path(file)}: is not UTF-8 text (byte {exc.start}).") from None
         index, name = len(files), display_path(file)

@@ -11,6 +11,7 @@ import errno
 import io
 import math
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -614,3 +615,117 @@ def test_every_saved_scene_loads(tmp_path_factory, actions, p):
     saved = list(folder.glob("demo-edited-*.toml"))
     assert len(saved) == 1, view.notice
     load_scene(saved[0])
+
+
+# --- 13-17. smaller ones -------------------------------------------------------------------------------------------
+
+def test_a_gif_frame_longer_than_655_seconds_is_refused_before_drawing(tmp_path, monkeypatch, capsys):
+    """Cause 13: GIF stores a frame's duration in 16 bits of 1/100 s; --fps 0.001 is refused before any frame."""
+    import shading_lab.figures.turntable as turntable
+
+    drawn = []
+    monkeypatch.setattr(turntable, "prepare", lambda *a, **k: drawn.append(1))
+    out = tmp_path / "t.gif"
+    assert main(["turntable", str(SCENE), "--frames", "2", "--size", "8x8", "--fps", "0.001", "-o", str(out)]) == 2
+    assert "a GIF frame lasts at most 655.35 s" in " ".join(capsys.readouterr().err.split())
+    assert not drawn and not out.exists()
+    monkeypatch.undo()
+    assert main(["turntable", str(SCENE), "--frames", "2", "--size", "8x8", "--fps", "0.0016", "-o", str(out)]) == 0
+    assert main(["turntable", str(SCENE), "--frames", "2", "--size", "8x8", "--fps", "0.001",
+                 "-o", str(tmp_path / "t.webp")]) == 0
+
+
+def test_an_error_scale_of_1e_300_and_a_scene_without_objects(tmp_path, capsys):
+    """Cause 14: 0/1e-300 in float32 was 0/0 (IndexError); no surface prints 'no surface', not 'RMSE nan'."""
+    out = tmp_path / "e.png"
+    assert main(["render", str(SCENE), "--size", "16x12", "--error", "truth", "--error-scale", "1e-300",
+                 "-o", str(out)]) == 0
+    assert "RMSE" in capsys.readouterr().out
+    assert main(["render", str(SCENE), "--size", "16x12", "--error", "truth", "--set", "objects=[]",
+                 "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "no surface" in printed and "nan" not in printed.lower()
+
+
+def test_profile_of_one_pixel_prints_no_matplotlib_warning(tmp_path):
+    """Cause 15: a 1x1 profile set the x range (0, 0), which matplotlib warns about."""
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-m", "shading_lab.cli", "profile", str(SCENE), "--row", "0", "--size",
+                             "1x1", "-o", str(tmp_path / "p.png")], capture_output=True, text=True, timeout=120,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+
+
+def test_a_shader_file_over_1_mib_is_refused_unread(tmp_path, capsys):
+    """Cause 16: shader files get a size cap as meshes do, checked before reading."""
+    from shading_lab.shader_source import MAX_SHADER_BYTES
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(ROOT / "shaders", shaders)
+    with (shaders / "lighting.glsl").open("a") as f:
+        f.write("// padding\n" * (MAX_SHADER_BYTES // 11 + 1))
+    out = tmp_path / "x.png"
+    assert main(["render", str(SCENE), "--size", "8x8", "--shaders", str(shaders), "-o", str(out)]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "lighting.glsl: is 1,05" in err and "more than the 1 MiB a shader file may have" in err
+    assert not out.exists()
+
+
+def _stl(stated: int, triangles: int, extra: bytes = b"") -> bytes:
+    import struct
+
+    one = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0)
+    return b"\0" * 80 + struct.pack("<I", stated) + one * triangles + extra
+
+
+@pytest.mark.parametrize("data, expect", [
+    (_stl(1_000_000, 1), "its header says 1,000,000 triangles, the file holds 1 (134 bytes"),
+    (_stl(2, 2)[:-7], "its header says 2 triangles, the file holds 1 and 43 bytes more"),
+    (b"\0" * 40, "is 40 bytes, shorter than the 84-byte header of a binary STL"),
+])
+def test_a_damaged_binary_stl_says_what_is_wrong(tmp_path, data, expect):
+    """Cause 17: the triangle count of the header against the file's size, in the message."""
+    from shading_lab.errors import MeshError
+    from shading_lab.meshes.files import read_mesh_file
+
+    path = tmp_path / "m.stl"
+    path.write_bytes(data)
+    with pytest.raises(MeshError, match=re.escape(expect)):
+        read_mesh_file(path)
+    path.write_bytes(_stl(1, 1))
+    assert len(read_mesh_file(path).faces) == 1
+    path.write_bytes(b"solid x".ljust(80) + _stl(1, 1)[80:])
+    assert len(read_mesh_file(path).faces) == 1
+
+
+INTERRUPT_STARTUP = """\
+import os, signal, sys, time
+
+class Interrupt:
+    def find_spec(self, name, path=None, target=None):
+        if name == sys.argv[1]:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.2)
+        return None
+
+sys.meta_path.insert(0, Interrupt())
+from shading_lab.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("module", ["argparse", "shading_lab.errors"])
+def test_ctrl_c_while_the_entry_point_imports_is_one_line(tmp_path, module):
+    """Cause 17: SIGINT while `shading_lab.cli` itself is imported (before `main` runs) is the one line, status
+    130, no traceback."""
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", INTERRUPT_STARTUP, module, "render", str(SCENE), "-o", "x.png"],
+                            cwd=tmp_path, capture_output=True, text=True, timeout=60,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert result.returncode == 130 and "Traceback" not in result.stderr, result.stderr
+    assert result.stderr.strip() == "shading-lab: interrupted; no output was left half-written."
+    assert not (tmp_path / "x.png").exists()

@@ -297,6 +297,12 @@ MEASURED = {
                            lambda size: ("image", size, 4, False)),
     "turntable of 6 frames": (["turntable", "SCENE", "--frames", "6", "--size", "SIZE", "-o", "t.png"],
                               lambda size: ("animation", size, 6)),
+    "profile plot of one mode": (["profile", "SCENE", "--row", "3", "--mode", "phong", "--size", "SIZE", "-o", "p.png"],
+                                 lambda size: ("profile", size, 1, True)),
+    "profile plot of three modes": (["profile", "SCENE", "--row", "3", "--size", "SIZE", "-o", "p.png"],
+                                    lambda size: ("profile", size, 3, True)),
+    "profile CSV of three modes": (["profile", "SCENE", "--row", "3", "--size", "SIZE", "-o", "p.csv"],
+                                   lambda size: ("profile", size, 3, False)),
 }
 
 
@@ -312,6 +318,8 @@ def test_the_estimate_bounds_the_memory_the_command_then_uses(name: str, tmp_pat
     kind, *rest = shape((768, 768))
     if kind == "image":
         need = budget.image_need(name, *rest)
+    elif kind == "profile":
+        need = budget.profile_need(*rest)
     else:
         need = budget.Need(name, rest[0], budget.REFERENCE if kind == "reference" else budget.ANIMATION, rest[1])
     used = large - small

@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     csv = out.with_suffix(".csv")
     for path in dict.fromkeys((out, csv)):
         check_output(path, scene, shaders)
-    budget.check(budget.image_need("profile", args.size or scene.render.size, len(modes), npy=True))
+    budget.check(budget.profile_need(args.size or scene.render.size, len(modes), plot=out.suffix.lower() == ".png"))
     axis, index = ("row", args.row) if args.row is not None else ("column", args.column)
     profile = render_profile(scene, modes, axis, index, specular=args.specular, size=args.size,
                              backend=args.backend, shader_dir=shaders)

@@ -46,13 +46,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..progress import TerminalProgress
-    from ..figures.turntable import check_format, render_turntable, save_animation
+    from ..figures.turntable import check_format, check_timing, render_turntable, save_animation
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_format(args.output)
     for w in caught:
         print(f"shading-lab: warning: {args.output}: {w.message}", file=sys.stderr)
+    check_timing(args.output, args.frames, args.fps)
     scene = scene_of(args)
     shaders = shader_dir(args)
     check_output(args.output, scene, shaders)

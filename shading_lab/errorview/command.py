@@ -51,7 +51,8 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     with Renderer(backend=args.backend, **options) as renderer:
         maps = [error_map(renderer, frame, args.error) for frame in frames]
     for m in maps:
-        print(f"{m.mode} vs {m.target}: {figures_text(m.figures)} over {m.figures.compared_pixels} px (8-bit levels)")
+        over = f" over {m.figures.compared_pixels} px (8-bit levels)" if m.figures.compared_pixels else ""
+        print(f"{m.mode} vs {m.target}: {figures_text(m.figures)}{over}")
     if out.suffix.lower() == ".npy":
         save_npy(out, np.concatenate([m.difference for m in maps], axis=1))
     else:

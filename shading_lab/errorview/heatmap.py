@@ -33,7 +33,8 @@ def colour_scale() -> np.ndarray:
 
 def heatmap(m: ErrorMap, scale: float = DEFAULT_SCALE) -> np.ndarray:
     """uint8 (H, W, 3): |Δ| (max over channels) from 0 to `scale` 8-bit levels through the colour scale."""
-    index = np.rint(np.clip(m.magnitude / scale, 0.0, 1.0) * (LEVELS - 1)).astype(np.intp)
+    level = np.asarray(m.magnitude, np.float64) / scale  # float64: |Δ| / 1e-300 in float32 would be 0/0
+    index = np.rint(np.clip(np.nan_to_num(level, nan=0.0), 0.0, 1.0) * (LEVELS - 1)).astype(np.intp)
     out = colour_scale()[index]
     out[~(m.covered | m.target_covered)] = COLOR_BACKGROUND
     out[m.mode_only] = COLOR_MODE_ONLY
@@ -41,8 +42,14 @@ def heatmap(m: ErrorMap, scale: float = DEFAULT_SCALE) -> np.ndarray:
     return out
 
 
+NO_SURFACE = "no surface: the mode and the target share no pixel"
+"""The figures' words where nothing is compared (`--set objects=[]`): no RMSE exists, so none is printed."""
+
+
 def figures_text(f: ErrorFigures, rmse: bool = True) -> str:
     """The figures in words (ASCII: the default font has no Greek or minus sign)."""
+    if not f.compared_pixels:
+        return f"{NO_SURFACE}  silhouette mismatch {f.silhouette_mismatch} px"
     return ((f"RMSE {f.rmse_8bit:.2f}  " if rmse else "") + f"max {f.max_8bit:.1f}  p99 {f.p99_8bit:.1f}  "
             f"silhouette mismatch {f.silhouette_mismatch} px")
 
@@ -63,7 +70,8 @@ def error_sheet(maps: list[ErrorMap], titles: list[str], scale: float = DEFAULT_
     for i, (m, title) in enumerate(zip(maps, titles)):
         x = i * (w + gap)
         sheet.paste(Image.fromarray(heatmap(m, scale), "RGB"), (x, 0))
-        draw.text((x + 4, h + 2), f"{title}: RMSE {m.figures.rmse_8bit:.2f}", fill=TEXT, font=font)
+        headline = f"RMSE {m.figures.rmse_8bit:.2f}" if m.figures.compared_pixels else "no surface"
+        draw.text((x + 4, h + 2), f"{title}: {headline}", fill=TEXT, font=font)
         draw.text((x + 4, h + 2 + line), figures_text(m.figures, rmse=False), fill=TEXT, font=font)
     top = h + 2 * line + 6
     bar_w = min(width - 8, max(160, width // 2))

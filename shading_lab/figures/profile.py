@@ -151,7 +151,7 @@ def profile_png(profile: Profile, title: str = "") -> bytes:
             ax.axhline(1.0, color="#999999", linewidth=0.7, linestyle=":", label="1 (the PNG clamps above)")
         name = f"radiance {CHANNELS[c].upper()}" if profile.coloured else "radiance (R = G = B)"
         ax.set_ylabel(name, fontsize=8)
-        ax.set_xlim(0, v.shape[0] - 1)
+        ax.set_xlim(0, max(1, v.shape[0] - 1))  # one pixel: (0, 0) would be a singular range
         ax.tick_params(labelsize=7)
         ax.grid(True, linewidth=0.3, alpha=0.5)
         if row == 0:

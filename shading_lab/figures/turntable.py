@@ -69,6 +69,34 @@ def check_format(path: Path) -> None:
             raise LabError(VIDEO_MISSING) from None
 
 
+WEBP_MAX_TOTAL_MS = 2**31 - 1
+"""libwebp counts the frames' start times in int milliseconds: the whole animation must fit."""
+
+
+def check_timing(path: Path, frames: int, fps: float) -> None:
+    """A LabError, before anything is drawn, for a frame duration the format cannot store (a GIF frame lasts at most
+    655.35 s: 16 bits of 1/100 s): two 1x1 frames are encoded with the real duration as a trial."""
+    import io
+
+    from PIL import Image
+
+    suffix = path.suffix.lower()
+    if suffix == ".mp4":
+        return
+    duration = 1000.0 / fps
+    fmt = {".png": "PNG", ".webp": "WEBP", ".gif": "GIF"}[suffix]
+    pixels = [Image.new("RGB", (1, 1), (k, 0, 0)) for k in (0, 255)]
+    try:
+        pixels[0].save(io.BytesIO(), format=fmt, save_all=True, append_images=pixels[1:], duration=duration, loop=0)
+        fits = suffix != ".webp" or frames * duration <= WEBP_MAX_TOTAL_MS
+    except (OverflowError, ValueError, RuntimeError, OSError):
+        fits = False
+    if not fits:
+        why = "a GIF frame lasts at most 655.35 s" if suffix == ".gif" else "its encoder refuses it"
+        raise LabError(f"{path}: --fps {fps:g} makes each frame last {duration / 1000:g} s, which a {suffix} file "
+                       f"cannot store ({why}); a higher --fps was expected. Nothing was drawn.")
+
+
 def check_memory(frames: int, panel_size: tuple[int, int], panels: int) -> None:
     """All frames are held in memory until the file is written: refuse, before drawing, what would not fit."""
     budget.check(budget.Need(f"turntable of {frames} frames", panel_size, budget.ANIMATION, frames * panels))

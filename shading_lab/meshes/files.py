@@ -98,6 +98,29 @@ def _check_obj_indices(data: bytes, path: Path) -> None:
                         "last; indices of 1 or more were expected.")
 
 
+STL_HEADER = 84
+"""A binary STL: an 80-byte header and a 4-byte triangle count, then 50 bytes per triangle."""
+STL_TRIANGLE = 50
+
+
+def _check_binary_stl(data: bytes, path: Path) -> None:
+    """A binary STL whose triangle count disagrees with its size is named as damaged, with both numbers (trimesh
+    would read it as empty or as garbage text). Text STL ('solid ... facet ...') is left to trimesh."""
+    text = data[:5].lower() == b"solid" and b"facet" in data[:4096]
+    if text:
+        return
+    if len(data) < STL_HEADER:
+        raise MeshError(f"{path}: is {len(data)} bytes, shorter than the {STL_HEADER}-byte header of a binary STL "
+                        "(and not text STL); a complete STL file was expected.")
+    stated = int.from_bytes(data[80:84], "little")
+    held, extra = divmod(len(data) - STL_HEADER, STL_TRIANGLE)
+    if stated != held or extra:
+        raise MeshError(f"{path}: its header says {stated:,} triangle{'' if stated == 1 else 's'}, the file holds "
+                        f"{held:,}" + (f" and {extra} bytes more" if extra else "") + f" ({len(data):,} bytes; "
+                        f"{STL_HEADER} + 50 per triangle); the file is truncated or damaged, and a complete STL was "
+                        "expected.")
+
+
 def _load_kwargs(path: Path, ext: str) -> dict:
     """What trimesh's loader for `ext` answers: one mesh's keyword arguments, or a scene's geometry and graph."""
     import trimesh
@@ -109,6 +132,8 @@ def _load_kwargs(path: Path, ext: str) -> dict:
     data = _read(path)
     if ext == "obj":
         _check_obj_indices(data, path)
+    if ext == "stl":
+        _check_binary_stl(data, path)
     try:
         return loader(io.BytesIO(data), file_type=ext, resolver=_side_file_resolver(path),
                       **LOADER_OPTIONS.get(ext, {}))
