@@ -10,6 +10,7 @@ failure or Ctrl-C never leaves a partial file and never destroys the previous on
 
 from __future__ import annotations
 
+import errno
 import functools
 import io
 import os
@@ -199,12 +200,16 @@ def output_folder(path: str | Path, create: bool = True) -> Path:
             if existing.is_symlink():
                 break
             existing = existing.parent
+        made = "cannot be made as the output folder ({}); a folder that can be created and written was expected."
         if existing.exists() and not existing.is_dir():
-            where = "exists and is not a folder" if existing == path else f"lies under {existing}, which is a file"
-            raise LabError(f"{path}: {where}; a folder for the outputs was expected.")
+            if existing == path:
+                raise LabError(f"{path}: exists and is not a folder; a folder for the outputs was expected.")
+            raise LabError(f"{path}: " + made.format(os.strerror(errno.ENOTDIR)))
         if existing.exists() and not os.access(existing, os.W_OK | os.X_OK):
-            what = "the output folder" if existing == path else f"{existing}, where the output folder would be made,"
-            raise LabError(f"{path}: {what} cannot be written (permission denied); a writable folder was expected.")
+            if existing == path:
+                raise LabError(f"{path}: the output folder cannot be written (permission denied); a writable "
+                               "folder was expected.")
+            raise LabError(f"{path}: " + made.format(os.strerror(errno.EACCES)))
         return path
     try:
         path.mkdir(parents=True, exist_ok=True)

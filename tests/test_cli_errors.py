@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
+from test_hostile_commands import HOSTILE_ROWS as COMMAND_ROWS
 from test_hostile_files import HOSTILE_ROWS as FILE_ROWS
 from test_hostile_limits import HOSTILE_ROWS as LIMIT_ROWS
 from test_outputs import OUTPUT_ROWS
@@ -327,12 +328,13 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     text = (ROOT / "docs" / "errors.md").read_text()
     documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
     # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py; I20-I30: tests/test_hostile_files.py;
-    # I40-I48: tests/test_hostile_limits.py
-    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS)
+    # I40-I48: tests/test_hostile_limits.py; I60-I78: tests/test_hostile_commands.py
+    tested = set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS) | set(COMMAND_ROWS)
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))
 
 
-@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS], ids=["outputs", "hostile files", "limits"])
+@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS, COMMAND_ROWS],
+                         ids=["outputs", "hostile files", "limits", "hostile commands"])
 def test_every_row_run_elsewhere_names_tests_that_exist(rows: dict) -> None:
     """The rows other files run (test_outputs, test_hostile_files, test_hostile_limits) name real tests."""
     import importlib

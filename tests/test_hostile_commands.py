@@ -28,6 +28,38 @@ from shading_lab.errors import LabError
 from shading_lab.scene import load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
+
+HOSTILE_ROWS = {
+    "I60": ("test_hostile_commands::test_ctrl_s_into_a_read_only_folder_saves_in_the_current_folder_and_says_so",
+            "test_hostile_commands::test_ctrl_s_with_a_scene_name_of_245_characters_writes_a_file_that_loads",
+            "test_hostile_commands::test_a_screenshot_that_cannot_be_written_goes_to_the_next_folder",
+            "test_hostile_commands::test_a_full_disk_while_writing_the_scene_falls_back_and_leaves_no_claim"),
+    "I61": ("test_hostile_commands::test_a_save_that_would_not_load_is_not_written",
+            "test_hostile_commands::test_every_saved_scene_loads"),
+    "I62": ("test_hostile_commands::test_render_with_a_nan_shader_draws_magenta_and_warns",
+            "test_hostile_commands::test_every_writer_survives_a_nan_shader"),
+    "I63": ("test_hostile_commands::test_render_with_a_nan_shader_draws_magenta_and_warns",),
+    "I64": ("test_hostile_commands::test_compare_reports_nan_pixels_as_a_finding",),
+    "I65": ("test_hostile_commands::test_the_default_gallery_is_not_the_committed_one",),
+    "I66": ("test_hostile_commands::test_a_gallery_refused_halfway_replaces_none_of_the_pictures",),
+    "I67": ("test_hostile_commands::test_a_sweep_that_would_be_labelled_but_not_drawn_is_refused",
+            "test_hostile_commands::test_two_sweeps_are_refused_exactly_when_their_keys_overlap"),
+    "I68": ("test_hostile_commands::test_a_sweep_that_would_be_labelled_but_not_drawn_is_refused",
+            "test_hostile_commands::test_the_grid_api_refuses_the_same_sweeps"),
+    "I69": ("test_hostile_commands::test_a_key_path_of_12000_parts_is_refused_at_once",),
+    "I70": ("test_hostile_commands::test_switching_a_primitive_or_a_light_type_carries_only_the_new_types_keys",),
+    "I71": ("test_hostile_commands::test_the_api_checks_its_arguments",),
+    "I72": ("test_hostile_commands::test_a_resize_over_the_memory_budget_is_refused_in_the_widget",
+            "test_hostile_commands::test_a_viewer_larger_than_the_budget_is_refused_when_made"),
+    "I73": ("test_hostile_commands::test_a_bad_event_is_dropped_and_counted",
+            "test_hostile_commands::test_a_wheel_of_1e9_is_clamped_to_ten_notches"),
+    "I74": ("test_hostile_commands::test_a_gif_frame_longer_than_655_seconds_is_refused_before_drawing",),
+    "I75": ("test_hostile_commands::test_an_error_scale_of_1e_300_and_a_scene_without_objects",),
+    "I76": ("test_hostile_commands::test_a_shader_file_over_1_mib_is_refused_unread",),
+    "I77": ("test_hostile_commands::test_a_damaged_binary_stl_says_what_is_wrong",),
+    "I78": ("test_hostile_commands::test_ctrl_c_while_the_entry_point_imports_is_one_line",),
+}
+"""The rows of docs/errors.md these tests run (issue 23), as `HOSTILE_ROWS` in test_hostile_limits.py."""
 SCENE = ROOT / "scenes" / "default.toml"
 SMALL = "32x24"
 PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -590,6 +622,23 @@ def test_p_doubled_16_times_from_1e12_saves_a_file_that_loads(places):
     saved = sorted(scene_dir.glob("demo-edited-*.toml"))
     assert len(saved) == 1, view.notice
     assert load_scene(saved[0]).objects[0].material.shininess == 1e15
+
+
+def test_a_save_that_would_not_load_is_not_written(places, monkeypatch):
+    """Cause 12, the safety net: with the keys' clamp planted away, p · 2^16 passes 1e15; Ctrl+S says why and
+    writes nothing, and the window keeps the edits."""
+    import shading_lab.window.state as state
+
+    monkeypatch.setattr(state, "scaled_p", lambda p, scale: p * scale)
+    scene_dir, cwd, _ = places
+    view = _view(scene_dir / "demo.toml", cwd)
+    view.session.set_value("objects[0].material.shininess", 1e12)
+    for _ in range(16):
+        view.session.do("double_p")
+    view.save_scene()
+    assert "the scene was not saved: the file would not load again" in view.notice
+    assert "1e+15" in view.notice and "stays open with every edit" in view.notice
+    assert not list(scene_dir.glob("demo-edited-*")) and not list(cwd.iterdir())
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -27,7 +27,7 @@ def save_with_fallback(first: Path, write_in: Callable[[Path], Path]) -> tuple[P
             folder.mkdir(parents=True, exist_ok=True)
             return write_in(folder), failures
         except LabError as exc:
-            failures.append(str(exc))
+            failures.append(str(exc).rstrip("."))
         except OSError as exc:
             failures.append(f"{folder}: {exc.strerror or exc}")
     return None, failures
