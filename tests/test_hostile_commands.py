@@ -273,9 +273,9 @@ def test_compare_reports_nan_pixels_as_a_finding(nan_dir, tmp_path, capsys):
 @pytest.mark.parametrize("command", [
     ["profile", "--row", "12", "-o", "p.png"], ["grid", "--vary", "objects[0].material.shininess=5,50", "-o", "g.png"],
     ["grid", "--vary", "objects[0].material.shininess=5,50", "-o", "g.npy"],
-    ["turntable", "--frames", "2", "-o", "t.png"]])
+    ["turntable", "--frames", "2", "-o", "t.png"], ["render", "--error", "reference", "-o", "e.png"]])
 def test_every_writer_survives_a_nan_shader(nan_dir, tmp_path, capsys, command):
-    """Cause 2: profile, grid (PNG and NPY) and turntable write their files and warn."""
+    """Cause 2: profile, grid (PNG and NPY), turntable and the error view write their files and warn."""
     name, rest = command[0], command[1:]
     rest = [str(tmp_path / a) if "." in a and not a[0].isdigit() and "=" not in a else a for a in rest]
     assert main([name, str(SCENE), "--mode", "phong", "--size", SMALL, "--shaders", str(nan_dir), *rest]) == 0
@@ -506,6 +506,29 @@ def test_two_sweeps_are_refused_exactly_when_their_keys_overlap(a, b):
         assert overlap == ("same key" in str(exc) or "overlap" in str(exc)), str(exc)
     else:
         assert not overlap
+
+
+SWEEP_VALUE = st.one_of(st.integers(-10**20, 10**20), st.floats(allow_nan=True), st.text(max_size=8), st.none(),
+                        st.lists(st.floats(-2, 2), max_size=4), st.just(np.float32(3)), st.just(np.arange(3)))
+
+
+@PROPERTY
+@given(st.sampled_from(["objects[0].material.shininess", "render.mode", "lights[0].color", "camera.fov_y",
+                        "objects[00].material.kd", "render.terms", "nosuch.key"]),
+       st.one_of(st.lists(SWEEP_VALUE, max_size=4), SWEEP_VALUE, st.dictionaries(st.text(max_size=3), SWEEP_VALUE)))
+def test_any_sweep_from_python_builds_or_is_refused_in_words(path, values):
+    """Cause 6 and 10 (property): whatever a notebook passes as a sweep, the grid's cells are built (each cell's
+    label has its value; a swept mode is the mode drawn) or a LabError says why; no TypeError, no JSON error."""
+    from shading_lab.figures.grid import api_sweeps, build_grid
+
+    try:
+        grid = build_grid(load_scene(SCENE), api_sweeps({path: values}), [None])
+    except LabError as exc:
+        assert str(exc)
+        return
+    assert len(grid.cells[0]) == len(grid.columns.values) == len(grid.columns.texts)
+    if path == "render.mode":
+        assert [c.scene.render.mode for c in grid.cells[0]] == list(grid.columns.values)
 
 
 # --- 7-10. --set and the API ---------------------------------------------------------------------------------------

@@ -42,7 +42,8 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     from ..image import save_npy, save_png
     from ..commands.common import mode_label, modes_of
     from .errormap import error_map
-    from .heatmap import error_sheet, figures_text
+    from ..nonfinite import warn_drawn
+    from .heatmap import error_sheet, figures_text, nonfinite_error
 
     out: Path = args.output
     modes = modes_of(args, scene)
@@ -51,6 +52,7 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     with Renderer(backend=args.backend, **options) as renderer:
         maps = [error_map(renderer, frame, args.error) for frame in frames]
     for m in maps:
+        warn_drawn(int(np.count_nonzero(nonfinite_error(m))), f"the {m.mode} image where both images have a surface")
         over = f" over {m.figures.compared_pixels} px (8-bit levels)" if m.figures.compared_pixels else ""
         print(f"{m.mode} vs {m.target}: {figures_text(m.figures)}{over}")
     if out.suffix.lower() == ".npy":

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import nonfinite
 from ..compare import COLOR_BACKGROUND, COLOR_GPU_ONLY
 from ..image import font_of
 from ..metrics import ErrorFigures
@@ -39,7 +40,14 @@ def heatmap(m: ErrorMap, scale: float = DEFAULT_SCALE) -> np.ndarray:
     out[~(m.covered | m.target_covered)] = COLOR_BACKGROUND
     out[m.mode_only] = COLOR_MODE_ONLY
     out[m.target_only] = COLOR_TARGET_ONLY
+    out[nonfinite_error(m)] = nonfinite.MARK
     return out
+
+
+def nonfinite_error(m: ErrorMap) -> np.ndarray:
+    """(H, W): pixels both images cover whose difference is NaN or Inf (an edited shader's NaN): drawn magenta,
+    by the lab's one rule for them (`nonfinite`), not as an error of 0."""
+    return nonfinite.mask(m.difference) & m.covered & m.target_covered
 
 
 NO_SURFACE = "no surface: the mode and the target share no pixel"

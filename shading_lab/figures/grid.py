@@ -107,9 +107,9 @@ OVERRIDDEN = {"render.mode": "mode", "render.specular": "specular", "render.size
 
 def _normalized(sweep: Sweep) -> Sweep:
     """The sweep with its key path spelt as the loader spells it: objects[00] and objects[0] are one key."""
-    from ..scene.edit import parse_path, show_path
+    from ..scene.edit import brief, parse_path, show_path
 
-    return dataclasses.replace(sweep, path=show_path(parse_path(sweep.path, f"--vary {sweep.path}")))
+    return dataclasses.replace(sweep, path=show_path(parse_path(sweep.path, f"--vary {brief(sweep.path)}")))
 
 
 def _overlaps(a: str, b: str) -> bool:
