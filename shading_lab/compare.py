@@ -1,4 +1,5 @@
-"""GPU image against the NumPy reference: coverage masks, 8-bit differences, the tolerance, diff images.
+"""GPU image against the NumPy reference: coverage masks, 8-bit differences, the tolerance (the diff images are
+`figures.diff_image`'s).
 
 The tolerance is stated once, here (docs/compare.md gives the reasons):
 
@@ -21,15 +22,14 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .frame import Frame
-from .image import save_png, to_8bit
-from .modes import mode as mode_entry
+from .draw_list import DrawList
+from .image import to_8bit
 from .metrics import ErrorFigures, error_figures
+from .modes import mode as mode_entry
 
 if TYPE_CHECKING:
     from .gpu.renderer import Renderer
@@ -43,16 +43,6 @@ EROSION_PX = 1
 """Width of the band along every coverage boundary that the colour comparison leaves out."""
 SENTINEL = -1.0
 """Clear value of the GPU's float32 target while comparing: no shading produces a negative radiance."""
-DIFF_AMPLIFY = 32
-"""Gain of the diff heatmap: a difference of 8/255 or more is drawn at full brightness."""
-
-COLOR_OVER = (255, 0, 0)
-COLOR_TRIANGLE_FLIP = (255, 160, 0)
-COLOR_GPU_ONLY = (0, 230, 255)
-COLOR_REFERENCE_ONLY = (255, 0, 230)
-COLOR_EDGE_BAND = (48, 48, 48)
-COLOR_BACKGROUND = (0, 0, 0)
-
 
 
 @dataclass(frozen=True)
@@ -276,7 +266,7 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
     )
 
 
-def gpu_pass(renderer: Renderer, frame: Frame, warm_up: bool = False) -> tuple[np.ndarray, np.ndarray, float]:
+def gpu_pass(renderer: Renderer, frame: DrawList, warm_up: bool = False) -> tuple[np.ndarray, np.ndarray, float]:
     """GPU radiance (background filled in), coverage mask, and the seconds of one draw plus read-back.
 
     With `warm_up`, the frame is drawn once before the timed draw, so the time leaves out compiling.
@@ -294,7 +284,7 @@ def gpu_pass(renderer: Renderer, frame: Frame, warm_up: bool = False) -> tuple[n
     return np.where(coverage[:, :, None], image, background), coverage, seconds
 
 
-def reference_pass(frame: Frame) -> tuple[ReferenceImage, float]:
+def reference_pass(frame: DrawList) -> tuple[ReferenceImage, float]:
     """The reference render with its object and triangle maps, and the seconds it took."""
     from .reference.render import render_frame_detail
 
@@ -303,7 +293,7 @@ def reference_pass(frame: Frame) -> tuple[ReferenceImage, float]:
     return result, time.perf_counter() - start
 
 
-def compare_frame(renderer: Renderer, frame: Frame, tolerance: Tolerance = TOLERANCE,
+def compare_frame(renderer: Renderer, frame: DrawList, tolerance: Tolerance = TOLERANCE,
                   warm_up: bool = False) -> Comparison:
     """Render one prepared frame on the GPU and with the reference, and compare them."""
     gpu, coverage, gpu_s = gpu_pass(renderer, frame, warm_up)
@@ -315,7 +305,7 @@ def compare_frame(renderer: Renderer, frame: Frame, tolerance: Tolerance = TOLER
     return c
 
 
-def with_derived_bound(c: Comparison, frame: Frame) -> Comparison:
+def with_derived_bound(c: Comparison, frame: DrawList) -> Comparison:
     """Accept pixels over the 8-bit tolerance whose error float32 is known to cause (docs/numerics.md).
 
     The fixed 2/255 holds for ordinary scenes; where float32 cannot follow float64 — p = 1e6, a light
@@ -328,33 +318,3 @@ def with_derived_bound(c: Comparison, frame: Frame) -> Comparison:
     within = np.all(np.abs(c.gpu.astype(np.float64) - c.reference) <= bound, axis=2)
     over = c.colour_mask & (c.delta > c.tolerance.max_abs_diff)
     return dataclasses.replace(c, within_bound=over & within)
-
-
-def delta_grey(delta: np.ndarray | int) -> np.ndarray:
-    """The heatmap's grey level for an 8-bit |Δ|: min(255, |Δ|·DIFF_AMPLIFY)."""
-    return np.clip(np.asarray(delta, np.int32) * DIFF_AMPLIFY, 0, 255).astype(np.uint8)
-
-
-def diff_heatmap(c: Comparison) -> np.ndarray:
-    """uint8 (H, W, 3): |Δ|·DIFF_AMPLIFY in grey on compared pixels, red over tolerance, orange for pixels
-    drawn from the triangle across an edge, cyan GPU-only coverage, magenta reference-only coverage, dark
-    grey for the eroded band; black where both show the background."""
-    level = delta_grey(c.delta)
-    out = np.full(c.delta.shape + (3,), COLOR_BACKGROUND, np.uint8)
-    out[(c.reference_owner >= 0) | c.gpu_coverage] = COLOR_EDGE_BAND
-    out[c.compared] = level[c.compared, None]
-    out[c.over_mask] = COLOR_OVER
-    out[c.edge_flips] = COLOR_TRIANGLE_FLIP
-    out[c.gpu_only] = COLOR_GPU_ONLY
-    out[c.reference_only] = COLOR_REFERENCE_ONLY
-    return out
-
-
-def write_images(c: Comparison, folder: str | Path) -> list[Path]:
-    """Write gpu.png, reference.png and diff.png (`figures.diff_legend.diff_image`: heatmap and legend) into `folder` (atomically);
-    return their paths."""
-    from .figures.diff_legend import diff_image
-
-    folder = Path(folder)
-    return [save_png(folder / "gpu.png", c.gpu8), save_png(folder / "reference.png", c.reference8),
-            save_png(folder / "diff.png", diff_image(c))]

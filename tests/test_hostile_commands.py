@@ -176,7 +176,7 @@ def test_a_screenshot_that_cannot_be_written_goes_to_the_next_folder(places, mon
 
 def test_a_full_disk_while_writing_the_scene_falls_back_and_leaves_no_claim(places, monkeypatch):
     """Cause 1: the write itself fails (ENOSPC at fsync); the claimed name is removed, the next folder used."""
-    import shading_lab.image as image
+    import shading_lab.atomic_io as atomic_io
 
     scene_dir, cwd, _ = places
     real, calls = os.fsync, []
@@ -187,7 +187,7 @@ def test_a_full_disk_while_writing_the_scene_falls_back_and_leaves_no_claim(plac
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         return real(fd)
 
-    monkeypatch.setattr(image.os, "fsync", full)
+    monkeypatch.setattr(atomic_io.os, "fsync", full)
     view = _view(scene_dir / "demo.toml", cwd)
     view.save_scene()
     assert not list(scene_dir.glob("demo-edited-*")) and not list(scene_dir.glob(".*tmp"))

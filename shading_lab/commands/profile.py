@@ -27,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..figures.profile import profile_png, render_profile, save_profile_csv
-    from ..image import atomic_write
+    from ..atomic_io import atomic_write
 
     out: Path = args.output
     if out.suffix.lower() not in (".png", ".csv"):

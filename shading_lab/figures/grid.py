@@ -18,8 +18,8 @@ import numpy as np
 
 from .. import budget
 from ..display import Picture
+from ..draw_list import prepare
 from ..errors import LabError, SceneError
-from ..frame import prepare
 from ..paths import SHADER_DIR
 from ..scene import TERMS, Scene, load_scene, parse_modes
 from .labels import font_of, terms_words
@@ -323,7 +323,7 @@ def grid(scene: Scene | str | Path, vary: Mapping[str, Sequence[Any]], mode: str
     (rows × columns, one mode): `grid("scene.toml", {"objects[0].material.shininess": [1, 10, 100]})`.
     """
     from ..errors import ArgumentError
-    from ..frame import check_overrides
+    from ..draw_list import check_overrides
 
     if not isinstance(scene, Scene):
         if not isinstance(scene, (str, Path)):

@@ -13,7 +13,7 @@ from typing import Any, Mapping
 
 from ..errors import ArgumentError, SceneError
 from .limits import MAX_KEY_PARTS
-from .model import LIGHT_TYPES, Light, Scene
+from .model import LIGHT_TYPES, Light, Scene, register_editor
 from .schema import LIGHTS, OBJECTS, PARAM_KEYS, light_keys
 from .validate import parse_scene
 
@@ -169,3 +169,6 @@ def with_values(scene: Scene, values: Mapping[str, Any], origin: Mapping[str, st
         first = next(i for i, p in enumerate(parts) if isinstance(p, int))
         raise _out_of_range(where, parts[:first], parts[first], 0)
     return edited
+
+
+register_editor(with_values)

@@ -14,11 +14,12 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from ..frame import DrawItem, Frame
-from ..modes import mode as mode_entry
+from ..draw_list import DrawItem, DrawList
 from ..gpu.blocks import pack_camera, pack_object, write_fresh
 from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
-from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
+from ..gpu.renderer import compile_program
+from ..modes import mode as mode_entry
+from ..shader_abi import CAMERA_BINDING, OBJECT_BINDING
 from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {
@@ -80,7 +81,7 @@ class Overlay:
             bufs.vaos[name] = vao
         return vao
 
-    def draw(self, frame: Frame, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
+    def draw(self, frame: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
              wireframe: bool, normals: bool) -> None:
         """Draw the chosen overlays over a frame already drawn into `target` at `viewport`."""
         passes = (["wire"] if wireframe else []) + (
