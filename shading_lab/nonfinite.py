@@ -20,12 +20,14 @@ MARK_NAME = "magenta"
 
 
 def mask(radiance: np.ndarray) -> np.ndarray:
-    """True where a pixel (the last axis of an (H, W, C) array, else each element) is not finite."""
+    """True where a pixel is not finite: any channel (the last axis) of an (..., H, W, C) array, each element of
+    an (H, W) one; integer images are always finite."""
     a = np.asarray(radiance)
-    if not np.issubdtype(a.dtype, np.floating) and not np.issubdtype(a.dtype, np.complexfloating):
-        return np.zeros(a.shape[:2] if a.ndim == 3 else a.shape, bool)
+    shape = a.shape[:-1] if a.ndim >= 3 else a.shape
+    if not np.issubdtype(a.dtype, np.inexact):
+        return np.zeros(shape, bool)
     bad = ~np.isfinite(a)
-    return bad.any(axis=-1) if a.ndim == 3 else bad
+    return bad.any(axis=-1) if a.ndim >= 3 else bad
 
 
 def count(radiance: np.ndarray) -> int:
@@ -44,7 +46,7 @@ def finding(radiance: np.ndarray, what: str = "the image", drawn: str = f"drawn 
     where = np.argwhere(bad)[0]
     at = f"x {where[1]}, y {where[0]}" if bad.ndim == 2 else f"index {tuple(int(i) for i in where)}"
     kinds = _kinds(np.asarray(radiance))
-    return (f"{n:,} of {bad.size:,} {'pixel is' if n == 1 else 'pixels are'} {kinds} in {what} ({drawn}; "
+    return (f"{n:,} of {bad.size:,} pixels {'is' if n == 1 else 'are'} {kinds} in {what} ({drawn}; "
             f"the first at {at})")
 
 
@@ -60,10 +62,9 @@ def warn(radiance: np.ndarray, what: str = "the image", drawn: str = f"drawn {MA
     """Warn (`PixelWarning`, printed by the CLI as 'shading-lab: warning: ...') if `radiance` holds NaN or Inf
     pixels; returns how many it holds."""
     text = finding(radiance, what, drawn)
-    if text is None:
-        return 0
-    warnings.warn(PixelWarning(f"{text}; {_CAUSE}."), stacklevel=2)
-    return count(radiance)
+    if text is not None:
+        warnings.warn(PixelWarning(f"{text}; {_CAUSE}."), stacklevel=2)
+    return 0 if text is None else count(radiance)
 
 
 def warn_drawn(pixels: int, what: str) -> None:
