@@ -14,7 +14,10 @@ from __future__ import annotations
 
 import importlib
 import sys
-from typing import TYPE_CHECKING, Any
+
+TYPE_CHECKING = False
+"""typing's own flag, without importing typing: `import shading_lab` stays cheap, and `shading-lab`'s Ctrl-C handler
+(cli.py) is installed sooner."""
 
 __version__ = "0.1.0"
 
@@ -30,6 +33,8 @@ _PUBLIC: dict[str, str] = {
 __all__ = list(_PUBLIC)
 
 if TYPE_CHECKING:
+    from typing import Any
+
     from .errors import LabError, SceneError, SceneWarning
     from .figures.grid import grid
     from .gpu.renderer import Renderer
