@@ -35,6 +35,7 @@ HOSTILE_ROWS = {
             "test_hostile_commands::test_a_screenshot_that_cannot_be_written_goes_to_the_next_folder",
             "test_hostile_commands::test_a_full_disk_while_writing_the_scene_falls_back_and_leaves_no_claim"),
     "I61": ("test_hostile_commands::test_a_save_that_would_not_load_is_not_written",
+            "test_hostile_commands::test_a_state_the_toml_writer_refuses_is_a_message_not_a_crash",
             "test_hostile_commands::test_every_saved_scene_loads"),
     "I62": ("test_hostile_commands::test_render_with_a_nan_shader_draws_magenta_and_warns",
             "test_hostile_commands::test_every_writer_survives_a_nan_shader"),
@@ -662,6 +663,18 @@ def test_a_save_that_would_not_load_is_not_written(places, monkeypatch):
     assert "the scene was not saved: the file would not load again" in view.notice
     assert "1e+15" in view.notice and "stays open with every edit" in view.notice
     assert not list(scene_dir.glob("demo-edited-*")) and not list(cwd.iterdir())
+
+
+def test_a_state_the_toml_writer_refuses_is_a_message_not_a_crash(places):
+    """Cause 1/12: a camera that became NaN (no key does it; a bug or a plugin might) is refused in words."""
+    from dataclasses import replace
+
+    scene_dir, cwd, _ = places
+    view = _view(scene_dir / "demo.toml", cwd)
+    view.session.edited = replace(view.session.edited, camera=replace(view.session.camera,
+                                                                        position=(math.nan, 0.0, 4.0)))
+    view.save_scene()
+    assert view.notice.startswith("the scene was not saved") and not list(scene_dir.glob("demo-edited-*"))
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

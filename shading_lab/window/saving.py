@@ -79,7 +79,10 @@ class Saving:
         note = self.session.saved_note()
         scene = self.saved_scene()
         comment = f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else "")
-        problem = reload_problem(scene_toml(scene, self.scene_path.parent, comment), self.scene_path)
+        try:
+            problem = reload_problem(scene_toml(scene, self.scene_path.parent, comment), self.scene_path)
+        except ValueError as exc:  # the TOML writer refuses what no file may hold (a NaN)
+            problem = str(exc)
         if problem is not None:
             self.notify(f"the scene was not saved: the file would not load again ({problem}). The window stays open "
                         "with every edit.", err=True)
