@@ -814,3 +814,15 @@ def test_ctrl_c_while_the_entry_point_imports_is_one_line(tmp_path, module):
     assert result.returncode == 130 and "Traceback" not in result.stderr, result.stderr
     assert result.stderr.strip() == "shading-lab: interrupted; no output was left half-written."
     assert not (tmp_path / "x.png").exists()
+
+
+def test_the_notebook_viewer_draws_an_edited_shaders_nan_magenta(nan_dir):
+    """Cause 2 in the notebook: with edited shaders the viewer draws into float32, so NaN shows magenta."""
+    pytest.importorskip("jupyter_rfb")
+    from shading_lab.notebook.viewer import Viewer
+
+    v = Viewer(SCENE, size=(32, 24), mode="phong", shader_dir=nan_dir)
+    try:
+        assert (v.get_frame() == nonfinite.MARK).all(axis=-1).any()
+    finally:
+        v.close()

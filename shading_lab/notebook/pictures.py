@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ContextError, ShaderError
 from ..draw_list import prepare
 from ..gpu.context import check_target_size
-from ..gpu.renderer import TARGETS, Renderer
+from ..gpu.renderer import TARGETS, Renderer, eight_bit_target
 from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..scene import Scene
@@ -79,7 +79,8 @@ class PictureMaker:
         self.renderer.make_current()
         if state.error is not None:
             return self._error_view(scene, state, size)
-        fbo = self._target(size, "rgba8" if gamma is None else "float32")
+        target = eight_bit_target(gamma, self.shader_dir)  # edited shaders: float32, so a NaN shows magenta
+        fbo = self._target(size, target)
         if state.compare:
             fbo.use()
             fbo.viewport = (0, 0, *size)
@@ -90,7 +91,7 @@ class PictureMaker:
             self.renderer.draw(frame, fbo=fbo, viewport=viewport)
             if overlay is not None:
                 overlay.draw(frame, fbo, viewport, state.wireframe, state.normals)
-        if gamma is None:
+        if target == "rgba8":
             return self._read_rgb8(fbo, size)
         w, h = size
         data = np.empty((h, w, 4), np.float32)
