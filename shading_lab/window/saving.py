@@ -77,11 +77,11 @@ class Saving:
         """Ctrl+S: the shown state as a new `NAME-edited-N.toml` beside the scene file (or in a fallback folder,
         its mesh paths then relative to that folder); never a file that would not load again."""
         note = self.session.saved_note()
-        scene = self.saved_scene()
         comment = f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else "")
         try:
+            scene = self.saved_scene()
             problem = reload_problem(scene_toml(scene, self.scene_path.parent, comment), self.scene_path)
-        except ValueError as exc:  # the TOML writer refuses what no file may hold (a NaN)
+        except (LabError, ValueError) as exc:  # a size of 0 (minimized), a NaN the TOML writer refuses
             problem = str(exc)
         if problem is not None:
             self.notify(f"the scene was not saved: the file would not load again ({problem}). The window stays open "
