@@ -1,4 +1,4 @@
-"""The shipped exercises (issue 22): folders that load, solutions that match the NumPy reference in every check,
+"""The shipped exercises: folders that load, solutions that match the NumPy reference in every check,
 starters that compile and pass none, correct variants that pass all, and a mistake catalogue whose every entry
 applies to its solution and changes the picture beyond the tolerance, told apart from the other mistakes.
 

@@ -86,8 +86,24 @@ class FakeView:
     def __init__(self, scene_path: Path, out_dir: Path):
         from shading_lab.window.session import Session
 
-        self.session = Session(load_scene(scene_path))
         self.scene_path, self.out_dir, self.triangles, self._fps = scene_path, out_dir, 0, 0.0
+        self.echoed: list[tuple[str, str, str]] = []
+        self.session = Session(load_scene(scene_path))
+
+    @property
+    def session(self):
+        return self._session
+
+    @session.setter
+    def session(self, session) -> None:
+        """The session's notices are recorded as the window's terminal gets them (kind, screen line, printed)."""
+        self._session = session
+        session.notices.echo = lambda n, detail: self.echoed.append((n.kind, n.text, detail or n.text))
+
+    @property
+    def notice(self) -> str:
+        """What the terminal got for the last notice."""
+        return self.echoed[-1][2] if self.echoed else ""
 
     def framebuffer_size(self) -> tuple[int, int]:
         return (32, 24)
@@ -138,7 +154,8 @@ def test_ctrl_s_into_a_read_only_folder_saves_in_the_current_folder_and_says_so(
     saved = sorted(cwd.glob("demo-edited-*.toml"))
     assert len(saved) == 1 and load_scene(saved[0]).objects[0].material.shininess == 7.0
     assert str(saved[0]) in view.notice and str(scene_dir) in view.notice and "Read-only" in view.notice
-    assert view.notice in capsys.readouterr().err
+    kind, line, _ = view.echoed[-1]
+    assert kind == "refused" and line == f"saved {saved[0]} instead: {scene_dir} cannot take it"
     _refuse_writes_in(monkeypatch, scene_dir, cwd)
     view.save_scene()
     assert len(list(data.glob("demo-edited-*.toml"))) == 1 and str(data) in view.notice
@@ -252,11 +269,12 @@ def nan_dir(tmp_path_factory) -> Path:
 def test_render_with_a_nan_shader_draws_magenta_and_warns(nan_dir, tmp_path, capsys):
     """Cause 2: render -o x.png marks the NaN pixels and says how many; -o x.npy keeps them and says so."""
     png, npy = tmp_path / "x.png", tmp_path / "x.npy"
-    assert main(["render", str(SCENE), "--mode", "phong", "--size", SMALL, "--shaders", str(nan_dir), "-o", str(png)]) == 0
+    nan = ["--mode", "phong", "--size", SMALL, "--shaders", str(nan_dir)]
+    assert main(["render", str(SCENE), *nan, "-o", str(png)]) == 0
     err = capsys.readouterr().err
     assert "are NaN or Inf (drawn magenta)" in err and "edited shader" in err
     assert (np.asarray(Image.open(png)) == nonfinite.MARK).all(axis=-1).any()
-    assert main(["render", str(SCENE), "--mode", "phong", "--size", SMALL, "--shaders", str(nan_dir), "-o", str(npy)]) == 0
+    assert main(["render", str(SCENE), *nan, "-o", str(npy)]) == 0
     err = capsys.readouterr().err
     assert f"are NaN in the phong image (kept as they are in {npy}" in err
     assert np.isnan(np.load(npy)).any()
@@ -674,7 +692,8 @@ def test_a_state_the_toml_writer_refuses_is_a_message_not_a_crash(places):
     view.session.edited = replace(view.session.edited, camera=replace(view.session.camera,
                                                                         position=(math.nan, 0.0, 4.0)))
     view.save_scene()
-    assert view.notice.startswith("the scene was not saved") and not list(scene_dir.glob("demo-edited-*"))
+    assert view.notice.startswith("shading-lab: view: the scene was not saved")
+    assert not list(scene_dir.glob("demo-edited-*"))
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -1,7 +1,7 @@
 """Normals the mesh file supplies per face corner survive loading (OBJ `f v//vn`, glTF primitives), and averaged
 normals of such a file are taken over welded positions.
 
-Expectations are independent of the lab's own normal code where the issue asks for it: the analytic normals of a
+Expectations are independent of the lab's own normal code where it matters: the analytic normals of a
 box and a capped cylinder, and the lab's `face` mode (cross products, no file normals) for the rendered box.
 """
 
@@ -17,7 +17,7 @@ from shading_lab.errors import MeshReport, MeshWarning
 from shading_lab.image import to_8bit
 from shading_lab.meshes import MeshCache, build_mesh, face_normals
 from shading_lab.scene import SceneObject
-from tests.conftest import make_scene
+from support.scenes import make_scene
 from tests.data.make_meshes import capped_cylinder, hard_box, rotation, write_obj_corners
 
 BOXES = [((2.0, 2.0, 2.0), (0, 0, 0)), ((1.0, 2.5, 0.6), (0, 35, 0)), ((0.4, 0.4, 3.0), (25, -40, 60)),

@@ -170,7 +170,8 @@ def panel_size(grid: Grid, size: tuple[int, int] | None) -> tuple[int, int]:
     sizes = {c.scene.render.size for c in _flat(grid)}
     if len(sizes) > 1:
         raise LabError("the grid's panels would have different sizes (" + ", ".join(f"{w}x{h}" for w, h in
-                       sorted(sizes)) + "); one size for every panel was expected (a sheet's panels share one size, so render.size cannot be swept).")
+                       sorted(sizes)) + "); one size for every panel was expected (a sheet's panels share one size, "
+                       "so render.size cannot be swept).")
     return sizes.pop()
 
 

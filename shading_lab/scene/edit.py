@@ -38,8 +38,8 @@ def parse_path(path: str, where: str) -> list[str | int]:
     for text in path.strip().split("."):
         m = _PART.fullmatch(text.strip())
         if m is None:
-            raise SceneError(f"{where}: {brief(path)!r} is not a key path; one like objects[0].material.shininess (keys "
-                             "joined by '.', an entry of an array by [index]) was expected.")
+            raise SceneError(f"{where}: {brief(path)!r} is not a key path; one like objects[0].material.shininess "
+                             "(keys joined by '.', an entry of an array by [index]) was expected.")
         parts.append(m.group(1))
         parts += [int(i) for i in re.findall(r"\d+", m.group(2))]
     return parts

@@ -1,9 +1,10 @@
 """Saving from the window: Ctrl+S writes the shown state as a new scene file, P the frame as a PNG with the shown
-scene in its text chunks (both numbered, never overwriting: `screenshot.py`).
+scene in its text chunks (both numbered, never overwriting: `screenshot.py`). Each save, and each failure, is told
+through `Session.notify` (on screen and printed).
 
 A save never ends the window. Where the first folder cannot take the file (read-only, a full disk), the next of
-`fallback_folders` does (the current folder, then $XDG_DATA_HOME/shading-lab), and `notify` says where it went
-and why; where none can, `notify` says so and the edits stay in the window for another try."""
+`fallback_folders` does (the current folder, then $XDG_DATA_HOME/shading-lab), and the notice says where it went
+and why; where none can, it says so and the edits stay in the window for another try."""
 
 from __future__ import annotations
 
@@ -13,8 +14,8 @@ from typing import Callable
 from ..errors import LabError
 from ..scene import Scene
 from ..scene.write import scene_toml
-from .glfw_window import say
 from .hud import status_parts
+from .notices import ECHO_PREFIX
 from .screenshot import SCENE_KEY, fallback_folders, save_scene_in, save_screenshot
 
 
@@ -50,23 +51,20 @@ def reload_problem(text: str, scene_path: Path) -> str | None:
 class Saving:
     """The saving half of `View` (a mixin: it reads the view's session, scene path, frame and title figures)."""
 
-    notice: str = ""
-    """The last save's message, shown on screen (the title) until the next one."""
-
-    def notify(self, text: str, err: bool = False) -> None:
-        """A message for the person at the window: on screen (`notice`, in the title) and on the terminal."""
-        self.notice = text
-        say(f"shading-lab: view: {text}", err=err)
-
-    def _saved_where(self, what: str, first: Path, write_in: Callable[[Path], Path], detail: str = "") -> Path | None:
+    def _saved_where(self, what: str, first: Path, write_in: Callable[[Path], Path], detail: str = "",
+                     short: str = "") -> Path | None:
+        """Write through `save_with_fallback` and tell the user where the file went, or why it went nowhere."""
         path, failures = save_with_fallback(first, write_in)
+        why = "; ".join(failures)
         if path is None:
-            self.notify(f"{what} was not saved: {'; '.join(failures)}. The window stays open with every edit; fix "
-                        "a folder and press the key again.", err=True)
+            self.session.notify(f"{what} was not saved: no folder could take it", "error",
+                                f"{ECHO_PREFIX}{what} was not saved: {why}. The window stays open with every edit; "
+                                "fix a folder and press the key again.")
         elif failures:
-            self.notify(f"saved {path}{detail} instead ({'; '.join(failures)}).", err=True)
+            self.session.notify(f"saved {path} instead: {first} cannot take it", "refused",
+                                f"{ECHO_PREFIX}saved {path}{detail} instead ({why}).")
         else:
-            self.notify(f"saved {path}{detail}")
+            self.session.notify(f"saved {path.name}{short}", "saved", f"{ECHO_PREFIX}saved {path}{detail}")
         return path
 
     def saved_scene(self) -> Scene:
@@ -84,12 +82,13 @@ class Saving:
         except (LabError, ValueError) as exc:  # a size of 0 (minimized), a NaN the TOML writer refuses
             problem = str(exc)
         if problem is not None:
-            self.notify(f"the scene was not saved: the file would not load again ({problem}). The window stays open "
-                        "with every edit.", err=True)
+            self.session.notify("the scene was not saved: the file would not load again", "error",
+                                f"{ECHO_PREFIX}the scene was not saved: the file would not load again ({problem}). "
+                                "The window stays open with every edit.")
             return
         self._saved_where("the scene", self.scene_path.parent,
                           lambda folder: save_scene_in(folder, self.scene_path, scene_toml(scene, folder, comment)),
-                          f" ({note})" if note else "")
+                          f" ({note})" if note else "", " (the light shown alone only)" if note else "")
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
         """PNG text chunks: the shown scene at the frame's size (`render` of it gives the frame) and the view."""
