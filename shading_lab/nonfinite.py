@@ -24,10 +24,17 @@ def mask(radiance: np.ndarray) -> np.ndarray:
     an (H, W) one; integer images are always finite."""
     a = np.asarray(radiance)
     shape = a.shape[:-1] if a.ndim >= 3 else a.shape
-    if not np.issubdtype(a.dtype, np.inexact):
+    if not np.issubdtype(a.dtype, np.inexact) or _all_finite(a):
         return np.zeros(shape, bool)
     bad = ~np.isfinite(a)
     return bad.any(axis=-1) if a.ndim >= 3 else bad
+
+
+def _all_finite(a: np.ndarray) -> bool:
+    """The common case, without an array of flags as large as the image: a float64 sum of float32 values cannot
+    overflow, so it is finite exactly when every value is (NumPy sums in small buffered blocks)."""
+    with np.errstate(all="ignore"):
+        return bool(np.isfinite(np.add.reduce(a, axis=None, dtype=np.float64)))
 
 
 def count(radiance: np.ndarray) -> int:
