@@ -82,13 +82,15 @@ def test_without_libosmesa_backend_osmesa_says_why_and_auto_renders_on_egl(tmp_p
     assert pixels.shape == (48, 64, 3) and pixels[24, 32].sum() > 100, "the sphere is drawn in the middle"
 
 
+@pytest.mark.slow
 def test_a_machine_without_libosmesa_runs_the_suite_on_egl_and_says_so(tmp_path: Path):
     """The `renderer` fixture's osmesa half (and every test marked `osmesa`) is deselected with a notice; the egl
-    half still runs and passes."""
+    half still runs and passes (a machine that is not CI: there the policy refuses where apt has libosmesa6)."""
+    env = {k: v for k, v in os.environ.items() if k != "CI"} | NO_OSMESA
     result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                              "tests/test_extreme_inputs.py::test_flat_shading_keeps_its_normal_on_enormous_triangles",
                              "tests/test_modes.py::test_backends_render_identical_images"],
-                            cwd=ROOT, env={**os.environ, **NO_OSMESA}, capture_output=True, text=True, timeout=300)
+                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "OSMesa is not available (libOSMesa could not be loaded" in result.stdout, result.stdout
     assert "2 tests that need it are deselected" in result.stdout, result.stdout
@@ -96,7 +98,7 @@ def test_a_machine_without_libosmesa_runs_the_suite_on_egl_and_says_so(tmp_path:
 
     required = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                                "tests/test_modes.py::test_backends_render_identical_images"],
-                              cwd=ROOT, env={**os.environ, **NO_OSMESA, "SHADING_LAB_REQUIRE_OSMESA": "1"},
+                              cwd=ROOT, env={**env, "SHADING_LAB_REQUIRE_OSMESA": "1"},
                               capture_output=True, text=True, timeout=300)
     assert required.returncode != 0 and "SHADING_LAB_REQUIRE_OSMESA is set" in required.stderr + required.stdout
 

@@ -85,6 +85,7 @@ def _png(path: Path) -> np.ndarray:
     return np.asarray(Image.open(path).convert("RGB")).astype(int)
 
 
+@pytest.mark.slow
 def test_compare_finds_a_planted_bug_and_its_diff_shows_where(setup):
     tmp, scene, flipped, good, planted = setup
     ok = _run("compare", str(scene), "--shaders", str(good), "--out", str(tmp / "good-out"), cwd=tmp)
@@ -113,6 +114,7 @@ def test_compare_finds_a_planted_bug_and_its_diff_shows_where(setup):
     assert not ((good_diff[:, :, 0] == 255) & (good_diff[:, :, 1] == 0) & (good_diff[:, :, 2] == 0)).any()
 
 
+@pytest.mark.slow
 def test_render_and_the_variable_use_the_edited_copy(setup):
     tmp, scene, _, good, planted = setup
     for name, args, env in (("shipped", (), None), ("good", ("--shaders", str(good)), None),

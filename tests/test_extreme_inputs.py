@@ -12,6 +12,7 @@ from support.scenes import make_scene
 MODES = ("ambient", "flat", "gouraud", "phong")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("specular", ["phong", "blinn"])
 def test_a_huge_specular_exponent_stays_finite(renderer, specular):
     """s = e·r can round to 1 + 1 ulp in float32, and (1 + ulp)^1e12 is Inf: s is clamped to [0, 1] in both twins."""

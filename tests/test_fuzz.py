@@ -257,6 +257,7 @@ def _assert_mix(test: str, least: int) -> None:
     assert seen.get("loaded", 0) >= least and seen.get("SceneError", seen.get("MeshError", 0)) >= least, seen
 
 
+@pytest.mark.slow
 def test_fuzz_parse_scene_dicts():
     @settings(FUZZ, max_examples=1200)
     @given(scene_dict)
@@ -267,6 +268,7 @@ def test_fuzz_parse_scene_dicts():
     _assert_mix("dicts", 200)
 
 
+@pytest.mark.slow
 def test_fuzz_load_scene_text():
     path = WORK / "fuzz-text.toml"
 
@@ -510,6 +512,7 @@ EDGE_SCENE = st.fixed_dictionaries({
 })
 
 
+@pytest.mark.slow
 def test_scenes_at_the_limits_render_finite_images():
     """Every scene validation accepts, even with numbers at 1e15 and 1e-15, renders without NaN or
     infinity on the GPU (to_8bit refuses those, so one would end in a traceback). Underflow is let

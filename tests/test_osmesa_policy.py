@@ -14,6 +14,9 @@ import pytest
 from support.apt import apt_candidate
 from support.scenes import ROOT, TESTS
 
+# each test starts a pytest session of its own
+pytestmark = pytest.mark.slow
+
 TARGET = TESTS / "test_extreme_inputs.py"
 POLICY = 'printf "%s:\\n  Installed: (none)\\n  Candidate: {candidate}\\n  Version table:\\n" "${{@: -1}}"'
 

@@ -71,6 +71,7 @@ def _pixels(path: Path) -> np.ndarray:
     return np.asarray(Image.open(path))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argument", list(EDITS))
 def test_set_draws_what_render_draws_of_the_edited_file(tmp_path: Path, argument: str):
     old, new = EDITS[argument]
@@ -85,6 +86,7 @@ def test_set_draws_what_render_draws_of_the_edited_file(tmp_path: Path, argument
     assert not np.array_equal(_pixels(tmp_path / "set.png"), _pixels(tmp_path / "plain.png")), "the edit shows"
 
 
+@pytest.mark.slow
 def test_several_sets_apply_together_and_the_last_of_one_path_wins(tmp_path: Path):
     _write(tmp_path, "scene.toml", SCENE)
     edited = SCENE.replace('mode = "phong"', 'mode = "flat"').replace("shininess = 40.0", "shininess = 5")
@@ -167,6 +169,7 @@ def test_view_loads_its_scene_with_the_sets(tmp_path: Path):
 # --mode lists
 
 
+@pytest.mark.slow
 def test_mode_list_draws_those_panels_side_by_side(tmp_path: Path):
     _write(tmp_path, "scene.toml", SCENE)
     assert _cli("render", "scene.toml", "--mode", "gouraud,phong", "-o", "two.png", cwd=tmp_path).returncode == 0
