@@ -129,3 +129,20 @@ def test_python_env_installs_with_the_constraints_and_again_when_they_change(tmp
     assert len(installs) == 2 and log.index("second") < installs[1] and log.index("third") < installs[1], log
     assert installs[0] < log.index("second"), log
     assert all(f"-c {root}/constraints.txt -e {root}[test]" in log[i] for i in installs), log
+
+
+@pytest.mark.parametrize("args, pytest_args", [("-q", f"-m pytest {PARALLEL} -q"), ("-n 1 -x", "-m pytest -n 1 -x")])
+def test_lab_test_runs_pytest_on_every_core(tmp_path: Path, args: str, pytest_args: str):
+    """`./lab test ARGS` (main, with the system set-up faked and a stamped venv whose python logs its arguments)
+    runs pytest with -n auto --dist loadgroup unless ARGS choose the workers."""
+    venv = tmp_path / "venv"
+    (venv / "bin").mkdir(parents=True)
+    python = venv / "bin" / "python"
+    python.write_text(f'#!/usr/bin/env bash\necho "$*" >> "{tmp_path}/python.log"\n')
+    python.chmod(0o755)
+    script = (f'VENV="{venv}"; want=$(cat "$ROOT/pyproject.toml" "$ROOT/constraints.txt" | sha256sum); '
+              f'echo "${{want%% *}}" > "{venv}/.lab-installed"; main test {args}')
+    installed = " ".join(REQUIRED + ("libosmesa6", "chromium", "chromium-driver"))
+    result, calls = run_lab(tmp_path, script, installed=installed, candidates=installed)
+    assert result.returncode == 0 and calls == [], result.stderr
+    assert (tmp_path / "python.log").read_text().splitlines() == [pytest_args]
