@@ -7,6 +7,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # the workers already fill the cores (one each): llvmpipe's and OpenBLAS's own threads would only fight over
+    # them. Set before NumPy loads OpenBLAS and before any GL context; the commands the tests run inherit it.
+    for _threads in ("LP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
+        os.environ.setdefault(_threads, "1")
+
 import numpy as np
 import pytest
 
