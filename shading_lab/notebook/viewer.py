@@ -22,6 +22,7 @@ from ..image import png_bytes
 from ..paths import SHADER_DIR
 from ..scene import Scene, load_scene
 from ..window.keys import action_for_key, help_text
+from ..window.notices import TO_STDERR
 from ..window.session import Session
 from . import require
 
@@ -63,6 +64,7 @@ class Viewer(RemoteFrameBuffer):
         self._pointer = Pointer()
         self._keys = action_for_key()
         self.controls = Controls(self.session, self.changed)
+        self.session.notices.echo = lambda notice, _: self.controls.say(notice.text, refused=notice.kind in TO_STDERR)
         self.box = ipywidgets.HBox([self, self.controls.widget])
 
     # -- events ---------------------------------------------------------------------------------

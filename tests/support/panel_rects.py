@@ -4,8 +4,10 @@ that click through the panel:
     python tests/support/panel_rects.py RECTS.json view SCENE [ARGS]
 
 The window is the lab's own; only its `Gui` is replaced, by a subclass that records where each control was drawn
-(its ImGui id path and label: "mode", "objects[0] p", "objects[0] p typed"; "message" for the panel's refusal)
-and writes those with "panel", "hud" and "text input" (while a field has the keyboard), in window units.
+(its ImGui id path and label: "mode", "objects[0] p", "objects[0] p typed"; "message" for the panel's refusal;
+a slider's frame without its label as "... frame", "objects[0] p frame": where a press sets the value) and writes
+those with "panel", "hud", "text input" (while a field has the keyboard), "notice N" for each on-screen message and
+"notice texts" their [kind, text], in window units.
 """
 
 from __future__ import annotations
@@ -39,10 +41,15 @@ class RecordingImgui:
             return pop_id
         if name in WIDGETS or name == "text_colored":
             def widget(*args, **kwargs):
+                imgui = self._imgui
+                corner, width = imgui.get_cursor_screen_pos(), imgui.calc_item_width()
                 result = attr(*args, **kwargs)
                 label = "message" if name == "text_colored" else str(args[0])
-                lo, hi = self._imgui.get_item_rect_min(), self._imgui.get_item_rect_max()
+                lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
                 self._rects[" ".join([*self._ids, label])] = (lo.x, lo.y, hi.x, hi.y)
+                if name == "slider_float":
+                    frame = (corner.x, corner.y, corner.x + width, corner.y + imgui.get_frame_height())
+                    self._rects[" ".join([*self._ids, label, "frame"])] = frame
                 return result
             return widget
         return attr
@@ -54,8 +61,8 @@ def recording_gui(path: Path):
     class RecordingGui(Gui):
         """The window's Gui, writing the rectangles of the frame just built to `path` when they changed."""
 
-        def __init__(self, ctx):
-            super().__init__(ctx)
+        def __init__(self, ctx, *args, **kwargs):
+            super().__init__(ctx, *args, **kwargs)
             self.widgets: dict = {}
             self.written: dict | None = None
             self.controls.imgui = RecordingImgui(self.controls.imgui, self.widgets)
@@ -66,6 +73,10 @@ def recording_gui(path: Path):
             rects = {**self.controls.rects, **self.widgets} if self.panel else {}
             if self.hud_rect is not None:
                 rects["hud"] = self.hud_rect
+            for i, rect in enumerate(self.notice_rects):
+                rects[f"notice {i}"] = rect
+            if self.notices:
+                rects["notice texts"] = self.notices
             if self.wants_keyboard():
                 rects["text input"] = (0.0, 0.0, 0.0, 0.0)
             if rects != self.written:
