@@ -23,7 +23,7 @@ from shading_lab.scene.edit import to_data
 from shading_lab.scene.write import scene_toml
 from shading_lab.window.session import Session
 
-from support.window import LIGHTS, TOLERANCE, Rects, scene_text, shading_lab_command, write
+from support.window import LIGHTS, TOLERANCE, Rects, on_screen, scene_text, shading_lab_command, write
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (700, 400)
@@ -39,13 +39,6 @@ def playground_text(**kw) -> str:
     text = scene_text(size=SIZE, subdivisions=3, lights=LIGHTS_IN_VIEW, **kw)
     assert RIGHT[0] in text
     return text.replace(*RIGHT)
-
-
-def on_screen(frame, point, size) -> np.ndarray:
-    """Where `frame`'s renderer projects the world `point`, in pixels (y down) of a `size` picture: the test's
-    own projection, independent of the window's markers."""
-    clip = frame.projection @ (frame.view @ np.array([*point, 1.0]))
-    return np.array([(clip[0] / clip[3] + 1) / 2 * size[0], (1 - clip[1] / clip[3]) / 2 * size[1]])
 
 
 # ------------------------------------------------------------------------------------------------

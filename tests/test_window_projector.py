@@ -1,4 +1,4 @@
-"""The window on a projector (issue 21 item 3): the UI scale, on-screen messages, the p slider's range, a directional
+"""The window on a projector: the UI scale, on-screen messages, the p slider's range, a directional
 light's drag handle, arrows for lights off screen, and E on a scene without exact surfaces.
 
 Plain units first (no display), then the real window under the suite's Xvfb, driven with xdotool. Text heights are
@@ -22,8 +22,7 @@ from shading_lab.scene import load_scene
 from shading_lab.window.notices import SECONDS
 from shading_lab.window.session import Session
 
-from support.window import TOLERANCE, Rects, scene_text, shading_lab_command, write
-from test_window_panel import on_screen
+from support.window import TOLERANCE, Rects, on_screen, scene_text, shading_lab_command, write
 
 WINDOW_ROWS = {"E54": ("test_window_projector::test_a_ui_scale_out_of_range_is_refused_before_a_window_opens",)}
 """docs/errors.md rows run here (tests/test_cli_errors.py checks that they name real tests)."""

@@ -50,6 +50,13 @@ def write(path: Path, text: str) -> Path:
     return path
 
 
+def on_screen(frame, point, size) -> np.ndarray:
+    """Where `frame`'s renderer projects the world `point`, in pixels (y down) of a `size` picture: the test's
+    own projection, independent of the window's markers."""
+    clip = frame.projection @ (frame.view @ np.array([*point, 1.0]))
+    return np.array([(clip[0] / clip[3] + 1) / 2 * size[0], (1 - clip[1] / clip[3]) / 2 * size[1]])
+
+
 def shading_lab_command() -> list[str]:
     """The installed `shading-lab` script beside this Python, or `python -m shading_lab.cli`."""
     script = Path(sys.executable).parent / "shading-lab"
