@@ -9,15 +9,32 @@ traceback.
 
 from __future__ import annotations
 
-import logging
 import os
 import signal
-import sys
 import threading
-import warnings
 
-from .commands import COMMANDS, build_parser
-from .errors import LabError, LabWarning, format_error
+INTERRUPTED = "shading-lab: interrupted; no output was left half-written."
+
+
+def _interrupted_while_starting(_signum: int, _frame: object) -> None:
+    """Ctrl-C while this module and its imports load (before `main` can catch it): the one line `main` prints,
+    exit status 130, and no traceback; nothing has been written yet."""
+    os.write(2, (INTERRUPTED + "\n").encode())
+    os._exit(130)
+
+
+_STARTING = threading.current_thread() is threading.main_thread() and \
+    signal.getsignal(signal.SIGINT) is signal.default_int_handler
+if _STARTING:
+    signal.signal(signal.SIGINT, _interrupted_while_starting)
+
+import logging  # noqa: E402  (after the Ctrl-C handler: these imports are what it covers)
+import sys  # noqa: E402
+import warnings  # noqa: E402
+
+from .commands import COMMANDS, build_parser  # noqa: E402
+from .errors import LabError, LabWarning, format_error  # noqa: E402
+
 
 class Terminated(BaseException):
     """SIGTERM or SIGHUP, raised in the main thread so that every atomic write on the way out removes its
@@ -127,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
             print(format_error(exc), file=sys.stderr)
             return 2
     except KeyboardInterrupt:
-        print("shading-lab: interrupted; no output was left half-written.", file=sys.stderr)
+        print(INTERRUPTED, file=sys.stderr)
         return 130
     except Terminated as exc:
         name = signal.Signals(exc.signum).name
@@ -156,6 +173,9 @@ def _run(argv: list[str]) -> int:
         warnings.showwarning = lab_warnings(warnings.showwarning)
         return int(args.func(args) or 0)
 
+
+if _STARTING and signal.getsignal(signal.SIGINT) is _interrupted_while_starting:
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # from here on `main` catches KeyboardInterrupt
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -19,14 +19,21 @@ def to_8bit(radiance: np.ndarray, gamma: float | None = None) -> np.ndarray:
     """Radiance (H, W, 3) to the uint8 image a PNG holds: round(clamp(R, 0, 1)^(1/gamma) · 255).
 
     `gamma=None` (the scene's default) is classic OpenGL output, round(clamp(R, 0, 1) · 255); pass
-    `scene.render.gamma` to match `render -o x.png`. NaN or Inf raise ValueError (they would be a bug).
+    `scene.render.gamma` to match `render -o x.png`. A pixel with a NaN or Inf channel is drawn in
+    `nonfinite.MARK` (magenta), never an error: the lab's one rule for them (docs/numerics.md).
     """
-    if not np.all(np.isfinite(radiance)):
-        raise ValueError("image contains NaN or Inf")
+    from . import nonfinite
+
+    bad = nonfinite.mask(radiance)
     x = np.clip(radiance, 0.0, 1.0)
+    if bad.any():
+        x = np.nan_to_num(x, nan=0.0)
     if gamma is not None:
         x = x ** (1.0 / gamma)
-    return np.round(x * 255.0).astype(np.uint8)
+    out = np.round(x * 255.0).astype(np.uint8)
+    if bad.any():
+        out[bad] = nonfinite.MARK if out.ndim == 3 and out.shape[-1] == 3 else 255
+    return out
 
 
 def png_bytes(rgb8: np.ndarray) -> bytes:

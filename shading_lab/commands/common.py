@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Callable
 from .. import modes
 from ..errors import LabError, SceneError
 from ..scene import MAX_SIZE, parse_modes
-from ..scene.edit import parse_set
+from ..scene.edit import brief, parse_set
 
 if TYPE_CHECKING:
     from ..scene import Scene
@@ -47,7 +47,7 @@ def apply_sets(scene: "Scene", arguments: list[str]) -> "Scene":
     values, origins = {}, {}
     for argument in arguments:
         path, value = parse_set(argument)
-        values[path], origins[path] = value, f"--set {argument}"
+        values[path], origins[path] = value, f"--set {brief(argument)}"
     return scene.with_values(values, origins)
 
 

@@ -40,9 +40,10 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
 
     from ..draw_list import prepare
     from ..errorview.errormap import error_map
-    from ..errorview.heatmap import error_sheet, figures_text
+    from ..errorview.heatmap import error_sheet, figures_text, nonfinite_error
     from ..gpu.renderer import Renderer
     from ..image import save_npy, save_png
+    from ..nonfinite import warn_drawn
     from .common import mode_label, modes_of
 
     out: Path = args.output
@@ -52,7 +53,9 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
     with Renderer(backend=args.backend, **options) as renderer:
         maps = [error_map(renderer, frame, args.error) for frame in frames]
     for m in maps:
-        print(f"{m.mode} vs {m.target}: {figures_text(m.figures)} over {m.figures.compared_pixels} px (8-bit levels)")
+        warn_drawn(int(np.count_nonzero(nonfinite_error(m))), f"the {m.mode} image where both images have a surface")
+        over = f" over {m.figures.compared_pixels} px (8-bit levels)" if m.figures.compared_pixels else ""
+        print(f"{m.mode} vs {m.target}: {figures_text(m.figures)}{over}")
     if out.suffix.lower() == ".npy":
         save_npy(out, np.concatenate([m.difference for m in maps], axis=1))
     else:
