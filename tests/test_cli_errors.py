@@ -330,8 +330,8 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     text = (ROOT / "docs" / "errors.md").read_text()
     documented = set(re.findall(r"^\|\s*([EWIO]\d\d)\s*\|", text, re.MULTILINE))
     # I01: tests/test_atomic.py; E53 (fork, Python API): tests/test_context.py; I20-I30: tests/test_hostile_files.py;
-    # I40-I48: tests/test_hostile_limits.py; E54: tests/test_window_projector.py; I60-I78: tests/test_hostile_commands.py;
-    # E60-E68: tests/test_check_cli.py
+    # I40-I48: tests/test_hostile_limits.py; E54: tests/test_window_projector.py;
+    # I60-I78: tests/test_hostile_commands.py; E60-E68: tests/test_check_cli.py
     tested = (set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS) | set(WINDOW_ROWS)
               | set(COMMAND_ROWS) | set(CHECK_ROWS))
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))
