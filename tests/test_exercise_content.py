@@ -227,14 +227,12 @@ def test_flat_mode_gives_a_shader_folder_the_vertex_normals(tmp_path):
         assert compare_frame(renderer, prepare(scene, mode="flat", size=(160, 120))).passed
 
 
-# -- through the grader, once shading_lab.exercises is there -----------------------------------------------------
+# -- through the grader (shading_lab.exercises) --------------------------------------------------------------------
 
 
 def _grader():
-    try:
-        from shading_lab import exercises
-    except ImportError:
-        pytest.skip("shading_lab.exercises (ex-grader's engine) is not in this tree yet")
+    from shading_lab import exercises
+
     return exercises
 
 
@@ -379,10 +377,6 @@ def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
     import shutil
     import sys
 
-    try:
-        import shading_lab.commands.check  # noqa: F401
-    except ImportError:
-        pytest.skip("the check command (ex-grader's shading_lab/commands/check.py) is not in this tree yet")
     lab = f"{sys.executable} -m shading_lab.cli"
     name = "01-ambient-diffuse"
     for part, full in (("solution", True), ("starter", False)):
