@@ -83,7 +83,8 @@ def test_docs_name_real_commands_and_scenes(doc: Path):
     text = doc.read_text(encoding="utf-8")
     unknown = {c for c in re.findall(r"`shading-lab ([a-z][a-z-]*)", text) if c not in COMMANDS}
     assert not unknown, f"{doc.name} names commands that do not exist: {sorted(unknown)}"
-    missing = {s for s in re.findall(r"scenes/([\w/]+\.toml)", text) if not (ROOT / "scenes" / s).is_file()}
+    missing = {s for s in re.findall(r"scenes/([\w/]+\.toml)", text)
+               if not (ROOT / "scenes" / s).is_file() and not any((ROOT / "exercises").glob(f"*/scenes/{s}"))}
     assert not missing, f"{doc.name} names scenes that do not exist: {sorted(missing)}"
 
 
