@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_error_view.py [--repeats R] [--frames N] [--size WxH] [--backend egl|osmesa]
     .venv/bin/python benchmarks/bench_error_view.py --window [--repeats R] [--frames N] [--size WxH]
 
-One error-view frame is what the window does each frame (`errorview.live.LiveErrorView`): draw the mode into a
+One error-view frame is what the window does each frame (`errorview.gpu_map.LiveErrorView`): draw the mode into a
 float32 texture, ray-cast the exact surfaces straight into the heatmap and per-pixel figures (exact.frag's
 ERROR_MAP variant), add the figures up over tiles on the GPU, read back the tiles for RMSE / max / silhouette
 mismatch, and read the heatmap back (a window draws it instead, which costs less). The plain Phong frame (draw
@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     from shading_lab.commands.common import parse_size
     from shading_lab.errorview.errormap import error_map
     from shading_lab.errorview.heatmap import heatmap
-    from shading_lab.errorview.live import LiveErrorView
+    from shading_lab.errorview.gpu_map import LiveErrorView
     from shading_lab.frame import prepare
     from shading_lab.gpu.renderer import Renderer
     from shading_lab.scene import load_scene

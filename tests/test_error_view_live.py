@@ -8,7 +8,7 @@ import pytest
 from conftest import make_scene
 from shading_lab.errorview.errormap import error_map
 from shading_lab.errorview.heatmap import heatmap
-from shading_lab.errorview.live import LiveErrorView
+from shading_lab.errorview.gpu_map import LiveErrorView
 from shading_lab.frame import prepare
 
 MATERIAL = {"ka": [0.2, 0.25, 0.6], "kd": [0.25, 0.35, 0.85], "ks": [0.6, 0.6, 0.6], "shininess": 40.0}

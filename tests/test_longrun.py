@@ -5,7 +5,7 @@ may leak. GL objects are counted three ways: the renderer's own `gl_object_count
 by asking `glIsBuffer`, `glIsProgram`, ... about every name the driver can have handed out; and
 moderngl's own tracking (`gc_mode = "context_gc"` queues every moderngl object that Python drops
 without releasing it). The scenes cycle through more feature sets than `MAX_PROGRAMS` and more meshes
-than `MAX_MESHES`, so both caches evict all the time.
+than `MESH_BYTES` of mesh buffers hold, so both caches evict all the time.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from pathlib import Path
 
 import pytest
 
-from shading_lab.gpu.mesh_buffers import MAX_MESHES
 from shading_lab.gpu.renderer import MAX_PROGRAMS, Renderer
 from shading_lab.scene import MODES, Scene, parse_scene
 
@@ -28,6 +27,8 @@ MAX_GROWTH_MB = 20.0
 GL_KINDS = ("Buffer", "VertexArray", "Program", "Shader", "Renderbuffer", "Framebuffer", "Texture")
 GL_DELETE_STATUS = 0x8B80
 CHECK_EVERY = 250
+MESH_BYTES = 64 * 1024
+"""The renderer's bound on mesh buffers here: a few of the scenes' meshes, so the bound is what releases them."""
 
 
 def resident_mb() -> float:
@@ -96,7 +97,10 @@ def check_accounting(renderer: Renderer, names: GLNames) -> dict[str, int]:
     assert sum(v for k, v in live.items() if k != "Shader") == renderer.gl_object_count(), \
         (live, renderer.gl_object_count())
     assert live["Shader"] == 0, f"moderngl deletes shaders once linked, yet some are not flagged: {live}"
-    assert renderer.gl_object_count() <= MAX_PROGRAMS + 3 + 3 + MAX_MESHES * (2 + MAX_PROGRAMS)
+    meshes = renderer.resources.meshes
+    largest = max((gm.nbytes for gm in meshes), default=0)
+    assert meshes.nbytes <= meshes.max_bytes + largest, f"{meshes.nbytes} bytes of meshes kept, beyond the bound"
+    assert renderer.gl_object_count() <= MAX_PROGRAMS + 3 + 3 + len(meshes) * (2 + MAX_PROGRAMS)
     return live
 
 
@@ -132,6 +136,7 @@ def test_two_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch)
     monkeypatch.setattr(renderer_module, "compile_program",
                         lambda ctx, sources: compiles.append(1) or real_compile(ctx, sources))
     renderer = Renderer(backend="egl")
+    renderer.resources.meshes.max_bytes = MESH_BYTES
     try:
         renderer.ctx.gc_mode = "context_gc"
         names = GLNames()
@@ -160,7 +165,8 @@ def test_two_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch)
               f"{dropped}")
         for frame, rss, held, live in checkpoints:
             print(f"  frame {frame}: RSS {rss:.1f} MiB, renderer holds {held}, GL has {live}")
-        assert len(compiles) > 2 * MAX_PROGRAMS and len(renderer._meshes) == MAX_MESHES, \
+        meshes = renderer.resources.meshes
+        assert len(compiles) > 2 * MAX_PROGRAMS and meshes.uploads > len(meshes) + 100, \
             "the scenes did not overflow both caches, so eviction was not exercised"
         assert growth < MAX_GROWTH_MB, f"resident memory grew {growth:.1f} MB over {FRAMES - WARM_UP} frames"
         assert dropped == 0, f"{dropped} moderngl objects were dropped by Python without release()"

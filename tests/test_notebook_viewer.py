@@ -24,7 +24,7 @@ from shading_lab.notebook.events import BROWSER_TO_GLFW, CONTROL, key_action
 from shading_lab.scene import load_scene
 from shading_lab.window import camera as moves
 from shading_lab.window.keys import bindings
-from shading_lab.window.overlay import WIRE_COLOR
+from shading_lab.window.overlays import WIRE_COLOR
 from shading_lab.window.panels import panels
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -459,7 +459,7 @@ def _check_lines(shot, base, color, starts, ends, what: str) -> None:
 def test_wireframe_and_normals_show_the_normals_in_use(launch, headless, tmp_path) -> None:
     from shading_lab.frame import prepare
     from shading_lab.geometry import face_normals
-    from shading_lab.window.overlay import NORMAL_COLOR, WIRE_COLOR, normal_length
+    from shading_lab.window.overlays import NORMAL_COLOR, WIRE_COLOR, normal_length
 
     size = (200, 150)
     text = scene_text(size=size, subdivisions=1)

@@ -25,6 +25,7 @@ from ..features import Features
 from ..frame import DrawItem, Frame
 from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
 from ..gpu.renderer import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, Renderer, compile_program
+from ..gpu.target import TargetSlot
 from ..paths import SHADER_DIR
 from ..shader_source import StageSource, mode_features, stage_sources
 from ..truth import SURFACES, check_supported
@@ -195,10 +196,10 @@ class ExactSurfaces:
         self.shader_dir = shader_dir
         self._programs: OrderedDict[tuple[Features, str, bool, bool],
                                     tuple[moderngl.Program, moderngl.VertexArray]] = OrderedDict()
-        self._buffers = {name: ctx.buffer(reserve=size) for name, size in
-                         (("Camera", 64), ("Object", 256), ("Lights", 16), ("Surface", 256))}
+        self.resources = renderer.resources
+        self._surface = ctx.buffer(reserve=256)
         self._proxy = ctx.buffer(reserve=PROXY_SIDES * 2 * 4)
-        self._target: tuple | None = None
+        self._target = TargetSlot(ctx)
 
     def _program(self, features: Features, surface: str, error_map: bool = False,
                  write_depth: bool = True) -> tuple[moderngl.Program, moderngl.VertexArray]:
@@ -221,11 +222,6 @@ class ExactSurfaces:
             vao.release()
             old.release()
         return entry
-
-    def _write(self, name: str, data: bytes, binding: int) -> None:
-        buf = self._buffers[name]
-        write_fresh(buf, data)
-        buf.bind_to_uniform_block(binding)
 
     def draw(self, frame: Frame, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
              clear: bool = True, error_map: bool = False, proxies: Proxies | None = None) -> None:
@@ -254,12 +250,14 @@ class ExactSurfaces:
         else:
             self.ctx.disable(moderngl.DEPTH_TEST)
         features = mode_features(frame.mode, frame.features)
-        self._write("Camera", pack_camera(frame.projection), CAMERA_BINDING)
-        self._write("Lights", pack_lights(frame), LIGHTS_BINDING)
+        res = self.resources
+        res.camera.write(pack_camera(frame.projection))
+        res.lights.write(pack_lights(frame))
         for item, rectangle, polygon in zip(frame.items, proxies.rectangles, proxies.polygons):
             _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)
-            self._write("Object", pack_object(item), OBJECT_BINDING)
-            self._write("Surface", pack_surface(frame, item, viewport), SURFACE_BINDING)
+            res.object.write(pack_object(item))
+            write_fresh(self._surface, pack_surface(frame, item, viewport))
+            self._surface.bind_to_uniform_block(SURFACE_BINDING)
             write_fresh(self._proxy, polygon.tobytes())
             fbo.scissor = rectangle
             vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
@@ -271,37 +269,22 @@ class ExactSurfaces:
         self.renderer.make_current()
         from ..compare import SENTINEL
 
-        if self._target is None or self._target[0] != frame.size:
-            self._release_target()
-            parts = (self.ctx.renderbuffer(frame.size, components=4, dtype="f4"), self.ctx.depth_renderbuffer(frame.size))
-            self._target = (frame.size, self.ctx.framebuffer(color_attachments=[parts[0]], depth_attachment=parts[1]),
-                            parts)
-        size, fbo, _ = self._target
+        target = self._target.get(frame.size, "float32")
         probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
-        self.draw(probe, fbo)
-        data = np.empty((size[1], size[0], 4), np.float32)
-        fbo.read_into(data, components=4, dtype="f4")
-        image = data[::-1, :, :3]
+        self.draw(probe, target.fbo)
+        image = target.read_radiance()
         covered = np.any(image != np.float32(SENTINEL), axis=2)
         background = np.asarray(frame.scene.render.background, np.float32)
         return np.where(covered[:, :, None], image, background), covered
 
-    def _release_target(self) -> None:
-        if self._target is not None:
-            _, fbo, parts = self._target
-            fbo.release()
-            for part in parts:
-                part.release()
-            self._target = None
-
     def release(self) -> None:
         self.renderer.make_current()
-        self._release_target()
+        self._target.release()
         for prog, vao in self._programs.values():
             vao.release()
             prog.release()
         self._programs.clear()
-        for buf in (*self._buffers.values(), self._proxy):
+        for buf in (self._surface, self._proxy):
             buf.release()
 
 

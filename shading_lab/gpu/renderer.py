@@ -1,4 +1,5 @@
-"""The GPU renderer: programs built from the scene's features, cached; meshes uploaded once; float32 images.
+"""The GPU renderer: programs built from the scene's features, cached; meshes uploaded once (`GpuResources`,
+shared with the other drawers of its context); float32 images in a `RenderTarget`.
 
 One `Renderer` holds one context and renders any number of frames, scenes and modes. Caches are
 bounded (least recently used are released), so long sessions keep their memory flat.
@@ -20,14 +21,14 @@ from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
-from .blocks import pack_camera, pack_lights, pack_object, write_fresh
-from .context import check_same_process, check_target_size, create_context
-from .mesh_buffers import GpuMesh, MeshBuffers
+from .blocks import pack_camera, pack_lights, pack_object
+from .context import check_same_process, create_context
+from .mesh_buffers import GpuMesh
+from .resources import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, GpuResources
+from .target import DTYPES as TARGETS, RenderTarget, TargetSlot
 
-CAMERA_BINDING, OBJECT_BINDING, LIGHTS_BINDING = 0, 1, 2
 MAX_PROGRAMS = 32
 MAX_FAILED = 8
-TARGETS = {"float32": "f4", "rgba8": "f1"}
 
 
 def compile_program(ctx: moderngl.Context, sources: dict[str, StageSource]) -> moderngl.Program:
@@ -62,9 +63,10 @@ class Renderer:
     """Renders scenes headless (or into a given framebuffer) with the lab's GLSL programs."""
 
     def __init__(self, backend: str = "auto", ctx: moderngl.Context | None = None, shader_dir: Path = SHADER_DIR,
-                 target: str = "float32"):
+                 target: str = "float32", resources: GpuResources | None = None):
         """`target` is the headless framebuffer: "float32" keeps unclamped radiance (NPY, comparisons, studies);
-        "rgba8" is what a PNG needs, clamped and rounded by GL on write, and costs a quarter of the bandwidth."""
+        "rgba8" is what a PNG needs, clamped and rounded by GL on write, and costs a quarter of the bandwidth.
+        `resources`: the meshes and blocks of `ctx` that other drawers share (default: the renderer's own)."""
         if not isinstance(target, str) or target not in TARGETS:
             raise ArgumentError(f"Renderer(target={target!r}): one of {', '.join(map(repr, TARGETS))} was expected.")
         if not isinstance(shader_dir, (str, os.PathLike)):
@@ -81,13 +83,10 @@ class Renderer:
         self.shader_dir = Path(shader_dir)
         self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
         self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
-        self._meshes = MeshBuffers(self.ctx)
-        self._camera = self.ctx.buffer(reserve=64)
-        self._object = self.ctx.buffer(reserve=256)
-        self._lights = self.ctx.buffer(reserve=16)
-        self._fbo: moderngl.Framebuffer | None = None
-        self._fbo_parts: tuple = ()
-        self.size: tuple[int, int] | None = None
+        self._owns_resources = resources is None
+        self.resources = resources if resources is not None else GpuResources(self.ctx)
+        self._meshes = self.resources.meshes
+        self._slot = TargetSlot(self.ctx)
 
     def _check_alive(self) -> None:
         if self._released:
@@ -162,30 +161,24 @@ class Renderer:
 
     # -- drawing --------------------------------------------------------------------------------
 
-    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
-        if self._fbo is None or self.size != size:
-            self._release_fbo()
-            check_target_size(self.ctx, size)
-            parts: list = []
-            try:
-                parts.append(self.ctx.renderbuffer(size, components=4, dtype=TARGETS[self.target]))
-                parts.append(self.ctx.depth_renderbuffer(size))
-                self._fbo = self.ctx.framebuffer(color_attachments=[parts[0]], depth_attachment=parts[1])
-            except moderngl.Error as exc:
-                for part in parts:
-                    part.release()
-                raise ContextError(f"a {size[0]}x{size[1]} {self.target} framebuffer could not be created ({exc}); "
-                                   "a smaller image size was expected.") from None
-            self._fbo_parts = tuple(parts)
-            self.size = size
-        return self._fbo
+    def hand_over_resources(self) -> GpuResources:
+        """The renderer's `GpuResources`, from now on the caller's to release (they outlive this renderer, for
+        the renderers of reloaded shaders that share them)."""
+        self._owns_resources = False
+        return self.resources
 
-    def _release_fbo(self) -> None:
-        if self._fbo is not None:
-            self._fbo.release()
-            for part in self._fbo_parts:
-                part.release()
-            self._fbo, self._fbo_parts = None, ()
+    def _target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
+        return self._slot.get(size, self.target).fbo
+
+    @property
+    def size(self) -> tuple[int, int] | None:
+        """The size of the last headless frame (None before the first)."""
+        return None if self._slot.target is None else self._slot.target.size
+
+    @property
+    def headless_target(self) -> RenderTarget | None:
+        """The renderer's own target, holding the last headless frame."""
+        return self._slot.target
 
     def make_current(self) -> None:
         """Make this renderer's own headless context current: several may live in one process (EGL and OSMesa
@@ -216,11 +209,9 @@ class Renderer:
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
         prog = self.program(frame.mode, frame.features)
-        write_fresh(self._camera, pack_camera(frame.projection))
-        self._camera.bind_to_uniform_block(CAMERA_BINDING)
-        write_fresh(self._lights, pack_lights(frame))
-        self._lights.bind_to_uniform_block(LIGHTS_BINDING)
-        self._object.bind_to_uniform_block(OBJECT_BINDING)
+        res = self.resources
+        res.camera.write(pack_camera(frame.projection))
+        res.lights.write(pack_lights(frame))
         for item in frame.items:
             self._draw_item(item, prog, frame.mode)
 
@@ -229,50 +220,37 @@ class Renderer:
             self.ctx.enable(moderngl.CULL_FACE)
         else:
             self.ctx.disable(moderngl.CULL_FACE)
-        write_fresh(self._object, pack_object(item))
+        self.resources.object.write(pack_object(item))
         self._vao(self._meshes.get(item.mesh), prog, mode).render(moderngl.TRIANGLES)
 
     def read(self) -> np.ndarray:
         """The last headless frame as float32 (H, W, 3) radiance, row 0 at the top (quantized for "rgba8").
 
         The array is a strided view of a fresh RGBA buffer (nothing else holds it), not a contiguous copy."""
-        if self.target == "rgba8":
-            return self.read_rgb8().astype(np.float32) / np.float32(255)
-        return self._read_raw(np.float32, "f4")
+        return self._headless().read_radiance()
 
     def read_rgb8(self, gamma: float | None = None) -> np.ndarray:
         """The last headless frame as uint8 (H, W, 3), row 0 at the top: round(clamp(R)^(1/gamma) · 255)."""
-        if self.target == "rgba8" and gamma is None:
-            return self._read_raw(np.uint8, "f1")
-        if self.target == "rgba8":
-            raise ValueError("gamma needs the float32 target: an 8-bit target has already rounded the radiance")
-        from ..image import to_8bit
+        return self._headless().read_rgb8(gamma)
 
-        return to_8bit(self.read(), gamma)
-
-    def _read_raw(self, dtype: type, gl_dtype: str) -> np.ndarray:
-        """Read RGBA as stored (the cheapest read-back) and return the flipped RGB view of it: no copy."""
+    def _headless(self) -> RenderTarget:
         self.make_current()
-        if self._fbo is None or self.size is None:
+        if self._slot.target is None:
             raise ContextError("this Renderer has drawn no headless frame yet, so there is nothing to read; "
                                "draw(frame) (without an fbo) or render(scene) was expected first.")
-        w, h = self.size
-        data = np.empty((h, w, 4), dtype)
-        self._fbo.read_into(data, components=4, dtype=gl_dtype)
-        return data[::-1, :, :3]
+        return self._slot.target
 
     def render(self, scene: Scene, mode: str | None = None, specular: str | None = None,
                size: tuple[int, int] | None = None) -> np.ndarray:
         """Render a scene and return float32 (H, W, 3) radiance, row 0 at the top."""
+        self.resources.begin_frame()
         self.draw(prepare(scene, mode=mode, specular=specular, size=size))
         return self.read()
 
     def gl_object_count(self) -> int:
         """How many GL objects this renderer holds (programs, buffers, VAOs, framebuffer parts)."""
-        count = len(self._programs) + 3 + (1 + len(self._fbo_parts) if self._fbo is not None else 0)
-        for gm in self._meshes:
-            count += 2 + len(gm.vaos)
-        return count
+        shared = self.resources.gl_object_count() if self._owns_resources else 0
+        return len(self._programs) + self._slot.count() + shared
 
     def release(self) -> None:
         """Release every GL object, and the context if this renderer made it. Releasing again does nothing; any
@@ -281,10 +259,9 @@ class Renderer:
             return
         self.make_current()
         self.clear_programs()
-        self._meshes.release()
-        self._release_fbo()
-        for buf in (self._camera, self._object, self._lights):
-            buf.release()
+        self._slot.release()
+        if self._owns_resources:
+            self.resources.release()
         if self._owns_ctx:
             self.ctx.release()
         self._released = True

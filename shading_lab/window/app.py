@@ -4,7 +4,7 @@ imgui-bundle) a Dear ImGui control panel, HUD line, comparison labels and light 
 One `Session` holds what is shown (the scene file, the edits, the toggles, the camera); keys, mouse and the
 panel's controls all change it. Frames are drawn when something changed (a key, the mouse, a resize, a
 file, ImGui still taking queued input), so an idle window costs nothing; the title's fps is 1 / (median
-time of the last frames), the rate the window sustains while drawing. Live editing is `live.py`.
+time of the last frames), the rate the window sustains while drawing. Live editing is `reloading.py`, drawing `draw.py`.
 """
 
 from __future__ import annotations
@@ -24,55 +24,64 @@ from ..errors import LabError, ShaderError
 from ..frame import prepare
 from .. import budget
 from ..gpu.renderer import Renderer
+from ..gpu.target import RenderTarget, TargetSlot, read_back
 from ..scene import Scene, load_scene
 from .glfw_window import glfw, open_window, say
 from .camera import drag_point
-from .error_layer import LEGEND_HEIGHT, ErrorLayer
-from .hud import Marker, framebuffer_scale, marker_at, panel_markers, quadrant_labels, status_parts
+from .canvas import ScreenCanvas
+from .draw import Drawers, draw_view
+from .error_layer import LEGEND_HEIGHT
+from .hud import Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
-from .live import LiveEditing
-from .saving import Saving
-from .overlay import Overlay
-from .panels import panels
+from .layout import area_markers, panel_left, to_window_rect
+from .panels import Viewport, free_area, panels
+from .reloading import Reloader, Reporter, programs_needed
+from .saving import Saver
 from .session import Session
 from .state import ViewState
-from .watch import POLL_SECONDS, Watcher
+from .watch import POLL_SECONDS
 
 TITLE_EVERY_SECONDS = 0.5
 GRAB_RADIUS = 8.0
 """A left press this close to a light marker (window units) drags the light instead of orbiting."""
 
 
-class View(LiveEditing, Saving):
+class View:
     """One window showing one scene file; `run()` loops until Esc/Q or the window is closed. `panel`: start
-    with the control panel and HUD shown (when imgui-bundle is installed; G and I toggle them)."""
+    with the control panel and HUD shown (when imgui-bundle is installed; G and I toggle them).
+
+    Its parts, each given what it uses: the `session` (what is shown), the `canvas` (the window's screen), the
+    `drawers` (what draws on the window's context, through `draw_view`), the `gui` (ImGui), the `reloader`
+    (live editing) and the `saver` (Ctrl+S and P), with one `reporter` printing their errors once."""
 
     def __init__(self, scene_path: Path, *, mode: str | None = None, specular: str | None = None,
                  size: tuple[int, int] | None = None, shader_dir: Path, out_dir: Path | None = None,
                  vsync: bool = True, visible: bool = True, loader: Callable[[Path], Scene] = load_scene,
                  panel: bool = True):
         self.scene_path = Path(scene_path)
-        self.load = loader
         self.shader_dir = shader_dir
-        self.out_dir = out_dir or Path.cwd()
-        self.size_override = size
-        self.session = Session(self.load(self.scene_path), mode=mode, specular=specular)
+        self.session = Session(loader(self.scene_path), mode=mode, specular=specular)
         prepare(self.session.shown(), size=(1, 1))
         window_size = size or self.session.file_scene.render.size
         budget.check(budget.Need("view", window_size, budget.WINDOW))
         self.window = open_window(window_size, "shading-lab", visible=visible)
         glfw.swap_interval(1 if vsync else 0)
         self.ctx = moderngl.create_context(require=330)
-        self.screen: moderngl.Framebuffer = self.ctx.screen
-        """Where frames are drawn: the window's default framebuffer (a test may put a larger offscreen one here,
-        with `framebuffer_size` and `window_size` to match, to be a HiDPI window)."""
-        self.renderer = Renderer(ctx=self.ctx, shader_dir=shader_dir)
-        self.overlay: Overlay | None = None
-        self.error_layer = ErrorLayer(self.ctx, glfw.post_empty_event)
-        self.watcher = Watcher(shader_dir, self.scene_path)
-        self.watcher.track_scene(self.session.file_scene)
+        self.canvas = ScreenCanvas(self.ctx, lambda: self.framebuffer_size(), lambda: glfw.swap_buffers(self.window))
+        self.drawers = Drawers(Renderer(ctx=self.ctx, shader_dir=shader_dir), shader_dir, glfw.post_empty_event)
+        self.reporter = Reporter()
+        resize = None if size is not None else (lambda s: glfw.set_window_size(self.window, *s))
+        self.reloader = Reloader(self.session, self.drawers, self.scene_path, loader, self.reporter,
+                                 self._scene_changed, resize)
+        self.saver = Saver(self.session, self.scene_path, out_dir or Path.cwd(), self.reporter,
+                           lambda: status_parts(self.session, self.triangles, self._fps, long=True))
+        self._scene = TargetSlot(self.ctx)
+        """The scene's last picture (the whole framebuffer, the panel's part background): a frame whose scene
+        did not change (an ImGui hover) copies it instead of drawing the scene again."""
+        self._drawn_key: tuple | None = None
+        self._stale = True
+        self._area: Viewport = (0, 0, 1, 1)
         self._good: ViewState | None = None
-        self._last_error = ""
         self._dirty = True
         self._shot_requested = False
         self._frame_times: deque[float] = deque(maxlen=30)
@@ -89,13 +98,35 @@ class View(LiveEditing, Saving):
         self._light_drag: int | None = None
         self._marker_height = 1.0
         self.gui = self._open_gui(panel)
-        self._build_overlay()
+        self.reloader.build_overlays()
         self._actions = self._action_table()
         self._keys = {}
         for name, action in action_for_key().items():
             key, ctrl = split_key(name)
             self._keys[(getattr(glfw, f"KEY_{key}"), ctrl)] = action
         self._install_callbacks()
+
+    @property
+    def screen(self) -> moderngl.Framebuffer:
+        """Where frames are shown: the window's default framebuffer (a test may put a larger offscreen one here,
+        with `framebuffer_size` and `window_size` to match, to be a HiDPI window)."""
+        return self.canvas.screen
+
+    @screen.setter
+    def screen(self, fbo: moderngl.Framebuffer) -> None:
+        self.canvas.screen = fbo
+
+    @property
+    def renderer(self) -> Renderer:
+        return self.drawers.renderer
+
+    @property
+    def error_layer(self):
+        return self.drawers.errors
+
+    def _scene_changed(self) -> None:
+        self._stale = True
+        self._dirty = True
 
     def _open_gui(self, shown: bool):
         from .gui import MISSING_HINT, imgui_available
@@ -118,8 +149,8 @@ class View(LiveEditing, Saving):
     def _action_table(self) -> dict[str, Callable[[], None]]:
         actions: dict[str, Callable[[], None]] = {name: partial(self._transition, name)
                                                   for name in self.session.actions()}
-        actions.update(reload=self.reload, screenshot=self.request_screenshot, help=self.print_help, quit=self.quit,
-                       save_scene=self.save_scene, toggle_panel=partial(self._toggle_gui, "panel"),
+        actions.update(reload=self.reloader.reload, screenshot=self.request_screenshot, help=self.print_help,
+                       quit=self.quit, save_scene=self.save_scene, toggle_panel=partial(self._toggle_gui, "panel"),
                        toggle_hud=partial(self._toggle_gui, "hud"), toggle_markers=partial(self._toggle_gui, "markers"))
         missing = [b.action for b in bindings() if b.action not in actions]
         if missing:
@@ -144,6 +175,13 @@ class View(LiveEditing, Saving):
     def request_screenshot(self) -> None:
         self._shot_requested = True
         self._dirty = True
+
+    def save_scene(self) -> None:
+        """Ctrl+S: the shown state at the size of the scene's area (the picture on screen)."""
+        self.saver.save_scene(self._area[2:])
+
+    def poll_files(self) -> None:
+        self.reloader.poll_files()
 
     def print_help(self) -> None:
         say("shading-lab view: keys and mouse\n" + help_text())
@@ -241,53 +279,40 @@ class View(LiveEditing, Saving):
 
     def _build(self, state: ViewState) -> bool:
         """Build every program the state needs before drawing any. A failure is remembered by the renderer
-        (answered without compiling again) and reported once (`_report` skips the message last printed)."""
-        for mode, features in self._programs_needed(state):
+        (answered without compiling again) and reported once."""
+        for mode, features in programs_needed(self.session, state):
             try:
                 self.renderer.program(mode, features)
             except ShaderError as exc:
-                self._report(exc, "the last good program")
+                self.reporter.report(exc, "the last good program")
                 return False
         return True
 
-    def _draw_state(self, state: ViewState, size: tuple[int, int]) -> None:
-        scene = self.session.shown(state)
-        if state.error is not None:
-            self.error_layer.draw(self.renderer, scene, state.error, panels(size, state.compare, state.mode),
-                                  self.screen, size)
-            self.triangles = self.error_layer.triangles
-            return
-        gamma = scene.render.gamma if self.overlay is not None else None
-        target = self.overlay.radiance_target(size) if gamma is not None else self.screen
-        if state.compare:
-            target.use()
-            target.viewport = (0, 0, *size)
-            target.clear(*scene.render.background, 1.0, depth=1.0)
-        for mode, viewport in panels(size, state.compare, state.mode):
-            frame = prepare(scene, mode=mode, size=viewport[2:])
-            self.triangles = sum(item.mesh.triangle_count for item in frame.items)
-            self.renderer.draw(frame, fbo=target, viewport=viewport)
-            if self.overlay is not None and (state.wireframe or state.normals):
-                self.overlay.draw(frame, target, viewport, state.wireframe, state.normals)
-        if gamma is not None:
-            self.overlay.present_gamma(self.screen, gamma)
+    def scene_area(self, size: tuple[int, int]) -> Viewport:
+        """The GL viewport the scene is drawn in: right of the open panel (its last rectangle), else all."""
+        left = 0
+        if self.gui is not None and self.gui.panel:
+            left = panel_left(self.gui.controls.rects.get("panel"), framebuffer_scale(self.window_size(), size))
+        return free_area(size, left)
 
     def _drawn_figures(self) -> tuple[int, list[str]]:
         """What the HUD shows of the last drawn frame: its triangles and (in the error view) its figures."""
         return self.triangles, list(self.error_layer.last_text) if self.state.error is not None else []
 
-    def _gui_frame(self, size: tuple[int, int]) -> None:
-        """This frame's panel, HUD, labels and markers; a control's change is drawn at once (the scene comes next)."""
+    def _gui_frame(self, size: tuple[int, int], area: Viewport | None = None) -> None:
+        """This frame's panel, HUD, labels and markers; a control's change is drawn at once (the scene comes next).
+        Labels and markers belong to the quadrants of `area`, each clipped to its own."""
+        area = area or self.scene_area(size)
         window_size = self.window_size()
         scale = framebuffer_scale(window_size, size)
         s = self.state
-        labels = quadrant_labels(panels(size, True, s.mode), size[1], scale) if s.compare else None
+        layout = panels(size, s.compare, s.mode, area)
+        labels = quadrant_labels(layout, size[1], scale) if s.compare else None
         markers: list[Marker] = []
         if self.gui.markers:
             # Every light, also those the shown picture leaves out (L), so each can be grabbed.
             scene = replace(self.session.shown(), lights=self.session.edited.lights)
-            viewports = [viewport for _, viewport in panels(size, s.compare, s.mode)]
-            markers, self._marker_height = panel_markers(scene, viewports, size[1], scale)
+            markers, self._marker_height = area_markers(scene, [v for _, v in layout], size[1], scale)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
         self._hud_inputs = self._drawn_figures()
@@ -300,48 +325,76 @@ class View(LiveEditing, Saving):
             say(f"shading-lab: view: refused: {message}", err=True)
         self._refused = message
 
+    def _scene_key(self, state: ViewState, size: tuple[int, int], area: Viewport) -> tuple:
+        """What the scene's picture depends on; the same key twice draws nothing new."""
+        d = self.drawers
+        return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma)
+
+    def _draw_scene(self, size: tuple[int, int], area: Viewport) -> bool:
+        """Draw the scene (or, if its programs do not build, the last good state) into its picture, unless what
+        it shows is what the picture holds; False when a mesh no longer reads (the last picture then stays)."""
+        key = self._scene_key(self.state, size, area)
+        if not self._stale and self._same(key):
+            return True
+        target = self._scene.get(size, "rgba8")
+        self._fallback = not self._build(self.state)
+        state = self.state if not self._fallback else self._good
+        self._stale = False
+        try:
+            if state is None:
+                target.clear(self.session.file_scene.render.background)
+            else:
+                drawn = draw_view(self.drawers, self.session.shown(state), state, target, area)
+                self.triangles = drawn.triangles
+                if not self._fallback:
+                    self._good = state
+        except LabError as exc:
+            # A mesh file broken after the scene loaded (its cache was cleared to re-read it): the last
+            # picture stays on screen, unswapped, until the file is fixed and the watcher reloads it.
+            self.reporter.report(exc, "the last picture")
+            self._drawn_key = None
+            return False
+        self._drawn_key = key
+        return True
+
+    def _same(self, key: tuple) -> bool:
+        old = self._drawn_key
+        return old is not None and all(a is b or (not isinstance(a, (Scene, Renderer)) and a == b)
+                                       for a, b in zip(key, old))
+
     def draw(self) -> None:
-        """Draw the current state (or, if its programs do not build, the last good one), then the ImGui layer,
-        and show it."""
+        """Draw the current state (or, if its programs do not build, the last good one) right of the panel, then
+        the ImGui layer, and show it. The scene is drawn only when what it shows changed."""
         size = self.framebuffer_size()
         if size[0] <= 0 or size[1] <= 0:
             return
         start = time.perf_counter()
+        area = self.scene_area(size)
         if self.gui is not None:
-            self._gui_frame(size)
-        try:
-            self._fallback = not self._build(self.state)
-            if not self._fallback:
-                self._draw_state(self.state, size)
-                self._good = self.state
-            elif self._good is not None:
-                self._draw_state(self._good, size)
-            else:
-                self.screen.use()
-                self.screen.viewport = (0, 0, *size)
-                self.screen.clear(*self.session.file_scene.render.background, 1.0)
-        except LabError as exc:
-            # A mesh file broken after the scene loaded (its cache was cleared to re-read it): the last
-            # picture stays on screen, unswapped, until the file is fixed and the watcher reloads it.
-            self._report(exc, "the last picture")
+            self._gui_frame(size, area)
+            if self.scene_area(size) != area:
+                self._dirty = True  # the panel's width changed this frame: the next frame lays out anew
+        self._area = area
+        if not self._draw_scene(size, area):
             self._shot_requested = False
             return
+        screen = self.screen
+        self.ctx.copy_framebuffer(screen, self._scene.target.fbo)
         if self._shot_requested:
             self._shot_requested = False
-            self._save_screenshot(size)
+            self.saver.save_screenshot(self._scene.target.read_rgb8(area=area))
         if self.gui is not None:
-            self.gui.render(self.screen, size)
+            self.gui.render(screen, size)
             # The HUD was built before this frame was drawn: if its triangles or figures changed, one more
             # frame shows them (a view that stops shows its own numbers).
             if self.gui.settling or self._drawn_figures() != self._hud_inputs:
                 self._dirty = True
-        glfw.swap_buffers(self.window)
+        self.canvas.present()
         self._frame_times.append(time.perf_counter() - start)
 
     def read_screen(self, size: tuple[int, int]) -> np.ndarray:
         """The back buffer as uint8 (H, W, 3), row 0 at the top: what the next swap shows."""
-        data = self.screen.read(viewport=(0, 0, *size), components=3, alignment=1)
-        return np.frombuffer(data, np.uint8).reshape(size[1], size[0], 3)[::-1]
+        return np.ascontiguousarray(read_back(self.screen, size, "rgba8"))
 
     # -- title and loop -------------------------------------------------------------------------
 
@@ -368,7 +421,8 @@ class View(LiveEditing, Saving):
 
     def step(self, wait: float) -> None:
         """One turn of the loop: files, drawing, title, then events (waiting up to `wait` s when idle)."""
-        self._dirty |= self.error_layer.poll()
+        if self.error_layer.poll():
+            self._scene_changed()
         if self._dirty:
             self._dirty = False
             self.draw()
@@ -388,12 +442,10 @@ class View(LiveEditing, Saving):
         return 0
 
     def close(self) -> None:
-        self.error_layer.release()
         if self.gui is not None:
             self.gui.release()
-        self.renderer.release()
-        if self.overlay is not None:
-            self.overlay.release()
+        self._scene.release()
+        self.drawers.release()
         glfw.destroy_window(self.window)
         glfw.terminate()
 

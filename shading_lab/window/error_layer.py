@@ -1,6 +1,6 @@
 """The window's error view (E): each panel's error map, its colour bar and its figures, drawn into the window.
 
-Against the truth and Phong the map is `errorview.live.LiveErrorView`'s, at the frame rate. Against the float64
+Against the truth and Phong the map is `errorview.gpu_map.LiveErrorView`'s, at the frame rate. Against the float64
 reference it is computed off the GL thread: the mode's image is drawn here, and a worker thread runs the NumPy
 reference, the metric and the heatmap, one job at a time, and wakes the window when it is done; meanwhile the
 panel says "computing…" over the last map it had. A job is started only when none is running, so while the view
@@ -189,7 +189,7 @@ class ErrorLayer:
         return entry
 
     def _live_view(self, renderer: Renderer):
-        from ..errorview.live import LiveErrorView
+        from ..errorview.gpu_map import LiveErrorView
 
         if self._live_for is not renderer:
             if self._live is not None:

@@ -19,16 +19,23 @@ def compare_grid(count: int) -> tuple[int, int]:
     return columns, math.ceil(count / columns)
 
 
-def panels(size: tuple[int, int], compare: bool, mode: str) -> list[tuple[str, Viewport]]:
-    """(mode, GL viewport) of each panel: the whole window, or every registered mode in a grid, in registry
-    order, row by row from the top left."""
-    w, h = size
+def panels(size: tuple[int, int], compare: bool, mode: str, area: Viewport | None = None) -> list[tuple[str, Viewport]]:
+    """(mode, GL viewport) of each panel: all of `area` (default: the whole `size`), or every registered mode in
+    a grid tiling it, in registry order, row by row from the top left."""
+    x0, y0, w, h = area if area is not None else (0, 0, *size)
     if not compare:
-        return [(mode, (0, 0, w, h))]
+        return [(mode, (x0, y0, w, h))]
     names = modes.names()
     columns, rows = compare_grid(len(names))
     pw, ph = w // columns, h // rows
-    return [(m, ((i % columns) * pw, h - (i // columns + 1) * ph, pw, ph)) for i, m in enumerate(names)]
+    return [(m, (x0 + (i % columns) * pw, y0 + h - (i // columns + 1) * ph, pw, ph)) for i, m in enumerate(names)]
+
+
+def free_area(size: tuple[int, int], left: int) -> Viewport:
+    """The GL viewport right of a panel `left` framebuffer pixels wide (all of `size` when it is 0 or too wide)."""
+    w, h = size
+    left = max(0, int(left))
+    return (0, 0, w, h) if left <= 0 or left >= w else (left, 0, w - left, h)
 
 
 def compare_title() -> str:

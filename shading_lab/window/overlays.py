@@ -1,4 +1,4 @@
-"""The window's own GLSL programs: wireframe and normals overlays, and the gamma pass.
+"""The wireframe and normals overlays (W, N): GLSL programs drawn over a frame a `Renderer` drew.
 
 They are built from `shaders/overlay*` with the same include machinery as the lit programs, and read
 the same Camera and Object blocks (`blocks.glsl`, packed by `gpu.blocks`), so an overlay sits exactly
@@ -16,16 +16,16 @@ import numpy as np
 
 from ..frame import DrawItem, Frame
 from ..modes import mode as mode_entry
-from ..gpu.blocks import pack_camera, pack_object, write_fresh
-from ..gpu.mesh_buffers import GpuMesh, MeshBuffers
+from ..gpu.blocks import pack_camera, pack_object
+from ..gpu.mesh_buffers import GpuMesh
 from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
+from ..gpu.resources import GpuResources
 from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {
     "wire": {"vertex": "overlay.vert", "geometry": "overlay_wire.geom", "fragment": "overlay.frag"},
     "face_normals": {"vertex": "overlay.vert", "geometry": "overlay_face_normals.geom", "fragment": "overlay.frag"},
     "vertex_normals": {"vertex": "overlay.vert", "geometry": "overlay_vertex_normals.geom", "fragment": "overlay.frag"},
-    "gamma": {"vertex": "overlay_gamma.vert", "fragment": "overlay_gamma.frag"},
 }
 WIRE_COLOR = (0.95, 0.95, 0.95)
 NORMAL_COLOR = (1.0, 0.75, 0.1)
@@ -43,10 +43,12 @@ def normal_length(item: DrawItem) -> float:
 
 
 class Overlay:
-    """Compiles all overlay programs up front (raising `ShaderError`), so a reload swaps in a whole set or none."""
+    """Compiles all overlay programs up front (raising `ShaderError`), so a reload swaps in a whole set or none.
+    The meshes and blocks are the context's `GpuResources`, those the lit programs drew with."""
 
-    def __init__(self, ctx: moderngl.Context, shader_dir: Path):
-        self.ctx = ctx
+    def __init__(self, resources: GpuResources, shader_dir: Path):
+        self.ctx = ctx = resources.ctx
+        self.resources = resources
         self.programs: dict[str, moderngl.Program] = {}
         try:
             for name, files in PROGRAMS.items():
@@ -58,26 +60,17 @@ class Overlay:
         except BaseException:
             self._release_programs()
             raise
-        self._camera = ctx.buffer(reserve=64)
-        self._object = ctx.buffer(reserve=256)
-        self._meshes = MeshBuffers(ctx)
-        self._empty = ctx.vertex_array(self.programs["gamma"], [])
-        self._texture: moderngl.Texture | None = None
-        self._depth: moderngl.Renderbuffer | None = None
-        self._fbo: moderngl.Framebuffer | None = None
-
-    # -- wireframe and normals ------------------------------------------------------------------
 
     def _vao(self, bufs: GpuMesh, name: str) -> moderngl.VertexArray:
-        vao = bufs.vaos.get(name)
+        prog = self.programs[name]
+        vao = bufs.vaos.get(prog.glo)
         if vao is None:
-            prog = self.programs[name]
             layout = "3f 3f" if "in_normal" in prog else "3f 12x"
             attrs = ["in_position", "in_normal"] if "in_normal" in prog else ["in_position"]
             indexed = name != "vertex_normals"
             vao = self.ctx.vertex_array(prog, [(bufs.vbo, layout, *attrs)],
                                         index_buffer=bufs.ibo if indexed else None, index_element_size=4)
-            bufs.vaos[name] = vao
+            bufs.vaos[prog.glo] = vao
         return vao
 
     def draw(self, frame: Frame, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
@@ -92,12 +85,11 @@ class Overlay:
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = "<="
-        write_fresh(self._camera, pack_camera(frame.projection))
-        self._camera.bind_to_uniform_block(CAMERA_BINDING)
-        self._object.bind_to_uniform_block(OBJECT_BINDING)
+        res = self.resources
+        res.camera.write(pack_camera(frame.projection))
         for item in frame.items:
-            write_fresh(self._object, pack_object(item))
-            bufs = self._meshes.get(item.mesh)
+            res.object.write(pack_object(item))
+            bufs = res.meshes.get(item.mesh)
             for name in passes:
                 prog = self.programs[name]
                 prog["overlay_color"].value = WIRE_COLOR if name == "wire" else NORMAL_COLOR
@@ -109,48 +101,11 @@ class Overlay:
                 vao.render(moderngl.POINTS if name == "vertex_normals" else moderngl.TRIANGLES)
         self.ctx.depth_func = "<"
 
-    # -- gamma ----------------------------------------------------------------------------------
-
-    def radiance_target(self, size: tuple[int, int]) -> moderngl.Framebuffer:
-        """A float32 colour texture with depth, for scenes whose image needs the gamma pass."""
-        if self._fbo is None or self._texture is None or self._texture.size != size:
-            self._release_target()
-            self._texture = self.ctx.texture(size, 4, dtype="f4")
-            self._texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            self._depth = self.ctx.depth_renderbuffer(size)
-            self._fbo = self.ctx.framebuffer(color_attachments=[self._texture], depth_attachment=self._depth)
-        return self._fbo
-
-    def present_gamma(self, screen: moderngl.Framebuffer, gamma: float) -> None:
-        """Write clamp(R, 0, 1)^(1/gamma) of the radiance target to the screen."""
-        assert self._texture is not None
-        screen.use()
-        screen.viewport = (0, 0, *self._texture.size)
-        self.ctx.disable(moderngl.DEPTH_TEST)
-        self.ctx.disable(moderngl.CULL_FACE)
-        prog = self.programs["gamma"]
-        prog["inverse_gamma"].value = 1.0 / gamma
-        self._texture.use(location=0)
-        prog["radiance"].value = 0
-        self._empty.render(moderngl.TRIANGLES, vertices=3)
-
-    # -- lifetime -------------------------------------------------------------------------------
-
-    def _release_target(self) -> None:
-        for obj in (self._fbo, self._texture, self._depth):
-            if obj is not None:
-                obj.release()
-        self._fbo = self._texture = self._depth = None
-
     def _release_programs(self) -> None:
         for prog in self.programs.values():
+            self.resources.meshes.drop_vaos(prog.glo)
             prog.release()
         self.programs.clear()
 
     def release(self) -> None:
-        self._meshes.release()
-        self._release_target()
-        self._empty.release()
-        for buf in (self._camera, self._object):
-            buf.release()
         self._release_programs()

@@ -29,6 +29,7 @@ from ..compare import SENTINEL
 from ..frame import Frame
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
+from ..gpu.target import read_back
 from ..paths import SHADER_DIR
 from ..shader_source import stage_sources
 from . import DEFAULT_SCALE
@@ -224,10 +225,7 @@ class LiveErrorView:
     def read_heatmap(self) -> np.ndarray:
         """The last heatmap as uint8 (H, W, 3), row 0 at the top."""
         self.renderer.make_current()
-        w, h = self._size
-        data = np.empty((h, w, 4), np.uint8)
-        self.map_fbo.read_into(data, components=4, attachment=0)
-        return data[::-1, :, :3]
+        return read_back(self.map_fbo, self._size, "rgba8")
 
     def _release_targets(self) -> None:
         for part in self._parts:

@@ -1,0 +1,123 @@
+"""Drawing a view: `draw_view` draws a session's state (the single view or the comparison grid, the overlays, the
+gamma pass, the error view's maps) into a `RenderTarget`, within the area a front end leaves it. The glfw window
+and the notebook viewer both draw through it, into their canvas (`canvas.py`), and add only what is theirs: the
+ImGui layer, the widget.
+
+`Drawers` holds what draws on one context, around the one `GpuResources` (meshes, blocks) they share. The
+window's labels and markers are ImGui's (`gui.py`); their geometry comes from `layout`, which is this
+module's too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from ..errors import ShaderError
+from ..frame import Frame, prepare
+from ..gpu.renderer import Renderer
+from ..gpu.target import RenderTarget
+from ..scene import Scene
+from .error_layer import ErrorLayer
+from .gamma import GammaPass
+from .overlays import Overlay
+from .panels import Viewport, panels
+from .state import ViewState
+
+
+class Drawers:
+    """The renderer, overlays, gamma pass and error view of one context, all on the renderer's `GpuResources`.
+
+    `build_overlays()` compiles the overlay and gamma programs (a window does it at start and on each shader
+    reload; the notebook when W or N is first asked for); a failure leaves the last good ones and is returned."""
+
+    def __init__(self, renderer: Renderer, shader_dir: Path, wake: Callable[[], None] = lambda: None):
+        self.renderer = renderer
+        self.resources = renderer.hand_over_resources()
+        self.shader_dir = shader_dir
+        self.overlay: Overlay | None = None
+        self.gamma: GammaPass | None = None
+        self.errors = ErrorLayer(renderer.ctx, wake)
+
+    @property
+    def ctx(self):
+        return self.renderer.ctx
+
+    def replace_renderer(self, fresh: Renderer) -> None:
+        """Shaders reloaded: `fresh` (on the same context and resources) takes the old renderer's place."""
+        if fresh.resources is not self.renderer.resources:
+            raise ValueError("a reloaded renderer must share its predecessor's GpuResources")
+        self.renderer.release()
+        self.renderer = fresh
+
+    def build_overlays(self) -> ShaderError | None:
+        """(Re)build the overlay programs and the gamma pass from `shader_dir`: all of them, or none."""
+        try:
+            overlay = Overlay(self.resources, self.shader_dir)
+        except ShaderError as exc:
+            return exc
+        try:
+            gamma = GammaPass(self.ctx, self.shader_dir)
+        except ShaderError as exc:
+            overlay.release()
+            return exc
+        self._release_overlays()
+        self.overlay, self.gamma = overlay, gamma
+        return None
+
+    def _release_overlays(self) -> None:
+        for part in (self.overlay, self.gamma):
+            if part is not None:
+                part.release()
+        self.overlay = self.gamma = None
+
+    def release(self) -> None:
+        """Everything, the renderer (and the context, if it made it) last."""
+        self._release_overlays()
+        self.errors.release()
+        self.resources.release()
+        self.renderer.release()
+
+
+@dataclass(frozen=True)
+class Drawn:
+    """What `draw_view` drew: the panels (mode, GL viewport) and the triangles of one of them."""
+
+    panels: list[tuple[str, Viewport]]
+    triangles: int
+    frames: tuple[Frame, ...] = ()
+
+
+def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,
+              area: Viewport | None = None) -> Drawn:
+    """Draw `scene` (already `session.shown(state)`) as `state` shows it into `target`, its panels tiling `area`
+    (a GL viewport; default all of the target); the rest of the target is the background.
+
+    A scene with a gamma drawn into an 8-bit target goes through the gamma pass (float32 radiance, then
+    clamp^(1/gamma) on the GPU); into a float32 target it stays radiance, for the caller to read back
+    (`read_rgb8(gamma)` applies it as the PNG writer does). Raises `ShaderError` when a program does not build,
+    `LabError` when a mesh no longer reads."""
+    layout = panels(target.size, state.compare, state.mode, area)
+    drawers.resources.begin_frame()
+    if state.error is not None:
+        errors = drawers.errors
+        errors.draw(drawers.renderer, scene, state.error, layout, target.fbo, target.size)
+        return Drawn(layout, errors.triangles)
+    gamma = scene.render.gamma
+    radiance = target
+    if gamma is not None and target.dtype == "rgba8" and drawers.gamma is not None:
+        radiance = drawers.gamma.radiance_target(target.size)
+    radiance.clear(scene.render.background)
+    overlay = drawers.overlay if state.wireframe or state.normals else None
+    frames = []
+    for mode, viewport in layout:
+        frame = prepare(scene, mode=mode, size=viewport[2:])
+        drawers.renderer.draw(frame, fbo=radiance.fbo, viewport=viewport, clear=False)
+        if overlay is not None:
+            overlay.draw(frame, radiance.fbo, viewport, state.wireframe, state.normals)
+        frames.append(frame)
+    if radiance is not target:
+        drawers.gamma.present(target, gamma)
+    triangles = sum(item.mesh.triangle_count for item in frames[-1].items) if frames else 0
+    return Drawn(layout, triangles, tuple(frames))

@@ -1,0 +1,45 @@
+"""The gamma pass: a scene with a display gamma is drawn as float32 radiance into a texture, then written to an
+8-bit target as clamp(R, 0, 1)^(1/gamma) by shaders/overlay_gamma.* (the PNG writer's rule, on the GPU)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import moderngl
+
+from ..gpu.renderer import compile_program
+from ..gpu.target import RenderTarget, TargetSlot
+from ..shader_source import stage_sources
+
+FILES = {"vertex": "overlay_gamma.vert", "fragment": "overlay_gamma.frag"}
+
+
+class GammaPass:
+    """The radiance texture a gamma scene is drawn into, and the pass that writes it to the screen."""
+
+    def __init__(self, ctx: moderngl.Context, shader_dir: Path):
+        self.ctx = ctx
+        self.program = compile_program(ctx, stage_sources(FILES, shader_dir))
+        self._empty = ctx.vertex_array(self.program, [])
+        self._slot = TargetSlot(ctx, texture=True)
+
+    def radiance_target(self, size: tuple[int, int]) -> RenderTarget:
+        """A float32 colour texture with depth, of `size`, kept while the size stays."""
+        return self._slot.get(size, "float32")
+
+    def present(self, target: RenderTarget, gamma: float) -> None:
+        """Write clamp(R, 0, 1)^(1/gamma) of the radiance target over all of `target`."""
+        source = self._slot.target
+        assert source is not None
+        target.use((0, 0, *source.size))
+        self.ctx.disable(moderngl.DEPTH_TEST)
+        self.ctx.disable(moderngl.CULL_FACE)
+        self.program["inverse_gamma"].value = 1.0 / gamma
+        source.colour.use(location=0)
+        self.program["radiance"].value = 0
+        self._empty.render(moderngl.TRIANGLES, vertices=3)
+
+    def release(self) -> None:
+        self._slot.release()
+        self._empty.release()
+        self.program.release()
