@@ -389,6 +389,20 @@ def headless(egl_renderer, tmp_path):
     return render
 
 
+def beside(headless, text: str, left: int, size: tuple[int, int], mode: str | None = None) -> np.ndarray:
+    """What a window of `size` shows with a panel `left` pixels wide (window units are pixels under Xvfb): the
+    scene's background under the panel and, right of it, the headless render at the free area's size."""
+    import tomllib
+
+    from shading_lab.scene import parse_scene
+
+    scene = parse_scene(tomllib.loads(text), Path("beside.toml"))
+    out = np.empty((size[1], size[0], 3), np.uint8)
+    out[:] = to_8bit(np.array(scene.render.background, np.float32)[None, None], scene.render.gamma)
+    out[:, left:] = headless(text, mode, size=(size[0] - left, size[1]))
+    return out
+
+
 @pytest.mark.window
 def test_keys_switch_modes_variants_terms_p_and_lights(launch, headless, tmp_path) -> None:
     scene = write(tmp_path / "scene.toml", scene_text())

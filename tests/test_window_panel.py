@@ -18,12 +18,13 @@ import numpy as np
 import pytest
 
 from shading_lab.errors import SceneError
+from shading_lab.image import to_8bit
 from shading_lab.scene import load_scene
 from shading_lab.scene.edit import to_data
 from shading_lab.scene.write import scene_toml
 from shading_lab.window.session import Session
 
-from test_window import LIGHTS, TOLERANCE, Rects, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
+from test_window import LIGHTS, TOLERANCE, Rects, beside, headless, launch, scene_text, write, xdisplay  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (700, 400)
@@ -262,16 +263,17 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w = launch(str(scene), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
     w.wait_for(lambda: {"panel", "hud", "objects[0] p field"} <= set(rects.get()), "the panel's rectangles")
     panel, hud = rects.get()["panel"], rects.get()["hud"]
-    start = headless(text)
-    w.wait_image(start, "the scene outside the panel and HUD", ignore=[panel, hud])
+    left = math.ceil(panel[2])
+    start, framed = headless(text), beside(headless, text, left, SIZE)
+    w.wait_image(framed, "the scene right of the panel, its background under it", ignore=[panel, hud])
     inside = w.shot()[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]
-    assert (np.abs(inside.astype(int) - start[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]) > 8).mean() > 0.2
+    assert (np.abs(inside.astype(int) - framed[int(panel[1]):int(panel[3]), int(panel[0]):int(panel[2])]) > 8).mean() > 0.2
 
     w.key("i")
     w.wait_for(lambda: "hud" not in rects.get(), "I to hide the HUD")
-    w.wait_image(start, "the HUD hidden, the panel alone covers the scene", ignore=[panel])
+    w.wait_image(framed, "the HUD hidden, the panel beside the scene", ignore=[panel])
     w.key("g")
-    w.wait_image(start, "G hides the panel: the window is the headless render")
+    w.wait_image(start, "G hides the panel: the whole window is the headless render")
     w.key("g")
     w.wait_for(lambda: "panel" in rects.get(), "G to show the panel again")
 
@@ -281,7 +283,8 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.key("ctrl+a")
     w.xdotool("windowfocus", w.wid, "type", "--delay", "40", "100")
     w.key("Return")
-    w.wait_image(headless(playground_text(p=100.0)), "p = 100 typed into the field", ignore=[panel])
+    w.wait_image(beside(headless, playground_text(p=100.0), left, SIZE), "p = 100 typed into the field",
+                 ignore=[panel])
     assert "· phong ·" in w.title() and "p 100 " in w.title()
 
     w.mouse("mousemove", *rects.centre("objects[0] p field"), "click", "1")
@@ -292,7 +295,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: "message" in rects.get() and "refused" in w.stderr(), "the refusal of p = -5 in the panel")
     assert "shininess" in w.stderr() and "0 or more" in " ".join(w.stderr().split())
     time.sleep(0.3)
-    w.wait_image(headless(playground_text(p=100.0)), "a refused p changes nothing", timeout=1.0,
+    w.wait_image(beside(headless, playground_text(p=100.0), left, SIZE), "a refused p changes nothing", timeout=1.0,
                  ignore=[rects.get()["panel"]])
 
     # Dragging the logarithmic p slider to the right raises p; the camera does not orbit.
@@ -309,18 +312,22 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     assert (tmp_path / "scene-edited-1.toml").read_text() == "not yours"
     loaded = load_scene(saved)
     assert loaded.camera == load_scene(scene).camera, "the slider drag orbited the camera"
-    assert loaded.objects[0].material.shininess > 100 and loaded.render.size == SIZE
+    area = (SIZE[0] - left, SIZE[1])
+    assert loaded.objects[0].material.shininess > 100 and loaded.render.size == area, "not the picture's size"
     after = headless(saved.read_text())
-    w.wait_image(after, "the window equals a headless render of the saved scene", ignore=[rects.get()["panel"]])
-    assert np.abs(after.astype(int) - headless(playground_text(p=100.0))).max() > TOLERANCE
+    w.wait_image(beside(headless, saved.read_text(), left, SIZE), "the window right of the panel equals a headless "
+                 "render of the saved scene", ignore=[rects.get()["panel"]])
+    assert np.abs(after.astype(int) - headless(playground_text(p=100.0), size=area)).max() > TOLERANCE
 
     w.key("p")
     shot = w.wait_for(lambda: (tmp_path / "shading-lab-0001.png").exists() and "saved" in w.stdout().split(
         "scene-edited-2.toml")[-1] and tmp_path / "shading-lab-0001.png", "P to save a screenshot")
     png = Image.open(shot)
+    assert png.size == area, "P saved more than the scene's area"
     assert np.abs(np.asarray(png.convert("RGB")).astype(int) - after).max() <= TOLERANCE, "P left the panel in"
     assert np.abs(headless(png.text[SCENE_KEY]).astype(int) - after).max() <= TOLERANCE
     assert "phong" in png.text["shading-lab:view"]
+    after = headless(saved.read_text(), size=SIZE)
 
     # Light markers: M draws the point light where the renderer projects it.
     from shading_lab.frame import prepare
@@ -347,14 +354,14 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     assert dragged.camera == loaded.camera, "the marker drag orbited the camera"
     moved = on_screen(frame, dragged.lights[1].position, SIZE) - (px, py)
     assert np.allclose(moved, (30, 0), atol=0.01), moved
-    w.wait_image(headless(third.read_text()), "the light where it was dragged to")
+    w.wait_image(headless(third.read_text(), size=SIZE), "the light where it was dragged to")
     assert np.abs(moved_shot.astype(int) - marked).max() > TOLERANCE
     # Orbit away (a drag on the scene, clear of the panel and the markers, which M has hidden), then Home.
     x, y = str(SIZE[0] - 40), str(SIZE[1] // 3)
     w.mouse("mousemove", x, y, "mousedown", "1", "mousemove", str(SIZE[0] - 100), y, "mouseup", "1")
-    w.wait_change(headless(third.read_text()), "a drag on the scene orbits the camera", by=TOLERANCE)
+    w.wait_change(headless(third.read_text(), size=SIZE), "a drag on the scene orbits the camera", by=TOLERANCE)
     w.key("Home")
-    w.wait_image(headless(third.read_text()), "Home puts the camera back where the file has it")
+    w.wait_image(headless(third.read_text(), size=SIZE), "Home puts the camera back where the file has it")
     assert w.quit() == 0
 
 
@@ -424,6 +431,8 @@ for _ in range(3):
     view.draw()
 np.save(out / "frame.npy", view.read_screen(fb))
 facts = {"panel": view.gui.controls.rects["panel"], "hud": view.gui.hud_rect}
+under = view._scene.target.read_rgb8()[:, :int(2 * facts["panel"][2])]
+facts["under panel"] = np.unique(under.reshape(-1, 3), axis=0).tolist()
 view._shot_requested = True
 view.draw()
 view.gui.markers = True
@@ -465,62 +474,98 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     fb = (2 * SIZE[0], 2 * SIZE[1])
-    subprocess.run(_command() + ["render", str(scene), "--size", f"{fb[0]}x{fb[1]}", "-o", str(tmp_path / "e.png")],
-                   check=True, capture_output=True)
-    expected = np.asarray(Image.open(tmp_path / "e.png").convert("RGB")).astype(int)
-    frame = np.load(out / "frame.npy").astype(int)
     facts = json.loads((out / "facts.json").read_text())
     x1 = int(facts["panel"][2])
     assert facts["panel"][:3] == [0.0, 0.0, 330.0] and facts["panel"][3] == SIZE[1]
+    area = (fb[0] - 2 * x1, fb[1])
+    background = to_8bit(np.array(load_scene(scene).render.background, np.float32)[None, None])[0, 0]
+    assert facts["under panel"] == [background.tolist()], "scene pixels drawn under the panel"
+    subprocess.run(_command() + ["render", str(scene), "--size", f"{area[0]}x{area[1]}", "-o", str(tmp_path / "e.png")],
+                   check=True, capture_output=True)
+    expected = np.asarray(Image.open(tmp_path / "e.png").convert("RGB")).astype(int)
+    frame = np.load(out / "frame.npy").astype(int)
     hud = [int(v * 2) for v in facts["hud"]]
     scene_part = np.ones(fb[::-1], bool)
-    scene_part[:, :2 * x1 + 2] = False
+    scene_part[:, :2 * x1] = False
     scene_part[hud[1] - 2:hud[3] + 2, hud[0] - 2:hud[2] + 2] = False
-    assert np.abs(frame - expected).max(axis=2)[scene_part].max() <= TOLERANCE
-    panel = np.abs(frame[:, :2 * x1 - 2] - expected[:, :2 * x1 - 2]).max(axis=2) > 8
+    assert np.abs(frame[:, 2 * x1:] - expected).max(axis=2)[scene_part[:, 2 * x1:]].max() <= TOLERANCE
+    panel = np.abs(frame[:, :2 * x1 - 2] - background.astype(int)).max(axis=2) > 8
     assert panel.mean() > 0.5, "the panel does not cover twice its window rectangle"
     assert panel[:, :x1].mean() > 0.5 and panel[:, x1:].mean() > 0.5, "the panel drawn at 1x, not 2x"
     shots = sorted(out.glob("*.png"))
     assert len(shots) == 1
     shot = np.asarray(Image.open(shots[0]).convert("RGB")).astype(int)
-    assert shot.shape == (fb[1], fb[0], 3) and np.abs(shot - expected).max() <= TOLERANCE
+    assert shot.shape == (area[1], area[0], 3) and np.abs(shot - expected).max() <= TOLERANCE
 
-    frame_2x = prepare(load_scene(scene), size=fb)
+    frame_2x = prepare(load_scene(scene), size=area)
 
     def window_units(p) -> np.ndarray:
-        return on_screen(frame_2x, p, SIZE)
+        return on_screen(frame_2x, p, (area[0] / 2, area[1] / 2)) + (x1, 0.0)
 
     assert np.allclose(facts["marker"], window_units(POINT), atol=1e-6)
     assert np.allclose(window_units(facts["moved"]) - window_units(POINT), (30.0, 0.0), atol=0.01)
 
 
+def _off_quadrant_point(text: str, quad: tuple[int, int], tmp_path: Path) -> tuple[float, float, float]:
+    """A world point 2 units in front of the camera that a `quad`-sized panel projects at 1.4 x its width
+    (right of it: into the next quadrant) and 0.7 x its height."""
+    from shading_lab.frame import prepare
+
+    frame = prepare(load_scene(write(tmp_path / "probe.toml", text)), size=quad)
+    depth = 2.0
+    eye = np.array([1.8 * depth / frame.projection[0, 0], -0.4 * depth / frame.projection[1, 1], -depth, 1.0])
+    return tuple(float(v) for v in (np.linalg.inv(frame.view) @ eye)[:3])
+
+
 @pytest.mark.window
-def test_comparison_labels_stay_off_the_open_panel(launch, headless, tmp_path) -> None:
-    """With the panel open over the two left quadrants, their names sit at the panel's edge and nothing of the
-    labels or dividers is drawn over the panel: I (labels off) changes no pixel of the panel."""
-    text = scene_text(size=(720, 400))
+def test_the_comparison_view_tiles_the_area_beside_the_panel(launch, headless, tmp_path) -> None:
+    """With the panel open, the four quadrants tile the area right of it (each the headless render of its mode at
+    the quadrant's size), the panel's columns hold no scene pixel (the background and the panel only), the labels
+    sit in their quadrants, and a light that projects outside a quadrant has no marker there: the ambient
+    quadrant's point light, right of it, leaves flat's quadrant as it was."""
+    size = (720, 400)
+    probe = scene_text(size=size)
     rects = Rects(tmp_path / "rects.json")
+    w0 = launch(str(write(tmp_path / "probe-scene.toml", probe)), panel=True,
+                env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
+    w0.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
+    x0, y0, x1, y1 = rects.get()["panel"]
+    w0.quit()
+    left = math.ceil(x1)
+    quad = ((size[0] - left) // 2, size[1] // 2)
+    point = _off_quadrant_point(probe, quad, tmp_path)
+    light = '[[lights]]\ntype = "point"\nposition = [%r, %r, %r]\ncolor = [0.3, 0.5, 0.9]\n' % point
+    text = scene_text(size=size, lights=(LIGHTS[0], light))
+    rects.path.unlink()
     w = launch(str(write(tmp_path / "scene.toml", text)), panel=True, env={"SHADING_LAB_PANEL_RECTS": str(rects.path)})
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
-    x0, y0, x1, y1 = (int(v) for v in rects.get()["panel"])
-    assert x1 < 360, "the panel should cover only part of the left quadrants"
-    w.wait_image(headless(text), "the scene beside the panel", ignore=[rects.get()["panel"], rects.get()["hud"]])
-    w.key("c")
-
-    def divided(shot: np.ndarray) -> bool:
-        """The divider between the columns (x = 360) is drawn, right of the panel."""
-        line = np.abs(shot[:, 359:362].astype(int) - shot[:, 365:368]).max(axis=(1, 2)) > 40
-        return line[10:-10].mean() > 0.8
-
-    labelled = w.wait_for(lambda: divided(s := w.shot()) and [s], "C: the comparison view and its dividers")[0]
-    w.key("i")
+    assert math.ceil(rects.get()["panel"][2]) == left
+    w.key("c", "i")
     w.wait_for(lambda: "hud" not in rects.get(), "I to hide the HUD and the labels")
-    plain = w.wait_change(labelled, "I: the labels hidden", by=TOLERANCE, settle=0.3)
-    assert np.array_equal(labelled[y0:y1, x0:x1], plain[y0:y1, x0:x1]), "the labels drew over the panel"
-    diff = np.abs(labelled.astype(int) - plain).max(axis=2) > TOLERANCE
-    for top in (0, 200):
-        assert diff[top + 3:top + 15, x1 + 3:x1 + 40].mean() > 0.2, f"no label at the panel's edge at y = {top}"
-        assert diff[top + 3:top + 15, 363:400].mean() > 0.2, f"no label in the right quadrant at y = {top}"
+    quads = [headless(text, m, size=quad) for m in ("ambient", "flat", "gouraud", "phong")]
+    grid = np.concatenate([np.concatenate(quads[:2], axis=1), np.concatenate(quads[2:], axis=1)], axis=0)
+    expected = beside(headless, text, left, size)
+    expected[:grid.shape[0], left:left + grid.shape[1]] = grid
+    panel = rects.get()["panel"]
+    w.wait_image(expected, "C: the quadrants tile the area right of the panel", ignore=[panel])
+    bare = w.shot()
+
+    w.key("i")
+    labelled = w.wait_change(bare, "I: the labels and dividers", by=TOLERANCE, settle=0.3)
+    assert np.array_equal(labelled[:, :left - 1], bare[:, :left - 1]), "labels drawn over the panel"
+    diff = np.abs(labelled.astype(int) - bare).max(axis=2) > TOLERANCE
+    for top in (0, quad[1]):
+        for x in (left, left + quad[0]):
+            assert diff[top + 3:top + 15, x + 3:x + 40].mean() > 0.2, f"no label in the quadrant at {(x, top)}"
+    w.key("i", "m")
+    marked = w.wait_change(bare, "M: the light markers", by=TOLERANCE, settle=0.3)
+    changed = np.abs(marked.astype(int) - bare).max(axis=2) > TOLERANCE
+    # Where the ambient quadrant's projection puts its point light: 1.4 quadrant widths right of its left edge.
+    px, py = left + 1.4 * quad[0], 0.7 * quad[1]
+    ring = changed[int(py) - 12:int(py) + 13, int(px) - 12:int(px) + 13]
+    assert ring.sum() == 0, "the ambient quadrant's marker is drawn in flat's quadrant"
+    top_right = changed[:quad[1], left + quad[0]:]
+    assert top_right.sum() > 0, "the plant: no marker at all in flat's quadrant (its directional arrow)"
     assert w.quit() == 0
 
 

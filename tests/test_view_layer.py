@@ -1,0 +1,135 @@
+"""The view layer (issue 21, items 1 and 2) without a display: render targets read back with row 0 at the top, one
+set of GPU resources per context (a mesh uploaded once, whoever draws it), mesh buffers that never evict what
+the frame draws, uniform blocks written only when their bytes change, and the layout's arithmetic (the free
+area, the grid tiling it, markers clipped to their own quadrant)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shading_lab.scene import parse_scene
+from shading_lab.window.hud import Marker
+from shading_lab.window.layout import clip_marker, clip_segment, panel_left, to_window_rect
+from shading_lab.window.panels import free_area, panels
+
+
+def _scene(count: int, size=(24, 16)):
+    """`count` distinct meshes (spheres of distinct tessellations), one point light."""
+    objects = [{"primitive": "uv_sphere", "segments": 6 + i, "rings": 4, "translate": [i * 0.1, 0, 0]}
+               for i in range(count)]
+    return parse_scene({"render": {"size": list(size)}, "lights": [{"type": "point", "position": [2, 2, 2]}],
+                        "objects": objects}, Path(__file__).parent / "view_layer.toml")
+
+
+def test_a_target_reads_back_row_0_at_the_top_in_both_formats(egl_renderer) -> None:
+    from shading_lab.gpu.target import RenderTarget
+
+    egl_renderer.make_current()
+    for dtype in ("rgba8", "float32"):
+        t = RenderTarget(egl_renderer.ctx, (5, 4), dtype)
+        try:
+            t.clear((0.0, 0.0, 1.0))
+            t.clear((1.0, 0.0, 0.0), area=(0, 3, 5, 1))  # GL's top row (y up)
+            rgb = t.read_rgb8() if dtype == "rgba8" else t.read_rgb8(gamma=None)
+            assert rgb.shape == (4, 5, 3) and rgb.dtype == np.uint8
+            assert (rgb[0] == (255, 0, 0)).all() and (rgb[1:] == (0, 0, 255)).all(), dtype
+            radiance = t.read_radiance()
+            assert radiance.dtype == np.float32 and np.allclose(radiance[0], (1, 0, 0))
+            part = t.read_rgb8(area=(1, 3, 2, 1))
+            assert part.shape == (1, 2, 3) and (part == (255, 0, 0)).all()
+        finally:
+            t.release()
+
+
+def test_a_frame_of_many_meshes_uploads_each_once(egl_renderer) -> None:
+    """17 and 40 distinct meshes, 10 frames: each mesh uploaded once (a count of 16 uploaded 170 and 400); with a
+    bound smaller than one mesh, nothing the frame draws is released during it (one upload a mesh a frame)."""
+    from shading_lab.gpu.renderer import Renderer
+
+    egl_renderer.make_current()
+    for count in (17, 40):
+        scene = _scene(count)
+        with Renderer(ctx=egl_renderer.ctx) as r:
+            for _ in range(10):
+                r.render(scene)
+            assert r.resources.meshes.uploads == count
+            r.resources.meshes.max_bytes = 1
+            before = r.resources.meshes.uploads
+            for _ in range(3):
+                r.render(scene)
+            assert r.resources.meshes.uploads - before == 3 * count
+
+
+def test_overlays_draw_the_renderers_mesh_buffers(egl_renderer, monkeypatch) -> None:
+    """W and N upload nothing: the overlays draw from the buffers the lit program used (one `GpuResources`)."""
+    import moderngl
+
+    from shading_lab.gpu.renderer import Renderer
+    from shading_lab.gpu.target import RenderTarget
+    from shading_lab.paths import SHADER_DIR
+    from shading_lab.window.draw import Drawers, draw_view
+    from shading_lab.window.state import ViewState
+
+    egl_renderer.make_current()
+    scene = _scene(3)
+    drawers = Drawers(Renderer(ctx=egl_renderer.ctx), SHADER_DIR)
+    target = RenderTarget(egl_renderer.ctx, (24, 16), "rgba8")
+    try:
+        assert drawers.build_overlays() is None
+        state = ViewState.of(scene)
+        from dataclasses import replace
+
+        draw_view(drawers, scene, state, target)
+        assert drawers.resources.meshes.uploads == 3
+        uploads, real = [], moderngl.Context.buffer
+        monkeypatch.setattr(moderngl.Context, "buffer",
+                            lambda self, data=None, **kw: uploads.append(data) or real(self, data, **kw))
+        for s in (replace(state, wireframe=True, normals=True), replace(state, compare=True, wireframe=True)):
+            draw_view(drawers, scene, s, target)
+        assert drawers.resources.meshes.uploads == 3
+        assert not [d for d in uploads if d is not None], "the overlays uploaded meshes of their own"
+    finally:
+        target.release()
+        drawers.release()
+
+
+def test_a_block_is_written_only_when_its_bytes_change(egl_renderer) -> None:
+    from shading_lab.gpu.renderer import Renderer
+
+    egl_renderer.make_current()
+    scene = _scene(1)
+    with Renderer(ctx=egl_renderer.ctx) as r:
+        r.render(scene)
+        written = (r.resources.camera.writes, r.resources.lights.writes, r.resources.object.writes)
+        r.render(scene)
+        assert (r.resources.camera.writes, r.resources.lights.writes, r.resources.object.writes) == written
+        r.render(scene, size=(30, 16))
+        assert r.resources.camera.writes == written[0] + 1 and r.resources.object.writes == written[2]
+
+
+def test_the_free_area_is_right_of_the_panel_and_the_grid_tiles_it() -> None:
+    assert free_area((800, 600), 0) == (0, 0, 800, 600)
+    assert free_area((800, 600), 300) == (300, 0, 500, 600)
+    assert free_area((800, 600), 900) == (0, 0, 800, 600)
+    assert panel_left((0.0, 0.0, 150.2, 300.0), (2.0, 2.0)) == 301
+    assert panel_left(None, (1.0, 1.0)) == 0
+    grid = panels((800, 600), True, "phong", (300, 0, 500, 600))
+    assert [v for _, v in grid] == [(300, 300, 250, 300), (550, 300, 250, 300), (300, 0, 250, 300),
+                                    (550, 0, 250, 300)]
+    assert panels((800, 600), False, "flat", (300, 0, 500, 600)) == [("flat", (300, 0, 500, 600))]
+    assert to_window_rect((300, 300, 250, 300), 600, (1.0, 1.0)) == (300.0, 0.0, 550.0, 300.0)
+
+
+def test_a_marker_is_clipped_to_its_own_quadrant() -> None:
+    rect = (100.0, 0.0, 200.0, 100.0)
+    assert clip_marker(Marker(0, "point", (250.0, 50.0), None), rect) is None
+    assert clip_marker(Marker(0, "point", (150.0, 50.0), None), rect).at == (150.0, 50.0)
+    spot = clip_marker(Marker(1, "spot", (150.0, 50.0), ((150.0, 50.0), (150.0, 250.0))), rect)
+    assert spot.arrow == ((150.0, 50.0), (150.0, 100.0))
+    outside = clip_marker(Marker(2, "spot", (150.0, 150.0), ((150.0, 150.0), (150.0, 50.0))), rect)
+    assert outside.at is None and outside.arrow == ((150.0, 100.0), (150.0, 50.0))
+    assert clip_segment((0.0, 0.0), (50.0, 50.0), rect) is None
+    assert clip_segment((0.0, 50.0), (300.0, 50.0), rect) == ((100.0, 50.0), (200.0, 50.0))
