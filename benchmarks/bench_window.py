@@ -1,43 +1,79 @@
-"""Frames per second of the interactive window, per mode, for the teapot at 1280×720.
+"""The window against the floor: the lab's `View` and a bare glfw + moderngl loop (`bare_window.py`: the same
+mesh, the same lights per pixel, nothing of the lab), alternated in one run in one window, with their ratio.
 
 Runs the real `View` (glfw window, default framebuffer, swap) under its own Xvfb unless `--display` names
-one, with vsync off (`glfw.swap_interval(0)`), and draws frames back to back: each repeat times
-`--frames` frames ending in glFinish, and the table shows the median of `--repeats` repeats (min–max
-beside it). Under Xvfb the GL is Mesa's llvmpipe, so this measures the CPU rasterizer plus the copy of
-each frame to the X server; the row without objects is that fixed cost (clear, Python per frame, swap).
+one, vsync off, the camera orbiting a step every frame in both loops (the view a drag shows: the lab's scene is
+drawn again each frame, not kept). Each round times `--frames` frames of every loop in turn, ended by glFinish;
+the table shows the median over `--rounds` rounds and the time per frame's ratio to the bare loop's. Under Xvfb
+the GL is Mesa's llvmpipe, so this measures the CPU rasterizer plus the copy of each frame to the X server: on
+a shared machine quote the load beside it (printed).
 
-The panel rows draw Phong with and without the ImGui layer (the control panel and the HUD line, built every
-frame); their difference is what the panel costs a frame. "phong + panel" is the window's way: the panel's
-windows come from their cached layer (drawn again only when their lists change; here they do not, as while
-the view is orbited or a key is pressed), "phong + panel redrawn" draws the panel afresh every frame, as
-while a slider is dragged. The last line counts the GLSL programs built while p is dragged through 60 values
-with the panel open (only a change of features builds one: expect 0).
+Rows: the bare loop; the lab's Phong without ImGui ("no panel"), with the panel and HUD (cached layer), the
+comparison view and the error view (against Phong: the teapot has no exact surface), all without ImGui but the
+panel row. Then: the main thread's CPU time a frame of the lab beyond the bare loop's (Python and the lab's
+extra GL calls), the panel alone (build, draw, glFinish; no scene), how many scene draws 30 ImGui-only frames (a
+hover) made (expect 0: they copy the scene's last picture), and the GLSL programs built while p is dragged
+through 60 values with the panel open (expect 0).
 
-    .venv/bin/python benchmarks/bench_window.py [--size 1280x720] [--frames 60] [--repeats 5] [--json out.json]
+    .venv/bin/python benchmarks/bench_window.py [--size 1280x720] [--frames 30] [--rounds 3] [--json out.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 
-from common import frame_rates, load_text, window
+from common import load_text, window
+
+ORBIT_PX = 2.0
+"""The drag each frame, in window units (`camera.ORBIT_RAD_PER_PX` radians each)."""
 
 
-def measure(view, mode: str, compare: bool, frames: int, repeats: int, gui=None, cached: bool = True) -> list[float]:
-    """Frames per second of each repeat (`common.frame_rates`); `gui` None: no ImGui layer; `cached` False: the
-    panel drawn afresh every frame."""
-    view.gui = gui
-    if gui is not None:
-        gui.cache_layer = cached
-    view.session.set_view(mode=mode, compare=compare)
-    return frame_rates(view, frames, repeats)
+def lab_rates(view, frames: int) -> tuple[float, float]:
+    """(frames per second, main-thread CPU ms a frame) of `frames` frames, the camera orbiting each frame."""
+    view.ctx.finish()
+    start, cpu = time.perf_counter(), time.thread_time()
+    for _ in range(frames):
+        view.session.orbit(ORBIT_PX, 0.0)
+        view.draw()
+    view.ctx.finish()
+    return frames / (time.perf_counter() - start), 1000 * (time.thread_time() - cpu) / frames
+
+
+def configure(view, gui, loop: str) -> None:
+    """The view as one loop of the table draws it."""
+    view.gui = gui if loop == "phong + panel" else None
+    state = replace(view.session.state, mode="phong", compare=loop == "compare", error=None)
+    view.session.state = replace(state, error="phong") if loop == "error view" else state
+
+
+def hover_scene_draws(view, gui, frames: int = 30) -> tuple[int, float]:
+    """Scene draws and median ms of `frames` frames in which only the mouse moved over the panel."""
+    import shading_lab.window.draw as drawing
+
+    configure(view, gui, "phong + panel")
+    view.draw()
+    view.draw()
+    calls, real = [], drawing.draw_view
+    drawing_app = sys.modules["shading_lab.window.app"]
+    drawing_app.draw_view = lambda *a, **k: calls.append(1) or real(*a, **k)
+    times = []
+    try:
+        rect = gui.controls.rects.get("panel", (0, 0, 100, 100))
+        for i in range(frames):
+            gui.cursor(rect[0] + 10 + i % 50, rect[1] + 40 + i % 200)
+            start = time.perf_counter()
+            view.draw()
+            view.ctx.finish()
+            times.append(1000 * (time.perf_counter() - start))
+    finally:
+        drawing_app.draw_view = real
+    return len(calls), statistics.median(times)
 
 
 def program_builds_while_dragging_p(view, gui) -> int:
@@ -77,62 +113,90 @@ def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", default="1280x720")
-    parser.add_argument("--frames", type=int, default=60)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--scene", type=Path, help="scene file (default: scenes/teapot.toml, one light of each type)")
     parser.add_argument("--display", help="use this X display instead of starting Xvfb")
     parser.add_argument("--json", type=Path, help="also write the results here")
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.lower().split("x"))
 
+    import numpy as np
+
+    from bare_window import BareLoop
+    from shading_lab.frame import prepare
+    from shading_lab.window.camera import ORBIT_RAD_PER_PX
+
     from shading_lab.paths import SCENE_DIR
-    from shading_lab.scene import MODES
 
     scene = args.scene or SCENE_DIR / "teapot.toml"
+    loops = ("bare", "phong, no panel", "phong + panel", "compare", "error view")
     with window(scene, size, args.display) as view:
         gui = view.gui
         if gui is None:
             parser.error("the panel rows need imgui-bundle (pip install 'shading-lab[panel]')")
+        load_before = load_text()
+        fb = view.framebuffer_size()
+        configure(view, gui, "phong, no panel")
         view.draw()
-        info = view.ctx.info
-        rows = [(m, measure(view, m, False, args.frames, args.repeats)) for m in MODES]
-        rows.append(("compare (2x2)", measure(view, "phong", True, args.frames, args.repeats)))
-        for label, with_gui, cached in (("phong, no panel", None, True), ("phong + panel", gui, True),
-                                        ("phong + panel redrawn", gui, False)):
-            rows.append((label, measure(view, "phong", False, args.frames, args.repeats, with_gui, cached)))
+        lab_image = view.read_screen(fb)
+        bare = BareLoop(view.window, view.ctx, prepare(view.session.shown(), mode="phong", size=fb),
+                        -ORBIT_PX * ORBIT_RAD_PER_PX)
+        bare.angle -= bare.step
+        bare.draw()
+        bare_image = view.read_screen(fb)
+        same = int(np.abs(lab_image.astype(int) - bare_image).max())
+        results: dict[str, list[tuple[float, float]]] = {name: [] for name in loops}
+        for name in loops[1:]:
+            configure(view, gui, name)
+            lab_rates(view, 5)
+        bare.rates(5)
+        for _ in range(args.rounds):
+            for name in loops:
+                if name == "bare":
+                    results[name].append(bare.rates(args.frames))
+                else:
+                    configure(view, gui, name)
+                    results[name].append(lab_rates(view, args.frames))
+        bare.release()
+        hover_draws, hover_ms = hover_scene_draws(view, gui)
         builds = program_builds_while_dragging_p(view, gui)
-        alone = panel_alone_ms(view, gui, args.frames * args.repeats)
-        alone_redrawn = panel_alone_ms(view, gui, args.frames * args.repeats, cached=False)
+        alone = panel_alone_ms(view, gui, args.frames * args.rounds)
         gui.cache_layer = True
         triangles = view.triangles
-        view.session.edited = replace(view.session.edited, objects=())
-        rows.append(("no objects", measure(view, "phong", False, args.frames, args.repeats)))
+        info = view.ctx.info
+        load_after = load_text()
 
-    print(f"{scene.name}: window {size[0]}x{size[1]}, {triangles} triangles, vsync off, "
+    print(f"{scene.name}: window {size[0]}x{size[1]}, {triangles} triangles, vsync off, camera orbiting, "
           f"{info['GL_RENDERER']} ({info['GL_VERSION']})")
-    load = os.getloadavg()[0]
-    print(f"median of {args.repeats} repeats of {args.frames} frames each; load average {load_text()}")
-    print(f"{'mode':<22} {'fps':>8} {'ms/frame':>9}   range (fps)")
-    for mode, rates in rows:
-        med = statistics.median(rates)
-        print(f"{mode:<22} {med:8.1f} {1000 / med:9.2f}   {min(rates):.1f}-{max(rates):.1f}")
-    rates = dict(rows)
-    bare, panel, redrawn = (statistics.median(rates[k]) for k in ("phong, no panel", "phong + panel",
-                                                                   "phong + panel redrawn"))
-    print(f"panel: {1000 / panel - 1000 / bare:+.2f} ms a frame (Phong {panel:.1f} fps with it, {bare:.1f} without, "
-          f"ratio {panel / bare:.3f}); redrawn every frame {1000 / redrawn - 1000 / bare:+.2f} ms")
-    for label, values in (("panel alone", alone), ("panel alone, redrawn", alone_redrawn)):
-        print(f"{label} (build, draw, glFinish; no scene): median {statistics.median(values):.2f} ms, "
-              f"range {min(values):.2f}-{max(values):.2f} ms over {len(values)} frames")
+    print(f"median of {args.rounds} alternated rounds of {args.frames} frames; load average {load_before} before, "
+          f"{load_after} after")
+    print(f"the bare loop's first frame against the lab's: max difference {same} levels (8-bit)")
+    floor = 1000 / statistics.median(r for r, _ in results["bare"])
+    phong = 1000 / statistics.median(r for r, _ in results["phong, no panel"])
+    print(f"{'loop':<18} {'fps':>7} {'ms/frame':>9} {'x bare':>7} {'cpu ms':>7}   range (fps)")
+    for name in loops:
+        rates = [r for r, _ in results[name]]
+        ms = 1000 / statistics.median(rates)
+        cpu = statistics.median(c for _, c in results[name])
+        print(f"{name:<18} {1000 / ms:7.1f} {ms:9.2f} {ms / floor:7.3f} {cpu:7.2f}   {min(rates):.1f}-{max(rates):.1f}")
+    for name in ("compare", "error view"):
+        ms = 1000 / statistics.median(r for r, _ in results[name])
+        print(f"{name}: {ms / phong:.2f}x the single Phong view's time")
+    extra = statistics.median(c for _, c in results["phong, no panel"]) - statistics.median(
+        c for _, c in results["bare"])
+    print(f"main-thread CPU a frame beyond the bare loop's (lab's Python and extra GL calls): {extra:+.2f} ms")
+    print(f"panel alone (build, draw, glFinish; no scene): median {statistics.median(alone):.2f} ms, "
+          f"range {min(alone):.2f}-{max(alone):.2f} ms over {len(alone)} frames")
+    print(f"30 ImGui-only frames (hover): {hover_draws} scene draws, median {hover_ms:.2f} ms a frame")
     print(f"programs built while p was dragged through 60 values: {builds}")
     if args.json:
         args.json.write_text(json.dumps({
             "scene": str(scene), "size": size, "triangles": triangles, "renderer": info["GL_RENDERER"], "vsync": False,
-            "frames": args.frames, "repeats": args.repeats, "load_average": load,
-            "fps": {mode: {"median": statistics.median(r), "all": r} for mode, r in rows},
-            "panel_ms": 1000 / panel - 1000 / bare, "panel_redrawn_ms": 1000 / redrawn - 1000 / bare,
-            "program_builds_dragging_p": builds, "panel_alone_ms": statistics.median(alone),
-            "panel_alone_redrawn_ms": statistics.median(alone_redrawn),
+            "frames": args.frames, "rounds": args.rounds, "load_before": load_before, "load_after": load_after,
+            "loops": {name: {"fps": [r for r, _ in v], "cpu_ms": [c for _, c in v]} for name, v in results.items()},
+            "bare_vs_lab_max_levels": same, "cpu_beyond_bare_ms": extra, "panel_alone_ms": statistics.median(alone),
+            "hover_scene_draws": hover_draws, "hover_ms": hover_ms, "program_builds_dragging_p": builds,
         }, indent=2))
     return 0
 

@@ -21,12 +21,28 @@ from .scene import SPECULAR_MODELS, Light, Material, Scene, SceneObject, limits
 from .scene.checks import scene_triangles_error
 
 
+def _cross(a: tuple[float, float, float], b: tuple[float, float, float]) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _normalized(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n) if n > 0 else v
+
+
 def view_matrix(scene: Scene) -> np.ndarray:
-    """gluLookAt as a column-vector float64 matrix (pyrr builds it row-major, so transpose)."""
+    """gluLookAt as a column-vector float64 matrix, in plain floats (pyrr's create_look_at, which gives the same
+    matrix transposed, cost 0.7 ms a frame)."""
     cam = scene.camera
-    m = pyrr.matrix44.create_look_at(np.array(cam.position, float), np.array(cam.target, float),
-                                     np.array(cam.up, float), dtype=np.float64)
-    return np.ascontiguousarray(m.T)
+    eye = tuple(float(v) for v in cam.position)
+    f = _normalized(tuple(float(t) - e for t, e in zip(cam.target, eye)))
+    side = _normalized(_cross(f, tuple(float(v) for v in cam.up)))
+    up = _cross(side, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = side, up, (-f[0], -f[1], -f[2])
+    m[:3, 3] = (-sum(a * b for a, b in zip(side, eye)), -sum(a * b for a, b in zip(up, eye)),
+                sum(a * b for a, b in zip(f, eye)))
+    return m
 
 
 def projection_matrix(scene: Scene, size: tuple[int, int]) -> np.ndarray:
@@ -126,6 +142,40 @@ def check_overrides(mode: object = None, specular: object = None, size: object =
     if size is not None:
         changes["size"] = checked_size(size)
     return changes
+
+
+def same_but_camera(a: Scene, b: Scene) -> bool:
+    """Whether two scenes can differ in their camera only (every other part the same object): a frame of one
+    then turns into a frame of the other with `moved`."""
+    return (a.render is b.render and a.objects is b.objects and a.lights is b.lights and a.ambient is b.ambient
+            and a.path is b.path)
+
+
+def with_camera(scene: Scene, camera) -> Scene:
+    """`scene` with `camera`, every other part the same object (`same_but_camera` holds): no validation, no
+    `dataclasses.replace`."""
+    out = object.__new__(Scene)
+    out.__dict__.update(scene.__dict__)
+    object.__setattr__(out, "camera", camera)
+    return out
+
+
+def moved(frame: Frame, scene: Scene, models: tuple[np.ndarray, ...]) -> Frame:
+    """`frame` seen from `scene`'s camera, where `same_but_camera(frame's source, scene)`: only the view matrix,
+    the model-view and normal matrices and the eye-space lights are computed again (`models`: each item's model
+    matrix); the meshes, materials, features and, unless the lens changed, the projection are kept."""
+    view = view_matrix(scene)
+    old = frame.scene.camera
+    cam = scene.camera
+    same_lens = (old.fov_y, old.near, old.far) == (cam.fov_y, cam.near, cam.far)
+    shown = with_camera(frame.scene, cam)
+    items = []
+    for item, model in zip(frame.items, models):
+        mv = view @ model
+        items.append(DrawItem(item.obj, item.mesh, item.material, mv, normal_matrix(mv), item.cull_back))
+    return Frame(scene=shown, size=frame.size, mode=frame.mode, features=frame.features,
+                 projection=frame.projection if same_lens else projection_matrix(shown, frame.size), view=view,
+                 ambient=frame.ambient, lights=tuple(eye_light(l, view) for l in scene.lights), items=tuple(items))
 
 
 def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,

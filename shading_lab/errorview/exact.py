@@ -251,7 +251,7 @@ class ExactSurfaces:
             self.ctx.disable(moderngl.DEPTH_TEST)
         features = mode_features(frame.mode, frame.features)
         res = self.resources
-        res.camera.write(pack_camera(frame.projection))
+        res.camera.write_for(frame.projection, pack_camera)
         res.lights.write(pack_lights(frame))
         for item, rectangle, polygon in zip(frame.items, proxies.rectangles, proxies.polygons):
             _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)

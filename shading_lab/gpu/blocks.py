@@ -3,6 +3,8 @@ the one way the lab writes a per-draw buffer."""
 
 from __future__ import annotations
 
+import functools
+
 import moderngl
 import numpy as np
 
@@ -38,12 +40,24 @@ def pack_camera(projection: np.ndarray) -> bytes:
     return pack_block(CAMERA, {"projection": projection})
 
 
+_MATRICES_BYTES = layout(OBJECT)[0]["material_ka"]
+"""The Object block's two matrices come first; the material after them changes with the scene, not the camera."""
+
+
+@functools.lru_cache(maxsize=256)
+def _material_bytes(m) -> bytes:
+    return pack_block(OBJECT, {"modelview": np.eye(4), "normal_matrix": np.eye(4), "material_ka": m.ka,
+                               "material_kd": m.kd, "material_ks": m.ks, "shininess": m.shininess})[_MATRICES_BYTES:]
+
+
 def pack_object(item: DrawItem) -> bytes:
-    nm = np.eye(4)
-    nm[:3, :3] = item.normal_matrix
-    m = item.material
-    return pack_block(OBJECT, {"modelview": item.modelview, "normal_matrix": nm, "material_ka": m.ka,
-                          "material_kd": m.kd, "material_ks": m.ks, "shininess": m.shininess})
+    """The Object block: model-view and normal matrices (column-major), then the material (packed once per
+    material: a frame in which only the camera moved packs the two matrices only)."""
+    head = np.zeros((2, 4, 4), np.float32)
+    head[0] = item.modelview.T
+    head[1, :3, :3] = item.normal_matrix.T
+    head[1, 3, 3] = 1.0
+    return head.tobytes() + _material_bytes(item.material)
 
 
 def _light_values(light: EyeLight) -> dict[str, np.ndarray]:

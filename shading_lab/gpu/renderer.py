@@ -210,7 +210,7 @@ class Renderer:
         ctx.cull_face = "back"
         prog = self.program(frame.mode, frame.features)
         res = self.resources
-        res.camera.write(pack_camera(frame.projection))
+        res.camera.write_for(frame.projection, pack_camera)
         res.lights.write(pack_lights(frame))
         for item in frame.items:
             self._draw_item(item, prog, frame.mode)

@@ -8,6 +8,8 @@ written again.
 
 from __future__ import annotations
 
+from typing import Callable
+
 import moderngl
 
 from .blocks import write_fresh
@@ -24,6 +26,7 @@ class Block:
         self.buffer = ctx.buffer(reserve=reserve)
         self.binding = binding
         self._bytes: bytes | None = None
+        self._source: object = None
         self.writes = 0
 
     def write(self, data: bytes) -> None:
@@ -31,8 +34,18 @@ class Block:
         if data != self._bytes:
             write_fresh(self.buffer, data)
             self._bytes = data
+            self._source = None
             self.writes += 1
         self.buffer.bind_to_uniform_block(self.binding)
+
+    def write_for(self, source: object, pack: Callable[[object], bytes]) -> None:
+        """`write(pack(source))`, skipping the packing when `source` is the very object packed last (a
+        projection kept while only the camera moves)."""
+        if source is not self._source or self._bytes is None:
+            self.write(pack(source))
+            self._source = source
+        else:
+            self.bind()
 
     def bind(self) -> None:
         self.buffer.bind_to_uniform_block(self.binding)

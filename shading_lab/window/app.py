@@ -21,7 +21,7 @@ import moderngl
 import numpy as np
 
 from ..errors import LabError, ShaderError
-from ..frame import prepare
+from ..frame import prepare, same_but_camera, with_camera
 from .. import budget
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget, TargetSlot, read_back
@@ -78,7 +78,9 @@ class View:
         self._scene = TargetSlot(self.ctx)
         """The scene's last picture (the whole framebuffer, the panel's part background): a frame whose scene
         did not change (an ImGui hover) copies it instead of drawing the scene again."""
+        self._sizes: tuple[tuple[int, int], tuple[int, int]] | None = None
         self._drawn_key: tuple | None = None
+        self._shown_for: tuple | None = None
         self._stale = True
         self._area: Viewport = (0, 0, 1, 1)
         self._good: ViewState | None = None
@@ -190,20 +192,29 @@ class View:
         glfw.set_window_should_close(self.window, True)
 
     def framebuffer_size(self) -> tuple[int, int]:
-        """The framebuffer's size in pixels: what is drawn, projected and saved."""
-        return glfw.get_framebuffer_size(self.window)
+        """The framebuffer's size in pixels: what is drawn, projected and saved (as glfw's resize callbacks last
+        said: asking the X server is a round trip, a few milliseconds a frame on a busy machine)."""
+        if self._sizes is None:
+            self._sizes = (tuple(glfw.get_framebuffer_size(self.window)), tuple(glfw.get_window_size(self.window)))
+        return self._sizes[0]
 
     def window_size(self) -> tuple[int, int]:
         """The window's size in its units (those of mouse positions), smaller than the framebuffer at a HiDPI
         content scale."""
-        return glfw.get_window_size(self.window)
+        self.framebuffer_size()
+        return self._sizes[1]
+
+    def _resized(self, *_: object) -> None:
+        self._sizes = None
+        self._dirty = True
 
     # -- glfw callbacks -------------------------------------------------------------------------
 
     def _install_callbacks(self) -> None:
         glfw.set_key_callback(self.window, self._on_key)
         glfw.set_char_callback(self.window, self._on_char)
-        glfw.set_framebuffer_size_callback(self.window, lambda *_: self._mark_dirty())
+        glfw.set_framebuffer_size_callback(self.window, self._resized)
+        glfw.set_window_size_callback(self.window, self._resized)
         glfw.set_window_refresh_callback(self.window, lambda *_: self._mark_dirty())
         glfw.set_mouse_button_callback(self.window, self._on_button)
         glfw.set_cursor_pos_callback(self.window, self._on_cursor)
@@ -330,13 +341,19 @@ class View:
         d = self.drawers
         return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma)
 
-    def _draw_scene(self, size: tuple[int, int], area: Viewport) -> bool:
-        """Draw the scene (or, if its programs do not build, the last good state) into its picture, unless what
-        it shows is what the picture holds; False when a mesh no longer reads (the last picture then stays)."""
+    def _keeps_scene(self) -> bool:
+        """Whether the scene's picture is kept apart from the screen: while ImGui draws anything (the panel, the
+        HUD, the markers), so that a frame only ImGui changed (a hover) copies it instead of drawing the scene.
+        Without ImGui the scene is drawn straight to the screen, as a bare loop would."""
+        g = self.gui
+        return g is not None and (g.panel or g.hud or g.markers)
+
+    def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport, kept: bool) -> bool:
+        """Draw the scene (or, if its programs do not build, the last good state) into `target`, unless it is the
+        `kept` picture and already shows it; False when a mesh no longer reads (the last picture then stays)."""
         key = self._scene_key(self.state, size, area)
-        if not self._stale and self._same(key):
+        if kept and not self._stale and self._same(key):
             return True
-        target = self._scene.get(size, "rgba8")
         self._fallback = not self._build(self.state)
         state = self.state if not self._fallback else self._good
         self._stale = False
@@ -344,7 +361,7 @@ class View:
             if state is None:
                 target.clear(self.session.file_scene.render.background)
             else:
-                drawn = draw_view(self.drawers, self.session.shown(state), state, target, area)
+                drawn = draw_view(self.drawers, self._shown(state), state, target, area)
                 self.triangles = drawn.triangles
                 if not self._fallback:
                     self._good = state
@@ -354,8 +371,24 @@ class View:
             self.reporter.report(exc, "the last picture")
             self._drawn_key = None
             return False
-        self._drawn_key = key
+        self._drawn_key = key if kept else None
         return True
+
+    def _shown(self, state: ViewState) -> Scene:
+        """`session.shown(state)`, the last one with the new camera when only the camera moved since (so the
+        frame is moved, not prepared again: `Drawers.frame`)."""
+        edited, file_scene = self.session.edited, self.session.file_scene
+        last = self._shown_for
+        if last is not None and last[0] is file_scene and last[2] == state:
+            if last[1] is edited:
+                return last[3]
+            if same_but_camera(last[1], edited):
+                shown = with_camera(last[3], edited.camera)
+                self._shown_for = (file_scene, edited, state, shown)
+                return shown
+        shown = self.session.shown(state)
+        self._shown_for = (file_scene, edited, state, shown)
+        return shown
 
     def _same(self, key: tuple) -> bool:
         old = self._drawn_key
@@ -375,14 +408,19 @@ class View:
             if self.scene_area(size) != area:
                 self._dirty = True  # the panel's width changed this frame: the next frame lays out anew
         self._area = area
-        if not self._draw_scene(size, area):
+        kept = self._keeps_scene()
+        if not kept:
+            self._scene.release()
+        target = self._scene.get(size, "rgba8") if kept else self.canvas.target()
+        if not self._draw_scene(target, size, area, kept):
             self._shot_requested = False
             return
         screen = self.screen
-        self.ctx.copy_framebuffer(screen, self._scene.target.fbo)
+        if kept:
+            self.ctx.copy_framebuffer(screen, target.fbo)
         if self._shot_requested:
             self._shot_requested = False
-            self.saver.save_screenshot(self._scene.target.read_rgb8(area=area))
+            self.saver.save_screenshot(np.ascontiguousarray(target.read_rgb8(area=area)))
         if self.gui is not None:
             self.gui.render(screen, size)
             # The HUD was built before this frame was drawn: if its triangles or figures changed, one more

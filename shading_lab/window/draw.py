@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import ShaderError
-from ..frame import Frame, prepare
+from ..frame import Frame, moved, prepare, same_but_camera
+from ..geometry import model_matrix
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget
 from ..scene import Scene
@@ -39,6 +40,26 @@ class Drawers:
         self.overlay: Overlay | None = None
         self.gamma: GammaPass | None = None
         self.errors = ErrorLayer(renderer.ctx, wake)
+        self._prepared: dict[tuple[str, tuple[int, int]], tuple[Scene, Frame, tuple]] = {}
+
+    def frame(self, scene: Scene, mode: str, size: tuple[int, int]) -> Frame:
+        """`prepare(scene, mode=mode, size=size)`, or, when only the camera changed since the last frame of this
+        mode and size, that frame moved to the new camera (`frame.moved`): what does not depend on the camera
+        (meshes, model matrices, materials, features) is kept."""
+        key = (mode, tuple(size))
+        hit = self._prepared.get(key)
+        if hit is not None and hit[0] is scene:
+            return hit[1]
+        if hit is not None and same_but_camera(hit[0], scene):
+            frame = moved(hit[1], scene, hit[2])
+            models = hit[2]
+        else:
+            frame = prepare(scene, mode=mode, size=size)
+            models = tuple(model_matrix(item.obj) for item in frame.items)
+            if len(self._prepared) >= 8:
+                self._prepared.clear()
+        self._prepared[key] = (scene, frame, models)
+        return frame
 
     @property
     def ctx(self):
@@ -112,7 +133,7 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
     overlay = drawers.overlay if state.wireframe or state.normals else None
     frames = []
     for mode, viewport in layout:
-        frame = prepare(scene, mode=mode, size=viewport[2:])
+        frame = drawers.frame(scene, mode, viewport[2:])
         drawers.renderer.draw(frame, fbo=radiance.fbo, viewport=viewport, clear=False)
         if overlay is not None:
             overlay.draw(frame, radiance.fbo, viewport, state.wireframe, state.normals)

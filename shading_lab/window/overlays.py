@@ -86,7 +86,7 @@ class Overlay:
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = "<="
         res = self.resources
-        res.camera.write(pack_camera(frame.projection))
+        res.camera.write_for(frame.projection, pack_camera)
         for item in frame.items:
             res.object.write(pack_object(item))
             bufs = res.meshes.get(item.mesh)
