@@ -431,7 +431,7 @@ for _ in range(3):
     view.draw()
 np.save(out / "frame.npy", view.read_screen(fb))
 facts = {"panel": view.gui.controls.rects["panel"], "hud": view.gui.hud_rect}
-under = view._scene.target.read_rgb8()[:, :int(2 * facts["panel"][2])]
+under = view.scene_picture().read_rgb8()[:, :int(2 * facts["panel"][2])]
 facts["under panel"] = np.unique(under.reshape(-1, 3), axis=0).tolist()
 view._shot_requested = True
 view.draw()

@@ -20,7 +20,9 @@ from typing import Callable
 import moderngl
 import numpy as np
 
+from .. import modes
 from ..errors import LabError, ShaderError
+from ..features import features_of
 from ..frame import prepare, same_but_camera, with_camera
 from .. import budget
 from ..gpu.renderer import Renderer
@@ -35,7 +37,7 @@ from .hud import Marker, framebuffer_scale, marker_at, quadrant_labels, status_p
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .layout import area_markers, panel_left, to_window_rect
 from .panels import Viewport, free_area, panels
-from .reloading import Reloader, Reporter, programs_needed
+from .reloading import Reloader, Reporter
 from .saving import Saver
 from .session import Session
 from .state import ViewState
@@ -76,11 +78,15 @@ class View:
         self.saver = Saver(self.session, self.scene_path, out_dir or Path.cwd(), self.reporter,
                            lambda: status_parts(self.session, self.triangles, self._fps, long=True))
         self._scene = TargetSlot(self.ctx)
-        """The scene's last picture (the whole framebuffer, the panel's part background): a frame whose scene
-        did not change (an ImGui hover) copies it instead of drawing the scene again."""
+        """The scene's kept picture (`scene_picture`): a frame whose scene did not change (an ImGui hover) copies
+        it instead of drawing the scene again."""
         self._sizes: tuple[tuple[int, int], tuple[int, int]] | None = None
-        self._drawn_key: tuple | None = None
+        self._shown_key: tuple | None = None
+        """What the screen's scene shows (`_scene_key`): a frame with the same key only ImGui changed."""
+        self._kept_key: tuple | None = None
+        """What the kept picture (`scene_picture`) shows."""
         self._shown_for: tuple | None = None
+        self._features_for: tuple | None = None
         self._stale = True
         self._area: Viewport = (0, 0, 1, 1)
         self._good: ViewState | None = None
@@ -290,10 +296,16 @@ class View:
 
     def _build(self, state: ViewState) -> bool:
         """Build every program the state needs before drawing any. A failure is remembered by the renderer
-        (answered without compiling again) and reported once."""
-        for mode, features in programs_needed(self.session, state):
+        (answered without compiling again) and reported once. The features are worked out again only when the
+        scene's render settings, lights or objects changed (not while only the camera moves)."""
+        shown = self._shown(state)
+        parts = (shown.render, shown.objects, shown.lights)
+        known = self._features_for
+        if known is None or not all(a is b for a, b in zip(parts, known[0])):
+            known = self._features_for = (parts, features_of(shown))
+        for mode in modes.names() if state.compare else (state.mode,):
             try:
-                self.renderer.program(mode, features)
+                self.renderer.program(mode, known[1])
             except ShaderError as exc:
                 self.reporter.report(exc, "the last good program")
                 return False
@@ -341,22 +353,11 @@ class View:
         d = self.drawers
         return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma)
 
-    def _keeps_scene(self) -> bool:
-        """Whether the scene's picture is kept apart from the screen: while ImGui draws anything (the panel, the
-        HUD, the markers), so that a frame only ImGui changed (a hover) copies it instead of drawing the scene.
-        Without ImGui the scene is drawn straight to the screen, as a bare loop would."""
-        g = self.gui
-        return g is not None and (g.panel or g.hud or g.markers)
-
-    def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport, kept: bool) -> bool:
-        """Draw the scene (or, if its programs do not build, the last good state) into `target`, unless it is the
-        `kept` picture and already shows it; False when a mesh no longer reads (the last picture then stays)."""
-        key = self._scene_key(self.state, size, area)
-        if kept and not self._stale and self._same(key):
-            return True
+    def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport) -> bool:
+        """Draw the scene (or, if its programs do not build, the last good state) into `target`; False when a
+        mesh no longer reads (the last picture then stays)."""
         self._fallback = not self._build(self.state)
         state = self.state if not self._fallback else self._good
-        self._stale = False
         try:
             if state is None:
                 target.clear(self.session.file_scene.render.background)
@@ -369,10 +370,22 @@ class View:
             # A mesh file broken after the scene loaded (its cache was cleared to re-read it): the last
             # picture stays on screen, unswapped, until the file is fixed and the watcher reloads it.
             self.reporter.report(exc, "the last picture")
-            self._drawn_key = None
             return False
-        self._drawn_key = key if kept else None
         return True
+
+    def scene_picture(self) -> RenderTarget | None:
+        """The scene's picture without ImGui (the whole framebuffer, background under the panel), kept for frames
+        only ImGui changes; drawn now if the one kept is not the current scene's. None if it does not draw."""
+        size = self.framebuffer_size()
+        area = self.scene_area(size)
+        key = self._scene_key(self.state, size, area)
+        target = self._scene.get(size, "rgba8")
+        if not (self._same(key, self._kept_key) and not self._stale):
+            if not self._draw_scene(target, size, area):
+                self._kept_key = None
+                return None
+            self._kept_key = key
+        return target
 
     def _shown(self, state: ViewState) -> Scene:
         """`session.shown(state)`, the last one with the new camera when only the camera moved since (so the
@@ -390,8 +403,8 @@ class View:
         self._shown_for = (file_scene, edited, state, shown)
         return shown
 
-    def _same(self, key: tuple) -> bool:
-        old = self._drawn_key
+    @staticmethod
+    def _same(key: tuple, old: tuple | None) -> bool:
         return old is not None and all(a is b or (not isinstance(a, (Scene, Renderer)) and a == b)
                                        for a, b in zip(key, old))
 
@@ -408,16 +421,24 @@ class View:
             if self.scene_area(size) != area:
                 self._dirty = True  # the panel's width changed this frame: the next frame lays out anew
         self._area = area
-        kept = self._keeps_scene()
-        if not kept:
-            self._scene.release()
-        target = self._scene.get(size, "rgba8") if kept else self.canvas.target()
-        if not self._draw_scene(target, size, area, kept):
-            self._shot_requested = False
-            return
+        key = self._scene_key(self.state, size, area)
+        if self._stale or not self._same(key, self._shown_key):
+            # The scene changed: drawn straight to the screen, as a bare loop draws (the kept picture is made on
+            # the first frame after it that only ImGui changes).
+            target = self.canvas.target()
+            self._stale, self._kept_key = False, None
+            if not self._draw_scene(target, size, area):
+                self._shown_key = None
+                self._shot_requested = False
+                return
+            self._shown_key = key
+        else:
+            target = self.scene_picture()
+            if target is None:
+                self._shot_requested = False
+                return
+            self.ctx.copy_framebuffer(self.screen, target.fbo)
         screen = self.screen
-        if kept:
-            self.ctx.copy_framebuffer(screen, target.fbo)
         if self._shot_requested:
             self._shot_requested = False
             self.saver.save_screenshot(np.ascontiguousarray(target.read_rgb8(area=area)))
