@@ -172,17 +172,22 @@ def main() -> int:
     print(f"median of {args.rounds} alternated rounds of {args.frames} frames; load average {load_before} before, "
           f"{load_after} after")
     print(f"the bare loop's first frame against the lab's: max difference {same} levels (8-bit)")
-    floor = 1000 / statistics.median(r for r, _ in results["bare"])
-    phong = 1000 / statistics.median(r for r, _ in results["phong, no panel"])
-    print(f"{'loop':<18} {'fps':>7} {'ms/frame':>9} {'x bare':>7} {'cpu ms':>7}   range (fps)")
+    def ratio(name: str, to: str) -> list[float]:
+        """Time a frame of `name` over `to`'s, round by round (each pair measured a few seconds apart)."""
+        return [b / a for (a, _), (b, _) in zip(results[name], results[to])]
+
+    print("x bare: the median over the rounds of each round's ratio of times a frame (range beside it)")
+    print(f"{'loop':<18} {'fps':>7} {'ms/frame':>9} {'x bare':>7} {'range':>12} {'cpu ms':>7}   range (fps)")
     for name in loops:
         rates = [r for r, _ in results[name]]
         ms = 1000 / statistics.median(rates)
         cpu = statistics.median(c for _, c in results[name])
-        print(f"{name:<18} {1000 / ms:7.1f} {ms:9.2f} {ms / floor:7.3f} {cpu:7.2f}   {min(rates):.1f}-{max(rates):.1f}")
+        x = ratio("bare", name)
+        print(f"{name:<18} {1000 / ms:7.1f} {ms:9.2f} {statistics.median(x):7.3f} {min(x):5.2f}-{max(x):5.2f} "
+              f"{cpu:7.2f}   {min(rates):.1f}-{max(rates):.1f}")
     for name in ("compare", "error view"):
-        ms = 1000 / statistics.median(r for r, _ in results[name])
-        print(f"{name}: {ms / phong:.2f}x the single Phong view's time")
+        x = ratio("phong, no panel", name)
+        print(f"{name}: {statistics.median(x):.2f}x the single Phong view's time ({min(x):.2f}-{max(x):.2f})")
     extra = statistics.median(c for _, c in results["phong, no panel"]) - statistics.median(
         c for _, c in results["bare"])
     print(f"main-thread CPU a frame beyond the bare loop's (lab's Python and extra GL calls): {extra:+.2f} ms")
