@@ -18,7 +18,7 @@ import glfw
 import moderngl
 import numpy as np
 
-from shading_lab.frame import Frame
+from shading_lab.draw_list import DrawList
 from shading_lab.study.bare import BareRenderer
 
 
@@ -34,7 +34,7 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     return m
 
 
-def _model(frame: Frame, item) -> np.ndarray:
+def _model(frame: DrawList, item) -> np.ndarray:
     return np.linalg.inv(frame.view) @ item.modelview
 
 
@@ -42,7 +42,7 @@ class BareLoop:
     """`frame`'s objects and lights drawn into `ctx.screen` of `window`, the camera turned `step` radians about the
     target's up axis each frame."""
 
-    def __init__(self, window, ctx: moderngl.Context, frame: Frame, step: float):
+    def __init__(self, window, ctx: moderngl.Context, frame: DrawList, step: float):
         self.window, self.ctx, self.frame, self.step = window, ctx, frame, step
         self.bare = BareRenderer(ctx, frame)
         for part in (self.bare.fbo, self.bare.color, self.bare.depth):

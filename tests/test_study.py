@@ -261,8 +261,35 @@ def test_bench_command_prints_every_mode():
     done = _cli("bench", str(DEFAULT_SCENE), "--frames", "2", "--size", "64x48", "--cold", "1")
     assert done.returncode == 0, done.stderr
     for word in ("ambient", "flat", "gouraud", "phong", "bare-f32", "lab/bare", "renderer:", "cold start",
-                 "python -c pass"):
+                 "bare moderngl script", "python -c pass", "render / bare = "):
         assert word in done.stdout, word
+
+
+def test_the_bare_cold_script_draws_the_picture_render_draws(tmp_path):
+    """The cold start's floor is a baseline of the same image: the bare script's PNG, made without the lab, lies
+    within one 8-bit level of `render`'s, and the script imports nothing of shading_lab."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from PIL import Image
+
+    from shading_lab.paths import DEFAULT_SCENE
+    from shading_lab.scene import load_scene
+    from shading_lab.study import bench
+
+    spec = json.dumps(bench.bare_cold_spec(load_scene(DEFAULT_SCENE), (96, 72)))
+    script = Path(bench.__file__).with_name("bare_cold.py")
+    probe = f"import runpy, sys; sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__'); " \
+            "print(sorted(m for m in sys.modules if m.startswith('shading_lab')))"
+    done = subprocess.run([sys.executable, "-P", "-c", probe, str(script), spec, str(tmp_path / "bare.png")],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0 and done.stdout.strip() == "[]", done.stdout + done.stderr
+    assert _cli("render", str(DEFAULT_SCENE), "--size", "96x72", "-o", str(tmp_path / "lab.png")).returncode == 0
+    bare, lab = (np.asarray(Image.open(tmp_path / name), int) for name in ("bare.png", "lab.png"))
+    assert bare.shape == lab.shape == (72, 96, 3)
+    assert np.abs(bare - lab).max() <= 1 and (lab != lab[0, 0]).any()
 
 
 TIME_CLAIM = re.compile(r"\b(under|about|within|in|takes?)\s+(a|an|one|\d+(\.\d+)?)\s*"
@@ -272,8 +299,8 @@ TIME_CLAIM = re.compile(r"\b(under|about|within|in|takes?)\s+(a|an|one|\d+(\.\d+
 
 @pytest.mark.parametrize("study", ["error-vs-time", "stability"])
 def test_study_help_states_no_running_time(study, capsys):
-    """A running time depends on the machine and its load; the help does not promise one (the README quotes
-    measured figures with the machine they were measured on)."""
+    """A running time depends on the machine and its load; the help does not promise one (docs/error-vs-time.md
+    quotes measured figures with the machine they were measured on)."""
     with pytest.raises(SystemExit) as done:
         main(["study", study, "--help"])
     assert done.value.code == 0
@@ -285,8 +312,6 @@ def test_study_help_states_no_running_time(study, capsys):
 def test_the_plot_of_one_scene_keeps_its_legend_and_footer_inside_the_figure(tmp_path):
     """One scene alone made a figure 4.2 inches wide, and the legend's row and the footer's long line ran off
     both sides: the figure's edge columns must hold no ink."""
-    from types import SimpleNamespace
-
     import numpy as np
     from PIL import Image
 
@@ -297,7 +322,7 @@ def test_the_plot_of_one_scene_keeps_its_legend_and_footer_inside_the_figure(tmp
             for s in ("phong", "blinn") for i, m in enumerate(("flat", "gouraud", "phong")) for lvl in range(5)]
     meta = {"renderer": "llvmpipe (LLVM 15.0.6, 256 bits) / 4.5 (Core Profile) Mesa 22.3.6 (egl)",
             "machine": {"cpu": "Intel(R) Xeon(R) Processor @ 2.00GHz", "cpus": 2}, "frames": 20}
-    out = plot_error_vs_time(SimpleNamespace(rows=rows, meta=meta), tmp_path / "plot.png")
+    out = plot_error_vs_time(rows, meta, tmp_path / "plot.png")
     image = np.asarray(Image.open(out).convert("L"))
     edges = np.concatenate([image[:, :3], image[:, -3:]], axis=1)
     assert edges.min() > 200, "ink at the figure's left or right edge: the legend or the footer is cut off"

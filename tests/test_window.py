@@ -77,14 +77,15 @@ def test_key_table_covers_the_issue_and_has_no_duplicates() -> None:
     assert {b.action for b in bindings()} <= set(transitions()) | app_actions
 
 
-def test_help_and_readme_show_the_key_table() -> None:
+def test_help_and_docs_show_the_key_table() -> None:
     from shading_lab.cli import build_parser
 
     parser = build_parser("view")
     sub = next(a for a in parser._actions if a.dest == "command").choices["view"]
     assert help_text() in sub.format_help()
+    window_doc = (ROOT / "docs" / "window.md").read_text()
+    assert markdown_table() in window_doc, "docs/window.md's key table is out of date with window/keys.py"
     readme = (ROOT / "README.md").read_text()
-    assert markdown_table() in readme, "README.md's key table is out of date with window/keys.py"
     section = readme[readme.index("## The interactive window"):]
     image = re.search(r"!\[[^\]]*\]\(([^)]+)\)", section)
     assert image and "window" in image.group(1) and (ROOT / image.group(1)).is_file()
@@ -370,7 +371,7 @@ def headless(egl_renderer, tmp_path):
 
     Other shader folders render on the session renderer's context: a second context would leave that one
     not current once released."""
-    from shading_lab.geometry import clear_mesh_cache
+    from shading_lab.meshes import clear_mesh_cache
     from shading_lab.gpu.renderer import Renderer
 
     counter = iter(range(10**6))
@@ -471,8 +472,8 @@ def _check_lines(shot, base, color, starts, ends, what: str) -> None:
 
 @pytest.mark.window
 def test_wireframe_and_normals_show_the_normals_in_use(launch, headless, tmp_path) -> None:
-    from shading_lab.frame import prepare
-    from shading_lab.geometry import face_normals
+    from shading_lab.draw_list import prepare
+    from shading_lab.meshes import face_normals
     from shading_lab.window.overlays import NORMAL_COLOR, WIRE_COLOR, normal_length
 
     size = (200, 150)

@@ -157,7 +157,7 @@ def test_hidpi_scale_maps_window_units_to_framebuffer_pixels() -> None:
 
 
 def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.camera import drag_point
 
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
@@ -170,7 +170,7 @@ def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
 
 
 def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> None:
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.hud import light_markers
 
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
@@ -185,7 +185,7 @@ def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> No
 def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path) -> None:
     """In the comparison view every quadrant is its own projection of the scene (the quadrant's aspect), so each
     gets its own markers, placed where that quadrant's renderer projects the light (at a 2x framebuffer scale too)."""
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.hud import panel_markers
     from shading_lab.window.panels import panels
 
@@ -206,7 +206,7 @@ def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path
 def test_only_feature_changes_build_programs(egl_renderer, tmp_path: Path, monkeypatch) -> None:
     """Dragging p re-uses the program and the mesh buffers; a light type or a term builds one program each."""
     import shading_lab.gpu.renderer as gpu
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     builds: list[int] = []
     real = gpu.compile_program
@@ -330,7 +330,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     after = headless(saved.read_text(), size=SIZE)
 
     # Light markers: M draws the point light where the renderer projects it.
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     frame = prepare(loaded, size=SIZE)
     px, py = on_screen(frame, POINT, SIZE)
@@ -462,7 +462,7 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
 
     from PIL import Image
 
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from test_window import _command
 
     text = playground_text()
@@ -509,7 +509,7 @@ def test_a_hidpi_window_draws_projects_and_saves_at_the_framebuffer_size(xdispla
 def _off_quadrant_point(text: str, quad: tuple[int, int], tmp_path: Path) -> tuple[float, float, float]:
     """A world point 2 units in front of the camera that a `quad`-sized panel projects at 1.4 x its width
     (right of it: into the next quadrant) and 0.7 x its height."""
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
 
     frame = prepare(load_scene(write(tmp_path / "probe.toml", text)), size=quad)
     depth = 2.0

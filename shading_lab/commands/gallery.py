@@ -29,7 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def _run_one(argv: list[str], shaders: Path | None = None) -> None:
     """Parse and run one command as the command line would; `shaders` for every command that draws GLSL."""
-    from ..cli import build_parser
+    from . import build_parser
 
     parser = build_parser(argv[0])
     try:
@@ -50,8 +50,8 @@ def _run_one(argv: list[str], shaders: Path | None = None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..atomic_io import output_folder
     from ..figures.gallery import arguments, figures, lecture_scenes, markdown
-    from ..image import output_folder
     from ..progress import TerminalProgress
 
     if args.list:

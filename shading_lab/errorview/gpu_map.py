@@ -26,16 +26,17 @@ import moderngl
 import numpy as np
 
 from ..compare import SENTINEL
-from ..frame import Frame
+from ..draw_list import DrawList
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
 from ..gpu.target import read_back
+from ..palette import COLOR_BACKGROUND, colour_scale
 from ..paths import SHADER_DIR
+from ..shader_abi import ERROR_VIEW_BINDING
 from ..shader_source import stage_sources
 from . import DEFAULT_SCALE
 from .exact import PROXY_SIDES, ExactSurfaces, frame_proxies
-from .heatmap import COLOR_BACKGROUND, colour_scale
-from .pixel import ERROR_VIEW_BINDING, SAMPLER_UNITS, bind_error_pixel, pack_error_view
+from .pixel import SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
 LIVE_TARGETS = ("truth", "phong")
 """What the live view can measure against at the frame rate (the float64 reference cannot be)."""
@@ -163,7 +164,7 @@ class LiveErrorView:
         self._full_screen(self.tiles_fbo, self._reduce_vao, self.tiles)
         self.tiles_fbo.scissor = None
 
-    def draw(self, frame: Frame, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
+    def draw(self, frame: DrawList, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
         """Draw the mode and the map into this view's textures (`heatmap_texture` holds the picture) and add the
         figures up over tiles (`figures()` reads them). `region` (x, y, w, h) is then the part of the map that can
         differ from the background colour: a window need copy only that."""

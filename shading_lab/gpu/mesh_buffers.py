@@ -16,7 +16,7 @@ from typing import Hashable, Iterator
 import moderngl
 import numpy as np
 
-from ..geometry import Mesh
+from ..meshes import Mesh
 
 MAX_MESH_BYTES = 512 * 2**20
 """GPU bytes of mesh buffers kept between frames (a frame keeps all it uses, whatever they add up to)."""

@@ -12,11 +12,10 @@ from typing import Callable
 
 import moderngl
 
+from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING
 from .blocks import write_fresh
 from .mesh_buffers import MAX_MESH_BYTES, MeshBuffers
 
-CAMERA_BINDING, OBJECT_BINDING, LIGHTS_BINDING = 0, 1, 2
-"""Uniform block bindings of the lab's Camera, Object and Lights blocks (shaders/blocks.glsl, lighting.glsl)."""
 
 
 class Block:

@@ -23,7 +23,7 @@ import numpy as np
 from .. import modes
 from ..errors import LabError, ShaderError
 from ..features import features_of
-from ..frame import prepare, same_but_camera, with_camera
+from ..draw_list import check_drawable, same_but_camera, with_camera
 from .. import budget
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget, TargetSlot, read_back
@@ -63,7 +63,7 @@ class View:
         self.scene_path = Path(scene_path)
         self.shader_dir = shader_dir
         self.session = Session(loader(self.scene_path), mode=mode, specular=specular)
-        prepare(self.session.shown(), size=(1, 1))
+        check_drawable(self.session.shown())
         window_size = size or self.session.file_scene.render.size
         budget.check(budget.Need("view", window_size, budget.WINDOW))
         self.window = open_window(window_size, "shading-lab", visible=visible)

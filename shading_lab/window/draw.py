@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import ShaderError
-from ..frame import Frame, moved, prepare, same_but_camera
-from ..geometry import model_matrix
+from ..draw_list import DrawList, moved, prepare, same_but_camera
+from ..meshes import model_matrix
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget
 from ..scene import Scene
@@ -40,9 +40,9 @@ class Drawers:
         self.overlay: Overlay | None = None
         self.gamma: GammaPass | None = None
         self.errors = ErrorLayer(renderer.ctx, wake)
-        self._prepared: dict[tuple[str, tuple[int, int]], tuple[Scene, Frame, tuple]] = {}
+        self._prepared: dict[tuple[str, tuple[int, int]], tuple[Scene, DrawList, tuple]] = {}
 
-    def frame(self, scene: Scene, mode: str, size: tuple[int, int]) -> Frame:
+    def frame(self, scene: Scene, mode: str, size: tuple[int, int]) -> DrawList:
         """`prepare(scene, mode=mode, size=size)`, or, when only the camera changed since the last frame of this
         mode and size, that frame moved to the new camera (`frame.moved`): what does not depend on the camera
         (meshes, model matrices, materials, features) is kept."""
@@ -107,7 +107,7 @@ class Drawn:
 
     panels: list[tuple[str, Viewport]]
     triangles: int
-    frames: tuple[Frame, ...] = ()
+    frames: tuple[DrawList, ...] = ()
 
 
 def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,

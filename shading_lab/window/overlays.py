@@ -14,12 +14,13 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from ..frame import DrawItem, Frame
-from ..modes import mode as mode_entry
+from ..draw_list import DrawItem, DrawList
 from ..gpu.blocks import pack_camera, pack_object
 from ..gpu.mesh_buffers import GpuMesh
-from ..gpu.renderer import CAMERA_BINDING, OBJECT_BINDING, compile_program
+from ..gpu.renderer import compile_program
 from ..gpu.resources import GpuResources
+from ..modes import mode as mode_entry
+from ..shader_abi import CAMERA_BINDING, OBJECT_BINDING
 from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {
@@ -73,7 +74,7 @@ class Overlay:
             bufs.vaos[prog.glo] = vao
         return vao
 
-    def draw(self, frame: Frame, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
+    def draw(self, frame: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
              wireframe: bool, normals: bool) -> None:
         """Draw the chosen overlays over a frame already drawn into `target` at `viewport`."""
         passes = (["wire"] if wireframe else []) + (

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Callable
 
 from .. import modes
-from ..errors import LabError, ShaderError
+from ..errors import LabError, ShaderError, format_error
 from ..features import Features, features_of
 from ..gpu.renderer import Renderer
 from ..scene import Scene
@@ -27,8 +27,6 @@ class Reporter:
         self.last = ""
 
     def report(self, exc: LabError, keeping: str) -> None:
-        from ..cli import format_error
-
         text = format_error(exc)
         if text != self.last:
             say(f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.", err=True)

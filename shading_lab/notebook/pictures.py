@@ -20,7 +20,7 @@ from ..window.draw import Drawers, draw_view
 from ..window.state import ViewState
 
 
-class FrameMaker:
+class PictureMaker:
     """Draws `(scene, state)` at a size; owns its context, its drawers and its canvas."""
 
     def __init__(self, backend: str = "auto", shader_dir: Path = SHADER_DIR, wake: Callable[[], None] = lambda: None):
