@@ -124,7 +124,7 @@ def main() -> int:
     import numpy as np
 
     from bare_window import BareLoop
-    from shading_lab.frame import prepare
+    from shading_lab.draw_list import prepare
     from shading_lab.window.camera import ORBIT_RAD_PER_PX
 
     from shading_lab.paths import SCENE_DIR
@@ -172,9 +172,9 @@ def main() -> int:
     print(f"median of {args.rounds} alternated rounds of {args.frames} frames; load average {load_before} before, "
           f"{load_after} after")
     print(f"the bare loop's first frame against the lab's: max difference {same} levels (8-bit)")
-    def ratio(name: str, to: str) -> list[float]:
-        """Time a frame of `name` over `to`'s, round by round (each pair measured a few seconds apart)."""
-        return [b / a for (a, _), (b, _) in zip(results[name], results[to])]
+    def slower(name: str, than: str) -> list[float]:
+        """Time a frame of `name` over `than`'s, round by round (each pair measured a few seconds apart)."""
+        return [t / n for (n, _), (t, _) in zip(results[name], results[than])]
 
     print("x bare: the median over the rounds of each round's ratio of times a frame (range beside it)")
     print(f"{'loop':<18} {'fps':>7} {'ms/frame':>9} {'x bare':>7} {'range':>12} {'cpu ms':>7}   range (fps)")
@@ -182,11 +182,11 @@ def main() -> int:
         rates = [r for r, _ in results[name]]
         ms = 1000 / statistics.median(rates)
         cpu = statistics.median(c for _, c in results[name])
-        x = ratio("bare", name)
+        x = slower(name, "bare")
         print(f"{name:<18} {1000 / ms:7.1f} {ms:9.2f} {statistics.median(x):7.3f} {min(x):5.2f}-{max(x):5.2f} "
               f"{cpu:7.2f}   {min(rates):.1f}-{max(rates):.1f}")
     for name in ("compare", "error view"):
-        x = ratio("phong, no panel", name)
+        x = slower(name, "phong, no panel")
         print(f"{name}: {statistics.median(x):.2f}x the single Phong view's time ({min(x):.2f}-{max(x):.2f})")
     extra = statistics.median(c for _, c in results["phong, no panel"]) - statistics.median(
         c for _, c in results["bare"])
