@@ -425,7 +425,8 @@ class View:
         if self._stale or not self._same(key, self._shown_key) or self.state.error is not None:
             # The scene changed: drawn straight to the screen, as a bare loop draws (the kept picture is made on
             # the first frame after it that only ImGui changes). The error view is always drawn afresh: its
-            # kept picture, made the frame after a reference map arrived, was seen 3 rows off (not understood).
+            # kept picture, made the frame after a reference map arrived and ImGui drew, came out 3 rows off
+            # (without ImGui it matched); not understood.
             target = self.canvas.target()
             self._stale, self._kept_key = False, None
             if not self._draw_scene(target, size, area):
