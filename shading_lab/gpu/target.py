@@ -34,38 +34,40 @@ class RenderTarget:
     """A framebuffer of `size` with `dtype` colour ("float32" or "rgba8") and a depth buffer, or (`wrap`) one the
     lab did not allocate, such as a window's screen."""
 
-    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], dtype: str = "float32", texture: bool = False):
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], dtype: str = "float32", texture: bool = False,
+                 wrap: moderngl.Framebuffer | None = None):
+        """A new framebuffer (`texture`: its colour a texture a later pass can sample), or with `wrap` the given
+        one, which `release()` leaves alone."""
         if dtype not in DTYPES:
             raise ValueError(f"a render target's dtype is one of {tuple(DTYPES)}, not {dtype!r}")
-        check_target_size(ctx, size)
         self.ctx, self.size, self.dtype = ctx, (int(size[0]), int(size[1])), dtype
         self._owned: list = []
+        self.colour: moderngl.Texture | moderngl.Renderbuffer | None = None
+        self.depth: moderngl.Renderbuffer | None = None
+        if wrap is not None:
+            self.fbo = wrap
+            return
+        check_target_size(ctx, size)
         try:
             if texture:
-                colour = ctx.texture(self.size, 4, dtype=DTYPES[dtype])
-                colour.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                self.colour = ctx.texture(self.size, 4, dtype=DTYPES[dtype])
+                self.colour.filter = (moderngl.NEAREST, moderngl.NEAREST)
             else:
-                colour = ctx.renderbuffer(self.size, components=4, dtype=DTYPES[dtype])
-            self._owned.append(colour)
-            depth = ctx.depth_renderbuffer(self.size)
-            self._owned.append(depth)
-            self.fbo = ctx.framebuffer(color_attachments=[colour], depth_attachment=depth)
+                self.colour = ctx.renderbuffer(self.size, components=4, dtype=DTYPES[dtype])
+            self._owned.append(self.colour)
+            self.depth = ctx.depth_renderbuffer(self.size)
+            self._owned.append(self.depth)
+            self.fbo = ctx.framebuffer(color_attachments=[self.colour], depth_attachment=self.depth)
         except moderngl.Error as exc:
             self.release()
             raise ContextError(f"a {size[0]}x{size[1]} {dtype} framebuffer could not be created ({exc}); "
                                "a smaller image size was expected.") from None
         self._owned.append(self.fbo)
-        self.colour: moderngl.Texture | moderngl.Renderbuffer = colour
-        self.depth: moderngl.Renderbuffer = depth
 
     @classmethod
     def wrap(cls, fbo: moderngl.Framebuffer, size: tuple[int, int], dtype: str = "rgba8") -> "RenderTarget":
         """A target over a framebuffer someone else owns (a window's screen): `release()` leaves it alone."""
-        target = cls.__new__(cls)
-        target.ctx, target.fbo, target.size, target.dtype = fbo.ctx, fbo, (int(size[0]), int(size[1])), dtype
-        target.colour = target.depth = None
-        target._owned = []
-        return target
+        return cls(fbo.ctx, size, dtype, wrap=fbo)
 
     def use(self, viewport: tuple[int, int, int, int] | None = None) -> moderngl.Framebuffer:
         self.fbo.use()
