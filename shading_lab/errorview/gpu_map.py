@@ -8,7 +8,7 @@ cleared, shaders/mode_cover.frag marks the pixels the mode covers (drawn in the 
 and the exact surfaces are ray-cast straight into the map (exact.frag's ERROR_MAP variant): each pixel they
 cover is compared with the mode's and written as its heatmap colour and its share of the figures, with no image
 of the exact surfaces in between. Against Phong, Phong is drawn into a second float32 texture and
-shaders/error_map.frag compares the two. shaders/error_reduce.frag then adds the figures up over tiles of
+shaders/error_map.frag compares the two, in the region the objects' vertices project to (`mesh_rectangles`). shaders/error_reduce.frag then adds the figures up over tiles of
 `TILE` × `TILE` pixels, and only those tiles come back, so NumPy finishes RMSE, max and the silhouette mismatch
 on a few thousand numbers. The per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
 (tests hold the two to each other); the headless command and the study use `errormap`, float64 throughout.
@@ -54,6 +54,25 @@ class LiveFigures:
     max_8bit: float
     compared_pixels: int
     silhouette_mismatch: int
+
+
+def mesh_rectangles(frame: DrawList) -> list[tuple[int, int, int, int]]:
+    """Pixel rectangles (x, y, w, h) holding every pixel each object's triangles can cover: the box of its
+    vertices' projection with a pixel of margin; the whole image for an object reaching the near plane."""
+    w, h = frame.size
+    out = []
+    for item in frame.items:
+        eye = item.mesh.vertices @ item.modelview[:3, :3].T + item.modelview[:3, 3]
+        if len(eye) == 0:
+            continue
+        if eye[:, 2].max() >= -frame.scene.camera.near:
+            return [(0, 0, w, h)]
+        clip = np.c_[eye, np.ones(len(eye))] @ frame.projection.T
+        ndc = clip[:, :2] / clip[:, 3:4]
+        lo = np.clip(np.floor((ndc.min(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) - 1, 0, (w, h))
+        hi = np.clip(np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) + 1, 0, (w, h))
+        out.append((int(lo[0]), int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1])))
+    return out
 
 
 def _program(ctx: moderngl.Context, fragment: str, shader_dir: Path,
@@ -186,7 +205,7 @@ class LiveErrorView:
             self.mode_fbo.scissor = None
             self.renderer.draw(probe, fbo=self.mode_fbo, clear=False)
         else:
-            region = (0, 0, *frame.size)
+            region = self._region(mesh_rectangles(frame), frame.size)
             self.renderer.draw(probe, fbo=self.mode_fbo)
         self.region = region
         write_fresh(self._block, pack_error_view(scale, frame.scene.render.gamma, TILE))
@@ -202,7 +221,13 @@ class LiveErrorView:
         else:
             self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)
             self.target_texture.use(SAMPLER_UNITS["target_image"])
+            # Outside the region neither image covers a pixel: the map there is the background, and only the
+            # region is compared (as against the truth).
+            self._heatmap_only.use()
+            self._heatmap_only.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0)
+            self.map_fbo.scissor = region
             self._full_screen(self.map_fbo, self._vao, frame.size)
+            self.map_fbo.scissor = None
         self._reduce(region)
 
     def _full_screen(self, fbo: moderngl.Framebuffer, vao: moderngl.VertexArray, size: tuple[int, int]) -> None:
