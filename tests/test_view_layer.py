@@ -133,3 +133,31 @@ def test_a_marker_is_clipped_to_its_own_quadrant() -> None:
     assert outside.at is None and outside.arrow == ((150.0, 100.0), (150.0, 50.0))
     assert clip_segment((0.0, 0.0), (50.0, 50.0), rect) is None
     assert clip_segment((0.0, 50.0), (300.0, 50.0), rect) == ((100.0, 50.0), (200.0, 50.0))
+
+
+def test_a_frame_moved_to_a_new_camera_equals_one_prepared_for_it() -> None:
+    """`draw_list.moved` (the window's camera-only path) against `prepare`: matrices, eye-space lights and the
+    projection agree, for a scaled and rotated object and a spot light, and a new field of view is projected."""
+    from shading_lab.draw_list import moved, prepare, same_but_camera, with_camera
+    from shading_lab.meshes import model_matrix
+    from shading_lab.scene import Camera
+
+    scene = parse_scene({"render": {"size": [40, 30]}, "lights": [
+        {"type": "spot", "position": [1, 2, 3], "direction": [-1, -2, -3]},
+        {"type": "directional", "direction": [0.3, -1, 0.2]}],
+        "objects": [{"primitive": "cube", "scale": [1, 2, 0.5], "rotate": [10, 20, 30], "translate": [0.5, 0, 0]},
+                    {"primitive": "icosphere"}]}, Path(__file__).parent / "moved.toml")
+    base = prepare(scene, mode="phong", size=(40, 30))
+    models = tuple(model_matrix(item.obj) for item in base.items)
+    for camera in (Camera(position=(3.0, 1.0, 2.0), target=(0.1, 0.2, 0.0), up=(0.0, 1.0, 0.2)),
+                   Camera(position=(-2.0, 0.5, 4.0), fov_y=25.0, near=0.5, far=50.0)):
+        other = with_camera(scene, camera)
+        assert same_but_camera(scene, other) and other.camera == camera and other.objects is scene.objects
+        got, want = moved(base, other, models), prepare(other, mode="phong", size=(40, 30))
+        assert np.allclose(got.view, want.view, atol=1e-12) and np.allclose(got.projection, want.projection)
+        for a, b in zip(got.items, want.items):
+            assert np.allclose(a.modelview, b.modelview, atol=1e-12)
+            assert np.allclose(a.normal_matrix, b.normal_matrix, atol=1e-12)
+        for a, b in zip(got.lights, want.lights):
+            assert all(np.allclose(getattr(a, f), getattr(b, f)) for f in ("position", "to_light", "axis"))
+        assert got.scene.camera == camera and got.features == want.features
