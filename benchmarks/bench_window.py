@@ -21,12 +21,14 @@ through 60 values with the panel open (expect 0).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import statistics
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Iterator
 
 from common import load_text, window
 
@@ -76,6 +78,19 @@ def hover_scene_draws(view, gui, frames: int = 30) -> tuple[int, float]:
     return len(calls), statistics.median(times)
 
 
+@contextlib.contextmanager
+def redrawn(gui, cached: bool) -> Iterator[None]:
+    """With `cached` False, the panel drawn afresh every frame (its layer's cache bypassed): the worst case, a
+    panel whose lists change every frame, as while a slider is dragged."""
+    if gui is not None and not cached:
+        gui.render = lambda target, fb_size: gui.renderer.render(gui.imgui.get_draw_data(), target, fb_size)
+    try:
+        yield
+    finally:
+        if gui is not None:
+            vars(gui).pop("render", None)
+
+
 def program_builds_while_dragging_p(view, gui) -> int:
     """GLSL programs compiled while the first material's p goes from 1 to 1000 in 60 frames, panel open."""
     import shading_lab.gpu.renderer as gpu
@@ -98,15 +113,15 @@ def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
     """Milliseconds of the ImGui layer alone per frame (build the panel and HUD, draw them, glFinish), no scene:
     a figure less shaken by the machine's load than the difference of two frame rates."""
     view.gui = gui
-    gui.cache_layer = cached
     size = view.framebuffer_size()
     times = []
-    for _ in range(frames):
-        start = time.perf_counter()
-        view._gui_frame(size)
-        gui.render(view.ctx.screen, size)
-        view.ctx.finish()
-        times.append(1000 * (time.perf_counter() - start))
+    with redrawn(gui, cached):
+        for _ in range(frames):
+            start = time.perf_counter()
+            view._gui_frame(size)
+            gui.render(view.ctx.screen, size)
+            view.ctx.finish()
+            times.append(1000 * (time.perf_counter() - start))
     return times
 
 
@@ -162,7 +177,6 @@ def main() -> int:
         hover_draws, hover_ms = hover_scene_draws(view, gui)
         builds = program_builds_while_dragging_p(view, gui)
         alone = panel_alone_ms(view, gui, args.frames * args.rounds)
-        gui.cache_layer = True
         triangles = view.triangles
         info = view.ctx.info
         load_after = load_text()

@@ -1,4 +1,4 @@
-"""The lecture gallery (issue 11, item 7): every scenes/lecture/*.toml loads and names its slide and the commands
+"""The lecture gallery: every scenes/lecture/*.toml loads and names its slide and the commands
 that draw it; `shading-lab gallery` runs those very commands (at a tiny size here) and makes every figure; the
 committed docs/gallery and docs/figures.md are the ones the commands make."""
 
@@ -17,6 +17,9 @@ from shading_lab.errors import LabError
 from shading_lab.figures.gallery import (GALLERY_FOLDER, LECTURE_DIR, arguments, figures, lecture_scenes, markdown,
                                          read_lecture_scene)
 from shading_lab.scene import load_scene
+
+# one xdist worker runs the whole module (./lab test: --dist loadgroup), so its shared fixtures are built once
+pytestmark = pytest.mark.xdist_group("gallery")
 
 ROOT = Path(__file__).resolve().parent.parent
 GALLERY = ROOT / GALLERY_FOLDER

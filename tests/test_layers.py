@@ -215,12 +215,13 @@ _LOADED = ("import sys; from shading_lab.cli import build_parser; build_parser({
 ALLOWED: dict[str | None, tuple[str, ...]] = {
     None: (),
     "render": ("shading_lab.commands.render_error",),
-    "view": ("shading_lab.window", "shading_lab.window.keys"),
+    "view": ("shading_lab.window", "shading_lab.window.keys", "shading_lab.window.ui_scale"),
     "bench": ("shading_lab.study", "shading_lab.study.bench", "shading_lab.study.scenes"),
     "study": ("shading_lab.study",),
 }
 """Beyond a command's own module, what building its parser may import: `render` its --error arguments, `view` lists
-its keys in its help, `bench` its scenes. No parser imports glfw, the window itself or the stability study."""
+its keys in its help and checks `--ui-scale`, `bench` its scenes. No parser imports glfw, the window itself or the
+stability study."""
 
 
 @pytest.mark.parametrize("chosen", [None, *COMMANDS])

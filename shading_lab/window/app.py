@@ -29,13 +29,14 @@ from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget, TargetSlot, read_back
 from ..scene import Scene, load_scene
 from .glfw_window import glfw, open_window, say
-from .camera import drag_point
+from .light_drag import drag_light
 from .canvas import ScreenCanvas
 from .draw import Drawers, draw_view
 from .error_layer import LEGEND_HEIGHT
-from .hud import Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
+from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
-from .layout import area_markers, panel_left, to_window_rect
+from .layout import area_markers, panel_left
+from .notices import TO_STDERR, terminal_text
 from .panels import Viewport, free_area, panels
 from .reloading import Reloader, Reporter
 from .saving import Saver
@@ -59,10 +60,12 @@ class View:
     def __init__(self, scene_path: Path, *, mode: str | None = None, specular: str | None = None,
                  size: tuple[int, int] | None = None, shader_dir: Path, out_dir: Path | None = None,
                  vsync: bool = True, visible: bool = True, loader: Callable[[Path], Scene] = load_scene,
-                 panel: bool = True):
+                 panel: bool = True, ui_scale: float | None = None):
         self.scene_path = Path(scene_path)
         self.shader_dir = shader_dir
         self.session = Session(loader(self.scene_path), mode=mode, specular=specular)
+        self.session.notices.echo = lambda notice, detail: say(terminal_text(notice, detail),
+                                                               err=notice.kind in TO_STDERR)
         check_drawable(self.session.shown())
         window_size = size or self.session.file_scene.render.size
         budget.check(budget.Need("view", window_size, budget.WINDOW))
@@ -71,7 +74,7 @@ class View:
         self.ctx = moderngl.create_context(require=330)
         self.canvas = ScreenCanvas(self.ctx, lambda: self.framebuffer_size(), lambda: glfw.swap_buffers(self.window))
         self.drawers = Drawers(Renderer(ctx=self.ctx, shader_dir=shader_dir), shader_dir, glfw.post_empty_event)
-        self.reporter = Reporter()
+        self.reporter = Reporter(self.session)
         resize = None if size is not None else (lambda s: glfw.set_window_size(self.window, *s))
         self.reloader = Reloader(self.session, self.drawers, self.scene_path, loader, self.reporter,
                                  self._scene_changed, resize)
@@ -101,11 +104,10 @@ class View:
         self.triangles = 0
         self._hud_inputs: tuple = ()
         self._fallback = False
-        self._refused = ""
         self._markers: list[Marker] = []
         self._light_drag: int | None = None
         self._marker_height = 1.0
-        self.gui = self._open_gui(panel)
+        self.gui = self._open_gui(panel, ui_scale)
         self.reloader.build_overlays()
         self._actions = self._action_table()
         self._keys = {}
@@ -136,7 +138,7 @@ class View:
         self._stale = True
         self._dirty = True
 
-    def _open_gui(self, shown: bool):
+    def _open_gui(self, shown: bool, ui_scale: float | None):
         from .gui import MISSING_HINT, imgui_available
 
         if not imgui_available():
@@ -144,7 +146,7 @@ class View:
             return None
         from .gui import Gui
 
-        gui = Gui(self.ctx)
+        gui = Gui(self.ctx, ui_scale, glfw.get_window_content_scale(self.window)[1])
         gui.panel = gui.hud = shown
         return gui
 
@@ -159,7 +161,8 @@ class View:
                                                   for name in self.session.actions()}
         actions.update(reload=self.reloader.reload, screenshot=self.request_screenshot, help=self.print_help,
                        quit=self.quit, save_scene=self.save_scene, toggle_panel=partial(self._toggle_gui, "panel"),
-                       toggle_hud=partial(self._toggle_gui, "hud"), toggle_markers=partial(self._toggle_gui, "markers"))
+                       toggle_hud=partial(self._toggle_gui, "hud"), toggle_markers=partial(self._toggle_gui, "markers"),
+                       ui_larger=partial(self._scale_gui, 1), ui_smaller=partial(self._scale_gui, -1))
         missing = [b.action for b in bindings() if b.action not in actions]
         if missing:
             raise RuntimeError(f"key table names actions that do not exist: {missing}")
@@ -174,6 +177,13 @@ class View:
             say("shading-lab: view: " + MISSING_GUI, err=True)
             return
         setattr(self.gui, part, not getattr(self.gui, part))
+        self._dirty = True
+
+    def _scale_gui(self, steps: int) -> None:
+        if self.gui is None:
+            say("shading-lab: view: " + MISSING_GUI, err=True)
+            return
+        self.gui.step_scale(steps)
         self._dirty = True
 
     def do(self, action: str) -> None:
@@ -258,7 +268,8 @@ class View:
         if action == glfw.PRESS and button in (glfw.MOUSE_BUTTON_LEFT, glfw.MOUSE_BUTTON_RIGHT):
             if not self._gui_has(*self._cursor):
                 self._drag = (button, *self._cursor)
-                grab = marker_at(self._markers, *self._cursor, GRAB_RADIUS) if button == glfw.MOUSE_BUTTON_LEFT else None
+                radius = GRAB_RADIUS * (self.gui.scale if self.gui is not None else 1.0)
+                grab = marker_at(self._markers, *self._cursor, radius) if button == glfw.MOUSE_BUTTON_LEFT else None
                 self._light_drag = grab
         elif action == glfw.RELEASE and self._drag is not None and self._drag[0] == button:
             self._drag = None
@@ -273,9 +284,7 @@ class View:
         button, x0, y0 = self._drag
         dx, dy = x - x0, y - y0
         if self._light_drag is not None:
-            position = self.session.edited.lights[self._light_drag].position
-            point = drag_point(self.session.camera, position, dx, dy, self._marker_height)
-            self.session.set_value(f"lights[{self._light_drag}].position", list(point))
+            drag_light(self.session, self._light_drag, dx, dy, self._marker_height)
         elif button == glfw.MOUSE_BUTTON_LEFT:
             self.session.orbit(dx, dy)
         else:
@@ -335,7 +344,8 @@ class View:
         if self.gui.markers:
             # Every light, also those the shown picture leaves out (L), so each can be grabbed.
             scene = replace(self.session.shown(), lights=self.session.edited.lights)
-            markers, self._marker_height = area_markers(scene, [v for _, v in layout], size[1], scale)
+            markers, self._marker_height = area_markers(scene, [v for _, v in layout], size[1], scale,
+                                                        EDGE_INSET * self.gui.scale)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
         self._hud_inputs = self._drawn_figures()
@@ -343,10 +353,6 @@ class View:
         lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
         if self.gui.frame(self.session, window_size, size, hud + figures, labels, markers, lift):
             self._dirty = True
-        message = self.gui.controls.message
-        if message and message != self._refused:
-            say(f"shading-lab: view: refused: {message}", err=True)
-        self._refused = message
 
     def _scene_key(self, state: ViewState, size: tuple[int, int], area: Viewport) -> tuple:
         """What the scene's picture depends on; the same key twice draws nothing new."""
@@ -484,6 +490,7 @@ class View:
         """One turn of the loop: files, drawing, title, then events (waiting up to `wait` s when idle)."""
         if self.error_layer.poll():
             self._scene_changed()
+        self._dirty |= self.gui is not None and self.session.notices.due()
         if self._dirty:
             self._dirty = False
             self.draw()

@@ -7,7 +7,7 @@ import math
 from dataclasses import replace
 
 from ..scene import Scene
-from .hud import Marker, panel_markers
+from .hud import EDGE_INSET, Marker, panel_markers
 from .panels import Viewport
 
 Rect = tuple[float, float, float, float]
@@ -60,10 +60,11 @@ def clip_marker(marker: Marker, rect: Rect) -> Marker | None:
     return replace(marker, at=at, arrow=arrow)
 
 
-def area_markers(scene: Scene, viewports: list[Viewport], fb_height: int,
-                 scale: tuple[float, float]) -> tuple[list[Marker], float]:
-    """Each panel's light markers (`hud.panel_markers`), clipped to its own panel, and one panel's height."""
-    markers, height = panel_markers(scene, viewports, fb_height, scale)
+def area_markers(scene: Scene, viewports: list[Viewport], fb_height: int, scale: tuple[float, float],
+                 inset: float = EDGE_INSET) -> tuple[list[Marker], float]:
+    """Each panel's light markers (`hud.panel_markers`: `inset` is how far inside its edge a light off screen is
+    pointed at), clipped to its own panel, and one panel's height."""
+    markers, height = panel_markers(scene, viewports, fb_height, scale, inset)
     n = len(scene.lights)
     out: list[Marker] = []
     for i, viewport in enumerate(viewports):

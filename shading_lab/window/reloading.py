@@ -1,6 +1,7 @@
 """Live reloading for the window: the scene, its meshes and the shaders are read again when they change (or on R),
 into fresh objects that replace the running ones only if they build, so an error keeps the last good picture
-while its message (mapped to file:line) is printed once."""
+while its message (mapped to file:line) is told once (`Session.notify`: the first error's file:line on screen, the
+whole log printed)."""
 
 from __future__ import annotations
 
@@ -13,23 +14,28 @@ from ..features import Features, features_of
 from ..gpu.renderer import Renderer
 from ..scene import Scene
 from .draw import Drawers
-from .glfw_window import say
+from .notices import shader_error_line
 from .session import Session
 from .state import ViewState
 from .watch import Watcher
 
 
 class Reporter:
-    """Prints a user's mistake as its one paragraph, once: the same message again (every frame of a broken
-    shader) stays quiet until `clear()` (a reload that worked)."""
+    """Tells a user's mistake once (`session.notify`: on screen and printed as its one paragraph): the same
+    message again (every frame of a broken shader) stays quiet until `clear()` (a reload that worked). A shader
+    error, and a scene error given `pin`, stays on screen until the file builds again."""
 
-    def __init__(self) -> None:
+    def __init__(self, session: Session) -> None:
+        self.session = session
         self.last = ""
 
-    def report(self, exc: LabError, keeping: str) -> None:
+    def report(self, exc: LabError, keeping: str, pin: str | None = None) -> None:
         text = format_error(exc)
         if text != self.last:
-            say(f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.", err=True)
+            line = shader_error_line(str(exc)) if isinstance(exc, ShaderError) else " ".join(str(exc).split())
+            self.session.notify(f"{line} (keeping {keeping})", "error",
+                                f"{text}\nshading-lab: view: keeping {keeping}; it reloads when the file is fixed.",
+                                pin or ("shader" if isinstance(exc, ShaderError) else None))
             self.last = text
 
     def clear(self) -> None:
@@ -72,16 +78,17 @@ class Reloader:
         try:
             new, dropped = self.session.reload_file(self.scene_path, self.load, fresh_meshes)
         except LabError as exc:
-            self.reporter.report(exc, "the last good scene")
+            self.reporter.report(exc, "the last good scene", pin="scene")
             return
+        self.session.notices.unpin("scene")
         self.watcher.track_scene(new)
         if self.resize is not None and new.render.size != old.render.size:
             self.resize(new.render.size)
         self.reporter.clear()
         self.changed()
-        say(f"shading-lab: view: reloaded {self.scene_path}")
+        self.session.notify(f"reloaded {self.scene_path.name}", "info", f"shading-lab: view: reloaded {self.scene_path}")
         if dropped:
-            say(f"shading-lab: view: {dropped}", err=True)
+            self.session.notify(dropped, "refused")
 
     def reload_shaders(self) -> None:
         drawers = self.drawers
@@ -96,7 +103,9 @@ class Reloader:
         else:
             drawers.replace_renderer(fresh)
             self.reporter.clear()
-            say(f"shading-lab: view: reloaded shaders from {drawers.shader_dir}")
+            self.session.notices.unpin("shader")
+            self.session.notify(f"reloaded the shaders from {Path(drawers.shader_dir).name}/", "info",
+                                f"shading-lab: view: reloaded shaders from {drawers.shader_dir}")
         self.build_overlays()
         self.changed()
 

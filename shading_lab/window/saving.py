@@ -1,5 +1,6 @@
 """Saving from the window: Ctrl+S writes the shown state as a new scene file, P the frame as a PNG with the shown
-scene in its text chunks (both numbered, never overwriting: `screenshot.py`)."""
+scene in its text chunks (both numbered, never overwriting: `screenshot.py`). Each save, and each failure, is told
+through `Session.notify` (on screen and printed)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ import numpy as np
 from ..errors import LabError
 from ..scene import Scene
 from ..scene.write import scene_toml
-from .glfw_window import say
 from .reloading import Reporter
 from .screenshot import SCENE_KEY, save_scene_as, save_screenshot
 from .session import Session
@@ -39,7 +39,8 @@ class Saver:
         except LabError as exc:
             self.reporter.report(exc, "the window open; the scene was not saved")
             return
-        say(f"shading-lab: view: saved {path}" + (f" ({note})" if note else ""))
+        self.session.notify(f"saved {path.name}" + (" (the light shown alone only)" if note else ""), "saved",
+                            f"shading-lab: view: saved {path}" + (f" ({note})" if note else ""))
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
         """PNG text chunks: the shown scene at the picture's size (`render` of it gives the picture) and the view."""
@@ -54,9 +55,10 @@ class Saver:
         try:
             path = save_screenshot(self.out_dir, rgb8, self.screenshot_text(size))
         except OSError as exc:
-            say(f"shading-lab: view: the screenshot could not be saved in {self.out_dir} ({exc.strerror}).", err=True)
+            self.session.notify(f"the screenshot could not be saved in {self.out_dir} ({exc.strerror}).", "error")
             return
         except LabError as exc:
             self.reporter.report(exc, "the window open; no screenshot was saved")
             return
-        say(f"shading-lab: view: saved {path} ({size[0]}x{size[1]})")
+        self.session.notify(f"saved {path.name} ({size[0]}x{size[1]})", "saved",
+                            f"shading-lab: view: saved {path} ({size[0]}x{size[1]})")
