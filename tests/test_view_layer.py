@@ -8,7 +8,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from shading_lab.scene import parse_scene
 from shading_lab.window.hud import Marker

@@ -584,9 +584,8 @@ def test_the_comparison_view_tiles_the_area_beside_the_panel(launch, headless, t
     rects = Rects(tmp_path / "rects.json")
     w0 = launch(str(write(tmp_path / "probe-scene.toml", probe)), panel=True, rects=rects)
     w0.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
-    x0, y0, x1, y1 = rects.get()["panel"]
+    left = math.ceil(rects.get()["panel"][2])
     w0.quit()
-    left = math.ceil(x1)
     quad = ((size[0] - left) // 2, size[1] // 2)
     point = _off_quadrant_point(probe, quad, tmp_path)
     light = '[[lights]]\ntype = "point"\nposition = [%r, %r, %r]\ncolor = [0.3, 0.5, 0.9]\n' % point
