@@ -6,6 +6,7 @@ before any work starts (`output_target`, `output_folder`, `refuse_inputs`).
 
 from __future__ import annotations
 
+import errno
 import io
 import os
 import stat
@@ -157,10 +158,31 @@ def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None]) -
     return given
 
 
-def output_folder(path: str | Path) -> Path:
+def output_folder(path: str | Path, create: bool = True) -> Path:
     """A folder for a command's several outputs (compare, studies), made if missing; a file in its place, a
-    parent that is a file, or a folder that cannot be written is a LabError before any work starts."""
+    parent that is a file, or a folder that cannot be written is a LabError before any work starts.
+
+    With create=False nothing is made: the folder, or the nearest folder above it that exists, is checked
+    instead, and the first write makes the rest (`atomic_write` makes missing parents), so a command refused
+    later leaves no empty folder behind."""
     path = Path(path)
+    if not create:
+        existing = path
+        while not existing.exists() and existing != existing.parent:
+            if existing.is_symlink():
+                break
+            existing = existing.parent
+        made = "cannot be made as the output folder ({}); a folder that can be created and written was expected."
+        if existing.exists() and not existing.is_dir():
+            if existing == path:
+                raise LabError(f"{path}: exists and is not a folder; a folder for the outputs was expected.")
+            raise LabError(f"{path}: " + made.format(os.strerror(errno.ENOTDIR)))
+        if existing.exists() and not os.access(existing, os.W_OK | os.X_OK):
+            if existing == path:
+                raise LabError(f"{path}: the output folder cannot be written (permission denied); a writable "
+                               "folder was expected.")
+            raise LabError(f"{path}: " + made.format(os.strerror(errno.EACCES)))
+        return path
     try:
         path.mkdir(parents=True, exist_ok=True)
     except FileExistsError:

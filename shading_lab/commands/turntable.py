@@ -45,7 +45,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..figures.turntable import check_format, render_turntable, save_animation
+    from ..figures.turntable import check_format, check_timing, render_turntable, save_animation
     from ..progress import TerminalProgress
 
     with warnings.catch_warnings(record=True) as caught:
@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         check_format(args.output)
     for w in caught:
         print(f"shading-lab: warning: {args.output}: {w.message}", file=sys.stderr)
+    check_timing(args.output, args.frames, args.fps)
     scene = scene_of(args)
     shaders = shader_dir(args)
     check_output(args.output, scene, shaders)

@@ -32,6 +32,14 @@ MAX_PROGRAMS = 32
 MAX_FAILED = 8
 
 
+def eight_bit_target(gamma: float | None, shader_dir: Path = SHADER_DIR) -> str:
+    """The headless target for 8-bit output: "rgba8" (GL's own clamp and round) only without a gamma and with the
+    shipped shaders. An edited shader may write NaN, which an 8-bit target hides; float32 keeps it, so that
+    `read_rgb8` counts it and `to_8bit` draws it magenta (the rule of `nonfinite`)."""
+    shipped = Path(shader_dir).resolve() == SHADER_DIR.resolve()
+    return "rgba8" if gamma is None and shipped else "float32"
+
+
 def compile_program(ctx: moderngl.Context, sources: dict[str, StageSource]) -> moderngl.Program:
     """Build a program from composed stages; a failure becomes a ShaderError with the log mapped to file:line."""
     kwargs = {"vertex": "vertex_shader", "geometry": "geometry_shader", "fragment": "fragment_shader"}
@@ -82,6 +90,8 @@ class Renderer:
         else:
             self.ctx, self.backend, self._owns_ctx = ctx, "window", False
         self.shader_dir = Path(shader_dir)
+        self.nonfinite_pixels = 0
+        """NaN or Inf pixels that `read_rgb8` has drawn magenta so far (`nonfinite`)."""
         self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
         self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
         self._owns_resources = resources is None
@@ -232,7 +242,15 @@ class Renderer:
 
     def read_rgb8(self, gamma: float | None = None) -> np.ndarray:
         """The last headless frame as uint8 (H, W, 3), row 0 at the top: round(clamp(R)^(1/gamma) · 255)."""
-        return self._headless().read_rgb8(gamma)
+        target = self._headless()
+        if target.dtype == "rgba8":
+            return target.read_rgb8(gamma)
+        from ..image import to_8bit
+        from ..nonfinite import count
+
+        image = target.read_radiance()
+        self.nonfinite_pixels += count(image)
+        return to_8bit(image, gamma)
 
     def _headless(self) -> RenderTarget:
         self.make_current()

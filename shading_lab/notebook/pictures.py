@@ -12,7 +12,7 @@ from typing import Callable
 import moderngl
 import numpy as np
 
-from ..gpu.renderer import Renderer
+from ..gpu.renderer import Renderer, eight_bit_target
 from ..paths import SHADER_DIR
 from ..scene import Scene
 from ..window.canvas import OffscreenCanvas
@@ -26,6 +26,7 @@ class PictureMaker:
     def __init__(self, backend: str = "auto", shader_dir: Path = SHADER_DIR, wake: Callable[[], None] = lambda: None):
         """`wake` is called (from a worker thread) when an error view's reference map is ready to be drawn."""
         self.renderer = Renderer(backend=backend, shader_dir=shader_dir)
+        self.shader_dir = shader_dir
         self.drawers = Drawers(self.renderer, shader_dir, wake)
         self.canvas = OffscreenCanvas(self.ctx)
         self.overlay_error: str | None = None
@@ -49,7 +50,11 @@ class PictureMaker:
         if state.wireframe or state.normals:
             self._overlays()
         self.canvas.resize(size)
-        self.canvas.gamma = scene.render.gamma if state.error is None else None
+        if state.error is not None:  # the error view's colours are 8-bit already
+            self.canvas.gamma, self.canvas.dtype = None, "rgba8"
+        else:  # edited shaders: float32, so a NaN shows magenta
+            self.canvas.gamma = scene.render.gamma
+            self.canvas.dtype = eight_bit_target(scene.render.gamma, self.shader_dir)
         draw_view(self.drawers, scene, state, self.canvas.target())
         self.canvas.present()
         return self.canvas.image

@@ -49,13 +49,15 @@ class ScreenCanvas:
 class OffscreenCanvas:
     """A framebuffer of a given size, read back on `present()` as uint8 (H, W, 3), row 0 at the top: `image`.
 
-    8-bit unless the scene has a gamma: then float32, and `to_8bit` applies the gamma on the CPU, exactly as
-    the PNG writer does (`render_api.render_modes_8bit` relies on GL rounding 8-bit writes the same way)."""
+    `dtype` "rgba8" (GL clamps and rounds on write, the same bytes as `image.to_8bit`, as
+    `render_api.render_modes_8bit` relies on) or "float32", where `to_8bit` applies `gamma` on the CPU, exactly
+    as the PNG writer does (and draws a NaN magenta: `gpu.renderer.eight_bit_target` says which)."""
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int] = (1, 1)):
         self.ctx = ctx
         self.resize(size)
         self.gamma: float | None = None
+        self.dtype = "rgba8"
         self._slot = TargetSlot(ctx)
         self.image: np.ndarray | None = None
 
@@ -66,7 +68,7 @@ class OffscreenCanvas:
         return self._wanted
 
     def target(self) -> RenderTarget:
-        return self._slot.get(self._wanted, "rgba8" if self.gamma is None else "float32")
+        return self._slot.get(self._wanted, self.dtype)
 
     def present(self) -> None:
         target = self._slot.target
