@@ -130,6 +130,9 @@ def test_a_marker_is_clipped_to_its_own_quadrant() -> None:
     assert spot.arrow == ((150.0, 50.0), (150.0, 100.0))
     outside = clip_marker(Marker(2, "spot", (150.0, 150.0), ((150.0, 150.0), (150.0, 50.0))), rect)
     assert outside.at is None and outside.arrow == ((150.0, 100.0), (150.0, 50.0))
+    off = Marker(3, "point", None, None, edge=((195.0, 50.0), (1.0, 0.0)))
+    assert clip_marker(off, rect) == off, "an off-screen light's edge arrow inside the quadrant is kept"
+    assert clip_marker(Marker(3, "point", None, None, edge=((250.0, 50.0), (1.0, 0.0))), rect) is None
     assert clip_segment((0.0, 0.0), (50.0, 50.0), rect) is None
     assert clip_segment((0.0, 50.0), (300.0, 50.0), rect) == ((100.0, 50.0), (200.0, 50.0))
 

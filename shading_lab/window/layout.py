@@ -51,13 +51,15 @@ def clip_segment(a: Point, b: Point, rect: Rect) -> tuple[Point, Point] | None:
 
 
 def clip_marker(marker: Marker, rect: Rect) -> Marker | None:
-    """The marker as far as it lies in `rect`: its dot only inside, its arrow cut at the edge; None if nothing
-    of it is inside."""
+    """The marker as far as it lies in `rect`: its dot, its grab handle and its edge arrow (a light off screen)
+    only inside, its direction cut at the edge; None if nothing of it is inside."""
     at = marker.at if inside(marker.at, rect) else None
     arrow = None if marker.arrow is None else clip_segment(*marker.arrow, rect)
-    if at is None and arrow is None:
+    edge = marker.edge if marker.edge is not None and inside(marker.edge[0], rect) else None
+    if at is None and arrow is None and edge is None:
         return None
-    return replace(marker, at=at, arrow=arrow)
+    handle = marker.handle if inside(marker.handle, rect) else None
+    return replace(marker, at=at, arrow=arrow, edge=edge, handle=handle)
 
 
 def area_markers(scene: Scene, viewports: list[Viewport], fb_height: int, scale: tuple[float, float],
