@@ -5,6 +5,7 @@ Helpers that are not fixtures live in tests/support/."""
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 if os.environ.get("PYTEST_XDIST_WORKER"):
@@ -24,6 +25,10 @@ ARTIFACTS = ROOT / "test-artifacts"
 OSMESA_PACKAGE = "libosmesa6"
 
 np.seterr(all="raise")
+
+# The exercise grader caches reference and mutant images (shading_lab.exercises.expected); tests keep theirs in a
+# folder of their own instead of the user's ~/.cache (an explicit setting wins).
+os.environ.setdefault("SHADING_LAB_CACHE", tempfile.mkdtemp(prefix="shading-lab-test-cache-"))
 
 MESA_EGL_VENDOR = Path("/usr/share/glvnd/egl_vendor.d/50_mesa.json")
 if MESA_EGL_VENDOR.is_file():
