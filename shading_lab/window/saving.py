@@ -11,12 +11,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from ..errors import LabError
 from ..scene import Scene
 from ..scene.write import scene_toml
-from .hud import status_parts
 from .notices import ECHO_PREFIX
+from .reloading import Reporter
 from .screenshot import SCENE_KEY, fallback_folders, save_scene_in, save_screenshot
+from .session import Session
 
 
 def save_with_fallback(first: Path, write_in: Callable[[Path], Path]) -> tuple[Path | None, list[str]]:
@@ -48,8 +51,13 @@ def reload_problem(text: str, scene_path: Path) -> str | None:
     return None
 
 
-class Saving:
-    """The saving half of `View` (a mixin: it reads the view's session, scene path, frame and title figures)."""
+class Saver:
+    """Ctrl+S and P for one window: `status()` is the view's words for the PNG (the HUD's, without fps)."""
+
+    def __init__(self, session: Session, scene_path: Path, out_dir: Path, reporter: Reporter,
+                 status: Callable[[], list[str]]):
+        self.session, self.scene_path, self.out_dir = session, scene_path, out_dir
+        self.reporter, self.status = reporter, status
 
     def _saved_where(self, what: str, first: Path, write_in: Callable[[Path], Path], detail: str = "",
                      short: str = "") -> Path | None:
@@ -67,17 +75,17 @@ class Saving:
             self.session.notify(f"saved {path.name}{short}", "saved", f"{ECHO_PREFIX}saved {path}{detail}")
         return path
 
-    def saved_scene(self) -> Scene:
-        """What Ctrl+S writes: the session's scene to save, at the framebuffer's size (the picture on screen)."""
-        return self.session.saved().with_render(size=tuple(self.framebuffer_size()))
+    def saved_scene(self, size: tuple[int, int]) -> Scene:
+        """What Ctrl+S writes: the session's scene to save, at `size` (the scene's area: the picture on screen)."""
+        return self.session.saved().with_render(size=tuple(size))
 
-    def save_scene(self) -> None:
+    def save_scene(self, size: tuple[int, int]) -> None:
         """Ctrl+S: the shown state as a new `NAME-edited-N.toml` beside the scene file (or in a fallback folder,
         its mesh paths then relative to that folder); never a file that would not load again."""
         note = self.session.saved_note()
         comment = f"saved by shading-lab view from {self.scene_path.name}" + (f"\n{note}" if note else "")
         try:
-            scene = self.saved_scene()
+            scene = self.saved_scene(size)
             problem = reload_problem(scene_toml(scene, self.scene_path.parent, comment), self.scene_path)
         except (LabError, ValueError) as exc:  # a size of 0 (minimized), a NaN the TOML writer refuses
             problem = str(exc)
@@ -91,14 +99,15 @@ class Saving:
                           f" ({note})" if note else "", " (the light shown alone only)" if note else "")
 
     def screenshot_text(self, size: tuple[int, int]) -> dict[str, str]:
-        """PNG text chunks: the shown scene at the frame's size (`render` of it gives the frame) and the view."""
+        """PNG text chunks: the shown scene at the picture's size (`render` of it gives the picture) and the view."""
         shown = self.session.shown().with_render(size=tuple(size))
-        view = " · ".join(status_parts(self.session, self.triangles, self._fps, long=True)[:-1])
+        view = " · ".join(self.status()[:-1])
         return {"Software": "shading-lab view", "Source": str(self.scene_path), "shading-lab:view": view,
                 SCENE_KEY: scene_toml(shown, comment=f"shown by shading-lab view from {self.scene_path.name}")}
 
-    def _save_screenshot(self, size: tuple[int, int]) -> None:
-        pixels, text = self.read_screen(size), self.screenshot_text(size)
-        self._saved_where("the screenshot", self.out_dir, lambda folder: save_screenshot(folder, pixels, text),
+    def save_screenshot(self, rgb8: np.ndarray) -> None:
+        """P: `rgb8` (the scene's area of the frame) as the next shading-lab-NNNN.png."""
+        size = (rgb8.shape[1], rgb8.shape[0])
+        text = self.screenshot_text(size)
+        self._saved_where("the screenshot", self.out_dir, lambda folder: save_screenshot(folder, rgb8, text),
                           f" ({size[0]}x{size[1]})")
-
