@@ -83,7 +83,9 @@ def test_docs_name_real_commands_and_scenes(doc: Path):
     text = doc.read_text(encoding="utf-8")
     unknown = {c for c in re.findall(r"`shading-lab ([a-z][a-z-]*)", text) if c not in COMMANDS}
     assert not unknown, f"{doc.name} names commands that do not exist: {sorted(unknown)}"
-    missing = {s for s in re.findall(r"scenes/([\w/]+\.toml)", text) if not (ROOT / "scenes" / s).is_file()}
+    outside_toml = re.sub(r"^```toml\n.*?^```$", "", text, flags=re.MULTILINE | re.DOTALL)  # its paths are the file's
+    paths = re.findall(r"(?<![\w/.-])((?:[\w.-]+/)*scenes/[\w/]+\.toml)", outside_toml)
+    missing = {s for s in paths if not (ROOT / s).is_file()}
     assert not missing, f"{doc.name} names scenes that do not exist: {sorted(missing)}"
 
 
