@@ -81,7 +81,7 @@ def nan_shaders(folder: Path) -> Path:
 # --- 1. Ctrl+S and P never end the window ------------------------------------------------------------------------
 
 class FakeView:
-    """What `Saving` reads of the window, without a window: the session, the scene path, a frame."""
+    """What saving reads of the window, without a window: the session, the scene path, a frame."""
 
     def __init__(self, scene_path: Path, out_dir: Path):
         from shading_lab.window.session import Session
@@ -112,10 +112,25 @@ class FakeView:
         return np.full((size[1], size[0], 3), 77, np.uint8)
 
 
-def _view(scene_path: Path, out_dir: Path):
-    from shading_lab.window.saving import Saving
+class SavingView(FakeView):
+    """`FakeView` with the window's `Saver` (Ctrl+S at the frame's size, P of the frame), made from the session it
+    holds when a key is pressed."""
 
-    return type("View", (FakeView, Saving), {})(scene_path, out_dir)
+    def _saver(self):
+        from shading_lab.window.reloading import Reporter
+        from shading_lab.window.saving import Saver
+
+        return Saver(self.session, self.scene_path, self.out_dir, Reporter(self.session), lambda: ["view", "0 fps"])
+
+    def save_scene(self) -> None:
+        self._saver().save_scene(self.framebuffer_size())
+
+    def _save_screenshot(self, size: tuple[int, int]) -> None:
+        self._saver().save_screenshot(self.read_screen(size))
+
+
+def _view(scene_path: Path, out_dir: Path):
+    return SavingView(scene_path, out_dir)
 
 
 def _refuse_writes_in(monkeypatch, *folders: Path, code: int = errno.EROFS) -> None:

@@ -1,0 +1,262 @@
+"""What a check expects, which depends only on the exercise: the NumPy reference of each check and of each term
+alone, the float32 bound, the region masks, and each catalogue mutant's GPU image. Computed once per exercise
+and kept on disk (atomic writes) under $SHADING_LAB_CACHE, else $XDG_CACHE_HOME/shading-lab, else
+~/.cache/shading-lab: exercises/<digest of the exercise>/, never once per student.
+
+Mutant images are GPU images of the lab's own (edited) GLSL, rendered in a grading child process like a
+submission; their key holds the composed sources, the scene, the mode, the size and the GL renderer string.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
+from ..errors import LabError
+from ..draw_list import DrawList, prepare
+from ..atomic_io import atomic_write
+from ..image import to_8bit
+from ..paths import SHADER_DIR
+from ..reference.render import ReferenceImage, render_frame_detail
+from . import compose
+from .model import Catalogue, Exercise, GradedCheck, Mistake
+from .regions import region_masks
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Rendered, Worker
+
+CACHE_ENV = "SHADING_LAB_CACHE"
+QUICK_EROSION_PX = 2
+QUICK_SHARE = 0.05
+
+
+def cache_root() -> Path:
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "shading-lab"
+
+
+def _digest(*parts: object) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        h.update(p if isinstance(p, bytes) else repr(p).encode())
+        h.update(b"\0")
+    return h.hexdigest()[:24]
+
+
+def scene_digest(gc: GradedCheck) -> str:
+    """The scene file and every mesh file it names."""
+    scene = gc.check.scene
+    parts: list[object] = [gc.check.scene_path.read_bytes()]
+    parts += [Path(o.mesh).read_bytes() for o in scene.objects if o.mesh is not None]
+    return _digest(*parts)
+
+
+def tolerance_of(exercise: Exercise) -> Tolerance:
+    """compare's tolerance scaled by the exercise's [grading] tolerance factor."""
+    f = exercise.tolerance
+    return Tolerance(max_abs_diff=int(round(TOLERANCE.max_abs_diff * f)),
+                     max_coverage_share=TOLERANCE.max_coverage_share * f, erosion_px=TOLERANCE.erosion_px)
+
+
+class _NotRendered(Exception):
+    """A mutant's render that did not come back (its child died): nothing is memoized."""
+
+
+class ExerciseData:
+    """The exercise's expectations, computed on first use, shared by every submission (thread-safe)."""
+
+    def __init__(self, exercise: Exercise, catalogue: Catalogue, timeout: float = DEFAULT_TIMEOUT,
+                 memory: int = DEFAULT_MEMORY, threads: int | None = None, shaders: Path = SHADER_DIR):
+        self.exercise, self.catalogue, self.shaders = exercise, catalogue, shaders
+        self.tolerance = tolerance_of(exercise)
+        self.mistakes = catalogue.for_exercise(exercise.name)
+        self.timeout, self.memory, self.threads = timeout, memory, threads
+        self._lock = threading.RLock()
+        self._memo: dict[tuple, object] = {}
+        self._mutant_worker: Worker | None = None
+        self._scene_digests: dict[GradedCheck, str] = {}
+        solution = compose.solution(exercise, shaders).digest()
+        self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
+                                                           [scene_digest(gc) for gc in exercise.graded])
+        self.mutant_renders = 0
+
+    # -- the disk cache ------------------------------------------------------------------------------
+
+    def _load(self, name: str) -> dict[str, np.ndarray] | None:
+        try:
+            with np.load(self.folder / f"{name}.npz") as data:
+                return {k: data[k] for k in data.files}
+        except (OSError, ValueError, EOFError, KeyError):
+            return None
+
+    def _store(self, name: str, **arrays: np.ndarray) -> None:
+        def write(fh) -> None:
+            buffer = io.BytesIO()
+            np.savez(buffer, **arrays)
+            fh.write(buffer.getvalue())
+
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            atomic_write(self.folder / f"{name}.npz", write)
+        except (OSError, LabError):
+            pass  # an unwritable cache only costs time
+
+    def _memoized(self, key: tuple, compute):
+        with self._lock:
+            if key not in self._memo:
+                self._memo[key] = compute()
+            return self._memo[key]
+
+    # -- frames and references --------------------------------------------------------------------------
+
+    def frame(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> DrawList:
+        scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
+        return prepare(scene, mode=gc.mode, size=self.exercise.size)
+
+    def _key(self, gc: GradedCheck, *more: object) -> str:
+        if gc not in self._scene_digests:
+            self._scene_digests[gc] = scene_digest(gc)
+        return _digest(self._scene_digests[gc], gc.mode, self.exercise.size, *more)
+
+    def reference(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> ReferenceImage:
+        """The NumPy reference of a check (of some terms alone, with `terms`)."""
+        def compute() -> ReferenceImage:
+            name = "ref-" + self._key(gc, terms)
+            data = self._load(name)
+            if data is not None:
+                return ReferenceImage(data["image"], data["owner"], data["triangle"])
+            ref = render_frame_detail(self.frame(gc, terms))
+            self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
+            return ref
+
+        return self._memoized(("ref", gc, terms), compute)
+
+    def bound(self, gc: GradedCheck) -> np.ndarray:
+        """numerics' per-pixel float32 bound of the check (what `compare` accepts beyond 2/255)."""
+        def compute() -> np.ndarray:
+            from ..numerics import expected
+
+            name = "bound-" + self._key(gc)
+            data = self._load(name)
+            if data is not None:
+                return data["bound"]
+            bound = expected(self.frame(gc)).bound
+            self._store(name, bound=bound)
+            return bound
+
+        return self._memoized(("bound", gc), compute)
+
+    def regions(self, gc: GradedCheck) -> dict[str, np.ndarray]:
+        def compute() -> dict[str, np.ndarray]:
+            terms = gc.check.scene.render.terms
+            specular = self.reference(gc, ("specular",)).image if "specular" in terms else None
+            return region_masks(self.frame(gc), self.reference(gc), specular)
+
+        return self._memoized(("regions", gc), compute)
+
+    def _interior(self, gc: GradedCheck) -> np.ndarray:
+        ref = self.reference(gc)
+        return self._memoized(("interior", gc), lambda: compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX))
+
+    def clearly_differs(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray,
+                        expected: ReferenceImage) -> bool:
+        """True when more than QUICK_SHARE of the pixels well inside the object are over the tolerance: then
+        `compare` fails too (its edge band and triangle-edge flips excuse far fewer), so it need not be run."""
+        mask = self._interior(gc) & coverage & (expected.owner >= 0)
+        n = int(np.count_nonzero(mask))
+        if not n:
+            return False
+        gamma = gc.check.scene.render.gamma
+        d = np.abs(to_8bit(image[mask], gamma).astype(np.int16) - to_8bit(expected.image[mask], gamma)).max(axis=-1)
+        return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
+
+    def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
+        """Whether an image matches `expected` (a term's reference, a mutant) within the tolerance, without the
+        float32 bound; the clear misses are found without a full comparison."""
+        if self.clearly_differs(gc, image, coverage, expected):
+            return False
+        return self.compare(gc, image, coverage, expected, bound=False).passed
+
+    def compare(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage,
+                bound: bool = True):
+        """compare's verdict of a GPU image against `expected`, with the float32 bound where it is the reference.
+
+        The bound (numerics.expected: eight more reference renders, once per check) is asked for only where at
+        most QUICK_SHARE of the compared pixels are over the tolerance: it accounts for float32 at a huge exponent
+        or a light exactly at a step, never for a picture that is wrong all over."""
+        c = compare_images(image, coverage, expected.image, expected.owner, expected.triangle, gc.mode,
+                           gc.check.scene.render.gamma, self.tolerance)
+        if bound and 0 < c.over_count <= QUICK_SHARE * c.compared_pixels:
+            from ..compare import with_derived_bound
+
+            c = with_derived_bound(c, self.frame(gc), self.bound(gc))
+        return c
+
+    # -- mutants -----------------------------------------------------------------------------------------
+
+    def _mutant_folder(self, mistake: Mistake) -> Path:
+        folder = Path(self._tmp_root()) / mistake.id
+        if not folder.is_dir():
+            compose.mutant(self.exercise, mistake, self.shaders).write(folder)
+        return folder
+
+    def _worker(self, folder: Path) -> Worker:
+        """The one child that renders every mutant of the exercise (their GLSL is the lab's own)."""
+        if self._mutant_worker is None or self._mutant_worker.dead:
+            if self._mutant_worker is not None:
+                self._mutant_worker.close()
+            self._mutant_worker = Worker(folder, self.timeout, self.memory, self.threads)
+        return self._mutant_worker
+
+    def _tmp_root(self) -> str:
+        if not hasattr(self, "_tmp"):
+            import tempfile
+
+            self._tmp = tempfile.TemporaryDirectory(prefix="shading-lab-mutants-")
+        return self._tmp.name
+
+    def mutant(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> ReferenceImage | None:
+        """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
+        mutant does not render or looks like the solution there (it cannot be told apart in this check)."""
+        def compute() -> ReferenceImage | None:
+            sources = compose.mutant(self.exercise, mistake, self.shaders).digest()
+            name = "mutant-" + self._key(gc, sources, renderer)
+            data = self._load(name)
+            if data is None:
+                folder = self._mutant_folder(mistake)
+                rendered: Rendered = self._worker(folder).render(gc.check.scene_path, gc.mode, self.exercise.size,
+                                                                 shaders=folder)
+                self.mutant_renders += 1
+                if rendered.status != "ok":
+                    raise _NotRendered(rendered.status)
+                ref = self.reference(gc)
+                same = self.compare(gc, rendered.image, rendered.coverage, ref).passed
+                data = {"image": rendered.image, "coverage": rendered.coverage, "same": np.array(same)}
+                self._store(name, **data)
+            if bool(data["same"]):
+                return None
+            ref = self.reference(gc)
+            owner = np.where(data["coverage"], np.maximum(ref.owner, 0), -1)
+            return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
+
+        try:
+            return self._memoized(("mutant", gc, mistake.id, renderer), compute)
+        except _NotRendered:  # not kept: the next submission tries again with a fresh child
+            return None
+
+    def close(self) -> None:
+        if self._mutant_worker is not None:
+            self._mutant_worker.close()
+            self._mutant_worker = None
+        if hasattr(self, "_tmp"):
+            self._tmp.cleanup()
+            del self._tmp
+
+
+__all__ = ["ExerciseData", "cache_root", "tolerance_of"]
