@@ -263,10 +263,15 @@ def test_every_mode_opens(viewer):
 
 def test_e_shows_the_window_error_view_and_the_reference_map_arrives_on_the_loop(viewer):
     plain = viewer.get_frame()
+    viewer.press("3")
     viewer.press("e")  # the teapot has no exact surface: E starts against Phong, with a note
     assert viewer.session.state.error == "phong" and "no exact surface" in viewer.controls.message.value
     assert not np.array_equal(viewer.get_frame(), plain)
-    viewer.press("e")  # its first draw starts the reference job: inside the loop, as in a kernel
+    viewer.press("e")
+    viewer.press("e")
+    assert viewer.session.state.error is None
+    viewer.press("4")
+    viewer.press("e")  # in Phong mode not against Phong itself (a map of zeros): the reference's map
     assert viewer.session.state.error == "reference"
     drawn: list = []
     viewer.send = lambda msg, buffers: drawn.append(msg) if msg["mimetype"] == "image/jpeg" else None

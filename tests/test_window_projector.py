@@ -113,12 +113,15 @@ def test_a_shader_error_becomes_one_line_with_its_file_and_line(egl_renderer, tm
 
 
 def test_e_on_an_object_without_exact_surface_starts_at_phong_with_a_note(tmp_path: Path) -> None:
-    teapot = scene_text().replace('primitive = "icosphere"\nsubdivisions = 2', 'primitive = "teapot"\nsubdivisions = 2')
+    teapot = scene_text(mode="gouraud").replace('primitive = "icosphere"\nsubdivisions = 2',
+                                                'primitive = "teapot"\nsubdivisions = 2')
     session = Session(load_scene(write(tmp_path / "teapot.toml", teapot)))
     assert session.do("cycle_error") and session.state.error == "phong"
     (note,) = session.notices.live()
     assert note.kind == "info" and "teapot has no exact surface" in note.text and "phong" in note.text
     assert [session.do("cycle_error") and session.state.error for _ in range(2)] == ["reference", None]
+    phong = Session(load_scene(write(tmp_path / "teapot-phong.toml", teapot.replace('"gouraud"', '"phong"'))))
+    assert phong.do("cycle_error") and phong.state.error == "reference", "Phong against Phong is a map of zeros"
     sphere = Session(load_scene(write(tmp_path / "sphere.toml", scene_text())))
     sphere.do("cycle_error")
     assert sphere.state.error == "truth" and sphere.notices.live() == ()

@@ -94,11 +94,13 @@ class Session:
 
     def _skip_truth(self) -> None:
         """E on a scene with an object that has no exact surface: the error view starts at the next target it can
-        show, with a one-line note."""
+        show, with a one-line note; not the mode itself (Phong against Phong is a map of zeros)."""
         missing = next((o for o in self.edited.objects if o.primitive not in SURFACES), None)
         if missing is None:
             return
         self.state = self._transitions["cycle_error"](self.state)
+        if self.state.error == self.state.mode:
+            self.state = self._transitions["cycle_error"](self.state)
         what = missing.name or (Path(missing.mesh).name if missing.mesh else missing.primitive)
         self.notify(f"E: {what} has no exact surface, so the error view starts against {self.state.error} "
                     "(E again for the next target)", "info")
