@@ -1,4 +1,4 @@
-"""The exercise grader (issue 22) on its own small exercise, tests/data/exercises/diffuse: full marks for the
+"""The exercise grader on its own small exercise, tests/data/exercises/diffuse: full marks for the
 solution and for a correct variant, 0 for the starter without a crash, each planted mistake named by its own id
 with the right direction and region, a shader that never finishes stopped without stopping the batch or leaving
 a process behind, and the refusals of untrusted input."""
@@ -92,6 +92,25 @@ def test_a_correct_variant_scores_full_marks(grader, tmp_path):
     variant = ("vec3 diffuse_term(vec3 kd, vec3 I, vec3 N, vec3 L) {\n"
                "    float c = clamp(dot(L, N), 0.0, 1.0);\n    return c * I * kd;\n}\n")
     assert grader.grade(_submission(tmp_path, variant)).score == 4.0
+
+
+def test_a_mistake_is_named_only_where_it_explains_every_check(cache, tmp_path):
+    """The Phong starter's empty specular term matches `reflect-sign` on the sphere whose mirrored highlight is out
+    of sight, but not on the sphere lit from behind: no mistake is named. The real sign error is named."""
+    folder = Path(__file__).parent.parent / "exercises" / "02-phong-specular"
+    exercise = load_exercise(folder)
+    with Grader(exercise, load_catalogue(folder.parent / "catalogue.toml")) as g:
+        starter = g.grade(folder / "starter")
+        assert starter.score == 0 and all(c.status == "fail" for c in starter.checks)
+        assert [c.diagnosis.mistakes for c in starter.checks] == [[]] * len(starter.checks)
+        mistake = g.catalogue.get("reflect-sign")
+        (edit,) = [e for e in mistake.edits if e.exercise == folder.name]
+        flipped = tmp_path / "reflect-sign"
+        flipped.mkdir()
+        text = (folder / "solution" / edit.file).read_text()
+        (flipped / edit.file).write_text(text.replace(edit.find, edit.replace))
+        named = {m for c in g.grade(flipped).checks if c.diagnosis for m in c.diagnosis.mistakes}
+        assert named == {"reflect-sign"}
 
 
 def test_shading_lab_check_takes_a_string_of_glsl(cache):

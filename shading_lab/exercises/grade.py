@@ -118,7 +118,36 @@ class Grader:
                 results.append(result)
         finally:
             worker.close()
+        self._keep_consistent_mistakes(graded, results, renderer)
         return results, renderer
+
+    def _keep_consistent_mistakes(self, graded: tuple[GradedCheck, ...], results: list[CheckResult],
+                                  renderer: str) -> None:
+        """A mistake is named only where it explains the whole submission: in every check its mutant can be told
+        from the solution, the student failed and matched the mutant. A student who passed where the mutant
+        fails, or failed there with another picture, did not make that mistake (an empty specular term looks
+        like `reflect-sign` on a sphere whose mirrored highlight is out of sight, and not on the next scene)."""
+        named = {m for r in results if r.diagnosis for m in r.diagnosis.mistakes}
+        if not named:
+            return
+        refuted = set()
+        for gc, r in zip(graded, results):
+            if r.status not in ("pass", "fail"):
+                continue
+            for m in named - refuted:
+                if r.status == "fail" and m in r.diagnosis.mistakes:
+                    continue
+                if self.data.mutant(gc, self.catalogue.get(m), renderer) is not None:
+                    refuted.add(m)
+        if not refuted:
+            return
+        for r in results:
+            d = r.diagnosis
+            if d is None or not set(d.mistakes) & refuted:
+                continue
+            kept = [m for m in d.mistakes if m not in refuted]
+            d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
+            d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
     def _check(self, worker: Worker, gc: GradedCheck, folder: Path) -> CheckResult:
         start = time.perf_counter()
@@ -159,8 +188,7 @@ class Grader:
             parts.append("the outline differs")
         message = ", ".join(parts)
         hints = [self.catalogue.get(m).hint.strip() for m in mistakes]
-        if mistakes:
-            message += "; likely mistake: " + "; ".join(f"{self.catalogue.get(m).title} ({m})" for m in mistakes)
+        message += _likely(self.catalogue, mistakes)
         region_mask = masks[region] & wrong if region else wrong
         sheet = SheetData(c.gpu8, c.reference8, signed, region_mask if region_mask.any() else wrong)
         return Diagnosis(terms, region, direction, mistakes, message, hints), sheet
@@ -181,6 +209,10 @@ class Grader:
             if not self.data.matches(gc, rendered.image, rendered.coverage, ref):
                 off.append(term)
         return off
+
+
+def _likely(catalogue: Catalogue, mistakes: list[str]) -> str:
+    return "; likely mistake: " + "; ".join(f"{catalogue.get(m).title} ({m})" for m in mistakes) if mistakes else ""
 
 
 def _computed(gc: GradedCheck, term: str) -> bool:
