@@ -1,4 +1,4 @@
-"""Time the exercise grader (issue 22, item 9): one submission of 5 scenes x 3 modes at 320x240, and a class.
+"""Time the exercise grader: one submission of 5 scenes x 3 modes at 320x240, and a class.
 
     .venv/bin/python benchmarks/bench_check.py [--exercise DIR] [--class-size N] [--jobs J]
 

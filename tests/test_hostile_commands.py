@@ -1,7 +1,7 @@
-"""The newer commands and APIs under hostile input (issue 23): no lost edits, no NaN crash, no file replaced or
+"""The newer commands and APIs under hostile input: no lost edits, no NaN crash, no file replaced or
 made before a refusal, budgets that hold, sweeps that draw what they label, `--set` and API arguments checked.
 
-Each test names the cause of issue 23 it covers (1-17). The property tests (hypothesis) cover each class:
+The property tests (hypothesis) cover each class:
 pixel values through every writer, `--set` paths and values, `grid` sweeps and `Viewer.handle_event` dicts.
 """
 
@@ -60,7 +60,7 @@ HOSTILE_ROWS = {
     "I77": ("test_hostile_commands::test_a_damaged_binary_stl_says_what_is_wrong",),
     "I78": ("test_hostile_commands::test_ctrl_c_while_the_entry_point_imports_is_one_line",),
 }
-"""The rows of docs/errors.md these tests run (issue 23), as `HOSTILE_ROWS` in test_hostile_limits.py."""
+"""The rows of docs/errors.md these tests run, as `HOSTILE_ROWS` in test_hostile_limits.py."""
 SCENE = ROOT / "scenes" / "default.toml"
 SMALL = "32x24"
 PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -1,4 +1,4 @@
-"""The view layer (issue 21, items 1 and 2) without a display: render targets read back with row 0 at the top, one
+"""The view layer without a display: render targets read back with row 0 at the top, one
 set of GPU resources per context (a mesh uploaded once, whoever draws it), mesh buffers that never evict what
 the frame draws, uniform blocks written only when their bytes change, and the layout's arithmetic (the free
 area, the grid tiling it, markers clipped to their own quadrant)."""
