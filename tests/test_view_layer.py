@@ -163,3 +163,37 @@ def test_a_frame_moved_to_a_new_camera_equals_one_prepared_for_it() -> None:
         for a, b in zip(got.lights, want.lights):
             assert all(np.allclose(getattr(a, f), getattr(b, f)) for f in ("position", "to_light", "axis"))
         assert got.scene.camera == camera and got.features == want.features
+
+
+def test_edited_shaders_draw_nan_in_the_marked_colour_on_screen(egl_renderer, tmp_path) -> None:
+    """The window's display follows the writers' NaN rule: a pixel an edited shader makes NaN is `nonfinite.MARK`
+    on the 8-bit screen target, and the lab's own shaders keep the direct path (no radiance pass)."""
+    import shutil
+
+    from shading_lab.gpu.renderer import Renderer
+    from shading_lab.gpu.target import RenderTarget
+    from shading_lab.nonfinite import MARK
+    from shading_lab.paths import SHADER_DIR
+    from shading_lab.window.draw import Drawers, draw_view
+    from shading_lab.window.state import ViewState
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, shaders)
+    frag = shaders / "phong.frag"
+    frag.write_text(frag.read_text().replace("frag_color = vec4(shade(", "frag_color = vec4(vec3(0.0) / 0.0 + shade("))
+    egl_renderer.make_current()
+    scene = _scene(1)
+    target = RenderTarget(egl_renderer.ctx, (24, 16), "rgba8")
+    for folder, edited in ((SHADER_DIR, False), (shaders, True)):
+        drawers = Drawers(Renderer(ctx=egl_renderer.ctx, shader_dir=folder), folder)
+        try:
+            assert drawers.edited is edited and drawers.build_overlays() is None
+            draw_view(drawers, scene, ViewState.of(scene), target)
+            image = target.read_rgb8()
+            covered = (image != np.array(scene.render.background) * 255).any(axis=-1)
+            marked = (image == MARK).all(axis=-1)
+            assert covered.any()
+            assert marked[covered].all() if edited else not marked.any()
+        finally:
+            drawers.release()
+    target.release()

@@ -19,6 +19,7 @@ from ..draw_list import DrawList, moved, prepare, same_but_camera
 from ..meshes import model_matrix
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget
+from ..paths import SHADER_DIR
 from ..scene import Scene
 from .error_layer import ErrorLayer
 from .gamma import GammaPass
@@ -37,6 +38,9 @@ class Drawers:
         self.renderer = renderer
         self.resources = renderer.hand_over_resources()
         self.shader_dir = shader_dir
+        self.edited = Path(shader_dir).resolve() != SHADER_DIR.resolve()
+        """Shaders other than the lab's own (a folder of edits, or a live reload): the scene then goes through the
+        float32 radiance pass, which draws a NaN or Inf pixel in `nonfinite.MARK` as every writer does."""
         self.overlay: Overlay | None = None
         self.gamma: GammaPass | None = None
         self.errors = ErrorLayer(renderer.ctx, wake)
@@ -127,7 +131,7 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
         return Drawn(layout, errors.triangles)
     gamma = scene.render.gamma
     radiance = target
-    if gamma is not None and target.dtype == "rgba8" and drawers.gamma is not None:
+    if (gamma is not None or drawers.edited) and target.dtype == "rgba8" and drawers.gamma is not None:
         radiance = drawers.gamma.radiance_target(target.size)
     radiance.clear(scene.render.background)
     overlay = drawers.overlay if state.wireframe or state.normals else None
@@ -139,6 +143,6 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
             overlay.draw(frame, radiance.fbo, viewport, state.wireframe, state.normals)
         frames.append(frame)
     if radiance is not target:
-        drawers.gamma.present(target, gamma)
+        drawers.gamma.present(target, 1.0 if gamma is None else gamma)
     triangles = sum(item.mesh.triangle_count for item in frames[-1].items) if frames else 0
     return Drawn(layout, triangles, tuple(frames))

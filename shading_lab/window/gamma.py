@@ -1,5 +1,6 @@
-"""The gamma pass: a scene with a display gamma is drawn as float32 radiance into a texture, then written to an
-8-bit target as clamp(R, 0, 1)^(1/gamma) by shaders/overlay_gamma.* (the PNG writer's rule, on the GPU)."""
+"""The gamma pass: a scene with a display gamma (or drawn by edited shaders) is drawn as float32 radiance into a
+texture, then written to an 8-bit target as clamp(R, 0, 1)^(1/gamma) by shaders/overlay_gamma.* (the PNG writer's
+rule, on the GPU, NaN and Inf drawn in `nonfinite.MARK` as `image.to_8bit` draws them)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import moderngl
 
 from ..gpu.renderer import compile_program
 from ..gpu.target import RenderTarget, TargetSlot
+from ..nonfinite import MARK
 from ..shader_source import stage_sources
 
 FILES = {"vertex": "overlay_gamma.vert", "fragment": "overlay_gamma.frag"}
@@ -35,6 +37,7 @@ class GammaPass:
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.program["inverse_gamma"].value = 1.0 / gamma
+        self.program["nonfinite_mark"].value = tuple(c / 255 for c in MARK)
         source.colour.use(location=0)
         self.program["radiance"].value = 0
         self._empty.render(moderngl.TRIANGLES, vertices=3)

@@ -102,6 +102,7 @@ class Reloader:
             drawers.renderer.forget_failures()
         else:
             drawers.replace_renderer(fresh)
+            drawers.edited = True
             self.reporter.clear()
             self.session.notices.unpin("shader")
             self.session.notify(f"reloaded the shaders from {Path(drawers.shader_dir).name}/", "info",
