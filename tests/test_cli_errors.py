@@ -29,6 +29,7 @@ from test_hostile_files import HOSTILE_ROWS as FILE_ROWS
 from test_hostile_limits import HOSTILE_ROWS as LIMIT_ROWS
 from test_outputs import OUTPUT_ROWS
 from test_window_projector import WINDOW_ROWS
+from test_exercise_view import VIEW_ROWS
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -333,12 +334,12 @@ def test_every_row_is_documented_and_every_documented_row_is_tested():
     # I40-I48: tests/test_hostile_limits.py; E54: tests/test_window_projector.py;
     # I60-I78: tests/test_hostile_commands.py; E60-E68: tests/test_check_cli.py
     tested = (set(CASES) | {"I01", "E53"} | set(OUTPUT_ROWS) | set(FILE_ROWS) | set(LIMIT_ROWS) | set(WINDOW_ROWS)
-              | set(COMMAND_ROWS) | set(CHECK_ROWS))
+              | set(COMMAND_ROWS) | set(CHECK_ROWS) | set(VIEW_ROWS))
     assert documented == tested, (sorted(documented - tested), sorted(tested - documented))
 
 
-@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS, WINDOW_ROWS, COMMAND_ROWS, CHECK_ROWS],
-                         ids=["outputs", "hostile files", "limits", "window", "hostile commands", "check"])
+@pytest.mark.parametrize("rows", [OUTPUT_ROWS, FILE_ROWS, LIMIT_ROWS, WINDOW_ROWS, COMMAND_ROWS, CHECK_ROWS, VIEW_ROWS],
+                         ids=["outputs", "hostile files", "limits", "window", "hostile commands", "check", "view"])
 def test_every_row_run_elsewhere_names_tests_that_exist(rows: dict) -> None:
     """The rows other files run (test_outputs, test_hostile_files, test_hostile_limits, test_window_projector,
     test_hostile_commands) name real tests."""

@@ -12,6 +12,8 @@ from typing import Callable
 import moderngl
 import numpy as np
 
+from ..errors import ShaderError
+from ..features import Features
 from ..gpu.renderer import Renderer, eight_bit_target
 from ..paths import SHADER_DIR
 from ..scene import Scene
@@ -59,6 +61,28 @@ class PictureMaker:
         self.canvas.present()
         return self.canvas.image
 
+    def switch_shaders(self, folder: Path, needed: list[tuple[str, Features]]) -> ShaderError | None:
+        """Draw with the programs of `folder` from now on (`needed`: what the state draws), or, when one does not
+        build, keep the last good ones and return why."""
+        self.renderer.make_current()
+        fresh = Renderer(ctx=self.ctx, shader_dir=folder, resources=self.drawers.resources)
+        try:
+            for mode, features in needed:
+                fresh.program(mode, features)
+        except ShaderError as exc:
+            fresh.release()
+            self.drawers.renderer.forget_failures()
+            return exc
+        if self.drawers.renderer is self.renderer:  # it made the context: keep it, drop only its programs
+            self.renderer.clear_programs()
+            self.drawers.renderer = fresh
+        else:
+            self.drawers.replace_renderer(fresh)
+        self.drawers.shader_dir = self.shader_dir = folder
+        self.drawers.edited = True
+        self._overlays_tried = False
+        return None
+
     def error_map_arrived(self) -> bool:
         """Whether a reference map computed off the thread arrived since the last call (draw again)."""
         return self.drawers.errors.poll()
@@ -66,4 +90,7 @@ class PictureMaker:
     def release(self) -> None:
         self.renderer.make_current()
         self.canvas.release()
+        drew_with = self.drawers.renderer
         self.drawers.release()
+        if drew_with is not self.renderer:
+            self.renderer.release()

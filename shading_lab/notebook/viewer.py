@@ -23,7 +23,9 @@ from ..image import png_bytes
 from ..paths import SHADER_DIR
 from ..scene import Scene, load_scene
 from ..window.keys import action_for_key, help_text
+from ..window.exercise_view import NO_EXERCISE, ExerciseView, flip_shown
 from ..window.notices import TO_STDERR
+from ..window.reloading import programs_needed
 from ..window.session import Session
 from . import require
 
@@ -43,9 +45,16 @@ class Viewer(RemoteFrameBuffer):
     `session` is the viewing state (toggles, camera, edits), `controls` the widgets beside the picture,
     `frame()` the current picture as uint8 (H, W, 3)."""
 
-    def __init__(self, scene_or_path: Scene | str | Path, mode: str | None = None, specular: str | None = None,
-                 size: tuple[int, int] | None = None, backend: str = "auto", shader_dir: Path = SHADER_DIR,
-                 **kwargs: Any):
+    def __init__(self, scene_or_path: Scene | str | Path | None = None, mode: str | None = None,
+                 specular: str | None = None, size: tuple[int, int] | None = None, backend: str = "auto",
+                 shader_dir: Path = SHADER_DIR, exercise: str | Path | None = None,
+                 submission: str | Path | None = None, **kwargs: Any):
+        self.exercise = _exercise(exercise, submission, shader_dir)
+        """With `exercise=`: the student's and the solution's composed folders (X flips; the student's first)."""
+        if self.exercise is not None:
+            shader_dir = self.exercise.shader_dir
+            if scene_or_path is None:
+                scene_or_path = self.exercise.first_scene()
         if isinstance(scene_or_path, Scene):
             scene, self.path = scene_or_path, scene_or_path.path
         elif isinstance(scene_or_path, (str, Path)):
@@ -121,11 +130,31 @@ class Viewer(RemoteFrameBuffer):
                 self.changed()
         elif action == "reload":
             self.reload()
+        elif action == "flip_solution":
+            self.flip_solution()
         elif action == "help":
             self.controls.say(help_text())
         else:
             self.controls.say(f"{browser_key!r} ({action}) needs the window (shading-lab view); "
                               "in a notebook use viewer.frame() or the snapshot.")
+
+    def flip_solution(self) -> None:
+        """X: draw the other program of the exercise (the student's folder composed again first, so an edit of
+        the submission shows); a program that does not build keeps the last good picture, with its message."""
+        if self.exercise is None:
+            self.controls.say(NO_EXERCISE, refused=True)
+            return
+        if self._pictures is None:
+            raise LabError("this viewer was closed; make a new Viewer to draw again.")
+        try:
+            self.exercise.refresh()
+        except LabError as exc:
+            self.controls.say(str(exc), refused=True)
+        pictures = self._pictures
+        flip_shown(self.exercise, self.session,
+                   lambda folder: _said(self, pictures.switch_shaders(folder, programs_needed(self.session,
+                                                                                             self.session.state))))
+        self.changed()
 
     def reload(self) -> None:
         """R: read the scene file and its meshes again; the toggles, camera and edits stay where they still fit, and
@@ -214,12 +243,34 @@ class Viewer(RemoteFrameBuffer):
         if self._pictures is not None:
             self._pictures.release()
             self._pictures = None
+        if self.__dict__.get("exercise") is not None:
+            self.exercise.close()
 
     def close(self, *args: Any, **kwargs: Any) -> None:
         """Close the widget and its controls and release the GL context."""
         if "controls" not in self.__dict__:
+            if self.__dict__.get("exercise") is not None:
+                self.exercise.close()
             return  # refused while it was made (a size over the memory budget): nothing was opened
         super().close(*args, **kwargs)
         self._release()
         self.controls.widget.close()
         self.box.close()
+
+
+def _exercise(exercise: str | Path | None, submission: str | Path | None, shader_dir: Path) -> ExerciseView | None:
+    if exercise is None:
+        if submission is not None:
+            raise LabError("Viewer(submission=...) needs exercise=EXERCISE_DIR (the exercise it is a submission for).")
+        return None
+    if Path(shader_dir) != SHADER_DIR:
+        raise LabError("Viewer(exercise=..., shader_dir=...) cannot be combined: the exercise composes the shaders it "
+                       "draws with (the student's and the solution's), so leave out shader_dir.")
+    return ExerciseView(exercise, submission)
+
+
+def _said(viewer: Viewer, error: LabError | None) -> bool:
+    """A flip's compile error, told in the widget; True when the programs built."""
+    if error is not None:
+        viewer.controls.say(f"{error}\nkeeping the last good program.", refused=True)
+    return error is None

@@ -33,6 +33,7 @@ from .light_drag import drag_light
 from .canvas import ScreenCanvas
 from .draw import Drawers, draw_view
 from .error_layer import LEGEND_HEIGHT
+from .exercise_view import ExerciseView, flip_shown
 from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .layout import area_markers, panel_left
@@ -60,8 +61,10 @@ class View:
     def __init__(self, scene_path: Path, *, mode: str | None = None, specular: str | None = None,
                  size: tuple[int, int] | None = None, shader_dir: Path, out_dir: Path | None = None,
                  vsync: bool = True, visible: bool = True, loader: Callable[[Path], Scene] = load_scene,
-                 panel: bool = True, ui_scale: float | None = None):
+                 panel: bool = True, ui_scale: float | None = None, exercise: ExerciseView | None = None):
         self.scene_path = Path(scene_path)
+        self.exercise = exercise
+        """With --exercise: the student's and the solution's folders (X flips; `shader_dir` is the student's)."""
         self.shader_dir = shader_dir
         self.session = Session(loader(self.scene_path), mode=mode, specular=specular)
         self.session.notices.echo = lambda notice, detail: say(terminal_text(notice, detail),
@@ -162,7 +165,8 @@ class View:
         actions.update(reload=self.reloader.reload, screenshot=self.request_screenshot, help=self.print_help,
                        quit=self.quit, save_scene=self.save_scene, toggle_panel=partial(self._toggle_gui, "panel"),
                        toggle_hud=partial(self._toggle_gui, "hud"), toggle_markers=partial(self._toggle_gui, "markers"),
-                       ui_larger=partial(self._scale_gui, 1), ui_smaller=partial(self._scale_gui, -1))
+                       ui_larger=partial(self._scale_gui, 1), ui_smaller=partial(self._scale_gui, -1),
+                       flip_solution=self.flip_solution)
         missing = [b.action for b in bindings() if b.action not in actions]
         if missing:
             raise RuntimeError(f"key table names actions that do not exist: {missing}")
@@ -198,7 +202,16 @@ class View:
         """Ctrl+S: the shown state at the size of the scene's area (the picture on screen)."""
         self.saver.save_scene(self._area[2:])
 
+    def flip_solution(self) -> None:
+        if flip_shown(self.exercise, self.session, self.reloader.switch_shaders):
+            self._dirty = True
+
     def poll_files(self) -> None:
+        if self.exercise is not None:
+            try:
+                self.exercise.refresh()
+            except LabError as exc:
+                self.reporter.report(exc, "the last composed program")
         self.reloader.poll_files()
 
     def print_help(self) -> None:
@@ -470,6 +483,8 @@ class View:
         s = self.state
         parts = ["shading-lab", self.scene_path.name, *status_parts(self.session, self.triangles, self._fps)]
         parts += [name for name, on in (("wireframe", s.wireframe), ("normals", s.normals)) if on]
+        if self.exercise is not None:
+            parts.append(f"{self.exercise.showing}'s program (X flips)")
         if s.error is not None:
             parts.append(" | ".join(self.error_layer.last_text) or f"error vs {s.error}")
         if self._fallback:
@@ -514,6 +529,8 @@ class View:
             self.gui.release()
         self._scene.release()
         self.drawers.release()
+        if self.exercise is not None:
+            self.exercise.close()
         glfw.destroy_window(self.window)
         glfw.terminate()
 

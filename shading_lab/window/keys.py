@@ -40,6 +40,8 @@ _AFTER_MODES: tuple[Binding, ...] = (
             "in the current folder, the shown scene in its PNG text"),
     Binding(("CONTROL+S",), "Ctrl+S", "save_scene", "save what is shown as a new scene file NAME-edited-N.toml beside "
             "the scene"),
+    Binding(("X",), "X", "flip_solution", "with --exercise: flip between your program and the exercise's solution "
+            "(the notice says which is shown)"),
     Binding(("HOME",), "Home", "reset_camera", "reset the camera to the scene file's"),
     Binding(("G",), "G", "toggle_panel", "show or hide the control panel"),
     Binding(("I",), "I", "toggle_hud", "show or hide the HUD line (mode, variant, p, terms, light, triangles, fps) "

@@ -66,6 +66,13 @@ class Reloader:
         self.reload_scene(fresh_meshes=True)
         self.reload_shaders()
 
+    def switch_shaders(self, folder: Path) -> bool:
+        """Draw with the shader folder `folder` from now on (watched from now on), through `reload_shaders`."""
+        self.drawers.shader_dir = folder
+        self.watcher = Watcher(folder, self.scene_path)
+        self.watcher.track_scene(self.session.file_scene)
+        return self.reload_shaders()
+
     def poll_files(self) -> None:
         changes = self.watcher.poll()
         if changes.scene or changes.meshes:
@@ -90,7 +97,8 @@ class Reloader:
         if dropped:
             self.session.notify(dropped, "refused")
 
-    def reload_shaders(self) -> None:
+    def reload_shaders(self) -> bool:
+        """Compile the programs from `drawers.shader_dir`; True when they built (else the last good ones stay)."""
         drawers = self.drawers
         fresh = Renderer(ctx=drawers.ctx, shader_dir=drawers.shader_dir, resources=drawers.resources)
         try:
@@ -100,7 +108,9 @@ class Reloader:
             fresh.release()
             self.reporter.report(exc, "the last good program")
             drawers.renderer.forget_failures()
+            built = False
         else:
+            built = True
             drawers.replace_renderer(fresh)
             drawers.edited = True
             self.reporter.clear()
@@ -109,6 +119,7 @@ class Reloader:
                                 f"shading-lab: view: reloaded shaders from {drawers.shader_dir}")
         self.build_overlays()
         self.changed()
+        return built
 
     def build_overlays(self) -> None:
         had = self.drawers.overlay is not None
