@@ -131,3 +131,48 @@ def test_error_row(row: str):
     done = _view(*args)
     assert done.returncode == 2, (done.returncode, done.stderr)
     assert "Traceback" not in done.stderr and expected in " ".join(done.stderr.split()), done.stderr
+
+
+WINDOW_SCRIPT = """
+import shutil, sys, time
+from pathlib import Path
+import numpy as np
+from shading_lab.window.app import View
+from shading_lab.window.exercise_view import ExerciseView
+
+exercise, mine = Path(sys.argv[1]), Path(sys.argv[2])
+view = ExerciseView(exercise, mine)
+window = View(view.first_scene(), size=(80, 60), shader_dir=view.shader_dir, exercise=view, visible=False,
+              panel=False)
+def shot():
+    window.draw()
+    return window.read_screen((80, 60)).astype(int)
+student = shot()
+window.do("flip_solution")
+answer = shot()
+assert "solution's program" in window.title(), window.title()
+assert np.abs(student - answer).max() > 16
+window.do("flip_solution")
+assert np.array_equal(shot(), student)
+shutil.copy(exercise / "solution" / "diffuse.glsl", mine / "diffuse.glsl")
+window.poll_files()
+assert np.abs(shot() - answer).max() <= 2, "the edit did not show"
+(mine / "diffuse.glsl").write_text("broken(\\n")
+window.poll_files()
+assert np.abs(shot() - answer).max() <= 2, "a compile error did not keep the last good program"
+root = view.folders["student"].parent
+window.close()
+assert not root.exists()
+print("ok")
+"""
+
+
+def test_the_window_flips_and_shows_an_edit_of_the_submission(xdisplay, tmp_path: Path):
+    """The real window (under the module's Xvfb): X flips, and saving the student's file shows the edit."""
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "diffuse.glsl").write_bytes((EXERCISE / "starter" / "diffuse.glsl").read_bytes())
+    done = subprocess.run([sys.executable, "-c", WINDOW_SCRIPT, str(EXERCISE), str(mine)], capture_output=True,
+                          text=True, timeout=120, env={**os.environ, "DISPLAY": xdisplay}, cwd=ROOT)
+    assert done.returncode == 0 and done.stdout.strip().endswith("ok"), done.stderr
+    assert f"{mine / 'diffuse.glsl'}:1" in done.stderr and "shading-lab-exercise-" not in done.stderr, done.stderr

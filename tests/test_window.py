@@ -42,7 +42,7 @@ def test_key_table_covers_the_issue_and_has_no_duplicates() -> None:
                 "C", "R", "P", "H", "ESCAPE", "Q", "EQUAL", "MINUS"):
         assert key in table, key
     app_actions = {"reload", "screenshot", "help", "quit", "save_scene", "toggle_panel", "toggle_hud",
-                   "toggle_markers", "reset_camera", "ui_larger", "ui_smaller"}
+                   "toggle_markers", "reset_camera", "ui_larger", "ui_smaller", "flip_solution"}
     assert {b.action for b in bindings()} <= set(transitions()) | app_actions
 
 

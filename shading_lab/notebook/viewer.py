@@ -272,5 +272,6 @@ def _exercise(exercise: str | Path | None, submission: str | Path | None, shader
 def _said(viewer: Viewer, error: LabError | None) -> bool:
     """A flip's compile error, told in the widget; True when the programs built."""
     if error is not None:
-        viewer.controls.say(f"{error}\nkeeping the last good program.", refused=True)
+        shown = viewer.exercise.student_paths(error) if viewer.exercise is not None else error
+        viewer.controls.say(f"{shown}\nkeeping the last good program.", refused=True)
     return error is None

@@ -33,7 +33,7 @@ from .light_drag import drag_light
 from .canvas import ScreenCanvas
 from .draw import Drawers, draw_view
 from .error_layer import LEGEND_HEIGHT
-from .exercise_view import ExerciseView, flip_shown
+from .exercise_view import ExerciseView, StudentReporter, flip_shown
 from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
 from .layout import area_markers, panel_left
@@ -77,7 +77,7 @@ class View:
         self.ctx = moderngl.create_context(require=330)
         self.canvas = ScreenCanvas(self.ctx, lambda: self.framebuffer_size(), lambda: glfw.swap_buffers(self.window))
         self.drawers = Drawers(Renderer(ctx=self.ctx, shader_dir=shader_dir), shader_dir, glfw.post_empty_event)
-        self.reporter = Reporter(self.session)
+        self.reporter = Reporter(self.session) if exercise is None else StudentReporter(self.session, exercise)
         resize = None if size is not None else (lambda s: glfw.set_window_size(self.window, *s))
         self.reloader = Reloader(self.session, self.drawers, self.scene_path, loader, self.reporter,
                                  self._scene_changed, resize)

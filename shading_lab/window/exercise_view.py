@@ -13,21 +13,16 @@ import tempfile
 from pathlib import Path
 from typing import Callable
 
-from ..errors import LabError
+from ..errors import LabError, ShaderError
 from ..exercises.compose import Refused, compose, read_submission, solution
 from ..exercises.load import load_exercise
+from ..paths import SHADER_DIR
+from .reloading import Reporter
 from .session import Session
+from .watch import Stamp, stamp
 
 STUDENT, SOLUTION = "student", "solution"
 NO_EXERCISE = "no exercise loaded (start with --exercise EXERCISE_DIR to flip to the solution)"
-
-
-def _stamp(path: Path) -> tuple[int, int] | None:
-    try:
-        st = path.stat()
-    except OSError:
-        return None
-    return (st.st_mtime_ns, st.st_size)
 
 
 class ExerciseView:
@@ -40,7 +35,8 @@ class ExerciseView:
         root = Path(self._temp.name)
         self.folders = {STUDENT: root / STUDENT, SOLUTION: root / SOLUTION}
         solution(self.exercise).write(self.folders[SOLUTION])
-        self._stamps: dict[Path, tuple[int, int] | None] = {}
+        self._stamps: dict[Path, Stamp] = {}
+        self._full_copy = False
         try:
             self._compose_student()
         except LabError:
@@ -65,20 +61,45 @@ class ExerciseView:
         return [self.submission]
 
     def _compose_student(self) -> None:
-        self._stamps = {p: _stamp(p) for p in self._watched()}
+        self._stamps = {p: stamp(p) for p in self._watched()}
         try:
             student, base = read_submission(self.exercise, self.submission)
         except Refused as exc:
             raise LabError(f"--submission {exc}") from None
+        self._full_copy = base is not None
         compose(self.exercise, student, base).write(self.folders[STUDENT])
 
     def refresh(self) -> bool:
         """Compose the student's folder again if a submitted file changed since; True when it was composed. A
         submission that cannot be read now (a file being saved, removed) raises `LabError` and keeps the folder."""
-        if {p: _stamp(p) for p in self._watched()} == self._stamps:
+        if {p: stamp(p) for p in self._watched()} == self._stamps:
             return False
         self._compose_student()
         return True
+
+    def student_paths(self, error: LabError) -> LabError:
+        """A compiler message about a composed folder, naming the files it was composed from: the student's own
+        file, the exercise's harness or the shipped shaders (each copy is byte for byte the same, so the line
+        numbers hold)."""
+        if not isinstance(error, ShaderError):
+            return error
+        own = {f.path: self.submission / f.path if self.submission.is_dir() else self.submission
+               for f in self.exercise.files}
+        text = str(error)
+        for folder in self.folders.values():
+            for copy in sorted(folder.iterdir(), key=lambda p: -len(p.name)):
+                if folder is self.folders[STUDENT] and copy.name in own:
+                    source = own[copy.name]
+                elif (self.exercise.harness / copy.name).is_file():
+                    source = self.exercise.harness / copy.name
+                elif copy.name in own:
+                    source = self.exercise.solution / copy.name
+                elif folder is self.folders[STUDENT] and self._full_copy:
+                    source = self.submission / copy.name
+                else:
+                    source = SHADER_DIR / copy.name
+                text = text.replace(str(copy), str(source))
+        return ShaderError(text)
 
     def flip(self) -> Path:
         """Show the other program; its folder."""
@@ -87,6 +108,17 @@ class ExerciseView:
 
     def close(self) -> None:
         self._temp.cleanup()
+
+
+class StudentReporter(Reporter):
+    """The window's `Reporter`, with a student's compile errors naming the student's files."""
+
+    def __init__(self, session: Session, exercise: ExerciseView):
+        super().__init__(session)
+        self.exercise = exercise
+
+    def report(self, exc: LabError, keeping: str, pin: str | None = None) -> None:
+        super().report(self.exercise.student_paths(exc), keeping, pin)
 
 
 def flip_shown(exercise: ExerciseView | None, session: Session, switch: Callable[[Path], bool]) -> bool:

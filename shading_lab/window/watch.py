@@ -17,7 +17,8 @@ POLL_SECONDS = 0.25
 Stamp = tuple[int, int] | None
 
 
-def _stamp(path: Path) -> Stamp:
+def stamp(path: Path) -> Stamp:
+    """(modification time, size) of a file, or None when it cannot be read: what a change is told by."""
     try:
         st = path.stat()
     except OSError:
@@ -59,18 +60,18 @@ class Watcher:
 
     def __post_init__(self) -> None:
         self._shaders = self._shader_stamps()
-        self._scene = {self.scene_path: _stamp(self.scene_path)}
+        self._scene = {self.scene_path: stamp(self.scene_path)}
 
     def _shader_stamps(self) -> dict[Path, Stamp]:
-        return {p: _stamp(p) for p in shader_files(self.shader_dir)}
+        return {p: stamp(p) for p in shader_files(self.shader_dir)}
 
     def track_scene(self, scene: Scene | None) -> None:
         """Watch the mesh files of the scene now shown (its stamps as they are now)."""
-        self._scene = {p: _stamp(p) for p in scene_files(self.scene_path, scene)}
+        self._scene = {p: stamp(p) for p in scene_files(self.scene_path, scene)}
 
     def poll(self) -> Changes:
         shaders = self._shader_stamps()
-        scene = {p: _stamp(p) for p in self._scene}
+        scene = {p: stamp(p) for p in self._scene}
         changes = Changes(
             shaders=shaders != self._shaders,
             scene=scene[self.scene_path] != self._scene[self.scene_path],
