@@ -176,3 +176,13 @@ def test_the_window_flips_and_shows_an_edit_of_the_submission(xdisplay, tmp_path
                           text=True, timeout=120, env={**os.environ, "DISPLAY": xdisplay}, cwd=ROOT)
     assert done.returncode == 0 and done.stdout.strip().endswith("ok"), done.stderr
     assert f"{mine / 'diffuse.glsl'}:1" in done.stderr and "shading-lab-exercise-" not in done.stderr, done.stderr
+
+
+def test_the_viewer_refuses_an_exercise_with_its_own_shader_folder():
+    from shading_lab.errors import LabError
+    from shading_lab.notebook import Viewer
+
+    with pytest.raises(LabError, match="shader_dir"):
+        Viewer(exercise=EXERCISE, shader_dir=ROOT / "shaders-copy", size=SIZE)
+    with pytest.raises(LabError, match="exercise=EXERCISE_DIR"):
+        Viewer(ROOT / "scenes" / "teapot.toml", submission="mine", size=SIZE)
