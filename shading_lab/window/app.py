@@ -361,6 +361,8 @@ class View:
                                                         EDGE_INSET * self.gui.scale)
         self._markers = markers
         hud = status_parts(self.session, self.triangles, self._fps, long=True)
+        if self.exercise is not None:
+            hud.append(f"{self.exercise.showing}'s program")
         self._hud_inputs = self._drawn_figures()
         figures = [part for line in self._hud_inputs[1] for part in line.split("  ")]  # wrapped between numbers
         lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
