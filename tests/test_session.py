@@ -23,7 +23,7 @@ def test_actions_are_the_key_tables_state_changes(session: Session) -> None:
     from shading_lab.window.keys import bindings
 
     window_only = {"reload", "screenshot", "help", "quit", "save_scene", "toggle_panel", "toggle_hud", "toggle_markers",
-                   "ui_larger", "ui_smaller"}
+                   "ui_larger", "ui_smaller", "flip_solution"}
     assert {b.action for b in bindings()} - window_only <= set(session.actions())
     assert session.do("mode_flat") and session.state.mode == "flat"
     assert not session.do("mode_flat")
