@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
             os.replace(staging / f"{figure.name}.png", out_dir / f"{figure.name}.png")
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    print(f"wrote {len(chosen)} figures into {out_dir}")
+    print(f"wrote {len(chosen)} figure{'' if len(chosen) == 1 else 's'} into {out_dir}")
     return 0
 
 
