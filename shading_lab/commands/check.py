@@ -175,7 +175,6 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(len(todo), "grading") if several and todo else None
     with Grader(exercise, catalogue, args.timeout or DEFAULT_TIMEOUT, args.memory or DEFAULT_MEMORY, threads=threads,
                 shaders=shader_dir(args)) as grader:
-        grader.prepare()
 
         def one(path: Path):
             try:

@@ -5,31 +5,38 @@ and kept on disk (atomic writes) under $SHADING_LAB_CACHE, else $XDG_CACHE_HOME/
 
 Mutant images are GPU images of the lab's own (edited) GLSL, rendered in a grading child process like a
 submission; their key holds the composed sources, the scene, the mode, the size and the GL renderer string.
+The folder's digest also holds the source of the lab code whose results are kept (CODE_FILES), so a changed
+reference renderer never reuses old images.
+
+A cache file is written to a temporary name and renamed over its target, without fsync: a reader sees a whole
+file or none, and a file a power cut truncated fails to load and is computed again.
 """
 
 from __future__ import annotations
 
 import hashlib
-import io
 import os
+import tempfile
 import threading
 from pathlib import Path
 
 import numpy as np
 
 from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
-from ..errors import LabError
 from ..draw_list import DrawList, prepare
-from ..atomic_io import atomic_write
 from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..reference.render import ReferenceImage, render_frame_detail
 from . import compose
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
-from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Rendered, Worker
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
 
 CACHE_ENV = "SHADING_LAB_CACHE"
+PACKAGE = Path(__file__).resolve().parent.parent
+CODE_FILES = ("reference/render.py", "reference/raster.py", "reference/lighting.py", "numerics.py", "compare.py",
+              "draw_list.py", "exercises/regions.py", "exercises/expected.py")
+"""The lab's code whose results the cache keeps (references, bounds, regions, mutant verdicts)."""
 QUICK_EROSION_PX = 2
 QUICK_SHARE = 0.05
 
@@ -49,6 +56,10 @@ def _digest(*parts: object) -> str:
     return h.hexdigest()[:24]
 
 
+def code_digest() -> str:
+    return _digest(*[(PACKAGE / name).read_bytes() for name in CODE_FILES])
+
+
 def scene_digest(gc: GradedCheck) -> str:
     """The scene file and every mesh file it names."""
     scene = gc.check.scene
@@ -62,10 +73,6 @@ def tolerance_of(exercise: Exercise) -> Tolerance:
     f = exercise.tolerance
     return Tolerance(max_abs_diff=int(round(TOLERANCE.max_abs_diff * f)),
                      max_coverage_share=TOLERANCE.max_coverage_share * f, erosion_px=TOLERANCE.erosion_px)
-
-
-class _NotRendered(Exception):
-    """A mutant's render that did not come back (its child died): nothing is memoized."""
 
 
 class ExerciseData:
@@ -83,7 +90,9 @@ class ExerciseData:
         self._scene_digests: dict[GradedCheck, str] = {}
         solution = compose.solution(exercise, shaders).digest()
         self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
-                                                           [scene_digest(gc) for gc in exercise.graded])
+                                                           [scene_digest(gc) for gc in exercise.graded],
+                                                           code_digest())
+        self._mutant_sources: dict[str, str] = {}
         self.mutant_renders = 0
 
     # -- the disk cache ------------------------------------------------------------------------------
@@ -96,18 +105,23 @@ class ExerciseData:
             return None
 
     def _store(self, name: str, **arrays: np.ndarray) -> None:
-        def write(fh) -> None:
-            buffer = io.BytesIO()
-            np.savez(buffer, **arrays)
-            fh.write(buffer.getvalue())
-
+        tmp = None
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
-            atomic_write(self.folder / f"{name}.npz", write)
-        except (OSError, LabError):
-            pass  # an unwritable cache only costs time
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.folder)
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **arrays)
+            os.replace(tmp, self.folder / f"{name}.npz")
+        except OSError:  # an unwritable cache only costs time
+            if tmp is not None:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
 
     def _memoized(self, key: tuple, compute):
+        if key in self._memo:  # no lock for what is known: another thread may be waiting on a child
+            return self._memo[key]
         with self._lock:
             if key not in self._memo:
                 self._memo[key] = compute()
@@ -153,10 +167,17 @@ class ExerciseData:
         return self._memoized(("bound", gc), compute)
 
     def regions(self, gc: GradedCheck) -> dict[str, np.ndarray]:
+        """regions.region_masks of the check (only a failed check needs them)."""
         def compute() -> dict[str, np.ndarray]:
+            name = "regions-" + self._key(gc)
+            data = self._load(name)
+            if data is not None:
+                return dict(zip(data["names"].tolist(), data["masks"]))
             terms = gc.check.scene.render.terms
             specular = self.reference(gc, ("specular",)).image if "specular" in terms else None
-            return region_masks(self.frame(gc), self.reference(gc), specular)
+            masks = region_masks(self.frame(gc), self.reference(gc), specular)
+            self._store(name, names=np.array(list(masks)), masks=np.array(list(masks.values())))
+            return masks
 
         return self._memoized(("regions", gc), compute)
 
@@ -216,39 +237,73 @@ class ExerciseData:
 
     def _tmp_root(self) -> str:
         if not hasattr(self, "_tmp"):
-            import tempfile
-
             self._tmp = tempfile.TemporaryDirectory(prefix="shading-lab-mutants-")
         return self._tmp.name
+
+    def _mutant_digest(self, mistake: Mistake) -> str:
+        if mistake.id not in self._mutant_sources:
+            self._mutant_sources[mistake.id] = compose.mutant(self.exercise, mistake, self.shaders).digest()
+        return self._mutant_sources[mistake.id]
+
+    def _mutant_name(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> str:
+        return "mutant-" + self._key(gc, self._mutant_digest(mistake), renderer)
+
+    def start_mutants(self, gc: GradedCheck, renderer: str) -> None:
+        """Start the mutants' child now, in the background, if a mutant image of this check is neither in memory
+        nor on disk: it gets ready while the caller works (a failed check asks for the mutants soon after)."""
+        with self._lock:
+            if self._mutant_worker is not None and not self._mutant_worker.dead:
+                return
+            for m in self.mistakes:
+                if ("mutant", gc, m.id, renderer) not in self._memo and \
+                        not (self.folder / f"{self._mutant_name(gc, m, renderer)}.npz").is_file():
+                    self._worker(self._mutant_folder(m))
+                    return
 
     def mutant(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> ReferenceImage | None:
         """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
         mutant does not render or looks like the solution there (it cannot be told apart in this check)."""
-        def compute() -> ReferenceImage | None:
-            sources = compose.mutant(self.exercise, mistake, self.shaders).digest()
-            name = "mutant-" + self._key(gc, sources, renderer)
-            data = self._load(name)
-            if data is None:
-                folder = self._mutant_folder(mistake)
-                rendered: Rendered = self._worker(folder).render(gc.check.scene_path, gc.mode, self.exercise.size,
-                                                                 shaders=folder)
+        return self.mutants(gc, [mistake], renderer)[mistake.id]
+
+    def mutants(self, gc: GradedCheck, mistakes: list[Mistake], renderer: str) -> dict[str, ReferenceImage | None]:
+        """`mutant` of several mistakes: those not cached are sent to the child together and compared as their
+        images come back. A render that does not come back (its child died) gives None and is not kept: the next
+        submission tries again with a fresh child."""
+        with self._lock:
+            out: dict[str, ReferenceImage | None] = {}
+            sent: list[tuple[Mistake, str, Worker, Pending]] = []
+            for m in mistakes:
+                key = ("mutant", gc, m.id, renderer)
+                if key in self._memo:
+                    out[m.id] = self._memo[key]
+                    continue
+                name = self._mutant_name(gc, m, renderer)
+                data = self._load(name)
+                if data is not None:
+                    out[m.id] = self._memo[key] = self._as_reference(gc, data)
+                    continue
+                folder = self._mutant_folder(m)
+                worker = self._worker(folder)
+                sent.append((m, name, worker, worker.send(gc.check.scene_path, gc.mode, self.exercise.size,
+                                                          shaders=folder)))
+            for m, name, worker, pending in sent:
+                rendered = worker.receive(pending)
                 self.mutant_renders += 1
                 if rendered.status != "ok":
-                    raise _NotRendered(rendered.status)
-                ref = self.reference(gc)
-                same = self.compare(gc, rendered.image, rendered.coverage, ref).passed
+                    out[m.id] = None
+                    continue
+                same = self.compare(gc, rendered.image, rendered.coverage, self.reference(gc)).passed
                 data = {"image": rendered.image, "coverage": rendered.coverage, "same": np.array(same)}
                 self._store(name, **data)
-            if bool(data["same"]):
-                return None
-            ref = self.reference(gc)
-            owner = np.where(data["coverage"], np.maximum(ref.owner, 0), -1)
-            return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
+                out[m.id] = self._memo[("mutant", gc, m.id, renderer)] = self._as_reference(gc, data)
+            return out
 
-        try:
-            return self._memoized(("mutant", gc, mistake.id, renderer), compute)
-        except _NotRendered:  # not kept: the next submission tries again with a fresh child
+    def _as_reference(self, gc: GradedCheck, data: dict[str, np.ndarray]) -> ReferenceImage | None:
+        if bool(data["same"]):
             return None
+        ref = self.reference(gc)
+        owner = np.where(data["coverage"], np.maximum(ref.owner, 0), -1)
+        return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
 
     def close(self) -> None:
         if self._mutant_worker is not None:

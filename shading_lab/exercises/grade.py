@@ -17,7 +17,7 @@ from .model import EMPTY_CATALOGUE, Catalogue, Exercise, GradedCheck
 from .regions import locate
 from .report import Report
 from .results import CheckResult, Diagnosis, SheetData
-from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Worker
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
 
 MAX_STOPS = 2
 """After this many timed-out or crashed renders of one submission, its remaining checks are not run."""
@@ -59,12 +59,6 @@ class Grader:
         self.timeout, self.memory, self.threads = timeout, memory, threads
         self.data = ExerciseData(exercise, catalogue, timeout, memory, threads, shaders)
 
-    def prepare(self) -> None:
-        """Compute every reference now (before a class is graded in parallel)."""
-        for gc in self.exercise.graded:
-            self.data.reference(gc)
-            self.data.regions(gc)
-
     def close(self) -> None:
         self.data.close()
 
@@ -98,24 +92,29 @@ class Grader:
         return Report(self.exercise, label, results, renderer)
 
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
+        """Every check's render is sent at once, so the child starts and renders while the parent computes (or
+        loads) the references and compares; after a child stops, a fresh one gets the checks not yet rendered."""
         results: list[CheckResult] = []
         stops = 0
         worker = Worker(folder, self.timeout, self.memory, self.threads)
-        renderer = worker.renderer_string
+        renderer = ""
         try:
-            for gc in graded:
+            pending = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size) for gc in graded]
+            for i, gc in enumerate(graded):
                 if stops >= MAX_STOPS:
                     results.append(self._result(gc, results[-1].status, [
                         f"not run: the grading process was stopped {stops} times for this submission already."]))
                     continue
                 if worker.dead:
+                    renderer = renderer or worker.renderer_string
                     worker.close()
                     worker = Worker(folder, self.timeout, self.memory, self.threads)
-                    renderer = renderer or worker.renderer_string
-                result = self._check(worker, gc, folder)
+                    pending[i:] = [worker.send(g.check.scene_path, g.mode, self.exercise.size) for g in graded[i:]]
+                result = self._check(worker, gc, folder, pending[i])
                 if result.status in ("timed out", "crashed"):
                     stops += 1
                 results.append(result)
+            renderer = renderer or worker.renderer_string
         finally:
             worker.close()
         self._keep_consistent_mistakes(graded, results, renderer)
@@ -134,11 +133,10 @@ class Grader:
         for gc, r in zip(graded, results):
             if r.status not in ("pass", "fail"):
                 continue
-            for m in named - refuted:
-                if r.status == "fail" and m in r.diagnosis.mistakes:
-                    continue
-                if self.data.mutant(gc, self.catalogue.get(m), renderer) is not None:
-                    refuted.add(m)
+            doubtful = [self.catalogue.get(m) for m in sorted(named - refuted)
+                        if not (r.status == "fail" and m in r.diagnosis.mistakes)]
+            mutants = self.data.mutants(gc, doubtful, renderer)
+            refuted |= {m for m, image in mutants.items() if image is not None}
         if not refuted:
             return
         for r in results:
@@ -149,14 +147,13 @@ class Grader:
             d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
             d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
-    def _check(self, worker: Worker, gc: GradedCheck, folder: Path) -> CheckResult:
+    def _check(self, worker: Worker, gc: GradedCheck, folder: Path, pending: Pending) -> CheckResult:
         start = time.perf_counter()
-        size = self.exercise.size
-        rendered = worker.render(gc.check.scene_path, gc.mode, size)
+        ref = self.data.reference(gc)
+        rendered = worker.receive(pending)
         if rendered.status != "ok":
             message = rendered.message.replace(str(folder) + "/", "")
             return self._result(gc, rendered.status, [message], seconds=time.perf_counter() - start)
-        ref = self.data.reference(gc)
         c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
@@ -171,12 +168,11 @@ class Grader:
         masks = self.data.regions(gc)
         region = locate(over if over.any() else wrong, masks)
         direction = _direction(signed, over)
+        self.data.start_mutants(gc, worker.renderer_string)
         terms = self._terms(worker, gc)
-        mistakes = []
-        for m in self.data.mistakes:
-            mutant = self.data.mutant(gc, m, worker.renderer_string)
-            if mutant is not None and self.data.matches(gc, image, coverage, mutant):
-                mistakes.append(m.id)
+        mutants = self.data.mutants(gc, self.data.mistakes, worker.renderer_string)
+        mistakes = [m.id for m in self.data.mistakes
+                    if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
         parts = [f"{_words(terms)} {'is' if len(terms) == 1 else 'are'} off"
                  if terms else "each term alone matches, their sum does not"]
         if region:
@@ -198,15 +194,13 @@ class Grader:
         terms = gc.check.scene.render.terms
         if len(terms) == 1:
             return list(terms)
+        computed = [t for t in terms if _computed(gc, t)]
+        sent = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)) for t in computed]
         off = []
-        for term in terms:
-            if not _computed(gc, term):
-                continue
-            rendered = worker.render(gc.check.scene_path, gc.mode, self.exercise.size, (term,))
-            if rendered.status != "ok":
-                continue
+        for term, pending in zip(computed, sent):
             ref = self.data.reference(gc, (term,))
-            if not self.data.matches(gc, rendered.image, rendered.coverage, ref):
+            rendered = worker.receive(pending)
+            if rendered.status == "ok" and not self.data.matches(gc, rendered.image, rendered.coverage, ref):
                 off.append(term)
         return off
 

@@ -4,6 +4,10 @@ at most the wall-clock limit for each answer, and kill the whole group when it i
 A shader that loops forever hangs the child's draw (or read-back), not the grader: the answer does not come
 in time, the group is killed, and the check is "timed out". A driver crash or the memory limit ends the child:
 "crashed". Nothing is left behind: `close()` kills the group in every case.
+
+The child starts in the background: `Worker(...)` returns at once, and requests may be sent before it is ready
+(they wait in its stdin). `send` and `receive` let the parent work while the child renders; answers come in the
+order the requests were sent, each within `timeout` of its request or of the answer before it.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,16 +34,29 @@ DEFAULT_MEMORY = 4 << 30
 """The child's address-space limit (RLIMIT_AS): 4 GiB; llvmpipe needs well under 1 GiB at 320x240."""
 
 
+NOT_RUN = "not run"
+"""The status of a request sent after the one that stopped the child: it was never rendered; send it again to a
+fresh child."""
+
+
 @dataclass
 class Rendered:
     """One answer: status "ok" with the image and coverage, or "compile error" / "refused" / "timed out" /
-    "crashed" with a message."""
+    "crashed" with a message, or NOT_RUN."""
 
     status: str
     image: np.ndarray | None = None
     coverage: np.ndarray | None = None
     message: str = ""
     seconds: float = 0.0
+
+
+class Pending:
+    """A request sent to the child, answered by `Worker.receive` (`result` is set once the answer is in)."""
+
+    def __init__(self, name: str, sent: float):
+        self.name, self.sent = name, sent
+        self.result: Rendered | None = None
 
 
 class Worker:
@@ -58,15 +76,30 @@ class Worker:
              str(os.getpid())],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, start_new_session=True, env=env,
             cwd=self.out_dir)
+        self._started = time.monotonic()
         self._buffer = b""
         self._count = 0
-        self.renderer_string = ""
+        self._renderer: str | None = None
+        self._pending: deque[Pending] = deque()
+        self._clock = 0.0
         self.dead: str | None = None
-        ready = self._receive(START_TIMEOUT)
+
+    def _await_ready(self) -> None:
+        if self._renderer is not None or self.dead:
+            return
+        ready = self._receive(self._started + START_TIMEOUT - time.monotonic())
         if ready is None or "ready" not in ready:
             self.dead = self.dead or "crashed"
-        else:
-            self.renderer_string = ready["ready"]
+            self.kill()
+            return
+        self._renderer = ready["ready"]
+        self._clock = time.monotonic()
+
+    @property
+    def renderer_string(self) -> str:
+        """The child's GL renderer string ("" if it did not start); waits for the child to be ready."""
+        self._await_ready()
+        return self._renderer or ""
 
     def _receive(self, timeout: float) -> dict | None:
         """The next JSON line from the child, or None (and the group killed) if it ends or takes too long."""
@@ -93,34 +126,65 @@ class Worker:
             self.kill()
             return None
 
-    def render(self, scene: Path, mode: str, size: tuple[int, int], terms: tuple[str, ...] | None = None,
-               shaders: Path | None = None) -> Rendered:
-        """One check's GPU image (of some terms alone, with `terms`; from another shader folder, with `shaders`)."""
-        if self.dead:
-            return Rendered(self.dead, message=self.death_message())
+    def send(self, scene: Path, mode: str, size: tuple[int, int], terms: tuple[str, ...] | None = None,
+             shaders: Path | None = None) -> Pending:
+        """Ask for one check's GPU image (of some terms alone, with `terms`; from another shader folder, with
+        `shaders`) without waiting for it."""
         self._count += 1
-        name = f"r{self._count}"
+        pending = Pending(f"r{self._count}", time.monotonic())
+        if self.dead:
+            pending.result = self._lost()
+            return pending
         request = {"scene": str(scene), "mode": mode, "size": list(size), "terms": None if terms is None else
-                   list(terms), "out": name, "shaders": None if shaders is None else str(shaders)}
-        start = time.perf_counter()
+                   list(terms), "out": pending.name, "shaders": None if shaders is None else str(shaders)}
         try:
             self.proc.stdin.write((json.dumps(request) + "\n").encode())
             self.proc.stdin.flush()
         except OSError:
-            self.dead = "crashed"
+            self._await_ready()  # a child that died at start says so on its stderr
+            self.dead = self.dead or "crashed"
             self.kill()
-            return Rendered(self.dead, message=self.death_message())
-        answer = self._receive(self.timeout)
-        seconds = time.perf_counter() - start
+            pending.result = self._lost()
+            return pending
+        self._pending.append(pending)
+        return pending
+
+    def receive(self, pending: Pending) -> Rendered:
+        """The answer to `pending`, waiting for it (and for the answers to the requests sent before it)."""
+        while pending.result is None:
+            self._receive_next()
+        return pending.result
+
+    def _receive_next(self) -> None:
+        head = self._pending.popleft()
+        self._await_ready()
+        answer = None
+        if not self.dead:
+            answer = self._receive(max(head.sent, self._clock) + self.timeout - time.monotonic())
+        now = time.monotonic()
+        seconds, self._clock = now - max(head.sent, self._clock), now
         if answer is None:
-            return Rendered(self.dead or "crashed", message=self.death_message(), seconds=seconds)
-        if answer.get("status") != "ok":
-            return Rendered(answer.get("status", "crashed"), message=answer.get("message", ""), seconds=seconds)
-        path = self.out_dir / f"{name}.npz"
-        with np.load(path) as data:
-            image, coverage = data["image"], data["coverage"]
-        path.unlink()
-        return Rendered("ok", image, coverage, seconds=seconds)
+            head.result = self._lost(seconds)
+            for p in self._pending:
+                p.result = Rendered(NOT_RUN, message="the grading process had stopped before this render")
+            self._pending.clear()
+        elif answer.get("status") != "ok":
+            head.result = Rendered(answer.get("status", "crashed"), message=answer.get("message", ""),
+                                   seconds=seconds)
+        else:
+            path = self.out_dir / f"{head.name}.npz"
+            with np.load(path) as data:
+                image, coverage = data["image"], data["coverage"]
+            path.unlink()
+            head.result = Rendered("ok", image, coverage, seconds=seconds)
+
+    def _lost(self, seconds: float = 0.0) -> Rendered:
+        return Rendered(self.dead or "crashed", message=self.death_message(), seconds=seconds)
+
+    def render(self, scene: Path, mode: str, size: tuple[int, int], terms: tuple[str, ...] | None = None,
+               shaders: Path | None = None) -> Rendered:
+        """One check's GPU image, waited for (`send` then `receive`)."""
+        return self.receive(self.send(scene, mode, size, terms, shaders))
 
     def death_message(self) -> str:
         if self.dead == "timed out":
