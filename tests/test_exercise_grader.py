@@ -319,3 +319,106 @@ def test_the_regions_agree_with_the_reference_shading(grader):
 
     edge = coverage_edges(covered) & covered
     assert (masks["silhouette"] >= edge).all() and masks["silhouette"].sum() < 3 * edge.sum()
+
+
+def test_requests_sent_together_come_back_to_their_own_sender(grader, tmp_path):
+    """The child renders requests sent at once in order; each answer reaches its own request, whichever is waited
+    for first, and is the image the same request gives alone."""
+    from shading_lab.exercises.sandbox import Worker
+
+    folder = compose.compose(grader.exercise, {"diffuse.glsl": SOLUTION.encode()}, None).write(tmp_path / "shaders")
+    asks = [(gc.check.scene_path, gc.mode, None) for gc in grader.exercise.graded]
+    asks.append((grader.exercise.graded[0].check.scene_path, "phong", ("ambient",)))
+    with Worker(folder) as worker:
+        pending = [worker.send(scene, mode, grader.exercise.size, terms) for scene, mode, terms in asks]
+        together = [worker.receive(p) for p in reversed(pending)][::-1]
+        alone = [worker.render(scene, mode, grader.exercise.size, terms) for scene, mode, terms in asks]
+        assert worker.renderer_string
+    assert [r.status for r in together] == ["ok"] * len(asks)
+    for a, b in zip(together, alone):
+        assert np.array_equal(a.image, b.image) and np.array_equal(a.coverage, b.coverage)
+    assert len({a.image.tobytes() for a in together}) == len(asks)
+
+
+def test_requests_behind_one_that_hangs_are_not_run_and_nothing_is_left(tmp_path):
+    from shading_lab.exercises.sandbox import NOT_RUN, Worker
+
+    exercise = load_exercise(EXERCISE)
+    folder = compose.compose(exercise, {"diffuse.glsl": LOOP.encode()}, None).write(tmp_path / "shaders")
+    gc = exercise.graded[0]
+    with Worker(folder, timeout=1.0) as worker:
+        first, second = (worker.send(gc.check.scene_path, gc.mode, exercise.size) for _ in range(2))
+        assert worker.receive(second).status == NOT_RUN
+        assert first.result.status == "timed out" and worker.dead == "timed out"
+        assert worker.render(gc.check.scene_path, gc.mode, exercise.size).status == "timed out"
+        assert _gone(worker.proc.pid)
+
+
+def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypatch):
+    """Mutant images and region masks serve the diagnosis of a failed check only: a student who passes every
+    check, even the first one a machine grades, pays for neither."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+
+    def no_regions(*args, **kwargs):
+        raise AssertionError("region masks computed for a check that passed")
+
+    monkeypatch.setattr(expected_module, "region_masks", no_regions)
+    with Grader(load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")) as g:
+        report = g.grade(EXERCISE / "solution")
+        assert report.score == 4.0 and g.data.mutant_renders == 0
+    assert not list((tmp_path / "cache").rglob("mutant-*")) and list((tmp_path / "cache").rglob("ref-*"))
+
+
+def test_the_region_masks_are_kept_on_disk(tmp_path, monkeypatch):
+    """A later grader (a new run) reads a check's region masks from the cache instead of computing them."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    exercise = load_exercise(EXERCISE)
+    gc = exercise.graded[0]
+    with Grader(exercise) as g:
+        computed = g.data.regions(gc)
+    monkeypatch.setattr(expected_module, "region_masks", None)
+    with Grader(exercise) as g:
+        loaded = g.data.regions(gc)
+    assert list(loaded) == list(computed) and "facing away" in loaded
+    assert all(np.array_equal(loaded[k], computed[k]) and loaded[k].dtype == bool for k in computed)
+
+
+def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
+    """Cache files are renamed into place without fsync: one a power cut truncated must not load, and the grade is
+    the same as from a clean cache."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    exercise = load_exercise(EXERCISE)
+    catalogue = load_catalogue(DATA / "catalogue.toml")
+    wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
+    with Grader(exercise, catalogue) as g:
+        first = g.grade(wrong)
+    files = sorted((tmp_path / "cache").rglob("*.npz"))
+    assert {p.name.split("-")[0] for p in files} >= {"ref", "regions", "mutant"}
+    assert not list((tmp_path / "cache").rglob("*.tmp"))
+    for i, p in enumerate(files):
+        data = p.read_bytes()
+        p.write_bytes(data[: [len(data) // 2, len(data) - 30, 0][i % 3]])
+    with Grader(exercise, catalogue) as g:
+        again = g.grade(wrong)
+        assert g.data.mutant_renders > 0
+    assert [(c.status, c.points, c.diagnosis and c.diagnosis.message) for c in again.checks] == \
+        [(c.status, c.points, c.diagnosis and c.diagnosis.message) for c in first.checks]
+    assert again.mistakes == ["abs-not-max"]
+
+
+def test_the_cache_key_holds_the_code_it_keeps_results_of(tmp_path, monkeypatch):
+    """A change to the reference renderer (or any file of CODE_FILES) moves the exercise's cache folder, so old
+    images are never reused; every file named there exists."""
+    import shutil
+
+    exercise = load_exercise(EXERCISE)
+    for name in expected_module.CODE_FILES:
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(expected_module.PACKAGE / name, tmp_path / name)
+    monkeypatch.setattr(expected_module, "PACKAGE", tmp_path)
+    folders = [expected_module.ExerciseData(exercise, load_catalogue(DATA / "catalogue.toml")).folder]
+    for name in ("reference/render.py", "exercises/regions.py"):
+        with (tmp_path / name).open("a") as fh:
+            fh.write("\n# changed\n")
+        folders.append(expected_module.ExerciseData(exercise, load_catalogue(DATA / "catalogue.toml")).folder)
+    assert len(set(folders)) == 3

@@ -18,6 +18,7 @@ import hashlib
 import os
 import tempfile
 import threading
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -101,7 +102,7 @@ class ExerciseData:
         try:
             with np.load(self.folder / f"{name}.npz") as data:
                 return {k: data[k] for k in data.files}
-        except (OSError, ValueError, EOFError, KeyError):
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile):
             return None
 
     def _store(self, name: str, **arrays: np.ndarray) -> None:
