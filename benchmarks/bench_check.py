@@ -35,6 +35,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import shutil
 import signal
 import statistics
@@ -85,12 +86,19 @@ def build(folder: Path) -> Path:
     return ex
 
 
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def check_command(code: Path, *args: object, cache: Path, timeout: float = 900) -> tuple[float, subprocess.CompletedProcess]:
-    """`shading-lab check ARGS` with the code of checkout `code`; its wall time."""
+    """`shading-lab check ARGS` with the code of checkout `code`; its wall time (and, in `.cpu` of the result,
+    the CPU seconds of the command and its grading children together: a steadier figure on a shared machine)."""
     env = {**os.environ, "PYTHONPATH": str(code), "SHADING_LAB_CACHE": str(cache)}
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _children_cpu()
     done = subprocess.run([sys.executable, "-m", "shading_lab.cli", "check", *map(str, args)], capture_output=True,
                           text=True, env=env, timeout=timeout, cwd=code)
+    done.cpu = _children_cpu() - cpu
     return time.perf_counter() - start, done
 
 
@@ -124,6 +132,7 @@ def one_submission(args: argparse.Namespace, work: Path) -> None:
     cases = [("cold", "starter", exercise.starter), ("cold", "solution", exercise.solution),
              ("warm", "starter", exercise.starter), ("warm", "wrong", wrong), ("warm", "solution", exercise.solution)]
     times: dict[tuple[str, str, str], list[float]] = {}
+    cpus: dict[tuple[str, str, str], list[float]] = {}
     scores: dict[tuple[str, str, str], str] = {}
     for r in range(args.repeats):
         for name, code in codes.items():
@@ -134,10 +143,12 @@ def one_submission(args: argparse.Namespace, work: Path) -> None:
                 cache = warm if state == "warm" else work / f"cold-{name}-{r}-{what}"
                 seconds, done = check_command(code, exercise.folder, sub, cache=cache)
                 times.setdefault((name, state, what), []).append(seconds)
+                cpus.setdefault((name, state, what), []).append(done.cpu)
                 scores[(name, state, what)] = _score(done)
     for (name, state, what), values in times.items():
         print(f"{name:8s} {state} {what:9s} median {statistics.median(values):5.2f} s  "
-              f"(of {', '.join(f'{v:.2f}' for v in values)})  score {scores[(name, state, what)]}")
+              f"(of {', '.join(f'{v:.2f}' for v in values)}), CPU {statistics.median(cpus[(name, state, what)]):5.2f} s"
+              f"  score {scores[(name, state, what)]}")
     _, done = check_command(ROOT, exercise.folder, wrong, "--json", work / "wrong.json", cache=work / "warm-this")
     report = json.loads((work / "wrong.json").read_text())
     print("per check (warm, wrong, s): " + ", ".join(f"{c['name']} [{c['mode']}] {c['seconds']:.2f}"

@@ -422,3 +422,23 @@ def test_the_cache_key_holds_the_code_it_keeps_results_of(tmp_path, monkeypatch)
             fh.write("\n# changed\n")
         folders.append(expected_module.ExerciseData(exercise, load_catalogue(DATA / "catalogue.toml")).folder)
     assert len(set(folders)) == 3
+
+
+def test_one_child_renders_several_folders_each_with_its_own_programs(grader, tmp_path):
+    """The mutants share a child: requests for two folders, interleaved, give each folder's own image (the one a
+    child of that folder alone gives), not the programs of the folder asked for before."""
+    from shading_lab.exercises.sandbox import Worker
+
+    mutant = compose.mutant(grader.exercise, grader.catalogue.get("abs-not-max")).write(tmp_path / "mutant")
+    solution = compose.solution(grader.exercise).write(tmp_path / "solution")
+    gc = grader.exercise.graded[0]
+    ask = (gc.check.scene_path, gc.mode, grader.exercise.size)
+    with Worker(solution) as worker:
+        shared = [worker.render(*ask, shaders=folder) for folder in (solution, mutant, solution, mutant)]
+    alone = {}
+    for folder in (solution, mutant):
+        with Worker(folder) as worker:
+            alone[folder] = worker.render(*ask)
+    assert not np.array_equal(alone[solution].image, alone[mutant].image)
+    for rendered, folder in zip(shared, (solution, mutant, solution, mutant)):
+        assert rendered.status == "ok" and np.array_equal(rendered.image, alone[folder].image)

@@ -162,13 +162,13 @@ class Grader:
                             seconds=time.perf_counter() - start)
 
     def _diagnose(self, worker: Worker, gc: GradedCheck, c, image: np.ndarray, coverage: np.ndarray):
+        self.data.start_mutants(gc, worker.renderer_string)  # it gets ready while the terms are rendered
         signed = (c.gpu8.astype(np.int16) - c.reference8.astype(np.int16)).mean(axis=2)
         over = c.over_mask
         wrong = over | c.gpu_only | c.reference_only | c.edge_flips
         masks = self.data.regions(gc)
         region = locate(over if over.any() else wrong, masks)
         direction = _direction(signed, over)
-        self.data.start_mutants(gc, worker.renderer_string)
         terms = self._terms(worker, gc)
         mutants = self.data.mutants(gc, self.data.mistakes, worker.renderer_string)
         mistakes = [m.id for m in self.data.mistakes

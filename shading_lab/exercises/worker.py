@@ -4,8 +4,8 @@
 
 It limits its own address space (RLIMIT_AS) and core dumps before it loads the GL driver, answers
 {"ready": renderer string} on stdout, then reads one JSON request per line on stdin
-({"scene", "mode", "size", "terms", "out"}, and "shaders" to switch to another folder: the mutants of an
-exercise share one child), renders it on the GPU with `compare.gpu_pass` and writes
+({"scene", "mode", "size", "terms", "out"}, and "shaders" to render from another folder: the mutants of an
+exercise share one child, and each folder keeps its compiled programs, on one GL context), renders it on the GPU with `compare.gpu_pass` and writes
 OUT_DIR/<out>.npz (float32 image, bool coverage), answering {"status": "ok" | "compile error" | "refused",
 "message", "seconds"}. The submission is GLSL only: nothing it holds is run as Python. The parent
 (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
@@ -70,15 +70,18 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
     from ..scene import load_scene
 
     scenes: dict[str, object] = {}
-    with Renderer(shader_dir=shader_dir) as renderer:
-        _answer({"ready": renderer.renderer_string})
+    with Renderer(shader_dir=shader_dir) as first:
+        renderers = {shader_dir: first}
+        _answer({"ready": first.renderer_string})
         for line in sys.stdin:
             request = json.loads(line)
             start = time.perf_counter()
             try:
-                if request.get("shaders") and Path(request["shaders"]) != renderer.shader_dir:
-                    renderer.shader_dir = Path(request["shaders"])
-                    renderer.clear_programs()
+                folder = Path(request["shaders"]) if request.get("shaders") else shader_dir
+                renderer = renderers.get(folder)
+                if renderer is None:
+                    renderer = renderers[folder] = Renderer(ctx=first.ctx, resources=first.resources,
+                                                            shader_dir=folder)
                 scene = scenes.get(request["scene"])
                 if scene is None:
                     scene = scenes[request["scene"]] = load_scene(request["scene"])
