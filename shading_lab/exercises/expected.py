@@ -293,7 +293,9 @@ class ExerciseData:
                 if rendered.status != "ok":
                     out[m.id] = None
                     continue
-                same = self.compare(gc, rendered.image, rendered.coverage, self.reference(gc)).passed
+                ref = self.reference(gc)
+                same = not self.clearly_differs(gc, rendered.image, rendered.coverage, ref) and \
+                    self.compare(gc, rendered.image, rendered.coverage, ref).passed
                 data = {"image": rendered.image, "coverage": rendered.coverage, "same": np.array(same)}
                 self._store(name, **data)
                 out[m.id] = self._memo[("mutant", gc, m.id, renderer)] = self._as_reference(gc, data)
