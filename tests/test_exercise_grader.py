@@ -350,7 +350,7 @@ def test_requests_behind_one_that_hangs_are_not_run_and_nothing_is_left(tmp_path
         first, second = (worker.send(gc.check.scene_path, gc.mode, exercise.size) for _ in range(2))
         assert worker.receive(second).status == NOT_RUN
         assert first.result.status == "timed out" and worker.dead == "timed out"
-        assert worker.render(gc.check.scene_path, gc.mode, exercise.size).status == "timed out"
+        assert worker.render(gc.check.scene_path, gc.mode, exercise.size).status == NOT_RUN
         assert _gone(worker.proc.pid)
 
 

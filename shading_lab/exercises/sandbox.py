@@ -37,6 +37,7 @@ DEFAULT_MEMORY = 4 << 30
 NOT_RUN = "not run"
 """The status of a request sent after the one that stopped the child: it was never rendered; send it again to a
 fresh child."""
+STOPPED_BEFORE = "the grading process had stopped before this render"
 
 
 @dataclass
@@ -133,7 +134,7 @@ class Worker:
         self._count += 1
         pending = Pending(f"r{self._count}", time.monotonic())
         if self.dead:
-            pending.result = self._lost()
+            pending.result = Rendered(NOT_RUN, message=STOPPED_BEFORE)
             return pending
         request = {"scene": str(scene), "mode": mode, "size": list(size), "terms": None if terms is None else
                    list(terms), "out": pending.name, "shaders": None if shaders is None else str(shaders)}
@@ -166,7 +167,7 @@ class Worker:
         if answer is None:
             head.result = self._lost(seconds)
             for p in self._pending:
-                p.result = Rendered(NOT_RUN, message="the grading process had stopped before this render")
+                p.result = Rendered(NOT_RUN, message=STOPPED_BEFORE)
             self._pending.clear()
         elif answer.get("status") != "ok":
             head.result = Rendered(answer.get("status", "crashed"), message=answer.get("message", ""),
