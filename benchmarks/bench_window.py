@@ -93,7 +93,7 @@ def redrawn(gui, cached: bool) -> Iterator[None]:
 
 def program_builds_while_dragging_p(view, gui) -> int:
     """GLSL programs compiled while the first material's p goes from 1 to 1000 in 60 frames, panel open."""
-    import shading_lab.gpu.renderer as gpu
+    import shading_lab.gpu.programs as gpu
 
     view.gui = gui
     view.session.set_view(mode="phong", compare=False)

@@ -5,7 +5,7 @@ Resident memory (from /proc/self/statm) may grow by less than 10 MB over the 700
 may leak. GL objects are counted three ways: the renderer's own `gl_object_count()`; the GL itself,
 by asking `glIsBuffer`, `glIsProgram`, ... about every name the driver can have handed out; and
 moderngl's own tracking (`gc_mode = "context_gc"` queues every moderngl object that Python drops
-without releasing it). The scenes cycle through more feature sets than `MAX_PROGRAMS` and more meshes
+without releasing it). The scenes cycle through more programs than `PROGRAMS_KEPT` and more meshes
 than `MESH_BYTES` of mesh buffers hold, so both caches evict all the time.
 """
 
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from shading_lab.gpu.renderer import MAX_PROGRAMS, Renderer
+from shading_lab.gpu.renderer import Renderer
 from shading_lab.scene import MODES, Scene, parse_scene
 
 FRAMES = int(os.environ.get("SHADING_LAB_LONGRUN_FRAMES", 1000))
@@ -30,6 +30,8 @@ GL_DELETE_STATUS = 0x8B80
 CHECK_EVERY = 250
 MESH_BYTES = 64 * 1024
 """The renderer's bound on mesh buffers here: a few of the scenes' meshes, so the bound is what releases them."""
+PROGRAMS_KEPT = 16
+"""The bound on programs here: fewer than the scenes' 58, so the bound is what releases them."""
 
 
 def resident_mb() -> float:
@@ -75,10 +77,10 @@ class GLNames:
         ctx = renderer.ctx
         ctx.__enter__()
         probes = [ctx.buffer(reserve=4), ctx.renderbuffer((1, 1))]
-        known = [p.glo for p in probes] + [p.glo for p in renderer._programs.values()]
+        known = [p.glo for p in probes] + [p.glo for p in renderer.resources.programs]
         for p in probes:
             p.release()
-        for gm in renderer._meshes:
+        for gm in renderer.resources.meshes:
             known += [gm.vbo.glo, gm.ibo.glo, *(v.glo for v in gm.vaos.values())]
         bound = 2 * max(known) + 1024
         return {kind: sum(1 for name in range(1, bound) if self._alive(kind, name)) for kind in GL_KINDS}
@@ -101,7 +103,7 @@ def check_accounting(renderer: Renderer, names: GLNames) -> dict[str, int]:
     meshes = renderer.resources.meshes
     largest = max((gm.nbytes for gm in meshes), default=0)
     assert meshes.nbytes <= meshes.max_bytes + largest, f"{meshes.nbytes} bytes of meshes kept, beyond the bound"
-    assert renderer.gl_object_count() <= MAX_PROGRAMS + 3 + 3 + len(meshes) * (2 + MAX_PROGRAMS)
+    assert renderer.gl_object_count() <= PROGRAMS_KEPT + 3 + 3 + len(meshes) * (2 + PROGRAMS_KEPT)
     return live
 
 
@@ -131,14 +133,15 @@ def scene_for(i: int) -> Scene:
 
 @pytest.mark.slow
 def test_a_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch):
-    import shading_lab.gpu.renderer as renderer_module
+    import shading_lab.gpu.programs as programs_module
 
     compiles = []
-    real_compile = renderer_module.compile_program
-    monkeypatch.setattr(renderer_module, "compile_program",
+    real_compile = programs_module.compile_program
+    monkeypatch.setattr(programs_module, "compile_program",
                         lambda ctx, sources: compiles.append(1) or real_compile(ctx, sources))
     renderer = Renderer(backend="egl")
     renderer.resources.meshes.max_bytes = MESH_BYTES
+    renderer.resources.programs.max_programs = PROGRAMS_KEPT
     try:
         renderer.ctx.gc_mode = "context_gc"
         names = GLNames()
@@ -168,7 +171,7 @@ def test_a_thousand_frames_keep_memory_flat_and_leak_no_gl_object(monkeypatch):
         for frame, rss, held, live in checkpoints:
             print(f"  frame {frame}: RSS {rss:.1f} MiB, renderer holds {held}, GL has {live}")
         meshes = renderer.resources.meshes
-        assert len(compiles) > 2 * MAX_PROGRAMS and meshes.uploads > len(meshes) + 100, \
+        assert len(compiles) > 2 * PROGRAMS_KEPT and meshes.uploads > len(meshes) + 100, \
             "the scenes did not overflow both caches, so eviction was not exercised"
         assert growth < MAX_GROWTH_MB, f"resident memory grew {growth:.1f} MB over {FRAMES - WARM_UP} frames"
         assert dropped == 0, f"{dropped} moderngl objects were dropped by Python without release()"

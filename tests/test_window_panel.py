@@ -198,31 +198,34 @@ def test_comparison_view_markers_follow_each_quadrants_projection(tmp_path: Path
 
 def test_only_feature_changes_build_programs(egl_renderer, tmp_path: Path, monkeypatch) -> None:
     """Dragging p re-uses the program and the mesh buffers; a light type or a term builds one program each."""
-    import shading_lab.gpu.renderer as gpu
+    import shading_lab.gpu.programs as gpu
     from shading_lab.draw_list import prepare
+    from shading_lab.gpu.renderer import Renderer
 
     builds: list[int] = []
     real = gpu.compile_program
     monkeypatch.setattr(gpu, "compile_program", lambda *a, **k: builds.append(1) or real(*a, **k))
     session = Session(load_scene(write(tmp_path / "s.toml", scene_text(p=1.0))))
-    egl_renderer.clear_programs()
+    egl_renderer.make_current()
+    renderer = Renderer(ctx=egl_renderer.ctx)  # programs of its own, none built yet
 
     def draw() -> None:
-        egl_renderer.draw(prepare(session.shown(), size=(32, 24)))
+        renderer.draw(prepare(session.shown(), size=(32, 24)))
 
     draw()
     assert len(builds) == 1
-    meshes = egl_renderer.gl_object_count()
+    meshes = renderer.gl_object_count()
     for p in np.geomspace(1.0, 1000.0, 12):
         session.set_value("objects[0].material.shininess", float(p))
         session.set_value("lights[1].position", [2.0, 1.5, float(p) / 500])
         draw()
-    assert len(builds) == 1 and egl_renderer.gl_object_count() == meshes
+    assert len(builds) == 1 and renderer.gl_object_count() == meshes
     session.set_value("lights[1]", {"type": "spot", "position": [2, 1.5, 2], "direction": [-1, -1, -1]})
     draw()
     session.set_view(terms=("ambient", "diffuse"))
     draw()
     assert len(builds) == 3
+    renderer.release()
 
 
 def test_a_refused_value_keeps_the_message_and_changes_nothing(tmp_path: Path) -> None:

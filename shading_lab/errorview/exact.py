@@ -6,9 +6,9 @@ Each object is one draw of a polygon around the outline of its bounding sphere (
 viewport when the sphere reaches the near plane), scissored to its projected bounding box; where two boxes
 overlap, the objects' draws write their depth (WRITE_DEPTH), so they occlude each other as meshes do (elsewhere
 no depth is written: a depth written by the shader makes llvmpipe test depth late, for every pixel).
-The program is composed like the modes' programs (`shader_source.compose`, the scene's feature
-defines) and kept per feature set here, beside the renderer's own cache. `draw(..., error_map=True)` draws the
-ERROR_MAP variant for the live view: each pixel measured in place against the mode's image (error_pixel.glsl).
+The program is composed like the modes' programs (`shader_source.compose`, the scene's feature defines) and built
+in the context's `ProgramCache`, beside the renderer's. `draw(..., error_map=True)` draws the ERROR_MAP variant
+for the live view: each pixel measured in place against the mode's image (error_pixel.glsl).
 """
 
 from __future__ import annotations
@@ -24,10 +24,10 @@ from ..draw_list import DrawItem, DrawList
 from ..errors import LabError
 from ..features import Features
 from ..gpu.blocks import pack_block, pack_camera, pack_lights, pack_object, write_fresh
-from ..gpu.renderer import Renderer, compile_program
+from ..gpu.renderer import Renderer
 from ..gpu.target import TargetSlot
 from ..paths import SHADER_DIR
-from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING, SURFACE, SURFACE_BINDING
+from ..shader_abi import SURFACE, SURFACE_BINDING
 from ..shader_source import StageSource, mode_features, stage_sources
 from ..truth import SURFACES, check_supported
 from .pixel import bind_error_pixel
@@ -36,7 +36,7 @@ SURFACE_KINDS: dict[str, int] = {"sphere": 0, "torus": 1, "plane": 2, "box": 3}
 """The kind numbers of shaders/exact.frag (SPHERE, TORUS, PLANE, BOX)."""
 STAGES = {"vertex": "exact_proxy.vert", "fragment": "exact.frag"}
 MAX_PROGRAMS = 64
-"""Exact-surface programs kept: one per feature set, surface kind, map or image, and depth written or not (the
+"""Exact-surface programs held: one per feature set, surface kind, map or image, and depth written or not (the
 comparison view of a scene with all four kinds needs 16 map programs at once)."""
 BOUND_MARGIN = 1e-3
 """Relative slack on an object's bounding sphere when scissoring: far above float32 rounding of the ray cast."""
@@ -205,13 +205,9 @@ class ExactSurfaces:
         if entry is not None:
             self._programs.move_to_end(key)
             return entry
-        prog = compile_program(self.ctx, exact_sources(features, surface, self.shader_dir, error_map,
-                                                         write_depth))
+        prog = self.resources.programs.hold(exact_sources(features, surface, self.shader_dir, error_map,
+                                                          write_depth))
         bind_error_pixel(prog)
-        for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING),
-                              ("Surface", SURFACE_BINDING)):
-            if name in prog:
-                prog[name].binding = binding
         entry = (prog, self.ctx.vertex_array(prog, [(self._proxy, "2f", "in_ndc")]))
         self._programs[key] = entry
         while len(self._programs) > MAX_PROGRAMS:

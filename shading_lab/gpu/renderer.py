@@ -1,5 +1,5 @@
-"""The GPU renderer: programs built from the scene's features, cached; meshes uploaded once (`GpuResources`,
-shared with the other drawers of its context); float32 images in a `RenderTarget`.
+"""The GPU renderer: programs composed from the scene's features and built once (`GpuResources`, shared with the
+other drawers of its context, as the meshes are); float32 images in a `RenderTarget`.
 
 One `Renderer` holds one context and renders any number of frames, scenes and modes. Caches are
 bounded (least recently used are released), so long sessions keep their memory flat.
@@ -20,16 +20,16 @@ from ..features import Features
 from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
-from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING
-from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
+from ..shader_source import ProgramKey, StageSource, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object
 from .context import check_same_process, create_context
 from .mesh_buffers import GpuMesh
+from .programs import compile_program  # noqa: F401  (errorview.gpu_map and window.error_layer import it here)
 from .resources import GpuResources
 from .target import DTYPES as TARGETS, RenderTarget, TargetSlot
 
-MAX_PROGRAMS = 32
-MAX_FAILED = 8
+MAX_NAMES = 64
+"""(mode, features) whose composed text a renderer keeps (the programs themselves are `GpuResources.programs`)."""
 
 
 def eight_bit_target(gamma: float | None, shader_dir: Path = SHADER_DIR) -> str:
@@ -38,34 +38,6 @@ def eight_bit_target(gamma: float | None, shader_dir: Path = SHADER_DIR) -> str:
     `read_rgb8` counts it and `to_8bit` draws it magenta (the rule of `nonfinite`)."""
     shipped = Path(shader_dir).resolve() == SHADER_DIR.resolve()
     return "rgba8" if gamma is None and shipped else "float32"
-
-
-def compile_program(ctx: moderngl.Context, sources: dict[str, StageSource]) -> moderngl.Program:
-    """Build a program from composed stages; a failure becomes a ShaderError with the log mapped to file:line."""
-    kwargs = {"vertex": "vertex_shader", "geometry": "geometry_shader", "fragment": "fragment_shader"}
-    try:
-        return ctx.program(**{kwargs[s]: src.text for s, src in sources.items()})
-    except moderngl.Error as exc:
-        raise ShaderError("GLSL program failed to build:\n" + _map_log(str(exc), sources)) from None
-
-
-def _map_log(log: str, sources: dict[str, StageSource]) -> str:
-    """Map each stage's section of moderngl's log (headed 'vertex_shader' and so on) to file:line."""
-    stage_of = {"vertex_shader": "vertex", "geometry_shader": "geometry", "fragment_shader": "fragment"}
-    lines, out, current = log.splitlines(), [], None
-    for line in lines:
-        if line.strip() in stage_of:
-            current = sources.get(stage_of[line.strip()])
-            out.append(f"{stage_of[line.strip()]} stage:")
-            continue
-        if line.strip() == "GLSL Linker failed":
-            current = None
-            out.append("linking " + " + ".join(display_path(src.files[0]) for src in sources.values()) + ":")
-            continue
-        if set(line.strip()) == {"="} or line.strip() in ("GLSL Compiler failed", "Program"):
-            continue
-        out.append(current.map_message(line) if current is not None else line)
-    return "\n".join(l for l in out if l.strip()).strip()
 
 
 class Renderer:
@@ -92,8 +64,8 @@ class Renderer:
         self.shader_dir = Path(shader_dir)
         self.nonfinite_pixels = 0
         """NaN or Inf pixels that `read_rgb8` has drawn magenta so far (`nonfinite`)."""
-        self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
-        self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
+        self._sources: OrderedDict[ProgramKey, dict[str, StageSource] | str] = OrderedDict()
+        """Each program's composed stages, or the message of its failure."""
         self._owns_resources = resources is None
         self.resources = resources if resources is not None else GpuResources(self.ctx)
         self._meshes = self.resources.meshes
@@ -113,49 +85,43 @@ class Renderer:
     # -- programs -----------------------------------------------------------------------------
 
     def program(self, mode: str, features: Features) -> moderngl.Program:
-        """The program for a mode and feature set, compiled on first use and cached.
+        """The program for a mode and feature set: composed from the renderer's folder on first use, built (or
+        found built by another drawer) in the context's `ProgramCache`. Ask for each draw; do not keep it.
 
-        A program that failed to build raises the same `ShaderError` again, without reading or compiling
-        anything, until `clear_programs()` or `forget_failures()` (the shader files changed): moderngl
-        5.13 leaks the program and the stages compiled before a stage that fails, and a window asks for
-        the same broken program on every frame."""
+        The composed text is kept, so a frame reads no file. A program that failed to compose or build raises
+        the same `ShaderError` again, without reading or compiling anything, until `clear_programs()` or
+        `forget_failures()` (the shader files changed): moderngl 5.13 leaks the program and the stages compiled
+        before a stage that fails, and a window asks for the same broken program on every frame."""
         self._check_alive()
         key = program_key(mode, features)
-        prog = self._programs.get(key)
-        if prog is not None:
-            self._programs.move_to_end(key)
-            return prog
-        failed = self._failed.get(key)
-        if failed is not None:
-            raise ShaderError(failed)
+        sources = self._sources.get(key)
+        if sources is None:
+            try:
+                sources = program_sources(mode, features, self.shader_dir)
+            except ShaderError as exc:
+                sources = str(exc)
+            self._sources[key] = sources
+            while len(self._sources) > MAX_NAMES:
+                self._sources.popitem(last=False)
+        else:
+            self._sources.move_to_end(key)
+        if isinstance(sources, str):
+            raise ShaderError(sources)
         try:
-            prog = compile_program(self.ctx, program_sources(mode, features, self.shader_dir))
+            return self.resources.programs.get(sources)
         except ShaderError as exc:
-            self._failed[key] = str(exc)
-            while len(self._failed) > MAX_FAILED:
-                self._failed.popitem(last=False)
+            self._sources[key] = str(exc)
             raise
-        for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING)):
-            if name in prog:
-                prog[name].binding = binding
-        self._programs[key] = prog
-        while len(self._programs) > MAX_PROGRAMS:
-            _, old = self._programs.popitem(last=False)
-            self._meshes.drop_vaos(old.glo)
-            old.release()
-        return prog
 
     def forget_failures(self) -> None:
-        """Let programs that failed to build be tried again (the shader files changed)."""
-        self._failed.clear()
+        """Let programs that failed be composed from the files and tried again (the shader files changed)."""
+        for key in [k for k, v in self._sources.items() if isinstance(v, str)]:
+            del self._sources[key]
 
     def clear_programs(self) -> None:
-        """Forget every compiled program and every failure (after the shader files changed)."""
-        for prog in self._programs.values():
-            self._meshes.drop_vaos(prog.glo)
-            prog.release()
-        self._programs.clear()
-        self.forget_failures()
+        """Forget the composed text of every program and every failure (the shader files changed): each is read
+        again on its next use. The built programs stay in the context's cache, for the text they are."""
+        self._sources.clear()
 
     # -- meshes ---------------------------------------------------------------------------------
 
@@ -267,9 +233,10 @@ class Renderer:
         return self.read()
 
     def gl_object_count(self) -> int:
-        """How many GL objects this renderer holds (programs, buffers, VAOs, framebuffer parts)."""
+        """How many GL objects this renderer holds (its framebuffer parts; and programs, buffers and VAOs, when
+        its `GpuResources` are its own)."""
         shared = self.resources.gl_object_count() if self._owns_resources else 0
-        return len(self._programs) + self._slot.count() + shared
+        return self._slot.count() + shared
 
     def release(self) -> None:
         """Release every GL object, and the context if this renderer made it. Releasing again does nothing; any

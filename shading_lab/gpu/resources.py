@@ -1,9 +1,9 @@
-"""What every drawer on one GL context shares: the meshes' buffers and the lab's uniform blocks.
+"""What every drawer on one GL context shares: the meshes' buffers, the lab's uniform blocks and the programs.
 
-The `Renderer`, the overlays, the exact surfaces and the live error view of one context take the same
-`GpuResources`, so a mesh is uploaded once however many passes draw it, and a block whose bytes did not change
-since it was last written (the camera while only the lights move, an object drawn again by an overlay) is not
-written again.
+The `Renderer`, the overlays, the gamma pass, the exact surfaces and the live error view of one context take the
+same `GpuResources`, so a mesh is uploaded once however many passes draw it, a program is built once however
+many drawers use it (`programs.ProgramCache`), and a block whose bytes did not change since it was last written
+(the camera while only the lights move, an object drawn again by an overlay) is not written again.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import moderngl
 from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING
 from .blocks import write_fresh
 from .mesh_buffers import MAX_MESH_BYTES, MeshBuffers
-
+from .programs import ProgramCache
 
 
 class Block:
@@ -54,11 +54,12 @@ class Block:
 
 
 class GpuResources:
-    """Mesh buffers and the Camera, Object and Lights blocks of one context."""
+    """Mesh buffers, the Camera, Object and Lights blocks and the programs of one context."""
 
     def __init__(self, ctx: moderngl.Context, mesh_bytes: int = MAX_MESH_BYTES):
         self.ctx = ctx
         self.meshes = MeshBuffers(ctx, mesh_bytes)
+        self.programs = ProgramCache(ctx, self.meshes)
         self.camera = Block(ctx, 64, CAMERA_BINDING)
         self.object = Block(ctx, 256, OBJECT_BINDING)
         self.lights = Block(ctx, 16, LIGHTS_BINDING)
@@ -69,12 +70,13 @@ class GpuResources:
         self.meshes.begin_frame()
 
     def gl_object_count(self) -> int:
-        """Buffers and vertex arrays held: three blocks, two buffers per mesh and its vertex arrays."""
-        return 3 + sum(2 + len(gm.vaos) for gm in self.meshes)
+        """GL objects held: three blocks, the programs, two buffers per mesh and its vertex arrays."""
+        return 3 + len(self.programs) + sum(2 + len(gm.vaos) for gm in self.meshes)
 
     def release(self) -> None:
         if self.released:
             return
+        self.programs.release()
         self.meshes.release()
         for block in (self.camera, self.object, self.lights):
             block.release()

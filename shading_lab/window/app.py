@@ -149,7 +149,7 @@ class View:
             return None
         from .gui import Gui
 
-        gui = Gui(self.ctx, ui_scale, glfw.get_window_content_scale(self.window)[1])
+        gui = Gui(self.ctx, ui_scale, glfw.get_window_content_scale(self.window)[1], self.drawers.resources.programs)
         gui.panel = gui.hud = shown
         return gui
 

@@ -83,7 +83,7 @@ class Drawers:
         except ShaderError as exc:
             return exc
         try:
-            gamma = GammaPass(self.ctx, self.shader_dir)
+            gamma = GammaPass(self.resources, self.shader_dir)
         except ShaderError as exc:
             overlay.release()
             return exc

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import moderngl
 
-from ..gpu.renderer import compile_program
+from ..gpu.resources import GpuResources
 from ..gpu.target import RenderTarget, TargetSlot
 from ..nonfinite import MARK
 from ..shader_source import stage_sources
@@ -19,9 +19,9 @@ FILES = {"vertex": "overlay_gamma.vert", "fragment": "overlay_gamma.frag"}
 class GammaPass:
     """The radiance texture a gamma scene is drawn into, and the pass that writes it to the screen."""
 
-    def __init__(self, ctx: moderngl.Context, shader_dir: Path):
-        self.ctx = ctx
-        self.program = compile_program(ctx, stage_sources(FILES, shader_dir))
+    def __init__(self, resources: GpuResources, shader_dir: Path):
+        self.ctx = ctx = resources.ctx
+        self.program = resources.programs.hold(stage_sources(FILES, shader_dir))
         self._empty = ctx.vertex_array(self.program, [])
         self._slot = TargetSlot(ctx, texture=True)
 

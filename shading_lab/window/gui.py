@@ -14,6 +14,7 @@ from __future__ import annotations
 import glfw  # before imgui_bundle, which otherwise points pyGLFW at its own bundled library
 import moderngl
 
+from ..gpu.programs import ProgramCache
 from .controls import Controls
 from .hud import Marker
 from .imgui_gl import ImguiRenderer
@@ -68,14 +69,16 @@ def _rgba(imgui, color: tuple[float, float, float, float]) -> int:
 class Gui:
     """ImGui context, renderer and controls for one window; draw with `frame(...)` then `render(...)`."""
 
-    def __init__(self, ctx: moderngl.Context, ui_scale: float | None = None, content_scale: float = 1.0):
+    def __init__(self, ctx: moderngl.Context, ui_scale: float | None = None, content_scale: float = 1.0,
+                 programs: ProgramCache | None = None):
+        """`programs`: the context's `GpuResources.programs`, which the panel's programs join."""
         from imgui_bundle import imgui
 
         self.imgui = imgui
         self.context = imgui.create_context()
         io = imgui.get_io()
         io.set_ini_filename(None)
-        self.renderer = ImguiRenderer(ctx)
+        self.renderer = ImguiRenderer(ctx, programs)
         io.fonts.add_font_default_vector()
         self.ui_scale_override = ui_scale
         """`--ui-scale` or the `=`/`-` keys' scale; None follows `default_ui_scale` of the window."""

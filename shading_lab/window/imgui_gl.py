@@ -26,9 +26,8 @@ import moderngl
 import numpy as np
 
 from ..gpu.blocks import write_fresh
-from ..gpu.renderer import compile_program
+from ..gpu.programs import ProgramCache
 from ..paths import SHADER_DIR
-from ..shader_abi import PANEL_BINDING
 from ..shader_source import stage_sources
 
 ATLAS_UNIT = 0
@@ -59,20 +58,23 @@ def box_triangles(box: Box, fb_size: tuple[int, int]) -> np.ndarray:
     return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y0], [x1, y1], [x0, y1]], np.float32)
 
 
-def _shipped_program(ctx: moderngl.Context, vertex: str, fragment: str) -> moderngl.Program:
-    return compile_program(ctx, stage_sources({"vertex": vertex, "fragment": fragment}, SHADER_DIR))
+def _shipped_program(programs: ProgramCache, vertex: str, fragment: str) -> moderngl.Program:
+    return programs.hold(stage_sources({"vertex": vertex, "fragment": fragment}, SHADER_DIR))
 
 
 class ImguiRenderer:
-    """Draws `imgui.get_draw_data()` into a framebuffer; create it after `imgui.create_context()`."""
+    """Draws `imgui.get_draw_data()` into a framebuffer; create it after `imgui.create_context()`.
 
-    def __init__(self, ctx: moderngl.Context):
+    `programs`: the context's `GpuResources.programs` (default: a cache of the renderer's own)."""
+
+    def __init__(self, ctx: moderngl.Context, programs: ProgramCache | None = None):
         from imgui_bundle import imgui
 
         self.imgui = imgui
         self.ctx = ctx
-        self.program = _shipped_program(ctx, "panel.vert", "panel.frag")
-        self.program["Panel"].binding = PANEL_BINDING
+        self._own_programs = programs is None
+        self.programs = ProgramCache(ctx) if programs is None else programs
+        self.program = _shipped_program(self.programs, "panel.vert", "panel.frag")
         self.program["atlas"].value = ATLAS_UNIT
         self._block = ctx.buffer(reserve=64)
         self._vbo = ctx.buffer(reserve=imgui.VERTEX_SIZE * 1024, dynamic=True)
@@ -81,7 +83,7 @@ class ImguiRenderer:
                                      index_buffer=self._ibo, index_element_size=imgui.INDEX_SIZE)
         self._textures: dict[int, moderngl.Texture] = {}
         self._texture_version = 0
-        self._copy_program = _shipped_program(ctx, "panel_layer.vert", "panel_layer.frag")
+        self._copy_program = _shipped_program(self.programs, "panel_layer.vert", "panel_layer.frag")
         self._copy_program["layer"].value = ATLAS_UNIT
         self._box_corners = ctx.buffer(reserve=6 * 2 * 4)
         self._copy_vao = ctx.vertex_array(self._copy_program, [(self._box_corners, "2f", "in_ndc")])
@@ -262,3 +264,5 @@ class ImguiRenderer:
         for obj in (self._vao, self._vbo, self._ibo, self._block, self.program, self._copy_vao, self._copy_program,
                     self._box_corners):
             obj.release()
+        if self._own_programs:
+            self.programs.release()

@@ -17,10 +17,8 @@ import numpy as np
 from ..draw_list import DrawItem, DrawList
 from ..gpu.blocks import pack_camera, pack_object
 from ..gpu.mesh_buffers import GpuMesh
-from ..gpu.renderer import compile_program
 from ..gpu.resources import GpuResources
 from ..modes import mode as mode_entry
-from ..shader_abi import CAMERA_BINDING, OBJECT_BINDING
 from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {
@@ -44,20 +42,17 @@ def normal_length(item: DrawItem) -> float:
 
 
 class Overlay:
-    """Compiles all overlay programs up front (raising `ShaderError`), so a reload swaps in a whole set or none.
-    The meshes and blocks are the context's `GpuResources`, those the lit programs drew with."""
+    """Holds all overlay programs from the start (raising `ShaderError`), so a reload swaps in a whole set or
+    none. The meshes, blocks and programs are the context's `GpuResources`, those the lit programs drew with: a
+    reload that left the overlay files alone builds nothing."""
 
     def __init__(self, resources: GpuResources, shader_dir: Path):
-        self.ctx = ctx = resources.ctx
+        self.ctx = resources.ctx
         self.resources = resources
         self.programs: dict[str, moderngl.Program] = {}
         try:
             for name, files in PROGRAMS.items():
-                prog = compile_program(ctx, stage_sources(files, shader_dir))
-                for block, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING)):
-                    if block in prog:
-                        prog[block].binding = binding
-                self.programs[name] = prog
+                self.programs[name] = resources.programs.hold(stage_sources(files, shader_dir))
         except BaseException:
             self._release_programs()
             raise
@@ -104,7 +99,6 @@ class Overlay:
 
     def _release_programs(self) -> None:
         for prog in self.programs.values():
-            self.resources.meshes.drop_vaos(prog.glo)
             prog.release()
         self.programs.clear()
 
