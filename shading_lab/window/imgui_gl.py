@@ -28,6 +28,7 @@ import numpy as np
 from ..gpu.blocks import write_fresh
 from ..gpu.programs import ProgramCache
 from ..paths import SHADER_DIR
+from ..shader_abi import PANEL_BINDING
 from ..shader_source import stage_sources
 
 ATLAS_UNIT = 0
