@@ -39,7 +39,7 @@ SourceKey = tuple[tuple[str, str], ...]
 
 
 def source_key(sources: dict[str, StageSource]) -> SourceKey:
-    return tuple((stage, src.text) for stage, src in sources.items())
+    return tuple([(stage, src.text) for stage, src in sources.items()])
 
 
 def compile_program(ctx: moderngl.Context, sources: dict[str, StageSource]) -> moderngl.Program:
