@@ -237,3 +237,14 @@ def test_after_a_file_changed_the_new_text_is_drawn_and_the_last_good_renderer_k
     finally:
         overlay.release()
         running.release()
+
+
+ADOPTING = {"errorview/gpu_map.py", "window/error_layer.py"}
+"""Drawers still building their programs themselves, until they take them from `GpuResources.programs`."""
+
+
+def test_programs_are_built_in_one_place() -> None:
+    """Only gpu/programs.py calls `compile_program` (the renderer re-exports it for those still adopting)."""
+    package = ROOT / "shading_lab"
+    callers = {str(p.relative_to(package)) for p in package.rglob("*.py") if "compile_program(" in p.read_text()}
+    assert callers - ADOPTING == {"gpu/programs.py"}, callers
