@@ -9,6 +9,7 @@ relative ones resolved, `importlib.import_module("literal")` too, so a new modul
 from __future__ import annotations
 
 import ast
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -47,10 +48,12 @@ def package_modules() -> dict[str, Path]:
     return {module_name(p): p for p in sorted(PACKAGE.rglob("*.py")) if "_data" not in p.parts}
 
 
-def imported_names(source: str, module: str, is_package: bool) -> list[tuple[int, str]]:
+@functools.lru_cache(maxsize=None)
+def imported_names(source: str, module: str, is_package: bool) -> tuple[tuple[int, str], ...]:
     """(line, absolute dotted name) of everything `source` (the module `module`) imports, wherever the import
     statement is; `from P import x` gives 'P.x' (the module P.x, or the name x of P), and
-    `importlib.import_module("...")` with a literal name counts too."""
+    `importlib.import_module("...")` with a literal name counts too. Cached on the text: the tests build the graph
+    of the same tree several times, and a planted edit changes one module's text."""
     package = module if is_package else module.rpartition(".")[0]
     out: list[tuple[int, str]] = []
     for node in ast.walk(ast.parse(source)):
@@ -69,7 +72,7 @@ def imported_names(source: str, module: str, is_package: bool) -> list[tuple[int
         elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "import_module"
               and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
             out.append((node.lineno, node.args[0].value))
-    return out
+    return tuple(out)
 
 
 def resolve(name: str, modules: dict[str, Path]) -> str | None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
@@ -212,7 +211,8 @@ def _text_height(shot: np.ndarray, rect, longest: bool = False) -> int:
 def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path) -> None:
     """1280 × 800: the HUD's text is at least 18 px high by default, `-` three times brings it to ImGui's 13 px and
     `=` back; a save, a refused value, a shader error with its file:line and the reload that fixes it are shown on
-    screen (in the rectangles and words support/panel_rects.py records) and go again after their seconds; the comparison view's
+    screen (in the rectangles and words support/panel_rects.py records); the error stays, pinned, until the fix, and
+    the timed ones go after their seconds; the comparison view's
     labels are as tall as the HUD's text."""
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, shaders)
@@ -222,30 +222,31 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     rects = Rects(tmp_path / "rects.json")
     w = launch(str(scene), "--shaders", str(shaders), panel=True, rects=rects)
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
-    time.sleep(0.3)
-    big = _text_height(w.shot(), rects.get()["hud"])
-    assert big >= 18, f"the HUD's text is {big} px high at 1280 x 800"
+    # The rectangles are written before their frame is shown: each height is read from shots until it holds.
+    def hud_text(check, rect=None) -> bool:
+        try:
+            return check(_text_height(w.shot(), rect or rects.get()["hud"]))
+        except AssertionError:  # no text there yet
+            return False
+
+    w.wait_for(lambda: hud_text(lambda h: h >= 18), "the HUD's text at least 18 px high at 1280 x 800", timeout=5)
     hud = rects.get()["hud"]
     w.key("minus", "minus", "minus")
     w.wait_for(lambda: rects.get().get("panel", [0, 0, 0])[2] == 330, "- three times: the panel at scale 1")
-    time.sleep(0.3)
-    small = _text_height(w.shot(), rects.get()["hud"])
-    assert small <= 14, f"the HUD's text is {small} px high at scale 1"
+    w.wait_for(lambda: hud_text(lambda h: 0 < h <= 14), "the HUD's text at most 14 px high at scale 1", timeout=5)
     w.key("equal", "equal", "equal")
     w.wait_for(lambda: rects.get().get("hud", hud)[3] - rects.get().get("hud", hud)[1] >= hud[3] - hud[1],
                "= three times to enlarge the HUD again")
-    time.sleep(0.3)
-    assert _text_height(w.shot(), rects.get()["hud"]) >= 18
+    w.wait_for(lambda: hud_text(lambda h: h >= 18), "the HUD's text 18 px high again", timeout=5)
 
     w.key("ctrl+s")
     w.wait_for(lambda: ["saved", "saved scene-edited-1.toml"] in rects.get().get("notice texts", []),
                "the save's notice on screen")
     notice = rects.get()["notice 0"]
-    time.sleep(0.3)  # the rectangles are written before the frame is shown
+    assert notice[0] >= rects.get()["panel"][2]
     # No descender in "saved scene-edited-1.toml": its ink is the ascenders' (15 px at the HUD's scale, 9 at 1).
-    assert notice[0] >= rects.get()["panel"][2] and _text_height(w.shot(), notice) >= 14
+    w.wait_for(lambda: hud_text(lambda h: h >= 14, notice), "the save's notice 14 px high", timeout=5)
     assert "saved" in w.stdout()
-    w.wait_for(lambda: "notice 0" not in rects.get(), "the notice to go", timeout=10)
     w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
     w.key("ctrl+a")
@@ -260,13 +261,15 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     w.wait_for(lambda: any(kind == "error" and f"shaders/lighting.glsl:{bad}:" in text
                            for kind, text in rects.get().get("notice texts", [])), "the shader error on screen")
     assert f"shaders/lighting.glsl:{bad}" in w.stderr() and "Traceback" not in w.stderr()
-    time.sleep(SECONDS["error"] + 1.0)
+    # It stays while the file is broken: pinned, not timed (Notices keeps a pinned one until it is unpinned).
     assert any(kind == "error" and f"shaders/lighting.glsl:{bad}:" in text
-               for kind, text in rects.get().get("notice texts", [])), "the shader error left while the file is broken"
+               for kind, text in rects.get().get("pinned notices", [])), rects.get().get("pinned notices")
     write(shaders / "lighting.glsl", original)
     w.wait_for(lambda: any(kind == "info" and text.startswith("reloaded the shaders")
                            for kind, text in rects.get().get("notice texts", [])), "the reload on screen")
-    w.wait_for(lambda: "notice 0" not in rects.get(), "the error and the reload to go", timeout=12)
+    assert not rects.get().get("pinned notices"), "the shader error stayed after the fix"
+    # Timed notices go after their seconds in the window too (the save's and the refusal's are long gone by now).
+    w.wait_for(lambda: "notice 0" not in rects.get(), "the reload's notice to go", timeout=SECONDS["info"] + 6)
 
     # The comparison view's labels: "Phong" (P to g) in the strip below the row divider, right of x = 640 (the
     # bottom right quadrant's label, whether the quadrants tile the window or the room right of the panel).

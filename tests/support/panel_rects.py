@@ -7,12 +7,14 @@ The window is the lab's own; only its `Gui` is replaced, by a subclass that reco
 (its ImGui id path and label: "mode", "objects[0] p", "objects[0] p typed"; "message" for the panel's refusal;
 a slider's frame without its label as "... frame", "objects[0] p frame": where a press sets the value) and writes
 those with "panel", "hud", "text input" (while a field has the keyboard), "notice N" for each on-screen message and
-"notice texts" their [kind, text], in window units.
+"notice texts" their [kind, text] ("pinned notices" those that stay until their cause is fixed), in window
+units.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -77,6 +79,8 @@ def recording_gui(path: Path):
                 rects[f"notice {i}"] = rect
             if self.notices:
                 rects["notice texts"] = self.notices
+                session = args[0] if args else kwargs["session"]
+                rects["pinned notices"] = [[n.kind, n.text] for n in session.notices.live() if math.isinf(n.until)]
             if self.wants_keyboard():
                 rects["text input"] = (0.0, 0.0, 0.0, 0.0)
             if rects != self.written:
