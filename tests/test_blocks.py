@@ -7,7 +7,7 @@ import numpy as np
 from shading_lab.features import Features
 from shading_lab import shader_abi
 from shading_lab.gpu import blocks
-from shading_lab.gpu.renderer import compile_program
+from shading_lab.gpu.programs import compile_program
 from shading_lab.shader_source import program_sources
 
 

@@ -185,7 +185,7 @@ def test_every_printed_line_is_the_line_its_number_names(mode: str):
 
 
 def test_programs_for_every_mode_and_a_spread_of_features_compile(egl_renderer):
-    from shading_lab.gpu.renderer import compile_program
+    from shading_lab.gpu.programs import compile_program
 
     egl_renderer.make_current()
     for mode in mode_names():
