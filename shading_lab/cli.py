@@ -28,8 +28,7 @@ _STARTING = threading.current_thread() is threading.main_thread() and \
 if _STARTING:
     signal.signal(signal.SIGINT, _interrupted_while_starting)
 
-import logging  # noqa: E402  (after the Ctrl-C handler: these imports are what it covers)
-import sys  # noqa: E402
+import sys  # noqa: E402  (after the Ctrl-C handler: these imports are what it covers)
 import warnings  # noqa: E402
 
 from .commands import COMMANDS, build_parser  # noqa: E402
@@ -166,8 +165,6 @@ def _run(argv: list[str]) -> int:
     chosen = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(chosen if chosen in COMMANDS else None)
     args = parser.parse_args(argv)
-    # trimesh's log about a file it reads is answered by the lab's own message (MeshError or the hygiene report)
-    logging.getLogger("trimesh").setLevel(logging.ERROR)
     with warnings.catch_warnings():
         warnings.simplefilter("always", LabWarning)
         warnings.showwarning = lab_warnings(warnings.showwarning)

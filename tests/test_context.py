@@ -171,6 +171,28 @@ def test_the_normal_egl_path_starts_no_probe(monkeypatch: pytest.MonkeyPatch):
     assert called == ["egl"]
 
 
+def test_egl_names_its_libraries_so_glcontext_runs_no_ldconfig(monkeypatch: pytest.MonkeyPatch):
+    """glcontext finds libEGL and libGL with `ctypes.util.find_library`, which runs `ldconfig -p` twice (tens of ms
+    of every cold start); the lab names the sonames the loader opens, and leaves the lookup to glcontext where one
+    does not open."""
+    import ctypes.util
+
+    from shading_lab.gpu import context
+
+    for name in ("GLCONTEXT_LINUX_LIBEGL", "GLCONTEXT_LINUX_LIBGL"):
+        monkeypatch.delenv(name, raising=False)
+    looked_up = []
+    real = ctypes.util.find_library
+    monkeypatch.setattr(ctypes.util, "find_library", lambda name: looked_up.append(name) or real(name))
+    assert context._egl_libraries() == {"libgl": "libGL.so.1", "libegl": "libEGL.so.1"}
+    context.open_context("egl").release()
+    assert looked_up == []
+    monkeypatch.setitem(context.EGL_SONAMES, "libegl", "libEGL-not-here.so.9")
+    assert context._egl_libraries() == {}
+    context.open_context("egl").release()
+    assert sorted(looked_up) == ["EGL", "GL"]
+
+
 # -- fork -----------------------------------------------------------------------------------------------------------
 
 FORK_SCRIPT = r"""

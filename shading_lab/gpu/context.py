@@ -47,11 +47,31 @@ _FORK_FIX = ("start worker processes with multiprocessing's 'spawn' or 'forkserv
 _DRIVER_STARTED_IN: dict[str, int] = {}
 
 
+EGL_SONAMES = {"libgl": "libGL.so.1", "libegl": "libEGL.so.1"}
+
+
+def _egl_libraries() -> dict[str, str]:
+    """The sonames glcontext would find, where the dynamic loader opens them: glcontext's own lookup,
+    `ctypes.util.find_library`, runs `ldconfig -p` twice (20-40 ms of a cold start on a quiet machine, 150 ms
+    under load). Left to glcontext where one does not open (another layout) and where `GLCONTEXT_LINUX_LIBGL`
+    or `GLCONTEXT_LINUX_LIBEGL` names a library (glcontext lets those win)."""
+    import ctypes
+
+    found = {}
+    for key, soname in EGL_SONAMES.items():
+        try:
+            ctypes.CDLL(soname)
+        except OSError:
+            return {}
+        found[key] = soname
+    return found
+
+
 def open_context(backend: str) -> moderngl.Context:
     """One backend's context, as the library gives it: no probe, no fork check, no diagnosis. moderngl refuses
     (ValueError "got version ...") a context below OpenGL 3.3."""
     if backend == "egl":
-        return moderngl.create_context(require=REQUIRED_GL, standalone=True, backend="egl")
+        return moderngl.create_context(require=REQUIRED_GL, standalone=True, backend="egl", **_egl_libraries())
     loader = OSMesaLoader()
     try:
         return moderngl.create_context(require=REQUIRED_GL, standalone=True, context=loader)

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import sys
 from pathlib import Path
 
@@ -51,6 +50,8 @@ def crash_in_child(backend: str) -> str | None:
     """How creating a `backend` context and drawing one triangle killed a child process, or None when the child
     ended normally (whether or not it got a context: the caller then tries in-process and reports a refusal in
     its own words). Drawing matters: some settings crash llvmpipe only when it compiles a shader."""
+    import subprocess  # here, not at the top: a plain EGL start never probes
+
     root = str(Path(__file__).resolve().parents[2])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
     command = [sys.executable, "-m", CHILD, backend]

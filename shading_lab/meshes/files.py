@@ -12,6 +12,7 @@ in the file, never ones trimesh computed.
 from __future__ import annotations
 
 import io
+import logging
 import os
 import re
 from dataclasses import dataclass
@@ -134,6 +135,9 @@ def _load_kwargs(path: Path, ext: str) -> dict:
         _check_obj_indices(data, path)
     if ext == "stl":
         _check_binary_stl(data, path)
+    log = logging.getLogger("trimesh")
+    level = log.level
+    log.setLevel(max(level, logging.ERROR))  # what trimesh logs of a file, the lab's MeshError or hygiene report says
     try:
         return loader(io.BytesIO(data), file_type=ext, resolver=_side_file_resolver(path),
                       **LOADER_OPTIONS.get(ext, {}))
@@ -141,6 +145,8 @@ def _load_kwargs(path: Path, ext: str) -> dict:
         raise
     except Exception as exc:  # trimesh raises many types for corrupt files
         raise _unreadable(path, ext, exc) from None
+    finally:
+        log.setLevel(level)
 
 
 def _unreadable(path: Path, ext: str, exc: Exception) -> MeshError:

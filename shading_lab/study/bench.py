@@ -202,12 +202,19 @@ class ColdStart:
 
     render: Timing
     bare: Timing
+    bare_named: Timing
     python: Timing
     max_levels: int
 
     @property
     def ratio(self) -> float:
         return self.render.median / self.bare.median
+
+    @property
+    def ratio_named(self) -> float:
+        """Against the bare script that names its GL libraries as the lab does (no `ldconfig` lookups): the lab's
+        own cost, with the one start-up saving the lab makes that a plain script does not."""
+        return self.render.median / self.bare_named.median
 
 
 def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (640, 480),
@@ -223,26 +230,29 @@ def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (
 
     from ..scene import load_scene
 
-    spec = json.dumps(bare_cold_spec(load_scene(scene), size))
+    spec = bare_cold_spec(load_scene(scene), size)
     with tempfile.TemporaryDirectory() as tmp:
-        lab_png, bare_png = Path(tmp) / "lab.png", Path(tmp) / "bare.png"
+        lab_png, bare_png, named_png = Path(tmp) / "lab.png", Path(tmp) / "bare.png", Path(tmp) / "named.png"
         lab = _command() + ["render", str(scene), "--size", f"{size[0]}x{size[1]}", "-o", str(lab_png)]
         if shader_dir != SHADER_DIR:
             lab += ["--shaders", str(shader_dir)]
-        bare = [sys.executable, "-P", str(Path(__file__).with_name("bare_cold.py")), spec, str(bare_png)]
+        script = str(Path(__file__).with_name("bare_cold.py"))
+        bare = [sys.executable, "-P", script, json.dumps(spec), str(bare_png)]
+        named = [sys.executable, "-P", script, json.dumps({**spec, "named_libraries": True}), str(named_png)]
         python = [sys.executable, "-c", "pass"]
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        _wall(lab, env), _wall(bare, env)
-        times: dict[str, list[float]] = {"render": [], "bare": [], "python": []}
+        _wall(lab, env), _wall(bare, env), _wall(named, env)
+        times: dict[str, list[float]] = {"render": [], "bare": [], "bare_named": [], "python": []}
         for _ in range(runs):
-            for key, argv, png in (("bare", bare, bare_png), ("render", lab, lab_png), ("python", python, None)):
+            for key, argv, png in (("bare", bare, bare_png), ("render", lab, lab_png),
+                                   ("bare_named", named, named_png), ("python", python, None)):
                 if png is not None:
                     png.unlink(missing_ok=True)
                 times[key].append(_wall(argv, env))
                 if png is not None and not png.is_file():
                     raise RuntimeError(f"{' '.join(argv)} exited without writing {png}")
         levels = int(np.abs(np.asarray(Image.open(lab_png), int) - np.asarray(Image.open(bare_png), int)).max())
-    return ColdStart(*(Timing.of(times[k]) for k in ("render", "bare", "python")), levels)
+    return ColdStart(*(Timing.of(times[k]) for k in ("render", "bare", "bare_named", "python")), levels)
 
 
 def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_runs: int, backend: str,
@@ -273,14 +283,19 @@ def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_run
     if cold_runs > 0:
         cold = cold_start(cold_runs, shader_dir=shader_dir)
         seconds = {k: (t.median * 1e-3, t.min * 1e-3, t.max * 1e-3)
-                   for k, t in (("render", cold.render), ("bare", cold.bare), ("python", cold.python))}
+                   for k, t in (("render", cold.render), ("bare", cold.bare), ("bare_named", cold.bare_named),
+                                ("python", cold.python))}
         verdict = "met" if cold.ratio <= TARGET_COLD_RATIO else "missed"
+        verdict_named = "met" if cold.ratio_named <= TARGET_COLD_RATIO else "missed"
         lines += ["", f"cold start, {cold_runs} runs of each in turn, process start to PNG written "
                       f"({DEFAULT_SCENE.name} at 640x480; median [min–max]):",
                   "  shading-lab render        {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["render"]),
                   "  bare moderngl script      {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare"])
                   + f"  (study/bare_cold.py; its PNG at most {cold.max_levels} level(s) from render's)",
+                  "  bare, libraries named     {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare_named"])
+                  + "  (the same, naming libEGL/libGL as the lab does: no ldconfig lookups)",
                   "  python -c pass            {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["python"])
                   + "  (interpreter start)",
-                  f"  render / bare = {cold.ratio:.2f}×  (target ≤ {TARGET_COLD_RATIO}×: {verdict})"]
+                  f"  render / bare = {cold.ratio:.2f}×  (target ≤ {TARGET_COLD_RATIO}×: {verdict}); "
+                  f"render / bare with named libraries = {cold.ratio_named:.2f}× ({verdict_named})"]
     return "\n".join(lines)
