@@ -6,6 +6,7 @@ layout(triangles) in;
 layout(triangle_strip, max_vertices = 3) out;
 
 in vec3 v_eye[];
+// exercise-hook: flat-geometry-inputs
 flat out vec3 g_color;
 #ifdef TWO_SIDED
 flat out vec3 g_color_back;
@@ -13,7 +14,9 @@ flat out vec3 g_color_back;
 
 void main() {
     vec3 center = (v_eye[0] + v_eye[1] + v_eye[2]) / 3.0;
+    // exercise-hook: face-normal begin
     vec3 N = safe_normalize(cross(v_eye[1] - v_eye[0], v_eye[2] - v_eye[0]));
+    // exercise-hook: face-normal end
     vec3 V = safe_normalize(-center);
     vec3 color = shade(center, N, V);
 #ifdef TWO_SIDED

@@ -9,14 +9,17 @@ out vec3 v_color;
 #ifdef TWO_SIDED
 out vec3 v_color_back;
 #endif
+// exercise-hook: gouraud-vertex-outputs
 
 void main() {
     vec4 eye = modelview * vec4(in_position, 1.0);
+    // exercise-hook: gouraud-vertex begin
     vec3 N = safe_normalize(mat3(normal_matrix) * in_normal);
     vec3 V = safe_normalize(-eye.xyz);
     v_color = clamp(shade(eye.xyz, N, V), 0.0, 1.0);
 #ifdef TWO_SIDED
     v_color_back = clamp(shade(eye.xyz, -N, V), 0.0, 1.0);
 #endif
+    // exercise-hook: gouraud-vertex end
     gl_Position = projection * eye;
 }

@@ -3,7 +3,8 @@
 //   R = ka*Ia + sum_i att_i * spot_i * [ kd*I_i*max(0, n.l_i) + ks*I_i*max(0, e.r_i)^p ],  r = 2(n.l)n - l
 //
 // evaluated in eye space (the eye at the origin). Which lights and terms exist is decided by #defines that
-// the program builder inserts after #version, so a scene compiles only the code it uses.
+// the program builder inserts after #version, so a scene compiles only the code it uses. The `exercise-hook`
+// comments mark the pieces an exercise's harness replaces with calls to a student's functions (docs/exercises.md).
 #include "blocks.glsl"
 
 const float MIN_LENGTH_SQUARED = 1e-30;          // below this a vector has no direction: normalize gives 0
@@ -83,9 +84,13 @@ float safe_pow(float x, float p) {
 #endif
 }
 
+// exercise-hook: lighting-includes
+
 vec3 ambient_term() {
 #ifdef USE_AMBIENT
+    // exercise-hook: ambient begin
     return material_ka.rgb * ambient_light.rgb;
+    // exercise-hook: ambient end
 #else
     return vec3(0.0);
 #endif
@@ -108,12 +113,16 @@ vec3 direct_term(vec3 N, vec3 V, vec3 L, vec3 I) {
     float n_dot_l = dot(N, L);
     vec3 color = vec3(0.0);
 #ifdef USE_DIFFUSE
+    // exercise-hook: diffuse begin
     color += material_kd.rgb * I * max(0.0, n_dot_l);
+    // exercise-hook: diffuse end
 #endif
 #ifdef USE_SPECULAR
+    // exercise-hook: specular begin
     if (n_dot_l > 0.0) {
         color += material_ks.rgb * I * safe_pow(specular_cosine(N, V, L, n_dot_l), shininess);
     }
+    // exercise-hook: specular end
 #endif
     return color;
 }
@@ -121,11 +130,13 @@ vec3 direct_term(vec3 N, vec3 V, vec3 L, vec3 I) {
 #if NUM_POINT_LIGHTS > 0 || NUM_SPOT_LIGHTS > 0
 float attenuation(vec3 k, float d) {
 #ifdef USE_ATTENUATION
+    // exercise-hook: attenuation begin
     float denominator = k.x + k.y * d + k.z * d * d;
 #ifdef USE_GUARDS
     denominator = max(denominator, MIN_ATTENUATION_DENOMINATOR);
 #endif
     return 1.0 / denominator;
+    // exercise-hook: attenuation end
 #else
     return 1.0;
 #endif
@@ -134,6 +145,7 @@ float attenuation(vec3 k, float d) {
 
 // The radiance leaving eye-space point P with unit normal N towards the eye along unit V.
 vec3 shade(vec3 P, vec3 N, vec3 V) {
+    // exercise-hook: eye-vector
     vec3 color = ambient_term();
 #if NUM_DIR_LIGHTS > 0
     for (int i = 0; i < NUM_DIR_LIGHTS; ++i) {
@@ -151,8 +163,10 @@ vec3 shade(vec3 P, vec3 N, vec3 V) {
     for (int i = 0; i < NUM_SPOT_LIGHTS; ++i) {
         vec3 to_light = spot_lights[i].position.xyz - P;
         vec3 L = safe_normalize(to_light);
+        // exercise-hook: spot begin
         float cos_angle = dot(-L, spot_lights[i].axis.xyz);
         float spot = cos_angle >= spot_lights[i].cone.x ? safe_pow(clamp(cos_angle, 0.0, 1.0), spot_lights[i].cone.y) : 0.0;
+        // exercise-hook: spot end
         float att = attenuation(spot_lights[i].attenuation.xyz, length(to_light));
         color += att * spot * direct_term(N, V, L, spot_lights[i].color.rgb);
     }

@@ -4,10 +4,12 @@
 
 in vec3 v_eye;
 in vec3 v_normal;
+// exercise-hook: phong-pixel-inputs
 
 layout(location = 0) out vec4 frag_color;
 
 void main() {
+    // exercise-hook: phong-pixel begin
     vec3 N = safe_normalize(v_normal);
 #ifdef TWO_SIDED
     if (!gl_FrontFacing) {
@@ -15,4 +17,5 @@ void main() {
     }
 #endif
     frag_color = vec4(shade(v_eye, N, safe_normalize(-v_eye)), 1.0);
+    // exercise-hook: phong-pixel end
 }

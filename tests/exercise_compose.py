@@ -1,8 +1,10 @@
 """Test-only composition of the shipped exercises, independent of the grader (shading_lab.exercises).
 
-A submission is rendered the way docs/exercises.md states it: a copy of shaders/, the exercise's harness/ over it,
-then the student's files over that; each (scene, mode) check is drawn with `Renderer(shader_dir=...)` and held
-against the NumPy reference with `compare`'s tolerance. Mutants are the solution with a catalogue entry's edits.
+A submission is rendered the way docs/exercises.md states it: a copy of shaders/, the exercise's harness/ over it
+(its `NAME.hook.glsl` files filling the hooks shaders/ marks, with the lab's `exercises.hooks`, tested on its own
+in test_exercise_hooks.py), then the student's files over that; each (scene, mode) check is drawn with
+`Renderer(shader_dir=...)` and held against the NumPy reference with `compare`'s tolerance. Mutants are the
+solution with a catalogue entry's edits.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 from shading_lab.compare import TOLERANCE, Comparison, compare_images, gpu_pass
 from shading_lab.draw_list import DrawList, prepare
+from shading_lab.exercises.hooks import fill, find_hooks, hook_name
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
 
@@ -75,10 +78,25 @@ def mutant_files(name: str, mistake: dict) -> dict[str, str]:
     return apply_edits(files, [e for e in mistake["edit"] if e["exercise"] == name])
 
 
+def hooked_shaders(name: str) -> dict[str, str]:
+    """The shipped shader files that mark a hook the exercise's harness fills, filled."""
+    wanted = {n for n in map(hook_name, harness_files(name)) if n is not None}
+    out = {}
+    for path in sorted(SHADER_DIR.iterdir()):
+        text = path.read_text(encoding="utf-8")
+        hooks = find_hooks(text, path.name)
+        if wanted & set(hooks):
+            out[path.name] = fill(text, hooks, wanted & set(hooks))
+            wanted -= set(hooks)
+    assert not wanted, f"{name}: the harness fills hooks no shipped file marks: {sorted(wanted)}"
+    return out
+
+
 def compose(name: str, files: dict[str, str], dest: Path) -> Path:
-    """shaders/, then the harness, then `files` (student files, or harness files a mutant edits) in `dest`."""
+    """shaders/ (hooks filled), then the harness, then `files` (student files, or harness files a mutant edits)
+    in `dest`."""
     shutil.copytree(SHADER_DIR, dest)
-    for part in (harness_files(name), files):
+    for part in (hooked_shaders(name), harness_files(name), files):
         for file_name, text in part.items():
             (dest / file_name).write_text(text, encoding="utf-8")
     return dest

@@ -111,6 +111,16 @@ def _bad_find(folder: Path) -> None:
     cat.write_text(cat.read_text().replace('find = "max(0.0, dot(N, L))"', 'find = "max(0.0, dot(L, N))"'))
 
 
+def _shaders_without_hooks(folder: Path) -> None:
+    """A copy of shaders/ from before the exercise hooks: no `// exercise-hook` markers."""
+    from shading_lab.paths import SHADER_DIR
+
+    shutil.copytree(SHADER_DIR, folder / "old-shaders")
+    for path in (folder / "old-shaders").iterdir():
+        lines = path.read_text().splitlines(keepends=True)
+        path.write_text("".join(line for line in lines if "exercise-hook" not in line))
+
+
 CHECK_CASES: dict[str, tuple[list[str], object, list[str]]] = {
     "E60": (["nowhere", "diffuse/solution"], None, ["nowhere: is not a folder; an exercise folder holding "
                                                     "exercise.toml was expected"]),
@@ -130,6 +140,10 @@ CHECK_CASES: dict[str, tuple[list[str], object, list[str]]] = {
                                                                 "so --csv FILE was expected with it."]),
     "E68": (["diffuse", "diffuse/solution", "diffuse/starter", "--gradescope", "results.json"], None,
             ["--gradescope writes one submission's results.json, but 2 submissions were given"]),
+    "E69": (["diffuse", "diffuse/solution", "--shaders", "old-shaders"], _shaders_without_hooks,
+            ["diffuse/harness/diffuse.hook.glsl: fills the hook 'diffuse', which no shader file in", "old-shaders marks;",
+             "a line '// exercise-hook: diffuse' (or '// exercise-hook: diffuse begin' ... 'diffuse end' around the "
+             "piece it replaces) was expected there"]),
 }
 
 CHECK_ROWS = {row: ["test_check_cli::test_error_row"] for row in CHECK_CASES}

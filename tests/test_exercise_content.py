@@ -14,6 +14,7 @@ import tomllib
 import exercise_compose as xc
 import pytest
 
+from shading_lab.exercises.hooks import find_hooks, hook_name
 from shading_lab.modes import reference_names
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
@@ -97,7 +98,7 @@ def test_exercise_toml_is_complete(name):
 @pytest.mark.parametrize("name", LECTURE_ORDER)
 def test_starter_holds_only_the_functions_to_write(name):
     """Short stubs: the named functions, each with a TODO, no #include, #define or #ifdef; the harness holds those,
-    and only replaces files the lab ships."""
+    and each of its files fills a hook a shipped file marks (or replaces a file the lab ships)."""
     for f in xc.spec(name)["files"]:
         text = (xc.EXERCISES / name / "starter" / f["path"]).read_text(encoding="utf-8")
         assert len(text.splitlines()) <= MAX_STARTER_LINES
@@ -106,26 +107,51 @@ def test_starter_holds_only_the_functions_to_write(name):
         assert text.count("TODO") >= len(f["functions"])
         assert "#" not in text
     harness = sorted(p.name for p in (xc.EXERCISES / name / "harness").iterdir())
-    assert harness and all((SHADER_DIR / h).is_file() for h in harness)
+    marked = {h for p in SHADER_DIR.iterdir() for h in find_hooks(p.read_text(encoding="utf-8"), p.name)}
+    fills = [h for h in harness if hook_name(h) in marked or (SHADER_DIR / h).is_file()]
+    included = "".join((xc.EXERCISES / name / "harness" / h).read_text() for h in fills)
+    assert fills and all(h in fills or f'#include "{h}"' in included for h in harness)
     includes = "".join((xc.EXERCISES / name / "harness" / h).read_text() for h in harness)
     for f in xc.spec(name)["files"]:
         assert f'#include "{f["path"]}"' in includes
 
 
-MAX_HARNESS_EDIT_LINES = 25
+MAX_SHARED_LINES = 4
+"""A harness file may share at most this many consecutive code lines with a shipped shader file (a varying and
+its `#ifdef TWO_SIDED` twin, as gouraud.vert declares them); more is a copy, which a fix to shaders/ would not
+reach (the harnesses were copies of lighting.glsl: 70 to 120 lines in one run)."""
+HARNESS_FILES = sorted([*xc.EXERCISES.glob("*/harness/*"), *(xc.ROOT / "tests/data/exercises").glob("*/harness/*")])
 
 
-@pytest.mark.parametrize("harness", sorted(xc.EXERCISES.glob("*/harness/*")), ids=lambda p: f"{p.parts[-3]}/{p.name}")
-def test_harness_is_the_shipped_file_with_a_few_edits(harness):
-    """A harness file is a copy of the shaders/ file it replaces with the student's calls put in: when the shipped
-    file is rewritten, this says the copies must follow (the solutions would match the reference only by luck)."""
+def code_lines(text: str) -> list[str]:
+    """The lines that hold code, white space folded (blank and comment-only lines do not count)."""
+    lines = (" ".join(line.split()) for line in text.splitlines())
+    return [line for line in lines if line and not line.startswith("//")]
+
+
+def longest_shared_run(a: list[str], b: list[str]) -> int:
     import difflib
 
-    shipped = (SHADER_DIR / harness.name).read_text(encoding="utf-8").splitlines()
-    mine = harness.read_text(encoding="utf-8").splitlines()
-    changed = [line for line in difflib.unified_diff(shipped, mine, lineterm="", n=0)
-               if line[:1] in "+-" and not line.startswith(("+++", "---"))]
-    assert len(changed) <= MAX_HARNESS_EDIT_LINES, "\n".join(changed)
+    match = difflib.SequenceMatcher(None, a, b, autojunk=False).find_longest_match(0, len(a), 0, len(b))
+    return match.size
+
+
+@pytest.mark.parametrize("harness", HARNESS_FILES, ids=lambda p: f"{p.parts[-3]}/{p.name}")
+def test_harness_holds_glue_not_a_copy_of_the_shipped_shaders(harness):
+    """The model is written once, in shaders/: a harness fills its hooks with calls to the student's functions and
+    copies no run of the shipped files (a copy would keep the old model when shaders/ is fixed)."""
+    mine = code_lines(harness.read_text(encoding="utf-8"))
+    for shipped in sorted(SHADER_DIR.iterdir()):
+        run = longest_shared_run(mine, code_lines(shipped.read_text(encoding="utf-8")))
+        assert run <= MAX_SHARED_LINES, f"{harness.name} repeats {run} lines of shaders/{shipped.name}"
+
+
+def test_the_copy_check_sees_a_copy():
+    """A harness that is shaders/lighting.glsl with one line changed (what the harnesses were) fails the check."""
+    shipped = code_lines((SHADER_DIR / "lighting.glsl").read_text(encoding="utf-8"))
+    copy = [line.replace("max(0.0, n_dot_l)", "diffuse_term(N, L)") for line in shipped]
+    assert longest_shared_run(copy, shipped) > MAX_SHARED_LINES
+    assert longest_shared_run(code_lines("#ifdef TWO_SIDED\n    vec3 c = v_color_back;\n#endif\n"), shipped) <= 1
 
 
 # -- solutions, starters, variants -------------------------------------------------------------------------------

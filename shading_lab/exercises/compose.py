@@ -1,7 +1,8 @@
 """The shader folder a submission is rendered with (docs/exercises.md, "Shader composition").
 
 1. a copy of the shipped shaders/ (or of the submission, when it is a full edited copy of shaders/),
-2. every file of the exercise's harness/ copied over it,
+2. every file of the exercise's harness/ copied over it; a harness file `NAME.hook.glsl` fills the hook NAME
+   that a shaders/ file marks (`hooks`), so the harness holds only the glue and the model stays in shaders/,
 3. the submission's files named in exercise.toml's [[files]] copied over that.
 
 The folder holds plain copies only, so `#include` (which never leaves the shader folder) reaches nothing but
@@ -18,8 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import modes as registry
+from ..errors import ExerciseError
 from ..paths import SHADER_DIR
 from ..safe_files import UnusableFile, read_regular
+from .hooks import HOOK_SUFFIX, Hook, HookError, find_hooks, fill, hook_name
 from .model import Exercise, Mistake
 
 MAX_FILE_BYTES = 256 << 10
@@ -128,11 +131,63 @@ def harness_files(exercise: Exercise) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()} if folder.is_dir() else {}
 
 
+def _marks(files: dict[str, bytes], shown: str) -> dict[str, tuple[str, dict[str, Hook]]]:
+    """{hook name: (the file that marks it, that file's hooks)}; `HookError` for a bad or repeated marker."""
+    out: dict[str, tuple[str, dict[str, Hook]]] = {}
+    for name in sorted(files):
+        text = files[name].decode("utf-8", "replace")
+        if "exercise-hook" not in text:
+            continue
+        hooks = find_hooks(text, f"{shown}/{name}")
+        for hook in hooks:
+            if hook in out:
+                raise HookError(f"{shown}/{name}: marks the hook '{hook}', which {out[hook][0]} marks too; a hook "
+                                "name stands in one file.")
+            out[hook] = (name, hooks)
+    return out
+
+
+def _filled(exercise: Exercise, harness: dict[str, bytes], base: dict[str, bytes] | None,
+            shipped: dict[str, bytes], shaders: Path) -> dict[str, bytes]:
+    """The step-1 files that hold the hooks the harness fills, filled. A submission's full copy is filled where
+    its file marks every hook the harness fills there; a copy without those markers (made before them, or
+    edited) gets the file of `shaders` instead, as if the harness replaced that file whole."""
+    wanted = {n for n in map(hook_name, harness) if n is not None}
+    if not wanted:
+        return {}
+    try:
+        marked = _marks(shipped, str(shaders))
+    except HookError as exc:
+        raise ExerciseError(f"{exc} The exercises' harnesses fill these hooks.") from None
+    unknown = sorted(wanted - set(marked))
+    if unknown:
+        name = unknown[0]
+        raise ExerciseError(f"{exercise.harness}/{name}{HOOK_SUFFIX}: fills the hook '{name}', which no shader file "
+                            f"in {shaders} marks; a line '// exercise-hook: {name}' (or '// exercise-hook: {name} "
+                            f"begin' ... '{name} end' around the piece it replaces) was expected there, as the "
+                            "shipped shaders/ have it.")
+    try:
+        theirs = _marks(base, "submission") if base is not None else {}
+    except HookError:
+        theirs = {}
+    out = {}
+    for file in sorted({marked[n][0] for n in wanted}):
+        names = {n for n in wanted if marked[n][0] == file}
+        source = theirs if all(theirs.get(n, ("",))[0] == file for n in names) else marked
+        text = (base if source is theirs else shipped)[file].decode("utf-8", "replace")
+        out[file] = fill(text, source[min(names)][1], names).encode("utf-8")
+    return out
+
+
 def compose(exercise: Exercise, student: dict[str, bytes], base: dict[str, bytes] | None = None,
             shaders: Path = SHADER_DIR) -> Sources:
-    """The three steps: `shaders` (or `base`, a submission's full copy), harness over them, the student's files."""
-    files = dict(base if base is not None else shipped_files(shaders))
-    files.update(harness_files(exercise))
+    """The three steps: `shaders` (or `base`, a submission's full copy), harness over them (hooks filled), the
+    student's files."""
+    shipped = shipped_files(shaders)
+    files = dict(base if base is not None else shipped)
+    harness = harness_files(exercise)
+    files.update(_filled(exercise, harness, base, shipped, shaders))
+    files.update(harness)
     files.update(student)
     return Sources(files)
 

@@ -1,0 +1,1 @@
+    return ambient_term(material_ka.rgb, ambient_light.rgb);

@@ -1,0 +1,1 @@
+    color += diffuse_term(material_kd.rgb, I, N, L);

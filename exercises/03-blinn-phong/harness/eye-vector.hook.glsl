@@ -1,0 +1,1 @@
+    V = eye_vector(P);  // the student's e, in place of the stage's

@@ -1,0 +1,1 @@
+    return attenuation(k.x, k.y, k.z, d);

@@ -1,0 +1,1 @@
+    frag_color = vec4(phong_pixel(side_color(), v_eye, side_normal()), 1.0);

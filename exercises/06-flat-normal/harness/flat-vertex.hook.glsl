@@ -1,0 +1,1 @@
+    v_normal = mat3(normal_matrix) * in_normal;
