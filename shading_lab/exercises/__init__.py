@@ -7,6 +7,7 @@ term is off, where on the surface, which way, and which catalogued mistake it lo
 
     load.py      exercise.toml and catalogue.toml, validated
     compose.py   the shader folder a submission renders with (harness and student files over shaders/)
+    hooks.py     the `// exercise-hook` markers of shaders/ that a harness's NAME.hook.glsl files fill
     worker.py    the child process that renders untrusted GLSL;  sandbox.py  its parent side (limits, kill)
     expected.py  reference, term, bound, region and mutant images: once per exercise, cached on disk
     regions.py   where on the surface: lit side, facing away, highlight, spot's edge, silhouette
