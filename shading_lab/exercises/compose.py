@@ -173,9 +173,9 @@ def _filled(exercise: Exercise, harness: dict[str, bytes], base: dict[str, bytes
     out = {}
     for file in sorted({marked[n][0] for n in wanted}):
         names = {n for n in wanted if marked[n][0] == file}
-        source = theirs if all(theirs.get(n, ("",))[0] == file for n in names) else marked
-        text = (base if source is theirs else shipped)[file].decode("utf-8", "replace")
-        out[file] = fill(text, source[min(names)][1], names).encode("utf-8")
+        own = all(n in theirs and theirs[n][0] == file for n in names)
+        text, hooks = (base[file], theirs[min(names)][1]) if own else (shipped[file], marked[min(names)][1])
+        out[file] = fill(text.decode("utf-8", "replace"), hooks, names).encode("utf-8")
     return out
 
 
