@@ -12,7 +12,7 @@ The tolerance is stated once, here (docs/compare.md gives the reasons):
   too, not as a colour difference: an edge within float32 rounding of a pixel centre may fall either
   way, and the two sides of a flat-shaded edge differ by far more than the colour tolerance.
 
-GPU coverage is read from the GPU itself: the frame is drawn with the clear colour `SENTINEL`, a
+GPU coverage is read from the GPU itself: the draw list is drawn with the clear colour `SENTINEL`, a
 radiance no shading produces (every term of the model is at least 0), so a pixel is covered exactly
 when it no longer holds the sentinel. The reference reports its coverage directly (its owner map).
 """
@@ -64,7 +64,7 @@ TOLERANCE = Tolerance()
 
 @dataclass(frozen=True)
 class Comparison:
-    """The GPU and reference images of one frame and how far apart they are."""
+    """The GPU and reference images of one draw list and how far apart they are."""
 
     mode: str
     gpu: np.ndarray
@@ -89,7 +89,7 @@ class Comparison:
     @property
     def figures(self) -> ErrorFigures:
         """RMSE, max, p99 and silhouette mismatch by the lab's error metric (metrics), unrounded, over the
-        common coverage: the numbers `render --error reference` gives for the same frame. The tolerance above is
+        common coverage: the numbers `render --error reference` gives for the same draw list. The tolerance above is
         held on the rounded 8-bit images of the eroded coverage instead."""
         return error_figures(self.gpu, self.gpu_coverage, self.reference, self.reference_owner >= 0, self.gamma)
 
@@ -266,13 +266,13 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
     )
 
 
-def gpu_pass(renderer: Renderer, frame: DrawList, warm_up: bool = False) -> tuple[np.ndarray, np.ndarray, float]:
+def gpu_pass(renderer: Renderer, draw_list: DrawList, warm_up: bool = False) -> tuple[np.ndarray, np.ndarray, float]:
     """GPU radiance (background filled in), coverage mask, and the seconds of one draw plus read-back.
 
-    With `warm_up`, the frame is drawn once before the timed draw, so the time leaves out compiling.
+    With `warm_up`, `draw_list` is drawn once before the timed draw, so the time leaves out compiling.
     """
-    background = np.asarray(frame.scene.render.background, np.float32)
-    probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
+    background = np.asarray(draw_list.scene.render.background, np.float32)
+    probe = dataclasses.replace(draw_list, scene=draw_list.scene.with_render(background=(SENTINEL,) * 3))
     if warm_up:
         renderer.draw(probe)
         renderer.read()
@@ -284,39 +284,39 @@ def gpu_pass(renderer: Renderer, frame: DrawList, warm_up: bool = False) -> tupl
     return np.where(coverage[:, :, None], image, background), coverage, seconds
 
 
-def reference_pass(frame: DrawList) -> tuple[ReferenceImage, float]:
+def reference_pass(draw_list: DrawList) -> tuple[ReferenceImage, float]:
     """The reference render with its object and triangle maps, and the seconds it took."""
     from .reference.render import render_frame_detail
 
     start = time.perf_counter()
-    result = render_frame_detail(frame)
+    result = render_frame_detail(draw_list)
     return result, time.perf_counter() - start
 
 
-def compare_frame(renderer: Renderer, frame: DrawList, tolerance: Tolerance = TOLERANCE,
+def compare_draw_list(renderer: Renderer, draw_list: DrawList, tolerance: Tolerance = TOLERANCE,
                   warm_up: bool = False) -> Comparison:
-    """Render one prepared frame on the GPU and with the reference, and compare them."""
-    gpu, coverage, gpu_s = gpu_pass(renderer, frame, warm_up)
-    ref, ref_s = reference_pass(frame)
-    c = compare_images(gpu, coverage, ref.image, ref.owner, ref.triangle, frame.mode, frame.scene.render.gamma,
+    """Render one draw list on the GPU and with the reference, and compare them."""
+    gpu, coverage, gpu_s = gpu_pass(renderer, draw_list, warm_up)
+    ref, ref_s = reference_pass(draw_list)
+    c = compare_images(gpu, coverage, ref.image, ref.owner, ref.triangle, draw_list.mode, draw_list.scene.render.gamma,
                        tolerance, gpu_s, ref_s)
     if c.over_count:
-        c = with_derived_bound(c, frame)
+        c = with_derived_bound(c, draw_list)
     return c
 
 
-def with_derived_bound(c: Comparison, frame: DrawList, bound: np.ndarray | None = None) -> Comparison:
+def with_derived_bound(c: Comparison, draw_list: DrawList, bound: np.ndarray | None = None) -> Comparison:
     """Accept pixels over the 8-bit tolerance whose error float32 is known to cause (docs/numerics.md).
 
     The fixed 2/255 holds for ordinary scenes; where float32 cannot follow float64 — p = 1e6, a light
     exactly at the spot cone's edge or at n·l = 0 — the stability study's per-pixel bound (the specular
     lobe's sensitivity to p and the model's response to inputs rounded to float32) decides instead.
-    `bound` is `numerics.expected(frame).bound` where the caller has it already (the grader caches it).
+    `bound` is `numerics.expected(draw_list).bound` where the caller has it already (the grader caches it).
     """
     if bound is None:
         from .numerics import expected
 
-        bound = expected(frame).bound
+        bound = expected(draw_list).bound
     within = np.all(np.abs(c.gpu.astype(np.float64) - c.reference) <= bound, axis=2)
     over = c.colour_mask & (c.delta > c.tolerance.max_abs_diff)
     return dataclasses.replace(c, within_bound=over & within)

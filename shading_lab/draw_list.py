@@ -154,8 +154,8 @@ def check_overrides(mode: object = None, specular: object = None, size: object =
 
 
 def same_but_camera(a: Scene, b: Scene) -> bool:
-    """Whether two scenes can differ in their camera only (every other part the same object): a frame of one
-    then turns into a frame of the other with `moved`."""
+    """Whether two scenes can differ in their camera only (every other part the same object): a draw list of one
+    then turns into a draw list of the other with `moved`."""
     return (a.render is b.render and a.objects is b.objects and a.lights is b.lights and a.ambient is b.ambient
             and a.path is b.path)
 
@@ -169,22 +169,23 @@ def with_camera(scene: Scene, camera) -> Scene:
     return out
 
 
-def moved(frame: DrawList, scene: Scene, models: tuple[np.ndarray, ...]) -> DrawList:
-    """`frame` seen from `scene`'s camera, where `same_but_camera(frame's source, scene)`: only the view matrix,
-    the model-view and normal matrices and the eye-space lights are computed again (`models`: each item's model
-    matrix); the meshes, materials, features and, unless the lens changed, the projection are kept."""
+def moved(draw_list: DrawList, scene: Scene, models: tuple[np.ndarray, ...]) -> DrawList:
+    """`draw_list` seen from `scene`'s camera, where `same_but_camera(draw_list's source, scene)`: only the view
+    matrix, the model-view and normal matrices and the eye-space lights are computed again (`models`: each item's
+    model matrix); the meshes, materials, features and, unless the lens changed, the projection are kept."""
     view = view_matrix(scene)
-    old = frame.scene.camera
+    old = draw_list.scene.camera
     cam = scene.camera
     same_lens = (old.fov_y, old.near, old.far) == (cam.fov_y, cam.near, cam.far)
-    shown = with_camera(frame.scene, cam)
+    shown = with_camera(draw_list.scene, cam)
     items = []
-    for item, model in zip(frame.items, models):
+    for item, model in zip(draw_list.items, models):
         mv = view @ model
         items.append(DrawItem(item.obj, item.mesh, item.material, mv, normal_matrix(mv), item.cull_back))
-    return DrawList(scene=shown, size=frame.size, mode=frame.mode, features=frame.features,
-                 projection=frame.projection if same_lens else projection_matrix(shown, frame.size), view=view,
-                 ambient=frame.ambient, lights=tuple(eye_light(l, view) for l in scene.lights), items=tuple(items))
+    projection = draw_list.projection if same_lens else projection_matrix(shown, draw_list.size)
+    return DrawList(scene=shown, size=draw_list.size, mode=draw_list.mode, features=draw_list.features,
+                    projection=projection, view=view, ambient=draw_list.ambient,
+                    lights=tuple(eye_light(l, view) for l in scene.lights), items=tuple(items))
 
 
 def prepare(scene: Scene, mode: str | None = None, specular: str | None = None,

@@ -53,7 +53,7 @@ def signed_difference_8bit(image: np.ndarray, covered: np.ndarray, truth: np.nda
 
 def mean_square(x: np.ndarray) -> float:
     """The mean of x², summed exactly (math.fsum): NumPy's SIMD sums depend on the array's alignment in memory,
-    and the same frame must give the same figures to the last bit in every process."""
+    and the same image must give the same figures to the last bit in every process."""
     return math.fsum((x * x).ravel().tolist()) / x.size
 
 

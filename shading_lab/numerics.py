@@ -42,17 +42,17 @@ CONDITIONING_NUDGES = 6
 """Directions the conditioning term moves the inputs along: ±x, ±y, ±z."""
 
 
-def specular_exponent(frame: DrawList) -> float:
-    """The largest Phong exponent p among the frame's objects that have a specular term (0 if none)."""
-    if not frame.features.specular:
+def specular_exponent(draw_list: DrawList) -> float:
+    """The largest Phong exponent p among the draw list's objects that have a specular term (0 if none)."""
+    if not draw_list.features.specular:
         return 0.0
-    return max((it.material.shininess for it in frame.items if any(c > 0 for c in it.material.ks)), default=0.0)
+    return max((it.material.shininess for it in draw_list.items if any(c > 0 for c in it.material.ks)), default=0.0)
 
 
-def specular_only(frame: DrawList) -> DrawList:
-    """The frame with its ambient and diffuse terms off and a black background: S, the specular part alone."""
-    scene = frame.scene.with_render(background=(0.0, 0.0, 0.0))
-    return dataclasses.replace(frame, scene=scene, features=dataclasses.replace(frame.features, ambient=False,
+def specular_only(draw_list: DrawList) -> DrawList:
+    """The draw list with its ambient and diffuse terms off and a black background: S, the specular part alone."""
+    scene = draw_list.scene.with_render(background=(0.0, 0.0, 0.0))
+    return dataclasses.replace(draw_list, scene=scene, features=dataclasses.replace(draw_list.features, ambient=False,
                                                                                    diffuse=False))
 
 
@@ -61,44 +61,44 @@ def _nudge(v: np.ndarray, axis: np.ndarray) -> np.ndarray:
     return moved / np.linalg.norm(moved)
 
 
-def perturbed(frame: DrawList, k: int) -> DrawList:
-    """The frame with every light and normal nudged along axis k // 2, sign by k % 2 (k in 0..5): directions
+def perturbed(draw_list: DrawList, k: int) -> DrawList:
+    """The draw list with every light and normal nudged along axis k // 2, sign by k % 2 (k in 0..5): directions
     by EPS_INPUT radians, positions by EPS_INPUT times their distance from the eye, spot cones by EPS_INPUT
     in cosine (wider for even k)."""
     axis = np.eye(3)[k // 2] * (1.0 if k % 2 == 0 else -1.0)
     lights = []
-    for light in frame.lights:
+    for light in draw_list.lights:
         position = light.position + EPS_INPUT * max(float(np.linalg.norm(light.position)), 1e-30) * axis
         lights.append(dataclasses.replace(
             light, position=position, to_light=_nudge(light.to_light, axis), axis=_nudge(light.axis, axis),
             cos_cutoff=light.cos_cutoff + (-EPS_INPUT if k % 2 == 0 else EPS_INPUT)))
     items = tuple(dataclasses.replace(it, mesh=dataclasses.replace(it.mesh, normals=it.mesh.normals + EPS_INPUT * axis))
-                  for it in frame.items)
-    return dataclasses.replace(frame, lights=tuple(lights), items=items)
+                  for it in draw_list.items)
+    return dataclasses.replace(draw_list, lights=tuple(lights), items=items)
 
 
 def _f32(a: np.ndarray) -> np.ndarray:
     return np.asarray(a, np.float64).astype(np.float32).astype(np.float64)
 
 
-def float32_inputs(frame: DrawList) -> DrawList:
-    """The frame with every number the GPU receives rounded to float32 (the arithmetic stays float64)."""
+def float32_inputs(draw_list: DrawList) -> DrawList:
+    """The draw list with every number the GPU receives rounded to float32 (the arithmetic stays float64)."""
     lights = tuple(dataclasses.replace(
         light, color=_f32(light.color), position=_f32(light.position), to_light=_f32(light.to_light),
         axis=_f32(light.axis), attenuation=_f32(light.attenuation), cos_cutoff=float(np.float32(light.cos_cutoff)),
-        exponent=float(np.float32(light.exponent))) for light in frame.lights)
+        exponent=float(np.float32(light.exponent))) for light in draw_list.lights)
     items = tuple(dataclasses.replace(
         it, mesh=dataclasses.replace(it.mesh, vertices=_f32(it.mesh.vertices), normals=_f32(it.mesh.normals)),
-        modelview=_f32(it.modelview), normal_matrix=_f32(it.normal_matrix)) for it in frame.items)
-    return dataclasses.replace(frame, projection=_f32(frame.projection), ambient=_f32(frame.ambient),
+        modelview=_f32(it.modelview), normal_matrix=_f32(it.normal_matrix)) for it in draw_list.items)
+    return dataclasses.replace(draw_list, projection=_f32(draw_list.projection), ambient=_f32(draw_list.ambient),
                                lights=lights, items=items)
 
 
-def flat_normal_error(frame: DrawList, owner: np.ndarray, triangle: np.ndarray) -> np.ndarray:
+def flat_normal_error(draw_list: DrawList, owner: np.ndarray, triangle: np.ndarray) -> np.ndarray:
     """Per pixel, the error in s of the face normal flat mode computes from float32 corners, 2·δN with
     δN = 2·δP·(|e1| + |e2|) / |e1 × e2| and δP = POSITION_ROUNDINGS·u·max|P| (infinite for a zero cross)."""
     out = np.zeros(owner.shape)
-    for index, item in enumerate(frame.items):
+    for index, item in enumerate(draw_list.items):
         hit = owner == index
         if not hit.any():
             continue
@@ -116,7 +116,7 @@ def flat_normal_error(frame: DrawList, owner: np.ndarray, triangle: np.ndarray) 
 
 @dataclass(frozen=True)
 class Expected:
-    """The reference image of a frame and the per-pixel, per-channel bound its GPU image must keep."""
+    """The reference image of a draw list and the per-pixel, per-channel bound its GPU image must keep."""
 
     reference: np.ndarray
     bound: np.ndarray
@@ -124,17 +124,18 @@ class Expected:
     f32_inputs: float
 
 
-def expected(frame: DrawList) -> Expected:
+def expected(draw_list: DrawList) -> Expected:
     """Reference, bound (see the module docstring) and the error float32 inputs alone cause."""
-    detail = render_frame_detail(frame)
+    detail = render_frame_detail(draw_list)
     reference = detail.image
-    p = specular_exponent(frame)
-    eps = EPS_S + (flat_normal_error(frame, detail.owner, detail.triangle) if mode(frame.mode).evaluated_at == "face" else 0.0)
+    p = specular_exponent(draw_list)
+    at_face = mode(draw_list.mode).evaluated_at == "face"
+    eps = EPS_S + (flat_normal_error(draw_list, detail.owner, detail.triangle) if at_face else 0.0)
     lobe = np.expm1(np.minimum(p * np.asarray(eps), MAX_EXPONENT_OF_E)) if p > 0 else np.zeros(reference.shape[:2])
-    base = TAU * (1.0 + np.abs(reference)) + render_frame(specular_only(frame)) * np.broadcast_to(
+    base = TAU * (1.0 + np.abs(reference)) + render_frame(specular_only(draw_list)) * np.broadcast_to(
         lobe, reference.shape[:2])[..., None]
     spread = np.zeros_like(reference)
     for k in range(CONDITIONING_NUDGES):
-        spread = np.maximum(spread, np.abs(render_frame(perturbed(frame, k)) - reference))
-    f32 = float(np.abs(render_frame(float32_inputs(frame)) - reference).max())
+        spread = np.maximum(spread, np.abs(render_frame(perturbed(draw_list, k)) - reference))
+    f32 = float(np.abs(render_frame(float32_inputs(draw_list)) - reference).max())
     return Expected(reference, base + spread, (spread > base).any(axis=-1), f32)

@@ -218,16 +218,16 @@ def _intersect(item: DrawItem, rays: np.ndarray, near: float, far: float) -> tup
     return t[rows, first], normals[rows, first]
 
 
-def cast(frame: DrawList) -> Hits:
+def cast(draw_list: DrawList) -> Hits:
     """Cast one ray per pixel centre against every object and keep the nearest visible hit."""
-    check_supported(frame.scene)
-    w, h = frame.size
-    rays = eye_rays(frame.projection, frame.size).reshape(-1, 3)
-    cam = frame.scene.camera
+    check_supported(draw_list.scene)
+    w, h = draw_list.size
+    rays = eye_rays(draw_list.projection, draw_list.size).reshape(-1, 3)
+    cam = draw_list.scene.camera
     best = np.full(len(rays), np.inf)
     normal = np.zeros((len(rays), 3))
     owner = np.full(len(rays), -1)
-    for index, item in enumerate(frame.items):
+    for index, item in enumerate(draw_list.items):
         t, n = _intersect(item, rays, cam.near, cam.far)
         closer = t < best
         best = np.where(closer, t, best)
@@ -241,13 +241,13 @@ def cast(frame: DrawList) -> Hits:
                 front.reshape(shape), np.where(hit, best, np.inf).reshape(shape))
 
 
-def render_truth(frame: DrawList) -> Truth:
-    """Float64 ground-truth radiance of a frame: the exact surfaces shaded by the reference's `shade`."""
-    hits = cast(frame)
-    f = frame.features
+def render_truth(draw_list: DrawList) -> Truth:
+    """Float64 ground-truth radiance of a draw list: the exact surfaces shaded by the reference's `shade`."""
+    hits = cast(draw_list)
+    f = draw_list.features
     image = np.empty((*hits.owner.shape, 3))
-    image[:] = frame.scene.render.background
-    for index, item in enumerate(frame.items):
+    image[:] = draw_list.scene.render.background
+    for index, item in enumerate(draw_list.items):
         mask = hits.owner == index
         if not mask.any():
             continue
@@ -255,7 +255,7 @@ def render_truth(frame: DrawList) -> Truth:
         N = hits.normal[mask]
         if f.two_sided:
             N = np.where(hits.front[mask][:, None], N, -N)
-        image[mask] = shade(P, N, safe_normalize(-P, f.guards), item.material, frame.ambient, frame.lights, f)
+        image[mask] = shade(P, N, safe_normalize(-P, f.guards), item.material, draw_list.ambient, draw_list.lights, f)
     return Truth(image, hits)
 
 

@@ -133,10 +133,10 @@ def test_figures_are_the_studys_for_the_same_frame(egl_renderer):
 
 
 def test_figures_are_compares_for_the_same_frame(egl_renderer):
-    from shading_lab.compare import compare_frame
+    from shading_lab.compare import compare_draw_list
 
     frame = prepare(_scene(SPHERE, DIRECTIONAL + POINT), mode="gouraud")
-    assert compare_frame(egl_renderer, frame).figures == error_map(egl_renderer, frame, "reference").figures
+    assert compare_draw_list(egl_renderer, frame).figures == error_map(egl_renderer, frame, "reference").figures
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:

@@ -241,7 +241,7 @@ def test_every_exercise_has_a_mistake_and_pow_negative_base_is_tested_with_a_fra
 def test_flat_mode_gives_a_shader_folder_the_vertex_normals(tmp_path):
     """The vertex-normal mistake of exercise 06 reads in_normal in flat mode: on a cube whose vertex normals are its
     face normals (normals = "face") that mutant must match the reference, which it cannot with unbound normals."""
-    from shading_lab.compare import compare_frame
+    from shading_lab.compare import compare_draw_list
     from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
 
@@ -250,7 +250,7 @@ def test_flat_mode_gives_a_shader_folder_the_vertex_normals(tmp_path):
     folder = xc.compose(name, xc.mutant_files(name, mistake), tmp_path / "shaders")
     scene = load_scene(xc.EXERCISES / name / "scenes" / "cube.toml").with_values({"objects[0].normals": "face"})
     with Renderer(backend="egl", shader_dir=folder) as renderer:
-        assert compare_frame(renderer, prepare(scene, mode="flat", size=(160, 120))).passed
+        assert compare_draw_list(renderer, prepare(scene, mode="flat", size=(160, 120))).passed
 
 
 # -- through the grader (shading_lab.exercises) --------------------------------------------------------------------

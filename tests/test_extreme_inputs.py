@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shading_lab.compare import compare_frame
+from shading_lab.compare import compare_draw_list
 from shading_lab.draw_list import prepare
 from support.scenes import make_scene
 
@@ -36,7 +36,7 @@ def test_flat_shading_keeps_its_normal_on_enormous_triangles(renderer):
         "lights": [{"type": "directional", "direction": [-0.3, -0.4, -1]}],
         "objects": [{"primitive": "icosphere", "subdivisions": 2, "scale": 1e11}],
     })
-    result = compare_frame(renderer, prepare(scene))
+    result = compare_draw_list(renderer, prepare(scene))
     assert result.passed, f"flat mode against the reference: max |Δ| {result.delta.max()}/255"
     lit = renderer.render(scene)
     ambient_only = renderer.render(scene.with_render(terms=("ambient",)))

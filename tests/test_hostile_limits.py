@@ -109,7 +109,7 @@ def test_a_released_renderer_says_so_and_release_twice_is_harmless():
 
     scene = _scene()
     renderer = Renderer(backend="egl")
-    with pytest.raises(ContextError, match="has drawn no headless frame yet"):
+    with pytest.raises(ContextError, match="has drawn no headless image yet"):
         renderer.read()
     assert renderer.render(scene).shape == (48, 64, 3)
     renderer.release()

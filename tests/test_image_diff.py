@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shading_lab.compare import (MAX_COVERAGE_MISMATCH_SHARE, TOLERANCE, Comparison, compare_frame, compare_images,
+from shading_lab.compare import (MAX_COVERAGE_MISMATCH_SHARE, TOLERANCE, Comparison, compare_draw_list, compare_images,
                                  compared_mask, gpu_pass, reference_pass)
 from shading_lab.draw_list import prepare
 from shading_lab.figures.diff_image import write_images
@@ -93,7 +93,7 @@ def test_matrix_holds_the_shipped_and_test_scenes():
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
 def test_gpu_matches_reference(renderer, artifact_dir, path: Path, lighting: str, specular: str, mode: str):
     scene = variant(path, lighting, specular)
-    c = compare_frame(renderer, prepare(scene, mode=mode))
+    c = compare_draw_list(renderer, prepare(scene, mode=mode))
     if not c.passed:
         folder = artifact_dir / f"{path.stem}-{lighting}-{specular}-{mode}-{renderer.backend}"
         write_images(c, folder)

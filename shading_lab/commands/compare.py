@@ -27,7 +27,7 @@ def _table_row(cells: list[str], widths: list[int]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..atomic_io import output_folder
-    from ..compare import TOLERANCE, compare_frame
+    from ..compare import TOLERANCE, compare_draw_list
     from ..draw_list import prepare
     from ..figures.diff_image import write_images
     from ..gpu.renderer import Renderer
@@ -40,10 +40,10 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.out or Path("compare-out") / args.scene.stem
     shaders = shader_dir(args)
     output_folder(out, create=False)
-    frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
+    draw_lists = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
     with Renderer(backend=args.backend, shader_dir=shaders) as renderer:
-        w, h = frames[0].size
-        print(f"scene {args.scene}  {w}x{h}  specular {frames[0].scene.render.specular}  "
+        w, h = draw_lists[0].size
+        print(f"scene {args.scene}  {w}x{h}  specular {draw_lists[0].scene.render.specular}  "
               f"on {renderer.renderer_string}")
         print(f"tolerance: {TOLERANCE.describe()}")
         limit = int(TOLERANCE.max_coverage_share * w * h)
@@ -51,25 +51,26 @@ def run(args: argparse.Namespace) -> int:
         print(_table_row(["mode", "GPU ms", "ref ms", "max |Δ|", "RMSE", "over tol", "coverage mism.",
                           "off edge", ""], widths))
         failed, notes = [], []
-        for frame in frames:
-            c = compare_frame(renderer, frame, warm_up=True)
+        for draw_list in draw_lists:
+            c = compare_draw_list(renderer, draw_list, warm_up=True)
             try:
-                write_images(c, out / frame.mode)
+                write_images(c, out / draw_list.mode)
             except OSError as exc:
-                raise LabError(f"{out / frame.mode}: the images cannot be written there ({exc.strerror}).") from None
+                raise LabError(f"{out / draw_list.mode}: the images cannot be written there "
+                               f"({exc.strerror}).") from None
             if c.bounded_count:
-                notes.append(f"{frame.mode}: {c.bounded_count} pixels over {TOLERANCE.max_abs_diff}/255 lie within the "
-                             "float32 bound derived in docs/numerics.md (a huge exponent or a light exactly at a step)")
+                notes.append(f"{draw_list.mode}: {c.bounded_count} pixels over {TOLERANCE.max_abs_diff}/255 lie "
+                             "within the float32 bound derived in docs/numerics.md (a huge exponent or a light exactly at a step)")
             if c.triangle_flips:
-                notes.append(f"{frame.mode}: {c.triangle_flips} of the coverage mismatches "
+                notes.append(f"{draw_list.mode}: {c.triangle_flips} of the coverage mismatches "
                              f"{'is a pixel' if c.triangle_flips == 1 else 'are pixels'} on a triangle edge "
                              "that the GPU drew from the neighbouring triangle")
             print(_table_row([
-                frame.mode, f"{1e3 * c.gpu_seconds:.1f}", f"{1e3 * c.reference_seconds:.1f}",
+                draw_list.mode, f"{1e3 * c.gpu_seconds:.1f}", f"{1e3 * c.reference_seconds:.1f}",
                 f"{c.max_abs_diff}/255", f"{c.rmse:.3f}/255", f"{100 * c.over_share:.3f} %",
                 f"{c.coverage_mismatches}/{limit}", f"{c.mismatches_off_edge}", "ok" if c.passed else "FAIL",
             ], widths))
-            failed += [f"{frame.mode}: {reason}" for reason in c.failures()]
+            failed += [f"{draw_list.mode}: {reason}" for reason in c.failures()]
     print(f"wrote {out}/{{{','.join(modes)}}}/{{gpu,reference,diff}}.png" if len(modes) > 1
           else f"wrote {out / modes[0]}/{{gpu,reference,diff}}.png")
     for note in notes:

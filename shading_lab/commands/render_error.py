@@ -48,10 +48,10 @@ def run_error(args: argparse.Namespace, scene: Scene, shader_dir: Path | None = 
 
     out: Path = args.output
     modes = modes_of(args, scene)
-    frames = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
+    draw_lists = [prepare(scene, mode=m, specular=args.specular, size=args.size) for m in modes]
     options = {"shader_dir": shader_dir} if shader_dir is not None else {}
     with Renderer(backend=args.backend, **options) as renderer:
-        maps = [error_map(renderer, frame, args.error) for frame in frames]
+        maps = [error_map(renderer, draw_list, args.error) for draw_list in draw_lists]
     for m in maps:
         warn_drawn(int(np.count_nonzero(nonfinite_error(m))), f"the {m.mode} image where both images have a surface")
         over = f" over {m.figures.compared_pixels} px (8-bit levels)" if m.figures.compared_pixels else ""

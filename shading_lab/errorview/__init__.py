@@ -1,6 +1,6 @@
 """The error view: where, and by how much, a shading mode misses the exact surface (or Phong, or the reference).
 
-`errormap.error_map(renderer, frame, target)` measures one frame (headless or on a window's context);
+`errormap.error_map(renderer, draw_list, target)` measures one draw list (headless or on a window's context);
 `exact.ExactSurfaces` draws the exact surfaces on the GPU; `live.LiveErrorView` keeps the whole map on the GPU
 for a view at the frame rate; `heatmap` turns maps into pictures (`commands/render_error.py` is `render --error`).
 Only the names below live here, so the CLI can declare its arguments without GL or NumPy.

@@ -1,10 +1,10 @@
-"""The per-pixel error of a shading mode against a target image of the same frame, and how it is measured.
+"""The per-pixel error of a shading mode against a target image of the same draw list, and how it is measured.
 
 Targets: `truth` (the exact surface the mesh approximates, shaded with the same lighting at the exact hit and
 normal), `phong` (per-pixel Phong on the same mesh: the interpolation error of flat and Gouraud) and `reference`
 (the float64 NumPy reference of the same mode: float32 against float64). The difference and its figures come from
 `metrics` (`signed_difference_8bit`, `error_figures`), the code the error-vs-time study measures with, so
-for the same frame the numbers agree exactly.
+for the same draw list the numbers agree exactly.
 """
 
 from __future__ import annotations
@@ -60,34 +60,34 @@ def error_map_of(image: np.ndarray, covered: np.ndarray, target: np.ndarray, tar
     return ErrorMap(mode, target_name, difference.astype(np.float32), covered, target_covered, figures)
 
 
-def truth_frame(frame: DrawList) -> DrawList:
-    """The frame lit as its mode lights it (ambient mode: the ambient term only), for the exact surface."""
-    return dataclasses.replace(frame, features=mode_features(frame.mode, frame.features))
+def truth_draw_list(draw_list: DrawList) -> DrawList:
+    """The draw list lit as its mode lights it (ambient mode: the ambient term only), for the exact surface."""
+    return dataclasses.replace(draw_list, features=mode_features(draw_list.mode, draw_list.features))
 
 
-def target_image(renderer: Renderer, frame: DrawList, target: str,
+def target_image(renderer: Renderer, draw_list: DrawList, target: str,
                  exact: ExactSurfaces | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The target of a frame and its coverage: `truth` from `exact` on the GPU when given, else float64 truth.py."""
+    """The target of a draw list and its coverage: `truth` from `exact` on the GPU when given, else float64 truth.py."""
     if target == "truth":
         if exact is not None:
-            return exact.render(frame)
+            return exact.render(draw_list)
         from ..truth import render_truth
 
-        truth = render_truth(truth_frame(frame))
+        truth = render_truth(truth_draw_list(draw_list))
         return truth.radiance, truth.covered
     if target == "phong":
-        image, covered, _ = gpu_pass(renderer, dataclasses.replace(frame, mode="phong"))
+        image, covered, _ = gpu_pass(renderer, dataclasses.replace(draw_list, mode="phong"))
         return image, covered
     if target == "reference":
         from ..reference.render import render_frame
 
-        image, owner = render_frame(frame, return_coverage=True)
+        image, owner = render_frame(draw_list, return_coverage=True)
         return image, owner >= 0
     raise ValueError(f"unknown error target {target!r}; one of {TARGETS}")
 
 
-def error_map(renderer: Renderer, frame: DrawList, target: str, exact: ExactSurfaces | None = None) -> ErrorMap:
-    """Render `frame` on the GPU and its target, and measure the mode against it.
+def error_map(renderer: Renderer, draw_list: DrawList, target: str, exact: ExactSurfaces | None = None) -> ErrorMap:
+    """Render `draw_list` on the GPU and its target, and measure the mode against it.
 
     Works in a headless renderer or one made on a window's context (`Renderer(ctx=...)`); pass an
     `ExactSurfaces` of the same context to take the truth from the GPU (the live view), or none for the
@@ -95,7 +95,8 @@ def error_map(renderer: Renderer, frame: DrawList, target: str, exact: ExactSurf
     if target == "truth":
         from .exact import require_exact
 
-        require_exact(frame)
-    image, covered, _ = gpu_pass(renderer, frame)
-    reference, reference_covered = target_image(renderer, frame, target, exact)
-    return error_map_of(image, covered, reference, reference_covered, frame.mode, target, frame.scene.render.gamma)
+        require_exact(draw_list)
+    image, covered, _ = gpu_pass(renderer, draw_list)
+    reference, reference_covered = target_image(renderer, draw_list, target, exact)
+    return error_map_of(image, covered, reference, reference_covered, draw_list.mode, target,
+                        draw_list.scene.render.gamma)

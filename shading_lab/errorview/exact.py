@@ -66,18 +66,18 @@ def exact_sources(features: Features, surface: str, shader_dir: Path = SHADER_DI
     return out
 
 
-def screen_rectangle(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int, int],
+def screen_rectangle(draw_list: DrawList, item: DrawItem, viewport: tuple[int, int, int, int],
                      sphere: tuple[np.ndarray, float] | None = None) -> tuple[int, int, int, int]:
     """A pixel rectangle (x, y, w, h) inside `viewport` that holds every pixel the object's exact surface can cover:
     the projection of an eye-space box around its bounding sphere (the whole viewport when that reaches the near
     plane). The object's polygon is scissored to it, and the live view's passes keep to the union of them.
     `sphere`: the object's `bounding_sphere`, where the caller has it."""
     centre, reach = sphere or bounding_sphere(item)
-    if centre[2] + reach >= -frame.scene.camera.near:
+    if centre[2] + reach >= -draw_list.scene.camera.near:
         return viewport
     corners = np.array([[centre[0] + sx * reach, centre[1] + sy * reach, centre[2] + sz * reach, 1.0]
                         for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-    clip = corners @ frame.projection.T
+    clip = corners @ draw_list.projection.T
     ndc = clip[:, :2] / clip[:, 3:4]
     x, y, w, h = viewport
     lo = np.floor((ndc.min(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) - 1
@@ -97,7 +97,7 @@ def bounding_sphere(item: DrawItem) -> tuple[np.ndarray, float]:
     return item.modelview[:3, 3], reach
 
 
-def proxy_polygon(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int, int],
+def proxy_polygon(draw_list: DrawList, item: DrawItem, viewport: tuple[int, int, int, int],
                   sphere: tuple[np.ndarray, float] | None = None) -> np.ndarray:
     """float32 (N, 2): the corners, in normalized device coordinates of `viewport`, of a convex polygon (a fan)
     holding every pixel the object's surface can cover: `PROXY_SIDES` sides tangent to the circle along which the
@@ -105,7 +105,7 @@ def proxy_polygon(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int
     sphere's outline on screen), corners pushed out by `PROXY_PIXELS`; the full-screen triangle when the sphere
     or the polygon reaches the near plane."""
     centre, reach = sphere or bounding_sphere(item)
-    near = frame.scene.camera.near
+    near = draw_list.scene.camera.near
     if centre[2] + reach >= -near:
         return FULL_SCREEN
     distance2 = float(centre @ centre)
@@ -120,7 +120,7 @@ def proxy_polygon(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int
     ring = ring_centre + ring_radius * (np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v)
     if ring[:, 2].max() >= -near:
         return FULL_SCREEN
-    clip = np.concatenate([ring, np.ones((PROXY_SIDES, 1))], axis=1) @ frame.projection.T
+    clip = np.concatenate([ring, np.ones((PROXY_SIDES, 1))], axis=1) @ draw_list.projection.T
     ndc = clip[:, :2] / clip[:, 3:4]
     per_pixel = 2.0 / np.array(viewport[2:], float)
     outward = (ndc - ndc.mean(axis=0)) / per_pixel
@@ -130,20 +130,20 @@ def proxy_polygon(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int
 
 @dataclasses.dataclass(frozen=True)
 class Proxies:
-    """Where the frame's exact surfaces can reach in a viewport: each object's `screen_rectangle` and
+    """Where a draw list's exact surfaces can reach in a viewport: each object's `screen_rectangle` and
     `proxy_polygon`, and whether two rectangles share a pixel (only then may objects hide one another, so depth
-    is cleared, written and tested). One value for every pass of a frame, so they cannot disagree."""
+    is cleared, written and tested). One value for every pass of a draw list, so they cannot disagree."""
 
     rectangles: list[tuple[int, int, int, int]]
     polygons: list[np.ndarray]
     overlap: bool
 
 
-def frame_proxies(frame: DrawList, viewport: tuple[int, int, int, int]) -> Proxies:
-    """The `Proxies` of `frame` in `viewport`, with one bounding sphere per object."""
-    spheres = [bounding_sphere(item) for item in frame.items]
-    rectangles = [screen_rectangle(frame, item, viewport, sphere) for item, sphere in zip(frame.items, spheres)]
-    polygons = [proxy_polygon(frame, item, viewport, sphere) for item, sphere in zip(frame.items, spheres)]
+def frame_proxies(draw_list: DrawList, viewport: tuple[int, int, int, int]) -> Proxies:
+    """The `Proxies` of `draw_list` in `viewport`, with one bounding sphere per object."""
+    spheres = [bounding_sphere(item) for item in draw_list.items]
+    rectangles = [screen_rectangle(draw_list, item, viewport, sphere) for item, sphere in zip(draw_list.items, spheres)]
+    polygons = [proxy_polygon(draw_list, item, viewport, sphere) for item, sphere in zip(draw_list.items, spheres)]
     return Proxies(rectangles, polygons, overlapping(rectangles))
 
 
@@ -172,18 +172,18 @@ def surface_shape(item: DrawItem) -> np.ndarray:
     return np.array([SURFACE_KINDS[surface], *sizes, 0.0])
 
 
-def pack_surface(frame: DrawList, item: DrawItem, viewport: tuple[int, int, int, int]) -> bytes:
+def pack_surface(draw_list: DrawList, item: DrawItem, viewport: tuple[int, int, int, int]) -> bytes:
     """The Surface block of one object: inverse model-view and projection (float64, then float32), viewport, shape."""
-    cam = frame.scene.camera
+    cam = draw_list.scene.camera
     return pack_block(SURFACE, {"eye_to_object": np.linalg.inv(item.modelview),
-                           "inverse_projection": np.linalg.inv(frame.projection),
+                           "inverse_projection": np.linalg.inv(draw_list.projection),
                            "viewport": np.array(viewport, float), "shape": surface_shape(item),
                            "limits": np.array([cam.near, cam.far, 1.0 if item.cull_back else 0.0, 0.0])})
 
 
 
 class ExactSurfaces:
-    """Draws a frame's exact surfaces into a framebuffer (with a depth attachment) of a renderer's GL context,
+    """Draws a draw list's exact surfaces into a framebuffer (with a depth attachment) of a renderer's GL context,
     made current before each use (several contexts may live in one process)."""
 
     def __init__(self, renderer: Renderer, shader_dir: Path = SHADER_DIR):
@@ -216,25 +216,25 @@ class ExactSurfaces:
             old.release()
         return entry
 
-    def draw(self, frame: DrawList, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
+    def draw(self, draw_list: DrawList, fbo: moderngl.Framebuffer, viewport: tuple[int, int, int, int] | None = None,
              clear: bool = True, error_map: bool = False, proxies: Proxies | None = None) -> None:
-        """Draw the exact surfaces of `frame` (lit with the features its mode uses) into `fbo`.
+        """Draw the exact surfaces of `draw_list` (lit with the features its mode uses) into `fbo`.
 
         With `error_map`, `fbo` is the live view's map (heatmap, figures, depth) and the caller has bound the
         ErrorView block and the mode's image: each pixel the exact surfaces cover is measured in place against
         the mode (the nearest surface wins, as in the image).
-        `proxies` (`frame_proxies` of this frame and viewport) may be passed by a caller that has them already.
-        Refuses (LabError naming the object) a frame with an object that has no exact surface."""
+        `proxies` (`frame_proxies` of this draw list and viewport) may be passed by a caller that has them already.
+        Refuses (LabError naming the object) a draw list with an object that has no exact surface."""
         self.renderer.make_current()
-        check_supported(frame.scene)
-        viewport = viewport or (0, 0, *frame.size)
+        check_supported(draw_list.scene)
+        viewport = viewport or (0, 0, *draw_list.size)
         fbo.use()
         fbo.viewport = viewport
         if clear:
             fbo.scissor = viewport
-            fbo.clear(*frame.scene.render.background, 1.0, depth=1.0)
+            fbo.clear(*draw_list.scene.render.background, 1.0, depth=1.0)
             fbo.scissor = None
-        proxies = proxies or frame_proxies(frame, viewport)
+        proxies = proxies or frame_proxies(draw_list, viewport)
         write_depth = proxies.overlap
         self.ctx.disable(moderngl.CULL_FACE)
         if write_depth:
@@ -242,32 +242,32 @@ class ExactSurfaces:
             self.ctx.depth_func = "<"
         else:
             self.ctx.disable(moderngl.DEPTH_TEST)
-        features = mode_features(frame.mode, frame.features)
+        features = mode_features(draw_list.mode, draw_list.features)
         res = self.resources
-        res.camera.write_for(frame.projection, pack_camera)
-        res.lights.write(pack_lights(frame))
-        for item, rectangle, polygon in zip(frame.items, proxies.rectangles, proxies.polygons):
+        res.camera.write_for(draw_list.projection, pack_camera)
+        res.lights.write(pack_lights(draw_list))
+        for item, rectangle, polygon in zip(draw_list.items, proxies.rectangles, proxies.polygons):
             _, vao = self._program(features, SURFACES[item.obj.primitive], error_map, write_depth)
             res.object.write(pack_object(item))
-            write_fresh(self._surface, pack_surface(frame, item, viewport))
+            write_fresh(self._surface, pack_surface(draw_list, item, viewport))
             self._surface.bind_to_uniform_block(SURFACE_BINDING)
             write_fresh(self._proxy, polygon.tobytes())
             fbo.scissor = rectangle
             vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
         fbo.scissor = None
 
-    def render(self, frame: DrawList) -> tuple[np.ndarray, np.ndarray]:
+    def render(self, draw_list: DrawList) -> tuple[np.ndarray, np.ndarray]:
         """float32 (H, W, 3) radiance of the exact surfaces (background filled in) and the coverage mask, drawn
         into this object's own float32 target (kept while the size stays)."""
         self.renderer.make_current()
         from ..compare import SENTINEL
 
-        target = self._target.get(frame.size, "float32")
-        probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
+        target = self._target.get(draw_list.size, "float32")
+        probe = dataclasses.replace(draw_list, scene=draw_list.scene.with_render(background=(SENTINEL,) * 3))
         self.draw(probe, target.fbo)
         image = target.read_radiance()
         covered = np.any(image != np.float32(SENTINEL), axis=2)
-        background = np.asarray(frame.scene.render.background, np.float32)
+        background = np.asarray(draw_list.scene.render.background, np.float32)
         return np.where(covered[:, :, None], image, background), covered
 
     def release(self) -> None:
@@ -281,10 +281,10 @@ class ExactSurfaces:
             buf.release()
 
 
-def require_exact(frame: DrawList) -> None:
+def require_exact(draw_list: DrawList) -> None:
     """A LabError (exit 2 at the CLI) naming the first object without an exact surface."""
     try:
-        check_supported(frame.scene)
+        check_supported(draw_list.scene)
     except LabError as exc:
         raise LabError(f"{exc} An error view against 'truth' needs the exact surface of every object; "
                        "'--error phong' works for any mesh.") from None

@@ -41,15 +41,15 @@ def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
     return out
 
 
-def _geometry(frame: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray]:
+def _geometry(draw_list: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray]:
     """Eye-space P and unit interpolated N per pixel (zeros off the objects)."""
     h, w = ref.owner.shape
     P, N = np.zeros((h, w, 3)), np.zeros((h, w, 3))
-    for index, item in enumerate(frame.items):
+    for index, item in enumerate(draw_list.items):
         hit = ref.owner == index
         if not hit.any():
             continue
-        cov = rasterize(clip_positions(frame, item), (w, h), cull="back" if item.cull_back else "none")
+        cov = rasterize(clip_positions(draw_list, item), (w, h), cull="back" if item.cull_back else "none")
         mv = item.modelview
         Pv = item.mesh.vertices @ mv[:3, :3].T + mv[:3, 3]
         Nv = item.mesh.normals @ item.normal_matrix.T
@@ -58,22 +58,22 @@ def _geometry(frame: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.ndar
         weights = cov.bary[hit][:, :, None]
         P[hit] = (Pv[faces] * weights).sum(axis=1)
         n = safe_normalize((Nv[faces] * weights).sum(axis=1))
-        if frame.features.two_sided:
+        if draw_list.features.two_sided:
             n = np.where(cov.front[hit][:, None], n, -n)
         N[hit] = n
     return P, N
 
 
-def region_masks(frame: DrawList, ref: ReferenceImage, specular: np.ndarray | None) -> dict[str, np.ndarray]:
+def region_masks(draw_list: DrawList, ref: ReferenceImage, specular: np.ndarray | None) -> dict[str, np.ndarray]:
     """Each region of ORDER that the scene has, as a boolean (H, W) mask; `specular` is the reference's
     specular term alone (None when the scene has none)."""
     covered = ref.owner >= 0
-    P, N = _geometry(frame, ref)
+    P, N = _geometry(draw_list, ref)
     lit = np.zeros_like(covered)
     faces_spot = np.zeros_like(covered)
     cone = np.zeros_like(covered)
     has_spot = False
-    for light in frame.lights:
+    for light in draw_list.lights:
         if light.type == "directional":
             L = np.broadcast_to(light.to_light, P.shape)
         else:

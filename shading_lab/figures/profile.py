@@ -77,16 +77,16 @@ def render_profile(scene: Scene, modes: list[str], axis: str, index: int, specul
     return Profile(axis, index, tuple(modes), tuple(images), scene.render.gamma, edges)
 
 
-def edge_crossings(frame: DrawList, axis: str, index: int) -> np.ndarray:
+def edge_crossings(draw_list: DrawList, axis: str, index: int) -> np.ndarray:
     """Sorted positions where the line through the centres of row/column `index` crosses a triangle edge.
 
     Triangles facing away (when culled) or reaching behind the eye are left out; hidden ones are not, so on
     overlapping objects some marks fall on an edge that is not seen."""
-    w, h = frame.size
+    w, h = draw_list.size
     line = index + 0.5
     found = []
-    for item in frame.items:
-        clip = np.c_[item.mesh.vertices, np.ones(len(item.mesh.vertices))] @ (frame.projection @ item.modelview).T
+    for item in draw_list.items:
+        clip = np.c_[item.mesh.vertices, np.ones(len(item.mesh.vertices))] @ (draw_list.projection @ item.modelview).T
         faces = item.mesh.faces
         usable = np.all(clip[faces, 3] > 0, axis=1)
         ndc = clip[:, :2] / np.where(clip[:, 3:] > 0, clip[:, 3:], 1.0)

@@ -66,9 +66,9 @@ def _light_values(light: EyeLight) -> dict[str, np.ndarray]:
             "cone": np.array([light.cos_cutoff, light.exponent, light.cutoff])}
 
 
-def pack_lights(frame: DrawList) -> bytes:
+def pack_lights(draw_list: DrawList) -> bytes:
     """The Lights block: ambient, then the arrays of each light type in the scene's order."""
-    parts = [pack_block(LIGHTS_HEADER, {"ambient_light": frame.ambient})]
+    parts = [pack_block(LIGHTS_HEADER, {"ambient_light": draw_list.ambient})]
     for kind, members in (("directional", DIRECTIONAL_LIGHT), ("point", POINT_LIGHT), ("spot", SPOT_LIGHT)):
-        parts += [pack_block(members, _light_values(l)) for l in frame.lights if l.type == kind]
+        parts += [pack_block(members, _light_values(l)) for l in draw_list.lights if l.type == kind]
     return b"".join(parts)

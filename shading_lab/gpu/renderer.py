@@ -1,7 +1,7 @@
 """The GPU renderer: programs composed from the scene's features and built once (`GpuResources`, shared with the
 other drawers of its context, as the meshes are); float32 images in a `RenderTarget`.
 
-One `Renderer` holds one context and renders any number of frames, scenes and modes. Caches are
+One `Renderer` holds one context and renders any number of images, scenes and modes. Caches are
 bounded (least recently used are released), so long sessions keep their memory flat.
 """
 
@@ -45,7 +45,7 @@ class Renderer:
 
     def __init__(self, backend: str = "auto", ctx: moderngl.Context | None = None, shader_dir: Path = SHADER_DIR,
                  target: str = "float32", resources: GpuResources | None = None):
-        """`target` is the headless framebuffer: "float32" keeps unclamped radiance (NPY, comparisons, studies);
+        """`target` is the headless imagebuffer: "float32" keeps unclamped radiance (NPY, comparisons, studies);
         "rgba8" is what a PNG needs, clamped and rounded by GL on write, and costs a quarter of the bandwidth.
         `resources`: the meshes and blocks of `ctx` that other drawers share (default: the renderer's own)."""
         if not isinstance(target, str) or target not in TARGETS:
@@ -149,12 +149,12 @@ class Renderer:
 
     @property
     def size(self) -> tuple[int, int] | None:
-        """The size of the last headless frame (None before the first)."""
+        """The size of the last headless image (None before the first)."""
         return None if self._slot.target is None else self._slot.target.size
 
     @property
     def headless_target(self) -> RenderTarget | None:
-        """The renderer's own target, holding the last headless frame."""
+        """The renderer's own target, holding the last headless image."""
         return self._slot.target
 
     def make_current(self) -> None:
@@ -165,32 +165,32 @@ class Renderer:
         if self._owns_ctx:
             self.ctx.__enter__()
 
-    def draw(self, frame: DrawList, fbo: moderngl.Framebuffer | None = None,
+    def draw(self, draw_list: DrawList, fbo: moderngl.Framebuffer | None = None,
              viewport: tuple[int, int, int, int] | None = None, clear: bool = True) -> None:
-        """Draw a prepared frame into `fbo` (default: the renderer's own float32 target)."""
-        if not isinstance(frame, DrawList):
-            raise ArgumentError(f"draw() takes a DrawList (prepare(scene, mode=...)), not {type(frame).__name__}; "
+        """Draw `draw_list` into `fbo` (default: the renderer's own float32 target)."""
+        if not isinstance(draw_list, DrawList):
+            raise ArgumentError(f"draw() takes a DrawList (prepare(scene, mode=...)), not {type(draw_list).__name__}; "
                                 "render(scene) draws a Scene.")
         self.make_current()
         ctx = self.ctx
-        target = fbo if fbo is not None else self._target(frame.size)
+        target = fbo if fbo is not None else self._target(draw_list.size)
         target.use()
-        target.viewport = viewport or (0, 0, *frame.size)
+        target.viewport = viewport or (0, 0, *draw_list.size)
         if clear:
             if viewport is not None:
                 target.scissor = viewport
-            target.clear(*frame.scene.render.background, 1.0, depth=1.0)
+            target.clear(*draw_list.scene.render.background, 1.0, depth=1.0)
             target.scissor = None
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.program(frame.mode, frame.features)
+        prog = self.program(draw_list.mode, draw_list.features)
         res = self.resources
-        res.camera.write_for(frame.projection, pack_camera)
-        res.lights.write(pack_lights(frame))
-        for item in frame.items:
-            self._draw_item(item, prog, frame.mode)
+        res.camera.write_for(draw_list.projection, pack_camera)
+        res.lights.write(pack_lights(draw_list))
+        for item in draw_list.items:
+            self._draw_item(item, prog, draw_list.mode)
 
     def _draw_item(self, item: DrawItem, prog: moderngl.Program, mode: str) -> None:
         if item.cull_back:
@@ -201,13 +201,13 @@ class Renderer:
         self._vao(self._meshes.get(item.mesh), prog, mode).render(moderngl.TRIANGLES)
 
     def read(self) -> np.ndarray:
-        """The last headless frame as float32 (H, W, 3) radiance, row 0 at the top (quantized for "rgba8").
+        """The last headless image as float32 (H, W, 3) radiance, row 0 at the top (quantized for "rgba8").
 
         The array is a strided view of a fresh RGBA buffer (nothing else holds it), not a contiguous copy."""
         return self._headless().read_radiance()
 
     def read_rgb8(self, gamma: float | None = None) -> np.ndarray:
-        """The last headless frame as uint8 (H, W, 3), row 0 at the top: round(clamp(R)^(1/gamma) · 255)."""
+        """The last headless image as uint8 (H, W, 3), row 0 at the top: round(clamp(R)^(1/gamma) · 255)."""
         target = self._headless()
         if target.dtype == "rgba8":
             return target.read_rgb8(gamma)
@@ -221,8 +221,8 @@ class Renderer:
     def _headless(self) -> RenderTarget:
         self.make_current()
         if self._slot.target is None:
-            raise ContextError("this Renderer has drawn no headless frame yet, so there is nothing to read; "
-                               "draw(frame) (without an fbo) or render(scene) was expected first.")
+            raise ContextError("this Renderer has drawn no headless image yet, so there is nothing to read; "
+                               "draw(draw_list) (without an fbo) or render(scene) was expected first.")
         return self._slot.target
 
     def render(self, scene: Scene, mode: str | None = None, specular: str | None = None,

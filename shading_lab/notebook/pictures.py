@@ -46,7 +46,7 @@ class PictureMaker:
             self.overlay_error = None if error is None else str(error)
 
     def draw(self, scene: Scene, state: ViewState, size: tuple[int, int]) -> np.ndarray:
-        """The frame as uint8 (H, W, 3), row 0 at the top: `scene` (already `session.shown()`) in the state's
+        """The picture as uint8 (H, W, 3), row 0 at the top: `scene` (already `session.shown()`) in the state's
         layout and overlays (the error view's colours are 8-bit already: no gamma)."""
         self.renderer.make_current()
         if state.wireframe or state.normals:

@@ -1,4 +1,4 @@
-"""The NumPy reference renderer: the same frame as the GPU, rasterized and shaded in float64.
+"""The NumPy reference renderer: the same draw list as the GPU, rasterized and shaded in float64.
 
 It reads the same `DrawList` (scene, matrices, eye-space lights, features) as the GPU renderer and
 knows nothing of OpenGL. The mode only decides where `lighting.shade` is evaluated — the point its
@@ -33,47 +33,47 @@ Evaluator = Callable[[DrawList, DrawItem, Coverage, np.ndarray], np.ndarray]
 """Radiance of the pixels `hit` (a boolean (H, W) mask) covered by one item, shaded at one evaluation point."""
 
 
-def _at_object(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_object(draw_list: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """An unlit mode: the ambient term, one constant per object."""
-    return np.broadcast_to(ambient_term(item.material, frame.ambient, frame.features), (int(hit.sum()), 3))
+    return np.broadcast_to(ambient_term(item.material, draw_list.ambient, draw_list.features), (int(hit.sum()), 3))
 
 
-def _at_face(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_face(draw_list: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """Flat: lit once per triangle, at its centroid, with its face normal (b-a)x(c-a)."""
-    f, mat, lights = frame.features, item.material, frame.lights
+    f, mat, lights = draw_list.features, item.material, draw_list.lights
     tri, front = cov.tri[hit], cov.front[hit]
     P, _ = _eye(item)
     corners = P[item.mesh.faces]
     center = corners.mean(axis=1)
     Nf = safe_normalize(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), f.guards)
     V = safe_normalize(-center, f.guards)
-    color = shade(center, Nf, V, mat, frame.ambient, lights, f)
+    color = shade(center, Nf, V, mat, draw_list.ambient, lights, f)
     if f.two_sided:
-        back = shade(center, -Nf, V, mat, frame.ambient, lights, f)
+        back = shade(center, -Nf, V, mat, draw_list.ambient, lights, f)
         return np.where(front[:, None], color[tri], back[tri])
     return color[tri]
 
 
-def _at_vertex(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_vertex(draw_list: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """Gouraud: lit per vertex, clamped as a colour output is, then interpolated."""
-    f, mat, lights = frame.features, item.material, frame.lights
+    f, mat, lights = draw_list.features, item.material, draw_list.lights
     tri, front = cov.tri[hit], cov.front[hit]
     P, N = _eye(item)
     faces = item.mesh.faces
     Nv = safe_normalize(N, f.guards)
     V = safe_normalize(-P, f.guards)
-    color = np.clip(shade(P, Nv, V, mat, frame.ambient, lights, f), 0.0, 1.0)
+    color = np.clip(shade(P, Nv, V, mat, draw_list.ambient, lights, f), 0.0, 1.0)
     w = cov.bary[hit][:, :, None]
     out = (color[faces[tri]] * w).sum(axis=1)
     if f.two_sided:
-        back = np.clip(shade(P, -Nv, V, mat, frame.ambient, lights, f), 0.0, 1.0)
+        back = np.clip(shade(P, -Nv, V, mat, draw_list.ambient, lights, f), 0.0, 1.0)
         out = np.where(front[:, None], out, (back[faces[tri]] * w).sum(axis=1))
     return out
 
 
-def _at_pixel(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
+def _at_pixel(draw_list: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -> np.ndarray:
     """Phong: position and normal interpolated, the normal renormalized, lit per pixel."""
-    f = frame.features
+    f = draw_list.features
     tri, front = cov.tri[hit], cov.front[hit]
     P, N = _eye(item)
     faces = item.mesh.faces
@@ -82,7 +82,7 @@ def _at_pixel(frame: DrawList, item: DrawItem, cov: Coverage, hit: np.ndarray) -
     Np = safe_normalize((N[faces[tri]] * w).sum(axis=1), f.guards)
     if f.two_sided:
         Np = np.where(front[:, None], Np, -Np)
-    return shade(Pp, Np, safe_normalize(-Pp, f.guards), item.material, frame.ambient, frame.lights, f)
+    return shade(Pp, Np, safe_normalize(-Pp, f.guards), item.material, draw_list.ambient, draw_list.lights, f)
 
 
 EVALUATORS: dict[str, Evaluator] = {"object": _at_object, "face": _at_face, "vertex": _at_vertex, "pixel": _at_pixel}
@@ -105,9 +105,9 @@ def require_reference(modes: list[str]) -> None:
         evaluator(mode)
 
 
-def clip_positions(frame: DrawList, item: DrawItem) -> np.ndarray:
+def clip_positions(draw_list: DrawList, item: DrawItem) -> np.ndarray:
     """(T, 3, 4) clip-space corners of an item's triangles, composed in float64."""
-    mvp = frame.projection @ item.modelview
+    mvp = draw_list.projection @ item.modelview
     v = item.mesh.vertices @ mvp[:3, :3].T + mvp[:3, 3]
     w = item.mesh.vertices @ mvp[3, :3] + mvp[3, 3]
     clip = np.concatenate([v, w[:, None]], axis=1)
@@ -123,30 +123,30 @@ class ReferenceImage:
     triangle: np.ndarray
 
 
-def render_frame_detail(frame: DrawList) -> ReferenceImage:
-    """Float64 (H, W, 3) radiance of a prepared frame, with the object and triangle seen at each pixel."""
-    shade_hit = evaluator(frame.mode)
-    w, h = frame.size
+def render_frame_detail(draw_list: DrawList) -> ReferenceImage:
+    """Float64 (H, W, 3) radiance of a draw list, with the object and triangle seen at each pixel."""
+    shade_hit = evaluator(draw_list.mode)
+    w, h = draw_list.size
     image = np.empty((h, w, 3))
-    image[:] = frame.scene.render.background
+    image[:] = draw_list.scene.render.background
     depth = np.full((h, w), np.inf)
     owner = np.full((h, w), -1)
     triangle = np.full((h, w), -1)
-    for index, item in enumerate(frame.items):
-        cov = rasterize(clip_positions(frame, item), (w, h), cull="back" if item.cull_back else "none")
+    for index, item in enumerate(draw_list.items):
+        cov = rasterize(clip_positions(draw_list, item), (w, h), cull="back" if item.cull_back else "none")
         hit = (cov.tri >= 0) & (cov.depth < depth)
         if not hit.any():
             continue
-        image[hit] = shade_hit(frame, item, cov, hit)
+        image[hit] = shade_hit(draw_list, item, cov, hit)
         depth[hit] = cov.depth[hit]
         owner[hit] = index
         triangle[hit] = cov.tri[hit]
     return ReferenceImage(image, owner, triangle)
 
 
-def render_frame(frame: DrawList, return_coverage: bool = False):
-    """Float64 (H, W, 3) radiance of a prepared frame (and the per-pixel item index, -1 for background)."""
-    result = render_frame_detail(frame)
+def render_frame(draw_list: DrawList, return_coverage: bool = False):
+    """Float64 (H, W, 3) radiance of a draw list (and the per-pixel item index, -1 for background)."""
+    result = render_frame_detail(draw_list)
     if return_coverage:
         return result.image, result.owner
     return result.image

@@ -103,9 +103,9 @@ _SOURCES: dict[str, dict[str, str]] = {
 }
 
 
-def _source(text: str, frame: DrawList) -> str:
-    kinds = [l.type for l in frame.lights]
-    spec = "dot(N, normalize(L + V))" if frame.features.blinn else "dot(V, 2.0 * nl * N - L)"
+def _source(text: str, draw_list: DrawList) -> str:
+    kinds = [l.type for l in draw_list.lights]
+    spec = "dot(N, normalize(L + V))" if draw_list.features.blinn else "dot(V, 2.0 * nl * N - L)"
     header = _HEADER.format(nd=kinds.count("directional"), np_=kinds.count("point"), ns=kinds.count("spot"))
     return header + text.replace("LIGHTING", _LIGHTING.replace("SPEC", spec))
 
@@ -127,22 +127,22 @@ BARE_MODES: tuple[str, ...] = tuple(_SOURCES)
 
 
 class BareRenderer:
-    """One frame's triangles in a minimal moderngl program, into an RGBA8 or float32 RGBA target."""
+    """One draw list's triangles in a minimal moderngl program, into an RGBA8 or float32 RGBA target."""
 
-    def __init__(self, ctx: moderngl.Context, frame: DrawList, dtype: str = "f1"):
-        self.ctx, self.frame, self.dtype = ctx, frame, dtype
-        stages = {k: _source(v, frame) for k, v in _SOURCES[frame.mode].items()}
+    def __init__(self, ctx: moderngl.Context, draw_list: DrawList, dtype: str = "f1"):
+        self.ctx, self.draw_list, self.dtype = ctx, draw_list, dtype
+        stages = {k: _source(v, draw_list) for k, v in _SOURCES[draw_list.mode].items()}
         self.prog = ctx.program(**stages)
         self._set_lights()
-        w, h = frame.size
+        w, h = draw_list.size
         self.color = ctx.renderbuffer((w, h), components=4, dtype=dtype)
         self.depth = ctx.depth_renderbuffer((w, h))
         self.fbo = ctx.framebuffer(color_attachments=[self.color], depth_attachment=self.depth)
         self.buffers: list[moderngl.Buffer] = []
-        self.items = [self._item(item) for item in frame.items]
+        self.items = [self._item(item) for item in draw_list.items]
 
     def _set_lights(self) -> None:
-        f, p = self.frame, self.prog
+        f, p = self.draw_list, self.prog
         by = {k: [l for l in f.lights if l.type == k] for k in ("directional", "point", "spot")}
         _set(p, "ambient", f.ambient)
         if by["directional"]:
@@ -170,7 +170,7 @@ class BareRenderer:
         vao = self.ctx.vertex_array(self.prog, layout, index_buffer=ibo, index_element_size=4)
         m = item.material
         uniforms = {
-            "mvp": (self.frame.projection @ item.modelview).T, "modelview": item.modelview.T,
+            "mvp": (self.draw_list.projection @ item.modelview).T, "modelview": item.modelview.T,
             "nmat": item.normal_matrix.T, "ka": np.array(m.ka), "kd": np.array(m.kd), "ks": np.array(m.ks),
             "shininess": np.array(m.shininess),
         }
@@ -180,7 +180,7 @@ class BareRenderer:
         """Clear and draw every object; culling set per object as the lab sets it."""
         ctx = self.ctx
         self.fbo.use()
-        self.fbo.clear(*self.frame.scene.render.background, 1.0, depth=1.0)
+        self.fbo.clear(*self.draw_list.scene.render.background, 1.0, depth=1.0)
         ctx.depth_func = "<"
         for item in self.items:
             ctx.enable_only(moderngl.DEPTH_TEST | (moderngl.CULL_FACE if item.cull else 0))
@@ -190,12 +190,12 @@ class BareRenderer:
 
     def read(self) -> np.ndarray:
         """The target as it comes (RGBA, row 0 at the bottom), without conversion: the cheapest read-back."""
-        w, h = self.frame.size
+        w, h = self.draw_list.size
         dtype = np.uint8 if self.dtype == "f1" else np.float32
         return np.frombuffer(self.fbo.read(components=4, dtype=self.dtype), dtype).reshape(h, w, 4)
 
     def image(self) -> np.ndarray:
-        """The last frame as float (H, W, 3), row 0 at the top, for checking it against the lab's image."""
+        """The last image as float (H, W, 3), row 0 at the top, for checking it against the lab's image."""
         data = self.read()[::-1, :, :3].astype(np.float64)
         return data / 255.0 if self.dtype == "f1" else data
 

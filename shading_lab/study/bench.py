@@ -1,7 +1,7 @@
 """`shading-lab bench`: the lab's per-frame cost per mode against a bare moderngl baseline, and cold start.
 
 Per mode, the lab's `Renderer` (float32 RGBA target, `read()` into a float32 (H, W, 3) array, row 0 at
-the top) and the bare program (`study.bare`) draw the same prepared frame in the same process and
+the top) and the bare program (`study.bare`) draw the same draw list in the same process and
 context, frame by frame in turn, so the machine's noise falls on both alike. The bare program runs
 twice: into an RGBA8 target read back as raw bytes (the fastest way to get the image: the baseline of
 the issue's target) and into a float32 target read back raw (the same pixels the lab keeps, to separate
@@ -112,14 +112,14 @@ def bench_modes(scene: Scene, size: tuple[int, int], frames: int, warmup: int = 
         triangles, culled = 0, False
         try:
             for mode in modes or tuple(m for m in mode_names() if m in BARE_MODES):
-                frame = prepare(scene, mode=mode, size=size)
-                triangles = sum(i.mesh.triangle_count for i in frame.items)
-                culled = all(i.cull_back for i in frame.items)
-                bare = BareRenderer(ctx, frame, "f1")
-                bare32 = BareRenderer(ctx, frame, "f4")
+                draw_list = prepare(scene, mode=mode, size=size)
+                triangles = sum(i.mesh.triangle_count for i in draw_list.items)
+                culled = all(i.cull_back for i in draw_list.items)
+                bare = BareRenderer(ctx, draw_list, "f1")
+                bare32 = BareRenderer(ctx, draw_list, "f4")
                 steps = {
-                    "lab": (lambda: lab8.draw(frame), lab8.read_rgb8),
-                    "lab-f32": (lambda: renderer.draw(frame), renderer.read),
+                    "lab": (lambda: lab8.draw(draw_list), lab8.read_rgb8),
+                    "lab-f32": (lambda: renderer.draw(draw_list), renderer.read),
                     "bare": (bare.draw, bare.read),
                     "bare-f32": (bare32.draw, bare32.read),
                 }
@@ -179,21 +179,22 @@ def _wall(argv: list[str], env: dict[str, str] | None = None) -> float:
 def bare_cold_spec(scene: Scene, size: tuple[int, int]) -> dict[str, Any]:
     """What `bare_cold.py` needs to draw `scene` as `render` does, from the lab's draw list (computed here, outside
     the timed runs): one icosphere under directional lights, in Phong mode with the Phong specular, no gamma."""
-    frame = prepare(scene, size=size)
+    draw_list = prepare(scene, size=size)
     obj = scene.objects[0] if len(scene.objects) == 1 else None
-    if (obj is None or obj.primitive != "icosphere" or frame.mode != "phong" or frame.features.blinn
-            or scene.render.gamma is not None or {l.type for l in frame.lights} != {"directional"}
-            or obj.normals != "average" or not frame.items[0].cull_back):
+    if (obj is None or obj.primitive != "icosphere" or draw_list.mode != "phong" or draw_list.features.blinn
+            or scene.render.gamma is not None or {l.type for l in draw_list.lights} != {"directional"}
+            or obj.normals != "average" or not draw_list.items[0].cull_back):
         raise ValueError("the bare cold-start script draws one culled icosphere (average normals) under directional "
                          "lights in Phong mode without gamma; this scene is something else")
-    item, params = frame.items[0], dict(obj.params)
+    item, params = draw_list.items[0], dict(obj.params)
     m = item.material
     return {"size": list(size), "subdivisions": int(params.get("subdivisions", 3)),
             "radius": float(params.get("radius", 1.0)), "background": list(scene.render.background),
-            "mvp": (frame.projection @ item.modelview).T.tolist(), "modelview": item.modelview.T.tolist(),
+            "mvp": (draw_list.projection @ item.modelview).T.tolist(), "modelview": item.modelview.T.tolist(),
             "nmat": item.normal_matrix.T.tolist(), "ka": list(m.ka), "kd": list(m.kd), "ks": list(m.ks),
-            "shininess": float(m.shininess), "ambient": frame.ambient.tolist(),
-            "dir_to": [l.to_light.tolist() for l in frame.lights], "dir_color": [l.color.tolist() for l in frame.lights]}
+            "shininess": float(m.shininess), "ambient": draw_list.ambient.tolist(),
+            "dir_to": [l.to_light.tolist() for l in draw_list.lights],
+            "dir_color": [l.color.tolist() for l in draw_list.lights]}
 
 
 @dataclass(frozen=True)

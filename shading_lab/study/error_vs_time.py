@@ -2,7 +2,7 @@
 
 For every point it times the lab's renderer (draw + `ctx.finish()`, then read-back, each over many frames
 after warm-up), compares the image with the analytic ground truth of the same scene on the pixels both
-cover, and, up to a mesh size, renders the same frame with the NumPy reference to show how far float32
+cover, and, up to a mesh size, renders the same draw list with the NumPy reference to show how far float32
 on the GPU lies from float64. Error figures are deterministic (the rasterizer and the truth are); times
 are not, so every run also measures an empty frame as a baseline of the machine's state.
 
@@ -132,20 +132,20 @@ def machine() -> dict[str, Any]:
     return info
 
 
-def _baseline(renderer: Renderer, frame: DrawList, frames: int, warmup: int) -> dict[str, Any]:
+def _baseline(renderer: Renderer, draw_list: DrawList, frames: int, warmup: int) -> dict[str, Any]:
     """Times of an empty frame (clear, finish, read-back) at the sweep's size: the machine's state right now."""
-    empty = replace(frame, items=())
+    empty = replace(draw_list, items=())
     render, read, _ = time_frames(lambda: renderer.draw(empty), renderer.ctx.finish, renderer.read, frames, warmup)
     return {"render_ms": asdict(render), "read_ms": asdict(read)}
 
 
-def _reference_figures(frame: DrawList, image: np.ndarray, covered: np.ndarray) -> dict[str, Any]:
+def _reference_figures(draw_list: DrawList, image: np.ndarray, covered: np.ndarray) -> dict[str, Any]:
     t0 = time.perf_counter()
-    ref, owner = render_frame(frame, return_coverage=True)
+    ref, owner = render_frame(draw_list, return_coverage=True)
     ms = (time.perf_counter() - t0) * 1e3
     ref_covered = owner >= 0
     both = covered & ref_covered
-    gamma = frame.scene.render.gamma
+    gamma = draw_list.scene.render.gamma
     if both.any():
         d8 = np.abs(displayed(image[both], gamma) - displayed(ref[both], gamma)) * 255.0
         max8, rmse8 = float(d8.max()), math.sqrt(mean_square(d8))
@@ -157,20 +157,20 @@ def _reference_figures(frame: DrawList, image: np.ndarray, covered: np.ndarray) 
             "reference_coverage_mismatch": int(np.count_nonzero(covered ^ ref_covered))}
 
 
-def _point(renderer: Renderer, frame: DrawList, truth_image: np.ndarray, truth_covered: np.ndarray,
+def _point(renderer: Renderer, draw_list: DrawList, truth_image: np.ndarray, truth_covered: np.ndarray,
            config: SweepConfig) -> tuple[dict[str, Any], np.ndarray]:
-    render, read, image = time_frames(lambda: renderer.draw(frame), renderer.ctx.finish, renderer.read,
+    render, read, image = time_frames(lambda: renderer.draw(draw_list), renderer.ctx.finish, renderer.read,
                                       config.frames, config.warmup)
     covered = image[..., 0] >= 0.0
-    figures = error_figures(image, covered, truth_image, truth_covered, frame.scene.render.gamma)
+    figures = error_figures(image, covered, truth_image, truth_covered, draw_list.scene.render.gamma)
     row: dict[str, Any] = {
         "render_ms_median": render.median, "render_ms_min": render.min, "render_ms_max": render.max,
         "read_ms_median": read.median, "read_ms_min": read.min, "read_ms_max": read.max,
         **asdict(figures),
     }
-    triangles = sum(item.mesh.triangle_count for item in frame.items)
+    triangles = sum(item.mesh.triangle_count for item in draw_list.items)
     if config.reference_max_triangles is None or triangles <= config.reference_max_triangles:
-        row.update(_reference_figures(frame, image, covered))
+        row.update(_reference_figures(draw_list, image, covered))
     else:
         row.update({k: None for k in REFERENCE_COLUMNS})
     return row, image
@@ -228,9 +228,9 @@ def run_sweep(config: SweepConfig, progress: Progress | None = None, renderer: R
                 leveled = at_level(scene, level)
                 for specular in config.speculars:
                     for mode in config.modes:
-                        frame = prepare(leveled, mode=mode, specular=specular, size=size)
-                        triangles = sum(item.mesh.triangle_count for item in frame.items)
-                        row, _ = _point(renderer, frame, *truths[specular], config)
+                        draw_list = prepare(leveled, mode=mode, specular=specular, size=size)
+                        triangles = sum(item.mesh.triangle_count for item in draw_list.items)
+                        row, _ = _point(renderer, draw_list, *truths[specular], config)
                         if row["reference_ms"] is None:
                             skipped.append(f"{name} level {level} {mode}/{specular}")
                         rows.append({"scene": name, "level": level, "tessellation": level_label(leveled, level),

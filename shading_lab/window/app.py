@@ -410,7 +410,7 @@ class View:
 
     def _shown(self, state: ViewState) -> Scene:
         """`session.shown(state)`, the last one with the new camera when only the camera moved since (so the
-        frame is moved, not prepared again: `Drawers.frame`)."""
+        draw list is moved, not prepared again: `Drawers.draw_list`)."""
         edited, file_scene = self.session.edited, self.session.file_scene
         last = self._shown_for
         if last is not None and last[0] is file_scene and last[2] == state:

@@ -46,24 +46,24 @@ class Drawers:
         self.errors = ErrorLayer(renderer.ctx, wake)
         self._prepared: dict[tuple[str, tuple[int, int]], tuple[Scene, DrawList, tuple]] = {}
 
-    def frame(self, scene: Scene, mode: str, size: tuple[int, int]) -> DrawList:
-        """`prepare(scene, mode=mode, size=size)`, or, when only the camera changed since the last frame of this
-        mode and size, that frame moved to the new camera (`frame.moved`): what does not depend on the camera
-        (meshes, model matrices, materials, features) is kept."""
+    def draw_list(self, scene: Scene, mode: str, size: tuple[int, int]) -> DrawList:
+        """`prepare(scene, mode=mode, size=size)`, or, when only the camera changed since the last draw list of
+        this mode and size, that draw list moved to the new camera (`draw_list.moved`): what does not depend on the
+        camera (meshes, model matrices, materials, features) is kept."""
         key = (mode, tuple(size))
         hit = self._prepared.get(key)
         if hit is not None and hit[0] is scene:
             return hit[1]
         if hit is not None and same_but_camera(hit[0], scene):
-            frame = moved(hit[1], scene, hit[2])
+            draw_list = moved(hit[1], scene, hit[2])
             models = hit[2]
         else:
-            frame = prepare(scene, mode=mode, size=size)
-            models = tuple(model_matrix(item.obj) for item in frame.items)
+            draw_list = prepare(scene, mode=mode, size=size)
+            models = tuple(model_matrix(item.obj) for item in draw_list.items)
             if len(self._prepared) >= 8:
                 self._prepared.clear()
-        self._prepared[key] = (scene, frame, models)
-        return frame
+        self._prepared[key] = (scene, draw_list, models)
+        return draw_list
 
     @property
     def ctx(self):
@@ -111,7 +111,7 @@ class Drawn:
 
     panels: list[tuple[str, Viewport]]
     triangles: int
-    frames: tuple[DrawList, ...] = ()
+    draw_lists: tuple[DrawList, ...] = ()
 
 
 def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,
@@ -135,14 +135,14 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
         radiance = drawers.gamma.radiance_target(target.size)
     radiance.clear(scene.render.background)
     overlay = drawers.overlay if state.wireframe or state.normals else None
-    frames = []
+    draw_lists = []
     for mode, viewport in layout:
-        frame = drawers.frame(scene, mode, viewport[2:])
-        drawers.renderer.draw(frame, fbo=radiance.fbo, viewport=viewport, clear=False)
+        draw_list = drawers.draw_list(scene, mode, viewport[2:])
+        drawers.renderer.draw(draw_list, fbo=radiance.fbo, viewport=viewport, clear=False)
         if overlay is not None:
-            overlay.draw(frame, radiance.fbo, viewport, state.wireframe, state.normals)
-        frames.append(frame)
+            overlay.draw(draw_list, radiance.fbo, viewport, state.wireframe, state.normals)
+        draw_lists.append(draw_list)
     if radiance is not target:
         drawers.gamma.present(target, 1.0 if gamma is None else gamma)
-    triangles = sum(item.mesh.triangle_count for item in frames[-1].items) if frames else 0
-    return Drawn(layout, triangles, tuple(frames))
+    triangles = sum(item.mesh.triangle_count for item in draw_lists[-1].items) if draw_lists else 0
+    return Drawn(layout, triangles, tuple(draw_lists))

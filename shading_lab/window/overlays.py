@@ -1,4 +1,4 @@
-"""The wireframe and normals overlays (W, N): GLSL programs drawn over a frame a `Renderer` drew.
+"""The wireframe and normals overlays (W, N): GLSL programs drawn over the image a `Renderer` drew.
 
 They are built from `shaders/overlay*` with the same include machinery as the lit programs, and read
 the same Camera and Object blocks (`blocks.glsl`, packed by `gpu.blocks`), so an overlay sits exactly
@@ -69,11 +69,11 @@ class Overlay:
             bufs.vaos[prog.glo] = vao
         return vao
 
-    def draw(self, frame: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
+    def draw(self, draw_list: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
              wireframe: bool, normals: bool) -> None:
-        """Draw the chosen overlays over a frame already drawn into `target` at `viewport`."""
+        """Draw the chosen overlays of `draw_list` over its image, already drawn into `target` at `viewport`."""
         passes = (["wire"] if wireframe else []) + (
-            [f"{mode_entry(frame.mode).overlay_normals}_normals"] if normals else [])
+            [f"{mode_entry(draw_list.mode).overlay_normals}_normals"] if normals else [])
         if not passes:
             return
         target.use()
@@ -82,8 +82,8 @@ class Overlay:
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = "<="
         res = self.resources
-        res.camera.write_for(frame.projection, pack_camera)
-        for item in frame.items:
+        res.camera.write_for(draw_list.projection, pack_camera)
+        for item in draw_list.items:
             res.object.write(pack_object(item))
             bufs = res.meshes.get(item.mesh)
             for name in passes:

@@ -18,7 +18,7 @@ import dataclasses
 import numpy as np
 
 from shading_lab.draw_list import DrawList
-from shading_lab.errorview.errormap import truth_frame
+from shading_lab.errorview.errormap import truth_draw_list
 from shading_lab.numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXPONENT_OF_E, TAU, perturbed,
                                   specular_exponent, specular_only)
 from shading_lab.truth import render_truth
@@ -38,7 +38,7 @@ def _moved(frame: DrawList, k: int) -> DrawList:
 
 def exact_bound(frame: DrawList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """float64 truth (H, W, 3), its coverage, and the per-pixel, per-channel float32 bound of the GPU's exact image."""
-    frame = truth_frame(frame)
+    frame = truth_draw_list(frame)
     truth = render_truth(frame)
     R = truth.radiance
     p = specular_exponent(frame)

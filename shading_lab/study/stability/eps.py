@@ -191,9 +191,9 @@ def measure_rendered_eps(renderer, cases: Sequence[Case], exponents: Sequence[fl
             scene = with_exponent(case.scene, p)
             for mode in modes:
                 for specular in speculars:
-                    frame = specular_only(prepare(scene, mode=mode, specular=specular))
-                    exp = expected(frame)
-                    gpu = gpu_image(renderer, frame)
+                    draw_list = specular_only(prepare(scene, mode=mode, specular=specular))
+                    exp = expected(draw_list)
+                    gpu = gpu_image(renderer, draw_list)
                     use = (exp.reference >= LOBE_FLOOR) & ~exp.conditioned[..., None]
                     if mode_entry(mode).evaluated_at == "vertex":
                         use &= exp.reference < 1.0

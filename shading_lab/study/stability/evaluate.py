@@ -41,9 +41,9 @@ def _max_abs(a: np.ndarray, b: np.ndarray) -> float:
     return float("inf") if not np.all(np.isfinite(d)) else float(d.max())
 
 
-def gpu_image(renderer, frame: DrawList) -> np.ndarray:
-    """Draw a frame and read it back as float64 (from the float32 framebuffer)."""
-    renderer.draw(frame)
+def gpu_image(renderer, draw_list: DrawList) -> np.ndarray:
+    """Draw `draw_list` and read it back as float64 (from the float32 framebuffer)."""
+    renderer.draw(draw_list)
     return renderer.read().astype(np.float64)
 
 
@@ -63,13 +63,13 @@ def evaluate(renderer, case: Case, mode: str, specular: str, cache: dict | None 
     `cache` (keyed by case, mode, specular) keeps the reference work between backends.
     """
     key = (case.name, mode, specular)
-    frame = prepare(case.scene, mode=mode, specular=specular)
+    draw_list = prepare(case.scene, mode=mode, specular=specular)
     exp = cache.get(key) if cache is not None else None
     if exp is None:
-        exp = expected(frame)
+        exp = expected(draw_list)
         if cache is not None:
             cache[key] = exp
-    first, second = gpu_image(renderer, frame), gpu_image(renderer, frame)
+    first, second = gpu_image(renderer, draw_list), gpu_image(renderer, draw_list)
     unguarded = gpu_image(renderer, prepare(case.scene, mode=mode, specular=specular, guards=False))
     finite = np.isfinite(first).all(axis=-1)
     with np.errstate(invalid="ignore"):
