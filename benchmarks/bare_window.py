@@ -34,26 +34,26 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     return m
 
 
-def _model(frame: DrawList, item) -> np.ndarray:
-    return np.linalg.inv(frame.view) @ item.modelview
+def _model(draw_list: DrawList, item) -> np.ndarray:
+    return np.linalg.inv(draw_list.view) @ item.modelview
 
 
 class BareLoop:
-    """`frame`'s objects and lights drawn into `ctx.screen` of `window`, the camera turned `step` radians about the
+    """`draw_list`'s objects and lights drawn into `ctx.screen` of `window`, the camera turned `step` radians about the
     target's up axis each frame."""
 
-    def __init__(self, window, ctx: moderngl.Context, frame: DrawList, step: float):
-        self.window, self.ctx, self.frame, self.step = window, ctx, frame, step
-        self.bare = BareRenderer(ctx, frame)
+    def __init__(self, window, ctx: moderngl.Context, draw_list: DrawList, step: float):
+        self.window, self.ctx, self.draw_list, self.step = window, ctx, draw_list, step
+        self.bare = BareRenderer(ctx, draw_list)
         for part in (self.bare.fbo, self.bare.color, self.bare.depth):
             part.release()
         self.bare.fbo = ctx.screen
-        self.models = [_model(frame, item) for item in frame.items]
-        cam = frame.scene.camera
+        self.models = [_model(draw_list, item) for item in draw_list.items]
+        cam = draw_list.scene.camera
         self.eye0 = np.array(cam.position, float)
         self.target = np.array(cam.target, float)
         self.up = np.array(cam.up, float)
-        self.world = [(l, np.array(l.position, float), np.array(l.direction, float)) for l in frame.scene.lights]
+        self.world = [(l, np.array(l.position, float), np.array(l.direction, float)) for l in draw_list.scene.lights]
         self.angle = 0.0
 
     def _uniforms(self) -> None:
@@ -62,7 +62,7 @@ class BareLoop:
         offset = self.eye0 - self.target
         rotated = np.array([c * offset[0] + s * offset[2], offset[1], -s * offset[0] + c * offset[2]])
         view = look_at(self.target + rotated, self.target, self.up)
-        prog, proj = self.bare.prog, self.frame.projection
+        prog, proj = self.bare.prog, self.draw_list.projection
         for item, model in zip(self.bare.items, self.models):
             mv = view @ model
             item.uniforms["modelview"] = mv.T
@@ -81,7 +81,7 @@ class BareLoop:
         self.angle += self.step
         self._uniforms()
         screen = self.ctx.screen
-        screen.viewport = (0, 0, *self.frame.size)
+        screen.viewport = (0, 0, *self.draw_list.size)
         self.bare.draw()
         glfw.swap_buffers(self.window)
 

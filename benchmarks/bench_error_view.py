@@ -59,16 +59,16 @@ def main(argv: list[str] | None = None) -> int:
     scene = load_scene(SCENE)
     subdivisions = dict(scene.objects[0].params)["subdivisions"]
     size = parse_size(args.size)
-    frame = prepare(scene, mode=args.mode, size=size)
+    draw_list = prepare(scene, mode=args.mode, size=size)
     phong = prepare(scene, mode="phong", size=size)
     with Renderer(backend=args.backend) as renderer:
         live = LiveErrorView(renderer)
 
         def error_view() -> None:
             if args.numpy:
-                heatmap(error_map(renderer, frame, "truth", exact=live.exact))
+                heatmap(error_map(renderer, draw_list, "truth", exact=live.exact))
             else:
-                live.draw(frame)
+                live.draw(draw_list)
                 live.figures()
                 live.read_heatmap()
 

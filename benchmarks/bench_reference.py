@@ -4,8 +4,8 @@
 
 Prints, per mode, the median seconds of the reference (`render_frame`) and of the GPU (draw plus
 read-back, program compiled beforehand) over N repeats, and their ratio. The target is the
-reference under 2 s in Phong mode on the 2-core llvmpipe machine; `--profile` shows where the reference
-spends a Phong frame, split between rasterizer and shading.
+reference under 2 s in Phong mode on the 2-core llvmpipe machine; `--profile` shows where the reference's
+time on a Phong image goes, split between rasterizer and shading.
 """
 
 from __future__ import annotations
@@ -32,12 +32,12 @@ def _median_seconds(run, repeats: int) -> float:
     return statistics.median(times)
 
 
-def _profile(frame) -> None:
+def _profile(draw_list) -> None:
     from shading_lab.reference.render import render_frame
 
     prof = cProfile.Profile()
     prof.enable()
-    render_frame(frame)
+    render_frame(draw_list)
     prof.disable()
     stats = pstats.Stats(prof)
     total = stats.total_tt
@@ -45,7 +45,7 @@ def _profile(frame) -> None:
     for (filename, _, _), (_, _, tottime, _, _) in stats.stats.items():
         key = Path(filename).name if "shading_lab" in filename else "numpy and other"
         by_module[key] = by_module.get(key, 0.0) + tottime
-    print(f"\nprofile of one Phong reference frame ({total:.3f} s), own time by file:")
+    print(f"\nprofile of one Phong reference image ({total:.3f} s), own time by file:")
     for name, t in sorted(by_module.items(), key=lambda kv: -kv[1])[:6]:
         print(f"  {name:<18} {t:7.3f} s  {100 * t / total:5.1f} %")
     print("\ntop functions by cumulative time:")
@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scene", nargs="?", type=Path, default=ROOT / "scenes" / "teapot.toml")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--backend", default="auto", choices=("auto", "egl", "osmesa"))
-    parser.add_argument("--profile", action="store_true", help="profile one Phong reference frame")
+    parser.add_argument("--profile", action="store_true", help="profile one Phong reference image")
     args = parser.parse_args(argv)
 
     from shading_lab.draw_list import prepare
@@ -66,25 +66,25 @@ def main(argv: list[str] | None = None) -> int:
     from shading_lab.scene import MODES, load_scene
 
     scene = load_scene(args.scene)
-    frames = {m: prepare(scene, mode=m, size=SIZE) for m in MODES}
-    triangles = sum(item.mesh.triangle_count for item in frames["phong"].items)
-    covered = float((render_frame(frames["ambient"], return_coverage=True)[1] >= 0).mean())
+    draw_lists = {m: prepare(scene, mode=m, size=SIZE) for m in MODES}
+    triangles = sum(item.mesh.triangle_count for item in draw_lists["phong"].items)
+    covered = float((render_frame(draw_lists["ambient"], return_coverage=True)[1] >= 0).mean())
     with Renderer(backend=args.backend) as gpu:
         print(f"{args.scene.name} at {SIZE[0]}x{SIZE[1]}, {triangles} triangles covering {100 * covered:.1f} % of "
               f"the pixels, median of {args.repeats}; GPU: {gpu.renderer_string}")
         print(f"{'mode':<8} {'reference s':>12} {'GPU s':>9} {'ratio':>8}")
         results = {}
-        for mode, frame in frames.items():
-            gpu.draw(frame)
+        for mode, draw_list in draw_lists.items():
+            gpu.draw(draw_list)
             gpu.read()
-            ref_s = _median_seconds(lambda: render_frame(frame), args.repeats)
-            gpu_s = _median_seconds(lambda: (gpu.draw(frame), gpu.read()), args.repeats)
+            ref_s = _median_seconds(lambda: render_frame(draw_list), args.repeats)
+            gpu_s = _median_seconds(lambda: (gpu.draw(draw_list), gpu.read()), args.repeats)
             results[mode] = ref_s
             print(f"{mode:<8} {ref_s:12.3f} {gpu_s:9.4f} {ref_s / gpu_s:7.0f}x")
     verdict = "meets" if results["phong"] < TARGET_PHONG_SECONDS else "misses"
     print(f"reference Phong {results['phong']:.3f} s {verdict} the {TARGET_PHONG_SECONDS:g} s target")
     if args.profile:
-        _profile(frames["phong"])
+        _profile(draw_lists["phong"])
     return 0
 
 

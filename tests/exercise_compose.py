@@ -118,7 +118,7 @@ def grading_size(name: str) -> tuple[int, int]:
 
 
 @cache
-def frame(name: str, check: Check) -> DrawList:
+def draw_list(name: str, check: Check) -> DrawList:
     return prepare(load_scene(EXERCISES / name / check.scene), mode=check.mode, size=grading_size(name))
 
 
@@ -126,7 +126,7 @@ def frame(name: str, check: Check) -> DrawList:
 def reference(name: str, check: Check):
     from shading_lab.reference.render import render_frame_detail
 
-    return render_frame_detail(frame(name, check))
+    return render_frame_detail(draw_list(name, check))
 
 
 @cache
@@ -134,7 +134,7 @@ def derived_bound(name: str, check: Check) -> np.ndarray:
     """`compare.with_derived_bound`'s per-pixel float32 bound, computed once per check (not once per program)."""
     from shading_lab.numerics import expected
 
-    return expected(frame(name, check)).bound
+    return expected(draw_list(name, check)).bound
 
 
 def sanitized(image: np.ndarray) -> np.ndarray:
@@ -159,7 +159,7 @@ def render_all(name: str, files: dict[str, str], work: Path, renderer_factory) -
     images, comparisons = {}, {}
     with renderer_factory(folder) as renderer:
         for check in checks(name):
-            f = frame(name, check)
+            f = draw_list(name, check)
             gpu, coverage, _ = gpu_pass(renderer, f)
             gpu = sanitized(gpu)
             ref = reference(name, check)

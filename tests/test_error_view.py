@@ -117,26 +117,26 @@ def test_heatmap_colours_silhouette_mismatches_apart():
     assert m.figures.silhouette_mismatch == 3 and np.isnan(m.difference[3, 3]).all()
 
 
-def test_figures_are_the_studys_for_the_same_frame(egl_renderer):
-    """`render --error truth` measures with the study's code: the same frame gives the same numbers, exactly."""
+def test_figures_are_the_studys_for_the_same_draw_list(egl_renderer):
+    """`render --error truth` measures with the study's code: the same draw list gives the same numbers, exactly."""
     from shading_lab.study.error_vs_time import SENTINEL as STUDY_SENTINEL
     from shading_lab.study.error_vs_time import SweepConfig, _point
 
     scene = _scene({"primitive": "torus"}, DIRECTIONAL + POINT).with_render(background=STUDY_SENTINEL)
     for mode, specular in (("gouraud", "phong"), ("flat", "blinn")):
-        frame = prepare(scene, mode=mode, specular=specular)
-        truth = render_truth(frame)
-        row, _ = _point(egl_renderer, frame, truth.radiance, truth.covered,
+        draw_list = prepare(scene, mode=mode, specular=specular)
+        truth = render_truth(draw_list)
+        row, _ = _point(egl_renderer, draw_list, truth.radiance, truth.covered,
                         SweepConfig(scenes=(), frames=1, warmup=0, reference_max_triangles=0))
-        figures = error_map(egl_renderer, frame, "truth").figures
+        figures = error_map(egl_renderer, draw_list, "truth").figures
         assert dataclasses.asdict(figures) == {k: row[k] for k in ErrorFigures.__dataclass_fields__}
 
 
-def test_figures_are_compares_for_the_same_frame(egl_renderer):
+def test_figures_are_compares_for_the_same_draw_list(egl_renderer):
     from shading_lab.compare import compare_draw_list
 
-    frame = prepare(_scene(SPHERE, DIRECTIONAL + POINT), mode="gouraud")
-    assert compare_draw_list(egl_renderer, frame).figures == error_map(egl_renderer, frame, "reference").figures
+    draw_list = prepare(_scene(SPHERE, DIRECTIONAL + POINT), mode="gouraud")
+    assert compare_draw_list(egl_renderer, draw_list).figures == error_map(egl_renderer, draw_list, "reference").figures
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:

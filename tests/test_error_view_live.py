@@ -48,11 +48,11 @@ def live(egl_renderer):
 ])
 def test_live_map_matches_the_headless_map(egl_renderer, live, obj, mode, target, render):
     scene = _scene(obj, render=render)
-    frame = prepare(scene, mode=mode)
-    live.draw(frame, target, scale=24.0)
+    draw_list = prepare(scene, mode=mode)
+    live.draw(draw_list, target, scale=24.0)
     figures = live.figures()
     picture = live.read_heatmap()
-    headless = error_map(egl_renderer, frame, target, exact=live.exact if target == "truth" else None)
+    headless = error_map(egl_renderer, draw_list, target, exact=live.exact if target == "truth" else None)
     expected = headless.figures
     assert figures.compared_pixels == expected.compared_pixels > 1000
     assert figures.silhouette_mismatch == expected.silhouette_mismatch
@@ -64,10 +64,10 @@ def test_live_map_matches_the_headless_map(egl_renderer, live, obj, mode, target
 
 
 def test_live_truth_is_the_float64_truth_within_half_a_level(egl_renderer, live):
-    frame = prepare(_scene({"primitive": "icosphere", "subdivisions": 3}), mode="phong")
-    live.draw(frame, "truth")
+    draw_list = prepare(_scene({"primitive": "icosphere", "subdivisions": 3}), mode="phong")
+    live.draw(draw_list, "truth")
     figures = live.figures()
-    exact64 = error_map(egl_renderer, frame, "truth").figures
+    exact64 = error_map(egl_renderer, draw_list, "truth").figures
     assert abs(figures.rmse_8bit - exact64.rmse_8bit) <= 0.5 and abs(figures.max_8bit - exact64.max_8bit) <= 0.5
 
 

@@ -48,10 +48,10 @@ def exact(egl_renderer):
 
 
 def _check(exact, egl_renderer, scene, specular: str = "phong", max_mismatch: int = 6) -> None:
-    frame = prepare(scene, mode="phong", specular=specular)
+    draw_list = prepare(scene, mode="phong", specular=specular)
     egl_renderer.make_current()
-    image, covered = exact.render(frame)
-    truth, truth_covered, bound = exact_bound(frame)
+    image, covered = exact.render(draw_list)
+    truth, truth_covered, bound = exact_bound(draw_list)
     both = covered & truth_covered
     assert both.any()
     err = np.abs(image[both].astype(np.float64) - truth[both])
@@ -110,11 +110,11 @@ def test_inside_a_closed_surface_one_sided_shows_nothing(exact, egl_renderer):
     """One-sided, a closed mesh is drawn with back faces culled: from inside the sphere or the cube nothing shows."""
     inside = {"position": [0.1, 0.0, 0.0], "target": [0.0, 0.0, -1.0], "fov_y": 60.0, "near": 0.01}
     for obj in ({"primitive": "icosphere", "radius": 2.0}, {"primitive": "cube", "size": 3.0}):
-        frame = prepare(_scene([obj], LIGHTS["point"], camera=inside))
-        assert frame.items[0].cull_back
+        draw_list = prepare(_scene([obj], LIGHTS["point"], camera=inside))
+        assert draw_list.items[0].cull_back
         egl_renderer.make_current()
-        _, covered = exact.render(frame)
-        _, truth_covered, _ = exact_bound(frame)
+        _, covered = exact.render(draw_list)
+        _, truth_covered, _ = exact_bound(draw_list)
         assert not covered.any() and not truth_covered.any()
 
 
@@ -133,9 +133,9 @@ def test_scissor_rectangle_holds_the_whole_surface(obj):
     from shading_lab.errorview.exact import screen_rectangle
     from shading_lab.truth import render_truth
 
-    frame = prepare(_scene([OBJECTS[obj]], LIGHTS["directional"], CAMERAS.get(obj, CAMERA)))
-    x, y, w, h = screen_rectangle(frame, frame.items[0], (0, 0, *frame.size))
-    covered = render_truth(frame).covered[::-1]
+    draw_list = prepare(_scene([OBJECTS[obj]], LIGHTS["directional"], CAMERAS.get(obj, CAMERA)))
+    x, y, w, h = screen_rectangle(draw_list, draw_list.items[0], (0, 0, *draw_list.size))
+    covered = render_truth(draw_list).covered[::-1]
     inside = np.zeros_like(covered)
     inside[y:y + h, x:x + w] = True
     assert covered.any() and not (covered & ~inside).any()
@@ -147,8 +147,8 @@ def test_scissor_rectangle_is_the_viewport_when_the_bound_reaches_the_near_plane
     from shading_lab.errorview.exact import screen_rectangle
 
     inside = {"position": [0.0, 0.0, 0.0], "target": [0.0, 0.0, -1.0], "fov_y": 60.0, "near": 0.01}
-    frame = prepare(_scene([{"primitive": "icosphere"}], LIGHTS["point"], camera=inside))
-    assert screen_rectangle(frame, frame.items[0], (2, 3, 50, 40)) == (2, 3, 50, 40)
+    draw_list = prepare(_scene([{"primitive": "icosphere"}], LIGHTS["point"], camera=inside))
+    assert screen_rectangle(draw_list, draw_list.items[0], (2, 3, 50, 40)) == (2, 3, 50, 40)
 
 
 @pytest.mark.parametrize("obj", OBJECTS)
@@ -156,11 +156,11 @@ def test_proxy_polygon_loses_no_pixel(exact, egl_renderer, obj, monkeypatch):
     """The rays cast in the polygon around each bounding sphere give the image cast over the whole viewport."""
     import shading_lab.errorview.exact as exact_module
 
-    frame = prepare(_scene([OBJECTS[obj]], LIGHTS["directional"], CAMERAS.get(obj, CAMERA)))
+    draw_list = prepare(_scene([OBJECTS[obj]], LIGHTS["directional"], CAMERAS.get(obj, CAMERA)))
     egl_renderer.make_current()
-    polygon = exact_module.proxy_polygon(frame, frame.items[0], (0, 0, *frame.size))
-    image, covered = exact.render(frame)
+    polygon = exact_module.proxy_polygon(draw_list, draw_list.items[0], (0, 0, *draw_list.size))
+    image, covered = exact.render(draw_list)
     monkeypatch.setattr(exact_module, "proxy_polygon", lambda *_: exact_module.FULL_SCREEN)
-    whole, whole_covered = exact.render(frame)
+    whole, whole_covered = exact.render(draw_list)
     assert covered.sum() > 100 and np.array_equal(covered, whole_covered) and np.array_equal(image, whole)
     assert len(polygon) == exact_module.PROXY_SIDES

@@ -229,9 +229,9 @@ def toml_text(draw):
 
 def _prepare_loaded(scene: Scene) -> None:
     """A loaded scene must also turn into meshes and finite matrices."""
-    frame = prepare(scene, size=(8, 6))
-    assert np.isfinite(frame.projection).all() and np.isfinite(frame.view).all()
-    for item in frame.items:
+    draw_list = prepare(scene, size=(8, 6))
+    assert np.isfinite(draw_list.projection).all() and np.isfinite(draw_list.view).all()
+    for item in draw_list.items:
         assert np.isfinite(item.modelview).all() and np.isfinite(item.normal_matrix).all()
 
 

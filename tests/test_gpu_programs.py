@@ -144,10 +144,10 @@ def test_a_broken_program_is_compiled_once_however_often_it_is_asked_for(egl_ren
         exact.write_text(exact.read_text() + "\nbroken\n")
         from shading_lab.draw_list import prepare
 
-        frame = prepare(scene, mode="phong")
+        draw_list = prepare(scene, mode="phong")
         for _ in range(5):
             with pytest.raises(ShaderError, match=r"exact\.frag:\d+"):
-                surfaces.draw(frame, target)
+                surfaces.draw(draw_list, target)
         assert len(builds) == 3, f"{len(builds) - 2} builds of one broken exact-surface program"
     finally:
         target.release()

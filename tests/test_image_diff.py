@@ -189,9 +189,9 @@ def test_a_flat_pixel_drawn_from_the_triangle_across_an_edge_counts_as_coverage(
 
 def test_gpu_coverage_comes_from_the_sentinel_clear(renderer):
     scene = variant(ROOT / "scenes" / "default.toml", "scene", "phong")
-    frame = prepare(scene, mode="ambient")
-    image, coverage, _ = gpu_pass(renderer, frame)
-    ref = reference_pass(frame)[0]
+    draw_list = prepare(scene, mode="ambient")
+    image, coverage, _ = gpu_pass(renderer, draw_list)
+    ref = reference_pass(draw_list)[0]
     assert np.array_equal(coverage, ref.owner >= 0)
     np.testing.assert_array_equal(image[~coverage], np.broadcast_to(
         np.float32(scene.render.background), image[~coverage].shape))
@@ -211,8 +211,8 @@ def test_compare_command_writes_images_and_exits_by_tolerance(tmp_path, monkeypa
 
     real = compare_module.gpu_pass
 
-    def brighter(renderer, frame, warm_up=False):
-        image, coverage, seconds = real(renderer, frame, warm_up)
+    def brighter(renderer, draw_list, warm_up=False):
+        image, coverage, seconds = real(renderer, draw_list, warm_up)
         return image + np.where(coverage[:, :, None], np.float32(4 / 255), 0), coverage, seconds
 
     monkeypatch.setattr(compare_module, "gpu_pass", brighter)

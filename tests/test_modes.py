@@ -127,8 +127,8 @@ def test_spot_cone_edge_is_sharp_at_the_cutoff(renderer):
 
 
 def _triangle_ids(scene) -> tuple[np.ndarray, np.ndarray]:
-    frame = prepare(scene)
-    cov = rasterize(clip_positions(frame, frame.items[0]), frame.size, cull="none")
+    draw_list = prepare(scene)
+    cov = rasterize(clip_positions(draw_list, draw_list.items[0]), draw_list.size, cull="none")
     tri = cov.tri
     interior = np.zeros_like(tri, dtype=bool)
     core = tri[1:-1, 1:-1]
@@ -142,8 +142,8 @@ def test_flat_mode_is_the_formula_at_each_centroid_one_colour_per_triangle(rende
     scene = _quad_scene(LIGHTS[light], "flat", subdivisions=2)
     image = renderer.render(scene)
     tri, interior = _triangle_ids(scene)
-    frame = prepare(scene)
-    mesh, model = frame.items[0].mesh, np.linalg.inv(frame.view) @ frame.items[0].modelview
+    draw_list = prepare(scene)
+    mesh, model = draw_list.items[0].mesh, np.linalg.inv(draw_list.view) @ draw_list.items[0].modelview
     centroids = (mesh.vertices[mesh.faces].mean(axis=1) @ model[:3, :3].T) + model[:3, 3]
     expected = _hand_formula(centroids, LIGHTS[light], "phong")
     seen = np.unique(tri[interior])

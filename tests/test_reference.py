@@ -131,8 +131,8 @@ HAND_CENTRE = {
 
 
 def test_eye_space_is_world_space():
-    frame = prepare(quad_scene([LIGHTS["directional"]]))
-    np.testing.assert_allclose(frame.view, np.eye(4), atol=1e-15)
+    draw_list = prepare(quad_scene([LIGHTS["directional"]]))
+    np.testing.assert_allclose(draw_list.view, np.eye(4), atol=1e-15)
 
 
 @pytest.mark.parametrize("specular", ("phong", "blinn"))

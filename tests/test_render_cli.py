@@ -121,9 +121,9 @@ def test_the_8bit_target_gives_the_same_bytes_as_rounding_the_float_image(backen
         for path in SCENES:
             scene = load_scene(path)
             for mode in ("ambient", "flat", "gouraud", "phong"):
-                frame = prepare(scene, mode=mode, size=(97, 61))
-                f32.draw(frame)
-                u8.draw(frame)
+                draw_list = prepare(scene, mode=mode, size=(97, 61))
+                f32.draw(draw_list)
+                u8.draw(draw_list)
                 assert np.array_equal(to_8bit(f32.read()), u8.read_rgb8()), (path.name, mode)
     with pytest.raises(ValueError):
         Renderer(backend=backend, target="rgba16")

@@ -201,8 +201,8 @@ def test_largest_allowed_numbers_give_finite_matrices(tmp_path: Path):
                                 f"[[lights]]\ntype = 'spot'\nposition = [0, {big}, 0]\nexponent = {big}\n"
                                 f"attenuation = [{big}, {big}, {big}]\n[[objects]]\nprimitive = 'cube'\n"
                                 f"scale = [{big}, 1e-15, 1]\n[objects.material]\nshininess = {big}\n")
-    frame = prepare(scene, size=(4, 4))
-    assert np.isfinite(frame.projection).all() and np.isfinite(frame.items[0].normal_matrix).all()
+    draw_list = prepare(scene, size=(4, 4))
+    assert np.isfinite(draw_list.projection).all() and np.isfinite(draw_list.items[0].normal_matrix).all()
 
 
 def test_parse_scene_refuses_what_is_not_a_table():

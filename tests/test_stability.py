@@ -133,20 +133,20 @@ def test_the_bound_is_not_vacuous(renderer, cases, expected_cache) -> None:
     """Small deliberate errors exceed the bound: p 1 % too large at the highlight, one light 1 % too bright,
     and the unguarded pow(0, 0)."""
     case = cases["specular_p1000"]
-    frame = prepare(case.scene, mode="phong")
+    draw_list = prepare(case.scene, mode="phong")
     key = (case.name, "phong", "phong")
-    exp = expected_cache.get(key) or expected_cache.setdefault(key, expected(frame))
+    exp = expected_cache.get(key) or expected_cache.setdefault(key, expected(draw_list))
 
     def over(f) -> int:
         gpu = gpu_image(renderer, f)
         return int(np.count_nonzero((np.abs(gpu - exp.reference) > exp.bound).any(-1)))
 
     sharper = tuple(dataclasses.replace(it, material=dataclasses.replace(it.material, shininess=1010.0))
-                    for it in frame.items)
-    assert over(dataclasses.replace(frame, items=sharper)) > 0
-    brighter = (dataclasses.replace(frame.lights[0], color=frame.lights[0].color * 1.01), *frame.lights[1:])
-    assert over(dataclasses.replace(frame, lights=brighter)) > 0
-    assert over(frame) == 0
+                    for it in draw_list.items)
+    assert over(dataclasses.replace(draw_list, items=sharper)) > 0
+    brighter = (dataclasses.replace(draw_list.lights[0], color=draw_list.lights[0].color * 1.01), *draw_list.lights[1:])
+    assert over(dataclasses.replace(draw_list, lights=brighter)) > 0
+    assert over(draw_list) == 0
     assert evaluate(renderer, cases["specular_p0"], "phong", "phong", expected_cache).result.unguarded_max > VISIBLE
 
 
@@ -173,9 +173,9 @@ def test_bound_holds_across_p_in_rendered_images(egl_renderer, cases) -> None:
         scene = with_exponent(cases["specular_p1"].scene, p)
         for mode in ("flat", "gouraud", "phong"):
             for specular in SPECULARS:
-                frame = prepare(scene, mode=mode, specular=specular)
-                exp = expected(frame)
-                ratio = float((np.abs(gpu_image(egl_renderer, frame) - exp.reference) / exp.bound).max())
+                draw_list = prepare(scene, mode=mode, specular=specular)
+                exp = expected(draw_list)
+                ratio = float((np.abs(gpu_image(egl_renderer, draw_list) - exp.reference) / exp.bound).max())
                 assert ratio <= 1.0, (p, mode, specular, ratio)
                 worst = max(worst, ratio)
     assert worst > 0.05, "the bound is far looser than the errors it should describe"
@@ -339,9 +339,9 @@ def test_p1e6_shows_the_error_float32_cannot_avoid(renderer, cases, expected_cac
     over the 8-bit tolerance yet within the bound (with the mirror point on a pixel centre float32 rounds e·r
     to exactly 1 there and the case would show nothing)."""
     case = cases["specular_p1e6"]
-    frame = prepare(case.scene, mode="phong")
+    draw_list = prepare(case.scene, mode="phong")
     key = (case.name, "phong", "phong")
-    exp = expected_cache.get(key) or expected_cache.setdefault(key, expected(frame))
-    off = np.abs(gpu_image(renderer, frame) - exp.reference)
+    exp = expected_cache.get(key) or expected_cache.setdefault(key, expected(draw_list))
+    off = np.abs(gpu_image(renderer, draw_list) - exp.reference)
     assert off.max() > 0.02
     assert (off <= exp.bound).all()

@@ -89,11 +89,11 @@ def test_torus_seen_from_the_side_and_through_its_hole():
     np.testing.assert_allclose(side.hits.normal[50, 50], [0.0, 0.0, 1.0], atol=1e-9)
     np.testing.assert_allclose(side.radiance[50, 50], _model(1.0, 1.0), atol=1e-9)
     above = {"position": [0.0, CAMERA_Z, 0.0], "target": [0.0, 0.0, 0.0], "up": [0.0, 0.0, -1.0], "fov_y": FOV}
-    frame = prepare(_scene(torus, HEAD_ON, camera=above))
-    top = render_truth(frame)
+    draw_list = prepare(_scene(torus, HEAD_ON, camera=above))
+    top = render_truth(draw_list)
     assert not top.covered[50, 50], "the centre ray goes down the axis, through the hole"
     # On the centre row the tube is hit on both sides of the hole, at points of the torus.
-    inverse = np.linalg.inv(frame.items[0].modelview)
+    inverse = np.linalg.inv(draw_list.items[0].modelview)
     p = top.hits.position[50][top.covered[50]] @ inverse[:3, :3].T + inverse[:3, 3]
     assert len(p) > 10 and p[:, 0].min() < -1.0 < 1.0 < p[:, 0].max()
     np.testing.assert_allclose((np.hypot(p[:, 0], p[:, 2]) - 1.0) ** 2 + p[:, 1] ** 2, 0.35 ** 2, atol=1e-9)
@@ -103,9 +103,9 @@ def test_every_torus_hit_lies_on_the_torus_with_its_normal():
     torus = {"primitive": "torus", "major_radius": 1.0, "minor_radius": 0.35, "rotate": [55.0, 10.0, 20.0],
              "translate": [0.2, -0.1, 0.3]}
     scene = _scene(torus, HEAD_ON, size=(120, 90))
-    frame = prepare(scene)
-    hits = cast(frame)
-    item = frame.items[0]
+    draw_list = prepare(scene)
+    hits = cast(draw_list)
+    item = draw_list.items[0]
     inverse = np.linalg.inv(item.modelview)
     p = hits.position[hits.covered] @ inverse[:3, :3].T + inverse[:3, 3]
     ring = np.sqrt(p[:, 0] ** 2 + p[:, 2] ** 2)
@@ -122,9 +122,9 @@ def test_every_torus_hit_lies_on_the_torus_with_its_normal():
 
 def test_non_uniform_scale_lights_with_the_inverse_transpose():
     ellipsoid = {**SPHERE, "scale": [2.0, 1.0, 1.0], "rotate": [0.0, 30.0, 0.0]}
-    frame = prepare(_scene(ellipsoid, HEAD_ON))
-    hits = cast(frame)
-    m = frame.items[0].modelview
+    draw_list = prepare(_scene(ellipsoid, HEAD_ON))
+    hits = cast(draw_list)
+    m = draw_list.items[0].modelview
     inverse = np.linalg.inv(m)
     p = hits.position[hits.covered] @ inverse[:3, :3].T + inverse[:3, 3]
     # Object space is the unit sphere; world space the ellipsoid x²/4 + y² + z² = 1, rotated.

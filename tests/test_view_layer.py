@@ -137,7 +137,7 @@ def test_a_marker_is_clipped_to_its_own_quadrant() -> None:
     assert clip_segment((0.0, 50.0), (300.0, 50.0), rect) == ((100.0, 50.0), (200.0, 50.0))
 
 
-def test_a_frame_moved_to_a_new_camera_equals_one_prepared_for_it() -> None:
+def test_a_draw_list_moved_to_a_new_camera_equals_one_prepared_for_it() -> None:
     """`draw_list.moved` (the window's camera-only path) against `prepare`: matrices, eye-space lights and the
     projection agree, for a scaled and rotated object and a spot light, and a new field of view is projected."""
     from shading_lab.draw_list import moved, prepare, same_but_camera, with_camera

@@ -235,8 +235,8 @@ def test_wireframe_and_normals_show_the_normals_in_use(launch, headless, tmp_pat
     w = launch(str(write(tmp_path / "scene.toml", text)), "--mode", "flat")
     base_flat = headless(text, "flat")
     w.wait_image(base_flat, "flat")
-    frame = prepare(load_scene(tmp_path / "scene.toml"), mode="flat")
-    item = frame.items[0]
+    draw_list = prepare(load_scene(tmp_path / "scene.toml"), mode="flat")
+    item = draw_list.items[0]
     eye = np.c_[item.mesh.vertices, np.ones(len(item.mesh.vertices))] @ item.modelview.T
     eye = eye[:, :3]
     tri = eye[item.mesh.faces]
@@ -249,15 +249,15 @@ def test_wireframe_and_normals_show_the_normals_in_use(launch, headless, tmp_pat
     shot = w.wait_change(base_flat, "W to draw a wireframe")
     edges_a = np.concatenate([tri[front][:, i] for i in range(3)])
     edges_b = np.concatenate([tri[front][:, (i + 1) % 3] for i in range(3)])
-    a, b = _project(edges_a, frame.projection, size), _project(edges_b, frame.projection, size)
+    a, b = _project(edges_a, draw_list.projection, size), _project(edges_b, draw_list.projection, size)
     _check_lines(shot, base_flat, to_8bit(np.array(WIRE_COLOR)), a, b, "wireframe")
     w.key("w")
     w.wait_image(base_flat, "W again removes the wireframe")
 
     w.key("n")
     w.wait_change(base_flat, "N to draw normals")
-    starts = _project(centers[front], frame.projection, size)
-    ends = _project(centers[front] + length * normals[front], frame.projection, size)
+    starts = _project(centers[front], draw_list.projection, size)
+    ends = _project(centers[front] + length * normals[front], draw_list.projection, size)
     _check_lines(w.shot(), base_flat, to_8bit(np.array(NORMAL_COLOR)), starts, ends, "face normals in flat mode")
 
     w.key("4")
@@ -265,8 +265,8 @@ def test_wireframe_and_normals_show_the_normals_in_use(launch, headless, tmp_pat
     vn = item.mesh.normals @ item.normal_matrix.T
     vn /= np.linalg.norm(vn, axis=1, keepdims=True)
     facing = (vn * -eye).sum(axis=1) > 0
-    starts = _project(eye[facing], frame.projection, size)
-    ends = _project(eye[facing] + length * vn[facing], frame.projection, size)
+    starts = _project(eye[facing], draw_list.projection, size)
+    ends = _project(eye[facing] + length * vn[facing], draw_list.projection, size)
     w.wait_for(lambda: "· phong ·" in w.title(), "key 4")
     time.sleep(0.4)
     _check_lines(w.shot(), base_phong, to_8bit(np.array(NORMAL_COLOR)), starts, ends, "vertex normals in Phong mode")

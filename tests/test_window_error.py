@@ -1,5 +1,5 @@
 """The window's error view (key E), driven under the suite's Xvfb like tests/test_window.py: each
-map the window shows equals the headless error map of the same frame (`render --error ...`, or the `error_map`
+map the window shows equals the headless error map of the same scene (`render --error ...`, or the `error_map`
 and `heatmap` it calls) within 2/255 outside each panel's legend strip, E cycles off → truth → phong →
 reference → off, the reference says "computing…" until its map is ready, the legend holds the colour bar, and the
 comparison view shows one map per mode panel. The expected maps come from the headless command and scene text
@@ -43,8 +43,8 @@ def _headless_map(egl_renderer, tmp_path: Path, text: str, mode: str, target: st
     from shading_lab.draw_list import prepare
     from shading_lab.scene import load_scene
 
-    frame = prepare(load_scene(write(tmp_path / f"headless-{mode}-{target}.toml", text)), mode=mode)
-    return heatmap(error_map(egl_renderer, frame, target))
+    draw_list = prepare(load_scene(write(tmp_path / f"headless-{mode}-{target}.toml", text)), mode=mode)
+    return heatmap(error_map(egl_renderer, draw_list, target))
 
 
 def _map_part(image: np.ndarray) -> np.ndarray:
@@ -159,8 +159,8 @@ def _phong_figures(egl_renderer, tmp_path: Path):
     from shading_lab.draw_list import prepare
     from shading_lab.scene import load_scene
 
-    frame = prepare(load_scene(write(tmp_path / "figures.toml", SCENE)), mode="gouraud")
-    return error_map(egl_renderer, frame, "phong").figures
+    draw_list = prepare(load_scene(write(tmp_path / "figures.toml", SCENE)), mode="gouraud")
+    return error_map(egl_renderer, draw_list, "phong").figures
 
 
 @pytest.mark.window

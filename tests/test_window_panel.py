@@ -154,11 +154,11 @@ def test_a_dragged_point_follows_the_cursor(tmp_path: Path) -> None:
     from shading_lab.window.camera import drag_point
 
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
-    frame = prepare(scene, size=(200, 100))
+    draw_list = prepare(scene, size=(200, 100))
 
     for point in ((0.3, 0.2, 0.1), (2.0, 1.5, 2.0), (-1.0, 0.0, -2.0)):
         moved = drag_point(scene.camera, point, 12.0, -7.0, 100)
-        shift = on_screen(frame, moved, (200, 100)) - on_screen(frame, point, (200, 100))
+        shift = on_screen(draw_list, moved, (200, 100)) - on_screen(draw_list, point, (200, 100))
         assert np.allclose(shift, (12.0, -7.0), atol=1e-9)
 
 
@@ -169,8 +169,8 @@ def test_light_markers_project_where_the_renderer_projects(tmp_path: Path) -> No
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=(200, 100))))
     markers = light_markers(scene, (100, 50), (200, 100))
     assert [m.type for m in markers] == ["directional", "point"]
-    frame = prepare(scene, size=(200, 100))
-    expected = on_screen(frame, (2.0, 1.5, 2.0), (100, 50))
+    draw_list = prepare(scene, size=(200, 100))
+    expected = on_screen(draw_list, (2.0, 1.5, 2.0), (100, 50))
     assert np.allclose(markers[1].at, expected) and markers[1].arrow is None
     assert markers[0].at is None and np.allclose(markers[0].arrow[1], (50, 25), atol=0.6)
 
@@ -340,8 +340,8 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     # Light markers: M draws the point light where the renderer projects it.
     from shading_lab.draw_list import prepare
 
-    frame = prepare(loaded, size=SIZE)
-    px, py = on_screen(frame, POINT, SIZE)
+    draw_list = prepare(loaded, size=SIZE)
+    px, py = on_screen(draw_list, POINT, SIZE)
     assert 0.05 * SIZE[0] < px < 0.95 * SIZE[0] and 0.05 * SIZE[1] < py < 0.95 * SIZE[1]
     w.key("g")
     w.wait_image(after, "G hides the panel before the markers")
@@ -360,7 +360,7 @@ def test_panel_controls_with_real_input_and_save_as(launch, headless, tmp_path) 
     w.wait_for(lambda: f"saved {third}" in w.stdout(), "Ctrl+S after the light drag")
     dragged = load_scene(third)
     assert dragged.camera == loaded.camera, "the marker drag orbited the camera"
-    moved = on_screen(frame, dragged.lights[1].position, SIZE) - (px, py)
+    moved = on_screen(draw_list, dragged.lights[1].position, SIZE) - (px, py)
     assert np.allclose(moved, (30, 0), atol=0.01), moved
     w.wait_image(headless(third.read_text(), size=SIZE), "the light where it was dragged to")
     assert np.abs(moved_shot.astype(int) - marked).max() > TOLERANCE
@@ -563,10 +563,10 @@ def _off_quadrant_point(text: str, quad: tuple[int, int], tmp_path: Path) -> tup
     (right of it: into the next quadrant) and 0.7 x its height."""
     from shading_lab.draw_list import prepare
 
-    frame = prepare(load_scene(write(tmp_path / "probe.toml", text)), size=quad)
+    draw_list = prepare(load_scene(write(tmp_path / "probe.toml", text)), size=quad)
     depth = 2.0
-    eye = np.array([1.8 * depth / frame.projection[0, 0], -0.4 * depth / frame.projection[1, 1], -depth, 1.0])
-    return tuple(float(v) for v in (np.linalg.inv(frame.view) @ eye)[:3])
+    eye = np.array([1.8 * depth / draw_list.projection[0, 0], -0.4 * depth / draw_list.projection[1, 1], -depth, 1.0])
+    return tuple(float(v) for v in (np.linalg.inv(draw_list.view) @ eye)[:3])
 
 
 @pytest.mark.window

@@ -149,21 +149,21 @@ def test_off_screen_lights_get_an_arrow_at_the_views_edge(tmp_path: Path) -> Non
     lights = "".join(f'[[lights]]\ntype = "point"\nposition = [{x}, {y}, {z}]\ncolor = [0.5, 0.5, 0.5]\n'
                      for x, y, z in (right, behind, inside))
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=size, lights=(lights,))))
-    frame = prepare(scene, size=size)
+    draw_list = prepare(scene, size=size)
     got = light_markers(scene, size, size, inset=10.0)
     centre = np.array(size) / 2
-    toward = on_screen(frame, right, size) - centre
+    toward = on_screen(draw_list, right, size) - centre
     unit = toward / np.linalg.norm(toward)
     (at, direction) = got[0].edge
     assert np.allclose(direction, unit) and math.isclose(at[0], size[0] - 10.0)
     assert np.allclose(np.array(at) - centre, unit * (size[0] / 2 - 10.0) / unit[0])
     # Behind the camera (z = 9 > the camera's 3.6): no ring, and the arrow on the side the light is on (its eye-space
     # x and y; y down on screen), on the border 10 units inside the view.
-    eye = frame.view @ np.array([*behind, 1.0])
+    eye = draw_list.view @ np.array([*behind, 1.0])
     (bx, by), (ux, uy) = got[1].edge
     assert got[1].at is None and np.sign(ux) == np.sign(eye[0]) and np.sign(uy) == np.sign(-eye[1])
     assert math.isclose(min(bx - 10, size[0] - 10 - bx, by - 10, size[1] - 10 - by), 0.0, abs_tol=1e-9)
-    assert got[2].edge is None and np.allclose(got[2].at, on_screen(frame, inside, size))
+    assert got[2].edge is None and np.allclose(got[2].at, on_screen(draw_list, inside, size))
     assert got[0].handle is None and got[2].handle == got[2].at, "only a light in view has a ring to grab"
 
 
@@ -173,14 +173,14 @@ def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Pa
 
     size = (400, 300)
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=size)))
-    frame, cam = prepare(scene, size=size), scene.camera
+    draw_list, cam = prepare(scene, size=size), scene.camera
     target, length = np.array(cam.target), 1.1
     for d in ((-0.5, -0.6, -0.7), (0.3, -0.2, 0.9)):  # the tail seen from the camera, and hidden
         d = np.array(d) / np.linalg.norm(d)
-        start = on_screen(frame, target - length * d, size)
+        start = on_screen(draw_list, target - length * d, size)
         new = np.array(drag_direction(cam, tuple(d), length, 9.0, -6.0, size[1]))
         assert math.isclose(np.linalg.norm(new), 1.0)
-        assert np.allclose(on_screen(frame, target - length * new, size), start + (9.0, -6.0), atol=1e-6)
+        assert np.allclose(on_screen(draw_list, target - length * new, size), start + (9.0, -6.0), atol=1e-6)
         eye = np.array(cam.position)
         tails = [target - length * v for v in (d, new)]
         assert np.sign((tails[0] - target) @ (eye - tails[0])) == np.sign((tails[1] - target) @ (eye - tails[1])), \
@@ -304,9 +304,9 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     w.key("m")
     marked = w.wait_change(start, "M: the light markers", by=TOLERANCE, settle=0.3)
     scene = load_scene(scene_path)
-    frame = prepare(scene, size=size)
+    draw_list = prepare(scene, size=size)
     centre = np.array(size) / 2
-    toward = on_screen(frame, FAR_RIGHT, size) - centre
+    toward = on_screen(draw_list, FAR_RIGHT, size) - centre
     unit = toward / np.linalg.norm(toward)
     reach = min((size[i] / 2 - EDGE_INSET) / abs(unit[i]) for i in (0, 1) if unit[i])
     ex, ey = centre + reach * unit
@@ -318,7 +318,7 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     target = np.array(cam.target)
     length = DIRECTIONAL_ARROW * float(np.linalg.norm(np.subtract(cam.position, cam.target)))
     d = np.array(scene.lights[0].direction) / np.linalg.norm(scene.lights[0].direction)
-    tx, ty = (round(v) for v in on_screen(frame, target - length * d, size))
+    tx, ty = (round(v) for v in on_screen(draw_list, target - length * d, size))
     assert tx > size[0] / 2 and ty < size[1] / 2, "the drag below goes towards the centre, inside the sphere"
     w.mouse("mousemove", str(tx), str(ty), "mousedown", "1", "mousemove", str(tx - 15), str(ty + 10),
             "mousemove", str(tx - 40), str(ty + 25), "mouseup", "1")
@@ -330,6 +330,6 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     assert turned.camera == cam, "the drag orbited the camera"
     new = np.array(turned.lights[0].direction)
     assert math.isclose(np.linalg.norm(new), 1.0, rel_tol=1e-6)
-    tail = on_screen(frame, target - length * new, size)
+    tail = on_screen(draw_list, target - length * new, size)
     assert np.allclose(tail, (tx - 40, ty + 25), atol=0.5), tail
     assert w.quit() == 0

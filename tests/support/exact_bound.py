@@ -24,10 +24,10 @@ from shading_lab.numerics import (CONDITIONING_NUDGES, EPS_INPUT, EPS_S, MAX_EXP
 from shading_lab.truth import render_truth
 
 
-def _moved(frame: DrawList, k: int) -> DrawList:
+def _moved(draw_list: DrawList, k: int) -> DrawList:
     """Lights nudged as the stability study does it, every object moved by EPS_INPUT·(distance) along axis k."""
     axis = np.eye(3)[k // 2] * (1.0 if k % 2 == 0 else -1.0)
-    nudged = perturbed(frame, k)
+    nudged = perturbed(draw_list, k)
     items = []
     for item in nudged.items:
         mv = item.modelview.copy()
@@ -36,17 +36,17 @@ def _moved(frame: DrawList, k: int) -> DrawList:
     return dataclasses.replace(nudged, items=tuple(items))
 
 
-def exact_bound(frame: DrawList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def exact_bound(draw_list: DrawList) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """float64 truth (H, W, 3), its coverage, and the per-pixel, per-channel float32 bound of the GPU's exact image."""
-    frame = truth_draw_list(frame)
-    truth = render_truth(frame)
+    draw_list = truth_draw_list(draw_list)
+    truth = render_truth(draw_list)
     R = truth.radiance
-    p = specular_exponent(frame)
+    p = specular_exponent(draw_list)
     lobe = np.expm1(min(p * EPS_S, MAX_EXPONENT_OF_E)) if p > 0 else 0.0
-    bound = TAU * (1.0 + np.abs(R)) + render_truth(specular_only(frame)).radiance * lobe
+    bound = TAU * (1.0 + np.abs(R)) + render_truth(specular_only(draw_list)).radiance * lobe
     spread = np.zeros_like(R)
     for k in range(CONDITIONING_NUDGES):
-        moved = render_truth(_moved(frame, k))
+        moved = render_truth(_moved(draw_list, k))
         spread = np.maximum(spread, np.where(moved.covered[..., None], np.abs(moved.radiance - R), np.inf))
     bound = bound + np.where(truth.covered[..., None], spread, 0.0)
     return R, truth.covered, bound

@@ -50,10 +50,10 @@ def write(path: Path, text: str) -> Path:
     return path
 
 
-def on_screen(frame, point, size) -> np.ndarray:
-    """Where `frame`'s renderer projects the world `point`, in pixels (y down) of a `size` picture: the test's
+def on_screen(draw_list, point, size) -> np.ndarray:
+    """Where `draw_list`'s renderer projects the world `point`, in pixels (y down) of a `size` picture: the test's
     own projection, independent of the window's markers."""
-    clip = frame.projection @ (frame.view @ np.array([*point, 1.0]))
+    clip = draw_list.projection @ (draw_list.view @ np.array([*point, 1.0]))
     return np.array([(clip[0] / clip[3] + 1) / 2 * size[0], (1 - clip[1] / clip[3]) / 2 * size[1]])
 
 
