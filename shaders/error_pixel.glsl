@@ -24,17 +24,13 @@ vec3 displayed(vec3 radiance) {
     return clamped;
 }
 
-bool has_surface(vec3 radiance) {
-    return radiance != vec3(settings.z);
-}
-
-// The mode's value at this pixel (the sentinel where it has no surface, if its image was cleared to it).
+// The mode's value at this pixel (meaningful where mode_covers).
 vec3 mode_value() {
     return texelFetch(mode_image, ivec2(gl_FragCoord.xy), 0).rgb;
 }
 
-// Whether the mode drew this pixel, from its depth: the live map against the truth clears only the mode's depth
-// (a float32 colour clear costs llvmpipe several times more), as mode_cover.frag's depth test decides it too.
+// Whether the mode drew this pixel, from its depth: the live map clears only the mode's depth (a float32 colour
+// clear costs llvmpipe several times more), as mode_cover.frag's depth test decides it too.
 bool mode_covers() {
     return texelFetch(mode_depth, ivec2(gl_FragCoord.xy), 0).r < 1.0;
 }

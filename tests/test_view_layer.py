@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from shading_lab.scene import parse_scene
 from shading_lab.window.hud import Marker
@@ -40,6 +41,45 @@ def test_a_target_reads_back_row_0_at_the_top_in_both_formats(egl_renderer) -> N
             part = t.read_rgb8(area=(1, 3, 2, 1))
             assert part.shape == (1, 2, 3) and (part == (255, 0, 0)).all()
         finally:
+            t.release()
+
+
+def test_a_target_with_several_attachments_and_a_shared_depth(egl_renderer) -> None:
+    """The error view's targets: a second colour attachment of 2 float32 components read back on its own, a
+    framebuffer over one attachment clearing only it, another target's depth shared (a clear through the one
+    clears the other's), a depth texture, and an uploaded picture that comes back row 0 at the top."""
+    from shading_lab.gpu.target import ImageTexture, RenderTarget
+
+    egl_renderer.make_current()
+    ctx = egl_renderer.ctx
+    mode = RenderTarget(ctx, (6, 4), "float32", texture=True, depth="texture")
+    both = RenderTarget(ctx, (6, 4), "rgba8", texture=True, extra=[("float32", 2)])
+    first, second = both.share([0], depth=False), both.share([1], depth=False)
+    cover = both.share(depth=mode)
+    picture = ImageTexture(ctx, (3, 2), image=np.array([[[255, 0, 0]] * 3, [[0, 0, 255]] * 3], np.uint8))
+    copy = RenderTarget(ctx, (3, 2), "rgba8", texture=True)
+    try:
+        assert len(both.colours) == 2 and cover.depth is mode.depth and first.depth is None
+        both.clear((0.25, 0.5, 0.75))
+        second.clear((-1.0, 2.5, 0.0), area=(0, 3, 6, 1))
+        floats = both.read_floats(attachment=1)
+        assert floats.shape == (4, 6, 4) and np.allclose(floats[0, :, :2], (-1.0, 2.5))
+        assert np.allclose(floats[1:, :, :2], (0.25, 0.5))
+        assert (both.read_rgb8() == np.round(np.array([0.25, 0.5, 0.75]) * 255)).all(), "the second clear spread"
+        first.clear((1.0, 1.0, 1.0), area=(0, 0, 1, 1))
+        assert (both.read_rgb8()[-1, 0] == 255).all() and np.allclose(both.read_floats(attachment=1)[-1, 0, :2],
+                                                                      (0.25, 0.5))
+        mode.use().clear(0.0, 0.0, 0.0, 0.0, depth=0.25)
+        cover.clear(None, area=(0, 0, 6, 2))  # depth 1 in GL's bottom two rows, through the shared attachment
+        depth = np.frombuffer(mode.depth.read(), np.float32).reshape(4, 6)
+        assert (depth[:2] == 1.0).all() and np.allclose(depth[2:], 0.25)
+        assert (mode.read_rgb8() == 0).all() and (both.read_rgb8()[-1, 0] == 255).all(), "a depth clear kept colour"
+        ctx.copy_framebuffer(copy.fbo, ctx.framebuffer([picture.texture]))
+        assert (copy.read_rgb8()[0] == (255, 0, 0)).all() and (copy.read_rgb8()[1] == (0, 0, 255)).all()
+        with pytest.raises(ValueError):
+            picture.write(np.zeros((3, 2, 3), np.uint8))
+    finally:
+        for t in (first, second, cover, both, mode, copy, picture):
             t.release()
 
 

@@ -1,20 +1,21 @@
 """The error view at the window's frame rate: the mode's image, the map and its figures stay on the GPU.
 
-Per frame the mode is drawn into a float32 texture. Against the truth only its depth is cleared, and only in the
-region the objects can reach (where it covers is read from that depth: a float32 colour clear costs llvmpipe far
-more); against Phong its colour is cleared to the sentinel. Against the truth, the map is
-cleared, shaders/mode_cover.frag marks the pixels the mode covers (drawn in the objects' polygons of
+Per frame the mode is drawn into a float32 texture. Only its depth is cleared, and only in the region the objects
+can reach (the objects' exact-surface rectangles against the truth, the box their vertices project to against
+Phong: `mesh_rectangles`); where it covers is read from that depth (a float32 colour clear costs llvmpipe about
+four times a depth clear, and nothing outside the region is read). Against the truth, the map is cleared in the
+region, shaders/mode_cover.frag marks the pixels the mode covers (drawn in the objects' polygons of
 `exact.proxy_polygon` on the far plane, depth test '>' against the mode's own depth buffer: no texture read),
 and the exact surfaces are ray-cast straight into the map (exact.frag's ERROR_MAP variant): each pixel they
 cover is compared with the mode's and written as its heatmap colour and its share of the figures, with no image
-of the exact surfaces in between. Against Phong, Phong is drawn into a second float32 texture and
-shaders/error_map.frag compares the two, in the region the objects' vertices project to (`mesh_rectangles`). shaders/error_reduce.frag then adds the figures up over tiles of
-`TILE` × `TILE` pixels, and only those tiles come back, so NumPy finishes RMSE, max and the silhouette mismatch
-on a few thousand numbers. The per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
-(tests hold the two to each other); the headless command and the study use `errormap`, float64 throughout.
-The textures are kept while the size stays, so a frame allocates nothing.
+of the exact surfaces in between. Against Phong, Phong is drawn as the mode was into a second float32 texture
+(Phong against itself: the mode's image serves as both) and shaders/error_map.frag compares the two in the
+region. shaders/error_reduce.frag then adds the figures up over tiles of `TILE` × `TILE` pixels, and only those
+tiles come back, so NumPy finishes RMSE, max and the silhouette mismatch on a few thousand numbers. The
+per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32 (tests hold the two to each
+other); the headless command and the study use `errormap`, float64 throughout. Every target is a
+`gpu.target.RenderTarget`, kept while the size stays, so a frame allocates nothing.
 """
-
 from __future__ import annotations
 
 import dataclasses
@@ -29,7 +30,7 @@ from ..compare import SENTINEL
 from ..draw_list import DrawList
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer, compile_program
-from ..gpu.target import read_back
+from ..gpu.target import ImageTexture, RenderTarget
 from ..palette import COLOR_BACKGROUND, colour_scale
 from ..paths import SHADER_DIR
 from ..shader_abi import ERROR_VIEW_BINDING
@@ -44,6 +45,7 @@ TILE = 4
 """Side in pixels of the tiles the figures are added up over on the GPU before they are read back."""
 NO_FIGURE = -1.0
 """error_pixel.glsl's mark for a figure that does not exist (no |d| where not both images cover)."""
+_BACKGROUND = tuple(c / 255.0 for c in COLOR_BACKGROUND)
 
 
 @dataclass(frozen=True)
@@ -97,8 +99,8 @@ class LiveErrorView:
         self._polygon = self.ctx.buffer(reserve=PROXY_SIDES * 2 * 4)
         self._cover_vao = self.ctx.vertex_array(self.cover_program, [(self._polygon, "2f", "in_ndc")])
         lut = colour_scale()
-        self._scale = self.ctx.texture((len(lut), 1), 4, np.concatenate([lut, np.full((len(lut), 1), 255, np.uint8)],
-                                                                        axis=1).tobytes())
+        self._scale = ImageTexture(self.ctx, (len(lut), 1), 4,
+                                   np.concatenate([lut, np.full((len(lut), 1), 255, np.uint8)], axis=1)[None])
         self._block = self.ctx.buffer(reserve=len(pack_error_view(DEFAULT_SCALE, None, TILE)))
         self._size: tuple[int, int] | None = None
         self._parts: list = []
@@ -109,30 +111,26 @@ class LiveErrorView:
             return
         self._release_targets()
         ctx = self.ctx
-        self.mode_texture = ctx.texture(size, 4, dtype="f4")
-        self.target_texture = ctx.texture(size, 4, dtype="f4")
-        self.heatmap_texture = ctx.texture(size, 4)
-        self.figures_texture = ctx.texture(size, 2, dtype="f4")
+        # The mode's and Phong's images, each with a depth texture that says where it covers (so only depth is
+        # cleared); the map (heatmap and figures) with its own depth, and framebuffers over its parts: with the
+        # mode's depth (the cover pass tests against it), the heatmap alone and the figures alone (for clears).
+        self.mode = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
+        self.target = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
+        self.map = RenderTarget(ctx, size, "rgba8", texture=True, extra=[("float32", 2)])
+        self._cover = self.map.share(depth=self.mode)
+        self._heatmap_only = self.map.share([0], depth=False)
+        self._figures_only = self.map.share([1], depth=False)
         self.tiles = (-(-size[0] // TILE), -(-size[1] // TILE))
-        self.tiles_texture = ctx.texture(self.tiles, 4, dtype="f4")
-        self.mode_depth = ctx.depth_texture(size)
-        self.mode_depth.compare_func = ""
-        self.mode_depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        depths = [self.mode_depth] + [ctx.depth_renderbuffer(size) for _ in range(2)]
-        self.mode_fbo = ctx.framebuffer([self.mode_texture], depths[0])
-        self.target_fbo = ctx.framebuffer([self.target_texture], depths[1])
-        self.map_fbo = ctx.framebuffer([self.heatmap_texture, self.figures_texture], depths[2])
-        self._cover_fbo = ctx.framebuffer([self.heatmap_texture, self.figures_texture], depths[0])
-        self._heatmap_only = ctx.framebuffer([self.heatmap_texture])
-        self._figures_only = ctx.framebuffer([self.figures_texture])
-        self.tiles_fbo = ctx.framebuffer([self.tiles_texture])
-        for texture in (self.mode_texture, self.target_texture, self.figures_texture):
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._parts = [self.mode_fbo, self.target_fbo, self.map_fbo, self._cover_fbo, self._heatmap_only,
-                       self._figures_only, self.tiles_fbo, self.mode_texture, self.target_texture, self.heatmap_texture,
-                       self.figures_texture, self.tiles_texture, *depths]
+        self.tile_target = RenderTarget(ctx, self.tiles, "float32", texture=True, depth=None)
+        self._parts = [self._cover, self._heatmap_only, self._figures_only, self.tile_target, self.map, self.target,
+                       self.mode]
         self._tile_data = np.empty((self.tiles[1], self.tiles[0], 4), np.float32)
         self._size = size
+
+    @property
+    def heatmap_texture(self) -> moderngl.Texture:
+        """The last map's picture (rgba8, rows bottom-up as GL draws them)."""
+        return self.map.colours[0]
 
     @staticmethod
     def _region(rectangles: list[tuple[int, int, int, int]], size: tuple[int, int]) -> tuple[int, int, int, int]:
@@ -149,39 +147,39 @@ class LiveErrorView:
 
     def _start_map(self, size: tuple[int, int], region: tuple[int, int, int, int], depth: bool,
                    polygons: list[np.ndarray]) -> None:
-        """Figures 0 (and, where objects may overlap, depth 1) in the region, the heatmap's background
-        everywhere, then the mode's pixels marked as covered by the mode alone (inside the objects' polygons,
-        which hold their meshes too)."""
-        fbo = self.map_fbo if depth else self._figures_only
-        fbo.use()
-        fbo.scissor = region
-        fbo.clear(0.0, NO_FIGURE, 0.0, 0.0, depth=1.0)
-        fbo.scissor = None
-        self._heatmap_only.use()
-        self._heatmap_only.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0)
+        """In the region: figures 0 (and, where objects may overlap, depth 1), the heatmap's background, then the
+        mode's pixels marked as covered by the mode alone (inside the objects' polygons, which hold their meshes
+        too). Outside the region nothing is drawn, copied or read (`read_heatmap` fills it in)."""
+        (self.map if depth else self._figures_only).clear((0.0, NO_FIGURE, 0.0), region, alpha=0.0)
+        self._heatmap_only.clear(_BACKGROUND, region)
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = ">"
-        self._cover_fbo.use()
-        self._cover_fbo.viewport = (0, 0, *size)
-        self._cover_fbo.scissor = region
-        self._cover_fbo.depth_mask = False
+        cover = self._cover.use()
+        cover.scissor = region
+        cover.depth_mask = False
         for polygon in polygons:
             write_fresh(self._polygon, polygon.tobytes())
             self._cover_vao.render(moderngl.TRIANGLE_FAN, vertices=len(polygon))
-        self._cover_fbo.depth_mask = True
-        self._cover_fbo.scissor = None
+        cover.depth_mask = True
+        cover.scissor = None
         self.ctx.depth_func = "<"
 
     def _reduce(self, region: tuple[int, int, int, int]) -> None:
         """The figures added up over the tiles of the region; the other tiles are 0."""
-        self.figures_texture.use(SAMPLER_UNITS["figures_image"])
-        self.tiles_fbo.use()
-        self.tiles_fbo.clear(0.0, NO_FIGURE, 0.0, 0.0)
+        self.map.colours[1].use(SAMPLER_UNITS["figures_image"])
+        self.tile_target.clear((0.0, NO_FIGURE, 0.0), alpha=0.0, depth=False)
         x, y, w, h = region
-        self.tiles_fbo.scissor = (x // TILE, y // TILE, -(-w // TILE), -(-h // TILE))
-        self._full_screen(self.tiles_fbo, self._reduce_vao, self.tiles)
-        self.tiles_fbo.scissor = None
+        tiles = self.tile_target.use()
+        tiles.scissor = (x // TILE, y // TILE, -(-w // TILE), -(-h // TILE))
+        self._full_screen(self.tile_target, self._reduce_vao)
+        tiles.scissor = None
+
+    def _draw_image(self, target: RenderTarget, frame: DrawList, region: tuple[int, int, int, int]) -> None:
+        """`frame` into `target` where it can cover: only the depth is cleared, in the region (its depth then says
+        where the frame covers: error_pixel.glsl's mode_covers); outside it no pass reads the image."""
+        target.clear(None, region)
+        self.renderer.draw(frame, fbo=target.fbo, clear=False)
 
     def draw(self, frame: DrawList, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
         """Draw the mode and the map into this view's textures (`heatmap_texture` holds the picture) and add the
@@ -195,52 +193,45 @@ class LiveErrorView:
         if target == "truth":
             proxies = frame_proxies(frame, (0, 0, *frame.size))
             region = self._region(proxies.rectangles, frame.size)
-            # Outside the region the mode covers nothing and no pass reads it; inside, its depth says where it
-            # covers (exact.frag's mode_covers), so only the depth is cleared.
-            self.mode_fbo.use()
-            self.mode_fbo.scissor = region
-            self.mode_fbo.color_mask = (False, False, False, False)
-            self.mode_fbo.clear(depth=1.0)
-            self.mode_fbo.color_mask = (True, True, True, True)
-            self.mode_fbo.scissor = None
-            self.renderer.draw(probe, fbo=self.mode_fbo, clear=False)
         else:
             region = self._region(mesh_rectangles(frame), frame.size)
-            self.renderer.draw(probe, fbo=self.mode_fbo)
+        self._draw_image(self.mode, probe, region)
         self.region = region
         write_fresh(self._block, pack_error_view(scale, frame.scene.render.gamma, TILE))
         self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
-        self.mode_texture.use(SAMPLER_UNITS["mode_image"])
+        self.mode.colour.use(SAMPLER_UNITS["mode_image"])
+        self.mode.depth.use(SAMPLER_UNITS["mode_depth"])
         self._scale.use(SAMPLER_UNITS["colour_scale"])
         if target == "truth":
+            # The passes that draw into the mode's depth or test against it (the mode, the cover pass) sample
+            # nothing on its unit, so it is never read and written by one draw.
             self._start_map(frame.size, region, proxies.overlap, proxies.polygons)
-            # Only the ray cast samples this depth; the passes that draw into it or test against it (the mode, the
-            # cover pass) sample nothing on its unit, so it is never read and written by one draw.
-            self.mode_depth.use(SAMPLER_UNITS["mode_depth"])
-            self.exact.draw(probe, self.map_fbo, clear=False, error_map=True, proxies=proxies)
+            self.exact.draw(probe, self.map.fbo, clear=False, error_map=True, proxies=proxies)
         else:
-            self.renderer.draw(dataclasses.replace(probe, mode="phong"), fbo=self.target_fbo)
-            self.target_texture.use(SAMPLER_UNITS["target_image"])
-            # Outside the region neither image covers a pixel: the map there is the background, and only the
-            # region is compared (as against the truth).
-            self._heatmap_only.use()
-            self._heatmap_only.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0)
-            self.map_fbo.scissor = region
-            self._full_screen(self.map_fbo, self._vao, frame.size)
-            self.map_fbo.scissor = None
+            # Phong against itself is its own image; else Phong is drawn as the mode was.
+            phong = self.mode
+            if frame.mode != "phong":
+                phong = self.target
+                self._draw_image(phong, dataclasses.replace(probe, mode="phong"), region)
+            phong.colour.use(SAMPLER_UNITS["target_image"])
+            phong.depth.use(SAMPLER_UNITS["target_depth"])
+            # The pass writes every pixel of the region; outside it neither image covers a pixel.
+            map_fbo = self.map.use()
+            map_fbo.scissor = region
+            self._full_screen(self.map, self._vao)
+            map_fbo.scissor = None
         self._reduce(region)
 
-    def _full_screen(self, fbo: moderngl.Framebuffer, vao: moderngl.VertexArray, size: tuple[int, int]) -> None:
+    def _full_screen(self, target: RenderTarget, vao: moderngl.VertexArray) -> None:
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        fbo.use()
-        fbo.viewport = (0, 0, *size)
+        target.fbo.use()
+        target.fbo.viewport = (0, 0, *target.size)
         vao.render(moderngl.TRIANGLES, vertices=3)
 
     def figures(self) -> LiveFigures:
         """RMSE, max and silhouette mismatch of the last map, from its tiles' sums."""
         self.renderer.make_current()
-        data = self._tile_data
-        self.tiles_fbo.read_into(data, components=4, dtype="f4")
+        data = self.tile_target.read_floats(out=self._tile_data)
         compared = int(round(float(np.sum(data[..., 2], dtype=np.float64))))
         squares = float(np.sum(data[..., 0], dtype=np.float64))
         rmse = math.sqrt(squares / (3 * compared)) if compared else math.nan
@@ -249,9 +240,15 @@ class LiveErrorView:
         return LiveFigures(rmse, largest, compared, mismatch)
 
     def read_heatmap(self) -> np.ndarray:
-        """The last heatmap as uint8 (H, W, 3), row 0 at the top."""
+        """The last heatmap as uint8 (H, W, 3), row 0 at the top: the region as drawn, the background around it."""
         self.renderer.make_current()
-        return read_back(self.map_fbo, self._size, "rgba8")
+        w, h = self._size
+        out = np.empty((h, w, 3), np.uint8)
+        out[:] = COLOR_BACKGROUND
+        x, y, rw, rh = self.region
+        if rw and rh:
+            out[h - y - rh:h - y, x:x + rw] = self.map.read_rgb8(area=self.region)
+        return out
 
     def _release_targets(self) -> None:
         for part in self._parts:

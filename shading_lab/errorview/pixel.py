@@ -11,7 +11,8 @@ from ..gpu.blocks import pack_block
 from ..palette import COLOR_BACKGROUND, COLOR_MODE_ONLY, COLOR_TARGET_ONLY
 from ..shader_abi import ERROR_VIEW, ERROR_VIEW_BINDING
 
-SAMPLER_UNITS = {"mode_image": 0, "colour_scale": 1, "target_image": 2, "figures_image": 3, "mode_depth": 4}
+SAMPLER_UNITS = {"mode_image": 0, "colour_scale": 1, "target_image": 2, "figures_image": 3, "mode_depth": 4,
+                 "target_depth": 5}
 """Texture unit of each sampler the error programs declare (a program sets those it uses)."""
 
 

@@ -1,11 +1,18 @@
-"""Render targets: the one place the lab allocates a framebuffer to draw into and reads pixels back.
+"""Render targets: the one place the lab allocates a framebuffer to draw into, an image a pass samples, and reads
+pixels back.
 
-A `RenderTarget` is a colour attachment (RGBA, float32 radiance or rgba8), a depth attachment and a size. The
-colour is a texture when a later pass samples it (the gamma pass, the error view), else a renderbuffer.
-`read_back` is the one read with the flip: GL's rows run bottom-up, the lab's images top-down.
+A `RenderTarget` is one or more colour attachments (RGBA float32 radiance or rgba8; a further attachment may have
+fewer components), a depth attachment (a renderbuffer, a texture a later pass samples, another target's, or none)
+and a size. The colour is a texture when a later pass samples it (the gamma pass, the error view), else a
+renderbuffer. `share` makes a framebuffer over attachments targets already hold (the error view writes its map
+with one depth and its cover pass with another). `ImageTexture` is a small sampled picture uploaded from NumPy
+(a legend, a colour scale). `read_back` is the one read with the flip, and `ImageTexture.write` the one upload with
+it: GL's rows run bottom-up, the lab's images top-down.
 """
 
 from __future__ import annotations
+
+from typing import Sequence
 
 import moderngl
 import numpy as np
@@ -16,18 +23,28 @@ from .context import check_target_size
 DTYPES = {"float32": "f4", "rgba8": "f1"}
 """Colour formats a target can have, by the lab's name: moderngl's dtype of each."""
 _NUMPY = {"f4": np.float32, "f1": np.uint8}
+DEPTHS = ("renderbuffer", "texture", None)
+"""A target's own depth: a renderbuffer, a texture a later pass samples (unfiltered, no comparison), or none."""
 
 
 def read_back(fbo: moderngl.Framebuffer, size: tuple[int, int], dtype: str = "rgba8",
-              viewport: tuple[int, int] = (0, 0), attachment: int = 0) -> np.ndarray:
-    """The RGB of `size` pixels of `fbo` from `viewport`'s corner, as float32 or uint8 (H, W, 3), row 0 at the top.
+              viewport: tuple[int, int] = (0, 0), attachment: int = 0, rgb: bool = True,
+              out: np.ndarray | None = None) -> np.ndarray:
+    """The RGB (`rgb` False: RGBA) of `size` pixels of `fbo` from `viewport`'s corner, as float32 or uint8
+    (H, W, 3 or 4), row 0 at the top.
 
-    RGBA is read as stored (the cheapest read-back) into a fresh array; the result is its flipped RGB view."""
+    RGBA is read as stored (the cheapest read-back) into a fresh array, or into `out` ((H, W, 4), reused from
+    frame to frame); the result is its flipped view."""
     gl = DTYPES[dtype]
     w, h = size
-    data = np.empty((h, w, 4), _NUMPY[gl])
+    data = np.empty((h, w, 4), _NUMPY[gl]) if out is None else out
     fbo.read_into(data, viewport=(*viewport, w, h), components=4, dtype=gl, attachment=attachment)
-    return data[::-1, :, :3]
+    return data[::-1, :, :3] if rgb else data[::-1]
+
+
+def _sampled(texture: moderngl.Texture) -> moderngl.Texture:
+    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    return texture
 
 
 class RenderTarget:
@@ -35,51 +52,99 @@ class RenderTarget:
     lab did not allocate, such as a window's screen."""
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], dtype: str = "float32", texture: bool = False,
-                 wrap: moderngl.Framebuffer | None = None):
-        """A new framebuffer (`texture`: its colour a texture a later pass can sample), or with `wrap` the given
-        one, which `release()` leaves alone."""
-        if dtype not in DTYPES:
-            raise ValueError(f"a render target's dtype is one of {tuple(DTYPES)}, not {dtype!r}")
+                 wrap: moderngl.Framebuffer | None = None, *, extra: Sequence[tuple[str, int]] = (),
+                 depth: str | None = "renderbuffer"):
+        """A new framebuffer (`texture`: its colours textures a later pass can sample), or with `wrap` the given
+        one, which `release()` leaves alone. `extra`: further colour attachments, (dtype, components) each,
+        always textures; `depth`: one of `DEPTHS`."""
+        if dtype not in DTYPES or any(d not in DTYPES or not 1 <= c <= 4 for d, c in extra):
+            raise ValueError(f"a render target's dtype is one of {tuple(DTYPES)} (1 to 4 components), not "
+                             f"{dtype!r} {list(extra)}")
+        if depth not in DEPTHS:
+            raise ValueError(f"a render target's depth is one of {DEPTHS}, not {depth!r}")
         self.ctx, self.size, self.dtype = ctx, (int(size[0]), int(size[1])), dtype
         self._owned: list = []
-        self.colour: moderngl.Texture | moderngl.Renderbuffer | None = None
-        self.depth: moderngl.Renderbuffer | None = None
+        self.colours: list[moderngl.Texture | moderngl.Renderbuffer] = []
+        self.depth: moderngl.Renderbuffer | moderngl.Texture | None = None
         if wrap is not None:
             self.fbo = wrap
             return
         check_target_size(ctx, size)
         try:
-            if texture:
-                self.colour = ctx.texture(self.size, 4, dtype=DTYPES[dtype])
-                self.colour.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            if texture or extra:
+                self._own(_sampled(ctx.texture(self.size, 4, dtype=DTYPES[dtype])), self.colours)
             else:
-                self.colour = ctx.renderbuffer(self.size, components=4, dtype=DTYPES[dtype])
-            self._owned.append(self.colour)
-            self.depth = ctx.depth_renderbuffer(self.size)
-            self._owned.append(self.depth)
-            self.fbo = ctx.framebuffer(color_attachments=[self.colour], depth_attachment=self.depth)
+                self._own(ctx.renderbuffer(self.size, components=4, dtype=DTYPES[dtype]), self.colours)
+            for d, components in extra:
+                self._own(_sampled(ctx.texture(self.size, components, dtype=DTYPES[d])), self.colours)
+            if depth == "texture":
+                self.depth = self._own(_sampled(ctx.depth_texture(self.size)))
+                self.depth.compare_func = ""
+            elif depth == "renderbuffer":
+                self.depth = self._own(ctx.depth_renderbuffer(self.size))
+            self.fbo = self._own(ctx.framebuffer(color_attachments=self.colours, depth_attachment=self.depth))
         except moderngl.Error as exc:
             self.release()
             raise ContextError(f"a {size[0]}x{size[1]} {dtype} framebuffer could not be created ({exc}); "
                                "a smaller image size was expected.") from None
-        self._owned.append(self.fbo)
+
+    def _own(self, part, into: list | None = None):
+        self._owned.append(part)
+        if into is not None:
+            into.append(part)
+        return part
+
+    @property
+    def colour(self) -> moderngl.Texture | moderngl.Renderbuffer | None:
+        """The first colour attachment (None for a wrapped framebuffer)."""
+        return self.colours[0] if self.colours else None
 
     @classmethod
     def wrap(cls, fbo: moderngl.Framebuffer, size: tuple[int, int], dtype: str = "rgba8") -> "RenderTarget":
         """A target over a framebuffer someone else owns (a window's screen): `release()` leaves it alone."""
         return cls(fbo.ctx, size, dtype, wrap=fbo)
 
+    def share(self, colours: Sequence[int] | None = None, depth: "RenderTarget | bool" = True) -> "RenderTarget":
+        """A target over this one's colour attachments `colours` (indices; default all) and, by `depth`, this
+        one's depth (True), another target's (a `RenderTarget` of the same size) or none (False). It owns only its
+        framebuffer: release it before the targets it shares."""
+        parts = [self.colours[i] for i in (range(len(self.colours)) if colours is None else colours)]
+        if isinstance(depth, RenderTarget):
+            if depth.size != self.size:
+                raise ValueError(f"a shared depth of {depth.size} on a target of {self.size}")
+            depth_part = depth.depth
+        else:
+            depth_part = self.depth if depth else None
+        view = RenderTarget.__new__(RenderTarget)
+        view.ctx, view.size, view.dtype = self.ctx, self.size, self.dtype
+        view.colours, view.depth, view._owned = parts, depth_part, []
+        view.fbo = view._own(self.ctx.framebuffer(color_attachments=parts, depth_attachment=depth_part))
+        return view
+
     def use(self, viewport: tuple[int, int, int, int] | None = None) -> moderngl.Framebuffer:
         self.fbo.use()
         self.fbo.viewport = viewport or (0, 0, *self.size)
         return self.fbo
 
-    def clear(self, rgb: tuple[float, float, float], area: tuple[int, int, int, int] | None = None) -> None:
-        """Colour `rgb` and depth 1 in `area` (a GL viewport; default: all of it)."""
+    def clear(self, rgb: tuple[float, float, float] | None, area: tuple[int, int, int, int] | None = None,
+              alpha: float = 1.0, depth: bool = True) -> None:
+        """Colour `rgb` (None: the colour is kept) and depth 1 (`depth` False: kept) in `area` (a GL viewport;
+        default: all of it). A depth-only clear is how a float32 image is reset cheaply: llvmpipe writes 4 bytes a
+        pixel, not 16."""
         self.use()
         if area is not None:
             self.fbo.scissor = area
-        self.fbo.clear(*rgb, 1.0, depth=1.0)
+        if rgb is None:
+            saved, count = self.fbo.color_mask, len(self.fbo.color_attachments)
+            self.fbo.color_mask = (False,) * 4 if count <= 1 else ((False,) * 4,) * count
+            self.fbo.clear(depth=1.0)
+            self.fbo.color_mask = saved
+        elif depth:
+            self.fbo.clear(*rgb, alpha, depth=1.0)
+        else:
+            saved, self.fbo.depth_mask = self.fbo.depth_mask, False
+            self.fbo.clear(*rgb, alpha)
+            self.fbo.depth_mask = saved
         self.fbo.scissor = None
 
     def read_radiance(self, area: tuple[int, int, int, int] | None = None) -> np.ndarray:
@@ -98,14 +163,48 @@ class RenderTarget:
 
         return to_8bit(self._read("float32", area), gamma)
 
+    def read_floats(self, out: np.ndarray | None = None, attachment: int = 0) -> np.ndarray:
+        """float32 (H, W, 4) of a float32 attachment as stored (missing components 0, alpha 1), row 0 at the top,
+        into `out` ((H, W, 4), reused from frame to frame) when given."""
+        return read_back(self.fbo, self.size, "float32", attachment=attachment, rgb=False, out=out)
+
     def _read(self, dtype: str, area: tuple[int, int, int, int] | None) -> np.ndarray:
         x, y, w, h = area or (0, 0, *self.size)
         return read_back(self.fbo, (w, h), dtype, (x, y))
+
+    def count(self) -> int:
+        """GL objects this target holds (its attachments and framebuffer), for a renderer's accounting."""
+        return len(self._owned)
 
     def release(self) -> None:
         for part in reversed(self._owned):
             part.release()
         self._owned = []
+
+
+class ImageTexture:
+    """A small picture a pass samples (a legend, a message, a colour scale): uint8 RGB or RGBA uploaded from NumPy,
+    rows top-down, unfiltered."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], components: int = 3,
+                 image: np.ndarray | None = None):
+        self.size, self.components = (int(size[0]), int(size[1])), components
+        self.texture = _sampled(ctx.texture(self.size, components))
+        if image is not None:
+            self.write(image)
+
+    def write(self, image: np.ndarray) -> None:
+        """`image`: uint8 (H, W, components), row 0 at the top, of this texture's size."""
+        w, h = self.size
+        if image.shape != (h, w, self.components):
+            raise ValueError(f"an image of {image.shape} for a texture of {(h, w, self.components)}")
+        self.texture.write(np.ascontiguousarray(image[::-1], np.uint8).tobytes())
+
+    def use(self, unit: int) -> None:
+        self.texture.use(unit)
+
+    def release(self) -> None:
+        self.texture.release()
 
 
 class TargetSlot:
@@ -129,4 +228,4 @@ class TargetSlot:
 
     def count(self) -> int:
         """GL objects held (the colour, the depth and the framebuffer), for a renderer's accounting."""
-        return 0 if self.target is None else 3
+        return 0 if self.target is None else self.target.count()

@@ -28,6 +28,7 @@ from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
 from ..gpu.blocks import pack_block, write_fresh
 from ..gpu.renderer import Renderer, compile_program
+from ..gpu.target import ImageTexture
 from ..image import font_of
 from ..palette import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
 from ..paths import SHADER_DIR
@@ -158,7 +159,7 @@ class ErrorLayer:
         self._live_for: Renderer | None = None
         self._programs: dict[Path, tuple[moderngl.Program, moderngl.VertexArray]] = {}
         self._placement = ctx.buffer(reserve=len(pack_block(PLACEMENT, {"origin": np.zeros(4)})))
-        self._textures: dict[tuple[str, int], moderngl.Texture] = {}
+        self._textures: dict[tuple[str, int], ImageTexture] = {}
         self._uploaded: dict[tuple[str, int], object] = {}
         self._running: tuple[tuple, str, Future] | None = None
         self._reference: OrderedDict[tuple, PanelResult] = OrderedDict()
@@ -196,27 +197,26 @@ class ErrorLayer:
             self._live_for = renderer
         return self._live
 
-    def _texture(self, slot: tuple[str, int], size: tuple[int, int]) -> moderngl.Texture:
+    def _texture(self, slot: tuple[str, int], size: tuple[int, int]) -> ImageTexture:
         texture = self._textures.get(slot)
-        if texture is None or texture.size != size:
+        if texture is None or texture.size != tuple(size):
             if texture is not None:
                 texture.release()
-            texture = self._textures[slot] = self.ctx.texture(size, 3)
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            texture = self._textures[slot] = ImageTexture(self.ctx, size)
             self._uploaded.pop(slot, None)
         return texture
 
     def _upload(self, slot: tuple[str, int], size: tuple[int, int], key: object,
-                image: Callable[[], np.ndarray]) -> moderngl.Texture:
+                image: Callable[[], np.ndarray]) -> ImageTexture:
         """The slot's texture holding `image()` (8-bit RGB, rows top-down, `size` = (w, h)), made and written
         only when `key` changed."""
         texture = self._texture(slot, size)
         if self._uploaded.get(slot) != key:
-            texture.write(np.ascontiguousarray(image()[::-1]).tobytes())
+            texture.write(image())
             self._uploaded[slot] = key
         return texture
 
-    def _blit(self, screen: moderngl.Framebuffer, texture: moderngl.Texture, rect: Viewport,
+    def _blit(self, screen: moderngl.Framebuffer, texture: moderngl.Texture | ImageTexture, rect: Viewport,
               shader_dir: Path, part: Viewport | None = None) -> None:
         """The texture into `rect` of the screen, pixel for pixel; `part` (in the texture's pixels) copies only that."""
         program, vao = self._blit_program(shader_dir)
@@ -326,7 +326,8 @@ class ErrorLayer:
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
     def _panel(self, renderer: Renderer, frame: DrawList, target: str, scale: float, label: str,
-               index: int) -> tuple[moderngl.Texture | None, str | Callable[[], str], str | None, Viewport | None]:
+               index: int) -> tuple[moderngl.Texture | ImageTexture | None, str | Callable[[], str], str | None,
+                                   Viewport | None]:
         """The panel's map texture (or None), its legend line, the message when there is no map, and the part of
         the map that differs from the background the screen was cleared to (None: all of it). The live map's
         line is a call that reads its figures back, made after the map is queued to the screen: the read-back
