@@ -16,6 +16,7 @@ per-pixel definition is `metrics.signed_difference_8bit`'s, evaluated in float32
 other); the headless command and the study use `errormap`, float64 throughout. Every target is a
 `gpu.target.RenderTarget`, kept while the size stays, so a frame allocates nothing.
 """
+
 from __future__ import annotations
 
 import dataclasses
