@@ -9,13 +9,15 @@ the GL is Mesa's llvmpipe, so this measures the CPU rasterizer plus the copy of 
 a shared machine quote the load beside it (printed).
 
 Rows: the bare loop; the lab's Phong without ImGui ("no panel"), with the panel and HUD (cached layer), the
-comparison view and the error view (against Phong: the teapot has no exact surface), all without ImGui but the
-panel row. Then: the main thread's CPU time a frame of the lab beyond the bare loop's (Python and the lab's
-extra GL calls), the panel alone (build, draw, glFinish; no scene), how many scene draws 30 ImGui-only frames (a
-hover) made (expect 0: they copy the scene's last picture), and the GLSL programs built while p is dragged
-through 60 values with the panel open (expect 0).
+comparison view and the error view (against Phong, as the teapot has no exact surface: Gouraud against it, and
+Phong against itself), all without ImGui but the panel row. Then: the main thread's CPU time a frame of the lab
+beyond the bare loop's (Python and the lab's extra GL calls), the panel alone (build, draw, glFinish; no scene),
+how many scene draws 30 ImGui-only frames (a hover) made (expect 0: they copy the scene's last picture), and the
+GLSL programs built while p is dragged through 60 values with the panel open (expect 0). `--loops` keeps the
+bare and Phong rows and the named ones only, and leaves the panel's figures out.
 
     .venv/bin/python benchmarks/bench_window.py [--size 1280x720] [--frames 30] [--rounds 3] [--json out.json]
+        [--loops ROWS]
 """
 
 from __future__ import annotations
@@ -47,11 +49,17 @@ def lab_rates(view, frames: int) -> tuple[float, float]:
     return frames / (time.perf_counter() - start), 1000 * (time.thread_time() - cpu) / frames
 
 
+ERROR_LOOPS = {"error view": "gouraud", "error phong/phong": "phong"}
+"""The error view's rows, against Phong (the teapot has no exact surface), by the mode shown: Gouraud (what E
+shows on a Gouraud teapot; two images drawn) and Phong (one image, compared with itself: the comparison view's
+Phong quadrant)."""
+
+
 def configure(view, gui, loop: str) -> None:
     """The view as one loop of the table draws it."""
     view.gui = gui if loop == "phong + panel" else None
-    state = replace(view.session.state, mode="phong", compare=loop == "compare", error=None)
-    view.session.state = replace(state, error="phong") if loop == "error view" else state
+    state = replace(view.session.state, mode=ERROR_LOOPS.get(loop, "phong"), compare=loop == "compare", error=None)
+    view.session.state = replace(state, error="phong") if loop in ERROR_LOOPS else state
 
 
 def hover_scene_draws(view, gui, frames: int = 30) -> tuple[int, float]:
@@ -133,6 +141,8 @@ def main() -> int:
     parser.add_argument("--scene", type=Path, help="scene file (default: scenes/teapot.toml, one light of each type)")
     parser.add_argument("--display", help="use this X display instead of starting Xvfb")
     parser.add_argument("--json", type=Path, help="also write the results here")
+    parser.add_argument("--loops", help="only these rows beside the bare and Phong ones, comma-separated (say "
+                        "'error view,error phong/phong'), and none of the panel's figures")
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.lower().split("x"))
 
@@ -145,7 +155,9 @@ def main() -> int:
     from shading_lab.paths import SCENE_DIR
 
     scene = args.scene or SCENE_DIR / "teapot.toml"
-    loops = ("bare", "phong, no panel", "phong + panel", "compare", "error view")
+    loops = ("bare", "phong, no panel", "phong + panel", "compare", *ERROR_LOOPS)
+    if args.loops:
+        loops = ("bare", "phong, no panel", *(name for name in loops[2:] if name in args.loops.split(",")))
     with window(scene, size, args.display) as view:
         gui = view.gui
         if gui is None:
@@ -174,9 +186,10 @@ def main() -> int:
                     configure(view, gui, name)
                     results[name].append(lab_rates(view, args.frames))
         bare.release()
-        hover_draws, hover_ms = hover_scene_draws(view, gui)
-        builds = program_builds_while_dragging_p(view, gui)
-        alone = panel_alone_ms(view, gui, args.frames * args.rounds)
+        panel = "phong + panel" in loops
+        hover_draws, hover_ms = hover_scene_draws(view, gui) if panel else (None, None)
+        builds = program_builds_while_dragging_p(view, gui) if panel else None
+        alone = panel_alone_ms(view, gui, args.frames * args.rounds) if panel else None
         triangles = view.triangles
         info = view.ctx.info
         load_after = load_text()
@@ -199,22 +212,26 @@ def main() -> int:
         x = slower(name, "bare")
         print(f"{name:<18} {1000 / ms:7.1f} {ms:9.2f} {statistics.median(x):7.3f} {min(x):5.2f}-{max(x):5.2f} "
               f"{cpu:7.2f}   {min(rates):.1f}-{max(rates):.1f}")
-    for name in ("compare", "error view"):
+    for name in ("compare", *ERROR_LOOPS):
+        if name not in loops:
+            continue
         x = slower(name, "phong, no panel")
         print(f"{name}: {statistics.median(x):.2f}x the single Phong view's time ({min(x):.2f}-{max(x):.2f})")
     extra = statistics.median(c for _, c in results["phong, no panel"]) - statistics.median(
         c for _, c in results["bare"])
     print(f"main-thread CPU a frame beyond the bare loop's (lab's Python and extra GL calls): {extra:+.2f} ms")
-    print(f"panel alone (build, draw, glFinish; no scene): median {statistics.median(alone):.2f} ms, "
-          f"range {min(alone):.2f}-{max(alone):.2f} ms over {len(alone)} frames")
-    print(f"30 ImGui-only frames (hover): {hover_draws} scene draws, median {hover_ms:.2f} ms a frame")
-    print(f"programs built while p was dragged through 60 values: {builds}")
+    if panel:
+        print(f"panel alone (build, draw, glFinish; no scene): median {statistics.median(alone):.2f} ms, "
+              f"range {min(alone):.2f}-{max(alone):.2f} ms over {len(alone)} frames")
+        print(f"30 ImGui-only frames (hover): {hover_draws} scene draws, median {hover_ms:.2f} ms a frame")
+        print(f"programs built while p was dragged through 60 values: {builds}")
     if args.json:
         args.json.write_text(json.dumps({
             "scene": str(scene), "size": size, "triangles": triangles, "renderer": info["GL_RENDERER"], "vsync": False,
             "frames": args.frames, "rounds": args.rounds, "load_before": load_before, "load_after": load_after,
             "loops": {name: {"fps": [r for r, _ in v], "cpu_ms": [c for _, c in v]} for name, v in results.items()},
-            "bare_vs_lab_max_levels": same, "cpu_beyond_bare_ms": extra, "panel_alone_ms": statistics.median(alone),
+            "bare_vs_lab_max_levels": same, "cpu_beyond_bare_ms": extra,
+            "panel_alone_ms": statistics.median(alone) if panel else None,
             "hover_scene_draws": hover_draws, "hover_ms": hover_ms, "program_builds_dragging_p": builds,
         }, indent=2))
     return 0
