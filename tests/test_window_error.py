@@ -187,6 +187,62 @@ def test_comparison_view_shows_one_map_per_mode(launch, egl_renderer, tmp_path) 
     assert w.quit() == 0
 
 
+def _ink_rows(image: np.ndarray) -> int:
+    """Rows from the highest to the lowest of the text's ink (pixels brighter than 200 in every channel)."""
+    rows = np.flatnonzero((image.min(axis=2) > 200).any(axis=1))
+    return int(rows[-1] - rows[0] + 1) if len(rows) else 0
+
+
+def _bar_rows(image: np.ndarray) -> int:
+    """Rows holding the colour bar: saturated colours (the sheet and the text are grey) over half the width."""
+    spread = image.max(axis=2).astype(int) - image.min(axis=2)
+    return int(((spread > 40).mean(axis=1) > 0.5).sum())
+
+
+def _sheet_rows(shot: np.ndarray) -> int:
+    """The legend strip's height in a screenshot: the bottom rows whose first two pixels (the legend's margin; the
+    map's background above it) are the sheet's colour."""
+    sheet = (np.abs(shot[:, :2].astype(int) - SHEET).max(axis=2) <= TOLERANCE).all(axis=1)
+    above = np.flatnonzero(~sheet[::-1])
+    return int(above[0]) if len(above) else len(sheet)
+
+
+def test_the_legend_grows_with_the_ui_scale() -> None:
+    """At UI scale 2 the legend is twice as tall, its numbers' text and its colour bar with it (measured in its
+    pixels); at scale 1 it is LEGEND_HEIGHT rows, as before."""
+    from shading_lab.window.error_layer import legend_image, legend_sizes
+
+    line = "gouraud vs phong: RMSE 1.23  max 4.56  silhouette 78 px"
+    one, two = (legend_image(300 * k, legend_sizes(k).height, line, 24.0, k) for k in (1, 2))
+    assert one.shape[0] == LEGEND_HEIGHT and two.shape[0] == 2 * LEGEND_HEIGHT
+    text_one, text_two = _ink_rows(one[:LEGEND_HEIGHT // 2]), _ink_rows(two[:LEGEND_HEIGHT])
+    assert text_one >= 6 and abs(text_two - 2 * text_one) <= 2, (text_one, text_two)
+    assert _bar_rows(one) >= 5 and _bar_rows(two) == 2 * _bar_rows(one)
+    assert (one[:, :2] == SHEET).all() and (two[:, :4] == SHEET).all(), "the margin did not scale"
+
+
+@pytest.mark.window
+def test_the_legend_in_the_window_follows_the_ui_scale(launch, tmp_path) -> None:
+    """--ui-scale 2: the legend strip is 2 x LEGEND_HEIGHT rows of the screenshot, the map above it still the
+    headless one; `-` four times (scale 1) brings it to LEGEND_HEIGHT."""
+    size = (320, 240)
+    text = scene_text(size=size, mode="gouraud", subdivisions=1, p=30.0)
+    (truth,) = _cli_maps(tmp_path, text, "truth", "gouraud", 1)
+    w = launch(str(write(tmp_path / "scene.toml", text)), "--ui-scale", "2")
+    w.key("e")
+    tall = 2 * LEGEND_HEIGHT
+    w.wait_for(lambda: "gouraud vs truth: RMSE" in w.title() and _sheet_rows(w.shot()) == tall,
+               f"E at --ui-scale 2: a legend strip of {tall} rows")
+    shot = w.shot()
+    legend = shot[-tall:]
+    assert _ink_rows(legend[:tall // 2]) >= 12 and _bar_rows(legend) >= 12
+    above = np.abs(shot[:-tall].astype(int) - truth[:-tall]).max(axis=2)
+    assert (above > TOLERANCE).sum() <= 12, "the map above the taller legend is not the headless map"
+    w.key("minus", "minus", "minus", "minus")
+    w.wait_for(lambda: _sheet_rows(w.shot()) == LEGEND_HEIGHT, f"- four times: a legend of {LEGEND_HEIGHT} rows")
+    assert w.quit() == 0
+
+
 def test_e_cycles_off_truth_phong_reference_off() -> None:
     from shading_lab.window.keys import action_for_key
     from shading_lab.window.state import ViewState, transitions

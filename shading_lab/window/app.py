@@ -32,7 +32,6 @@ from .glfw_window import glfw, open_window, say
 from .light_drag import drag_light
 from .canvas import ScreenCanvas
 from .draw import Drawers, draw_view
-from .error_layer import LEGEND_HEIGHT
 from .exercise_view import ExerciseView, StudentReporter, flip_shown
 from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
@@ -365,9 +364,10 @@ class View:
             hud.append(f"{self.exercise.showing}'s program")
         self._hud_inputs = self._drawn_figures()
         figures = [part for line in self._hud_inputs[1] for part in line.split("  ")]  # wrapped between numbers
-        lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
+        lift = self.error_layer.legend_height() / scale[1] if s.error is not None else 0.0
         if self.gui.frame(self.session, window_size, size, hud + figures, labels, markers, lift):
             self._dirty = True
+        self.error_layer.ui_scale = self.gui.scale * scale[1]
 
     def _scene_key(self, state: ViewState, size: tuple[int, int], area: Viewport) -> tuple:
         """What the scene's picture depends on; the same key twice draws nothing new."""

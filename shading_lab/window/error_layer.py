@@ -5,9 +5,10 @@ reference it is computed off the GL thread: the mode's image is drawn here, and 
 reference, the metric and the heatmap, one job at a time, and wakes the window when it is done; meanwhile the
 panel says "computing…" over the last map it had. A job is started only when none is running, so while the view
 keeps changing the latest view is computed as soon as the previous job ends, and the one the view stops on is
-always computed. A legend strip of `LEGEND_HEIGHT` pixels at the bottom of each panel holds the numbers (RMSE and
-max of |Δ| in 8-bit levels, the silhouette mismatch) and the colour bar labelled in 8-bit levels, drawn with
-Pillow's default font into a texture. No glfw here: the window passes its wake-up call in.
+always computed. A legend strip of `LEGEND_HEIGHT` pixels (times the window's UI scale: `legend_sizes`) at the
+bottom of each panel holds the numbers (RMSE and max of |Δ| in 8-bit levels, the silhouette mismatch) and the
+colour bar labelled in 8-bit levels, drawn with Pillow's default font into a texture. No glfw here: the window
+passes its wake-up call in.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from .glyphs import draw_text, text_width
 from .panels import Viewport
 
 LEGEND_HEIGHT = 30
-"""Rows at the bottom of each panel taken by the legend (numbers above the colour bar)."""
+"""Rows at the bottom of each panel taken by the legend (numbers above the colour bar), at UI scale 1."""
 FONT_SIZE = 10
 MARGIN = 3
 BAR_HEIGHT = 7
@@ -50,10 +51,36 @@ KEPT_REFERENCE_MAPS = 8
 
 
 
-def legend_rectangle(viewport: Viewport) -> Viewport:
-    """The legend's part of a panel (GL viewport): its bottom `LEGEND_HEIGHT` rows, or all of a smaller panel."""
+@dataclasses.dataclass(frozen=True)
+class LegendSizes:
+    """The legend's measures in pixels at one UI scale: its height, the font's size, the margin, the bar's
+    height (`LEGEND_HEIGHT`, `FONT_SIZE`, `MARGIN`, `BAR_HEIGHT` times the scale, rounded)."""
+
+    height: int
+    font: int
+    margin: int
+    bar: int
+
+    @property
+    def step(self) -> int:
+        """The small offsets of the text from the margins: a pixel at scale 1."""
+        return max(1, round(self.height / LEGEND_HEIGHT))
+
+
+@functools.lru_cache(maxsize=32)
+def legend_sizes(ui_scale: float = 1.0) -> LegendSizes:
+    """The legend at `ui_scale` pixels per unit (the window's UI scale times its framebuffer's pixels per window
+    unit), so that it grows with the panel, the HUD and the labels (`ui_scale.py`)."""
+    k = max(float(ui_scale), 0.5)
+    return LegendSizes(round(LEGEND_HEIGHT * k), round(FONT_SIZE * k), max(1, round(MARGIN * k)),
+                       max(1, round(BAR_HEIGHT * k)))
+
+
+def legend_rectangle(viewport: Viewport, ui_scale: float = 1.0) -> Viewport:
+    """The legend's part of a panel (GL viewport): its bottom `legend_sizes(ui_scale).height` rows, or all of a
+    smaller panel."""
     x, y, w, h = viewport
-    return (x, y, w, min(h, LEGEND_HEIGHT))
+    return (x, y, w, min(h, legend_sizes(ui_scale).height))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,53 +114,58 @@ def _shorter(text: str) -> list[str]:
 
 
 @functools.lru_cache(maxsize=16)
-def _legend_base(width: int, height: int, scale: float) -> np.ndarray:
+def _legend_base(width: int, height: int, scale: float, sizes: LegendSizes) -> np.ndarray:
     """The legend without its text line: the colour bar from 0 to `scale` levels with its two ends written. It
-    depends on the panel's width and the scale only, so it is drawn once, not at every frame the numbers change."""
+    depends on the panel's width, the scale and the sizes only, so it is drawn once, not at every frame the
+    numbers change."""
     from PIL import Image, ImageDraw
 
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = font_of(FONT_SIZE)
+    font = font_of(sizes.font)
+    margin = sizes.margin
     low, high = "0", f"{scale:g}"
-    top = height - MARGIN - BAR_HEIGHT
-    left = MARGIN + round(draw.textlength(low, font=font)) + MARGIN
-    right = width - MARGIN - round(draw.textlength(high, font=font)) - MARGIN
+    top = height - margin - sizes.bar
+    left = margin + round(draw.textlength(low, font=font)) + margin
+    right = width - margin - round(draw.textlength(high, font=font)) - margin
     if right > left:
         levels = colour_scale()
         bar = levels[np.linspace(0, len(levels) - 1, right - left).round().astype(np.intp)]
-        sheet.paste(Image.fromarray(np.repeat(bar[None], BAR_HEIGHT, axis=0), "RGB"), (left, top))
-        draw.text((MARGIN, top - 2), low, fill=TEXT, font=font)
-        draw.text((right + MARGIN, top - 2), high, fill=TEXT, font=font)
+        sheet.paste(Image.fromarray(np.repeat(bar[None], sizes.bar, axis=0), "RGB"), (left, top))
+        draw.text((margin, top - 2 * sizes.step), low, fill=TEXT, font=font)
+        draw.text((right + margin, top - 2 * sizes.step), high, fill=TEXT, font=font)
     base = np.asarray(sheet)
     base.flags.writeable = False
     return base
 
 
-def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray:
+def legend_image(width: int, height: int, text: str, scale: float, ui_scale: float = 1.0) -> np.ndarray:
     """uint8 (height, width, 3), rows top-down: the text line (shortened to fit), then the colour bar from 0 to
-    `scale` levels."""
-    sheet = _legend_base(width, height, scale).copy()
+    `scale` levels, both at `ui_scale` (`legend_sizes`)."""
+    sizes = legend_sizes(ui_scale)
+    sheet = _legend_base(width, height, scale, sizes).copy()
     forms = _shorter(text)
-    fits = [t for t in forms if text_width(t, FONT_SIZE) <= width - 2 * MARGIN]
-    draw_text(sheet, (MARGIN, MARGIN - 1), fits[0] if fits else forms[-1], FONT_SIZE, TEXT)
+    fits = [t for t in forms if text_width(t, sizes.font) <= width - 2 * sizes.margin]
+    draw_text(sheet, (sizes.margin, sizes.margin - sizes.step), fits[0] if fits else forms[-1], sizes.font, TEXT)
     return sheet
 
 
-def message_image(width: int, height: int, text: str) -> np.ndarray:
-    """uint8 (height, width, 3), rows top-down: `text` wrapped to the width, for a panel that has no map."""
+def message_image(width: int, height: int, text: str, ui_scale: float = 1.0) -> np.ndarray:
+    """uint8 (height, width, 3), rows top-down: `text` wrapped to the width at the legend's font size, for a
+    panel that has no map."""
     from PIL import Image, ImageDraw
 
+    sizes = legend_sizes(ui_scale)
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = font_of(FONT_SIZE)
+    font = font_of(sizes.font)
     lines: list[str] = []
     for word in text.split():
-        if lines and draw.textlength(f"{lines[-1]} {word}", font=font) <= width - 2 * MARGIN:
+        if lines and draw.textlength(f"{lines[-1]} {word}", font=font) <= width - 2 * sizes.margin:
             lines[-1] = f"{lines[-1]} {word}"
         else:
             lines.append(word)
-    draw.multiline_text((MARGIN, MARGIN), "\n".join(lines), fill=TEXT, font=font)
+    draw.multiline_text((sizes.margin, sizes.margin), "\n".join(lines), fill=TEXT, font=font)
     return np.asarray(sheet)
 
 
@@ -168,6 +200,12 @@ class ErrorLayer:
         """Each panel's line of the last draw, the message whole where there is no map (the title and the HUD)."""
         self.triangles = 0
         """The triangles of the last panel drawn (every panel draws the same scene)."""
+        self.ui_scale = 1.0
+        """The legend's pixels per unit: a window sets its UI scale times its framebuffer's pixels per window unit."""
+
+    def legend_height(self) -> int:
+        """The rows the legend takes at the bottom of a panel (of one at least that tall)."""
+        return legend_sizes(self.ui_scale).height
 
     # -- GL helpers ----------------------------------------------------------------------------
 
@@ -310,18 +348,18 @@ class ErrorLayer:
             self.triangles = sum(item.mesh.triangle_count for item in frame.items)
             label = f"{mode} vs {target}"
             map_texture, text, message, part = self._panel(renderer, frame, target, scale, label, index)
-            legend = legend_rectangle(viewport)
+            legend = legend_rectangle(viewport, self.ui_scale)
             if map_texture is not None:
                 self._blit(screen, map_texture, viewport, shader_dir, part)
             elif message is not None and viewport[3] > legend[3]:
                 area = (viewport[0], viewport[1] + legend[3], viewport[2], viewport[3] - legend[3])
-                texture = self._upload(("message", index), area[2:], message,
-                                       lambda: message_image(area[2], area[3], message))
+                texture = self._upload(("message", index), area[2:], (message, self.ui_scale),
+                                       lambda: message_image(area[2], area[3], message, self.ui_scale))
                 self._blit(screen, texture, area, shader_dir)
             if callable(text):
                 text = text()
-            texture = self._upload(("legend", index), legend[2:], (text, scale),
-                                   lambda: legend_image(legend[2], legend[3], text, scale))
+            texture = self._upload(("legend", index), legend[2:], (text, scale, self.ui_scale),
+                                   lambda: legend_image(legend[2], legend[3], text, scale, self.ui_scale))
             self._blit(screen, texture, legend, shader_dir)
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
