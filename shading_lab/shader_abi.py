@@ -28,8 +28,8 @@ ERROR_VIEW = (("settings", "vec4"), ("background_color", "vec4"), ("mode_only_co
 """error_pixel.glsl's ErrorView block: the colour scale's top, 1/gamma, the sentinel, the tile; the flat colours."""
 PANEL = (("pixels_to_clip", "mat4"),)
 """panel.vert's Panel block: window pixels to clip space, for Dear ImGui's draw lists."""
-PLACEMENT = (("origin", "vec4"),)
-"""panel_image.frag's Placement block: where a panel's image starts on the screen."""
+PLACEMENT = (("texels", "vec4"),)
+"""panel_image.frag's Placement block: the texel at the viewport's corner and the viewport's size."""
 
 BINDINGS: dict[str, int] = {"Camera": 0, "Object": 1, "Lights": 2, "Surface": 3, "ErrorView": 4, "Panel": 5,
                             "Placement": 6}

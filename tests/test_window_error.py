@@ -243,6 +243,62 @@ def test_the_legend_in_the_window_follows_the_ui_scale(launch, tmp_path) -> None
     assert w.quit() == 0
 
 
+_AFTER_SCREEN_SCRIPT = """
+import sys, time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from shading_lab.gpu.target import RenderTarget
+from shading_lab.paths import SHADER_DIR
+from shading_lab.window.app import View
+from shading_lab.window.panels import panels
+
+scene, out = Path(sys.argv[1]), Path(sys.argv[2])
+view = View(scene, size=(240, 180), shader_dir=SHADER_DIR, out_dir=out, vsync=False)
+view.gui = None
+view.session.state = replace(view.session.state, error="reference")
+view.draw()
+deadline = time.monotonic() + 60
+while not view.error_layer.poll() and time.monotonic() < deadline:
+    time.sleep(0.05)
+view.draw()
+size = view.framebuffer_size()
+layer, shown = view.error_layer, view.session.shown(view.state)
+layout = panels(size, False, view.state.mode, (0, 0, *size))
+layer.draw(view.drawers.renderer, shown, "reference", layout, view.screen, size)
+screen = view.read_screen(size)
+target = RenderTarget(view.ctx, size, "rgba8")
+layer.draw(view.drawers.renderer, shown, "reference", layout, target.fbo, size)
+np.save(out / "screen.npy", screen)
+np.save(out / "target.npy", target.read_rgb8())
+(out / "text.txt").write_text(" | ".join(layer.last_text))
+target.release()
+view.close()
+"""
+
+
+@pytest.mark.window
+def test_the_reference_map_drawn_offscreen_right_after_the_screen_is_the_screens(xdisplay, tmp_path) -> None:
+    """The layer drawn into an offscreen target straight after the window's screen (as the kept picture is): the
+    same picture, map and legend. With gl_FragCoord in panel_image.frag, Mesa 22.3's llvmpipe drew it upside down
+    without its legend: nothing but the copies draws there against the reference."""
+    import os
+    import sys
+
+    scene = write(tmp_path / "scene.toml", scene_text(size=(240, 180), mode="gouraud", subdivisions=1, p=30.0))
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
+    done = subprocess.run([sys.executable, "-c", _AFTER_SCREEN_SCRIPT, str(scene), str(tmp_path)], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "gouraud vs reference: RMSE" in (tmp_path / "text.txt").read_text()
+    screen, target = (np.load(tmp_path / f"{name}.npy").astype(int) for name in ("screen", "target"))
+    _legend_has_bar_and_text(target)
+    assert (screen[:-LEGEND_HEIGHT].max(axis=2) > 40).sum() > 1000, "no map on the screen (all background)"
+    assert np.abs(screen - target).max() <= TOLERANCE
+
+
 def test_e_cycles_off_truth_phong_reference_off() -> None:
     from shading_lab.window.keys import action_for_key
     from shading_lab.window.state import ViewState, transitions

@@ -190,7 +190,7 @@ class ErrorLayer:
         self._live = None
         self._live_for: Renderer | None = None
         self._programs: dict[Path, tuple[moderngl.Program, moderngl.VertexArray]] = {}
-        self._placement = ctx.buffer(reserve=len(pack_block(PLACEMENT, {"origin": np.zeros(4)})))
+        self._placement = ctx.buffer(reserve=len(pack_block(PLACEMENT, {"texels": np.zeros(4)})))
         self._textures: dict[tuple[str, int], ImageTexture] = {}
         self._uploaded: dict[tuple[str, int], object] = {}
         self._running: tuple[tuple, str, Future] | None = None
@@ -260,13 +260,13 @@ class ErrorLayer:
         program, vao = self._blit_program(shader_dir)
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         screen.use()
-        origin = rect[:2]
+        corner = (0, 0)
         if part is not None:
-            rect = (rect[0] + part[0], rect[1] + part[1], part[2], part[3])
+            rect, corner = (rect[0] + part[0], rect[1] + part[1], part[2], part[3]), part[:2]
             if rect[2] <= 0 or rect[3] <= 0:
                 return
         screen.viewport = rect
-        write_fresh(self._placement, pack_block(PLACEMENT, {"origin": np.array([origin[0], origin[1], 0.0, 0.0])}))
+        write_fresh(self._placement, pack_block(PLACEMENT, {"texels": np.array([*corner, *rect[2:]], float)}))
         self._placement.bind_to_uniform_block(PLACEMENT_BINDING)
         texture.use(0)
         vao.render(moderngl.TRIANGLES, vertices=3)
