@@ -372,7 +372,8 @@ class View:
     def _scene_key(self, state: ViewState, size: tuple[int, int], area: Viewport) -> tuple:
         """What the scene's picture depends on; the same key twice draws nothing new."""
         d = self.drawers
-        return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma)
+        return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma,
+                d.errors.ui_scale)
 
     def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport) -> bool:
         """Draw the scene (or, if its programs do not build, the last good state) into `target`; False when a
@@ -443,11 +444,10 @@ class View:
                 self._dirty = True  # the panel's width changed this frame: the next frame lays out anew
         self._area = area
         key = self._scene_key(self.state, size, area)
-        if self._stale or not self._same(key, self._shown_key) or self.state.error is not None:
+        if self._stale or not self._same(key, self._shown_key):
             # The scene changed: drawn straight to the screen, as a bare loop draws (the kept picture is made on
-            # the first frame after it that only ImGui changes). The error view is always drawn afresh: its
-            # kept picture, made the frame after a reference map arrived and ImGui drew, came out 3 rows off
-            # (without ImGui it matched); not understood.
+            # the first frame after it that only ImGui changes; in the error view too, a reference map's arrival
+            # making the scene stale).
             target = self.canvas.target()
             self._stale, self._kept_key = False, None
             if not self._draw_scene(target, size, area):
