@@ -116,14 +116,14 @@ class LiveErrorView:
         # cleared); the map (heatmap and figures) with its own depth, and framebuffers over its parts: with the
         # mode's depth (the cover pass tests against it), the heatmap alone and the figures alone (for clears).
         self.mode = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
-        self.target = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
+        self.phong = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
         self.map = RenderTarget(ctx, size, "rgba8", texture=True, extra=[("float32", 2)])
         self._cover = self.map.share(depth=self.mode)
         self._heatmap_only = self.map.share([0], depth=False)
         self._figures_only = self.map.share([1], depth=False)
         self.tiles = (-(-size[0] // TILE), -(-size[1] // TILE))
         self.tile_target = RenderTarget(ctx, self.tiles, "float32", texture=True, depth=None)
-        self._parts = [self._cover, self._heatmap_only, self._figures_only, self.tile_target, self.map, self.target,
+        self._parts = [self._cover, self._heatmap_only, self._figures_only, self.tile_target, self.map, self.phong,
                        self.mode]
         self._tile_data = np.empty((self.tiles[1], self.tiles[0], 4), np.float32)
         self._size = size
@@ -135,8 +135,9 @@ class LiveErrorView:
 
     @staticmethod
     def _region(rectangles: list[tuple[int, int, int, int]], size: tuple[int, int]) -> tuple[int, int, int, int]:
-        """The part of the map the truth can touch, in whole tiles: the union of the exact surfaces' rectangles
-        (outside them neither the surfaces nor their meshes, whose vertices lie on them, cover a pixel)."""
+        """The part of the map the objects can touch, in whole tiles: the union of their rectangles (the exact
+        surfaces', outside which neither the surfaces nor their meshes, whose vertices lie on them, cover a pixel;
+        or the boxes of the meshes' projected vertices)."""
         w, h = size
         if not rectangles:
             return (0, 0, 0, 0)
@@ -212,7 +213,7 @@ class LiveErrorView:
             # Phong against itself is its own image; else Phong is drawn as the mode was.
             phong = self.mode
             if frame.mode != "phong":
-                phong = self.target
+                phong = self.phong
                 self._draw_image(phong, dataclasses.replace(probe, mode="phong"), region)
             phong.colour.use(SAMPLER_UNITS["target_image"])
             phong.depth.use(SAMPLER_UNITS["target_depth"])
