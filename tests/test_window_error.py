@@ -132,24 +132,27 @@ def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, headle
 
 
 @pytest.mark.window
-def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path) -> None:
+@pytest.mark.parametrize("size, ui_scale", [((720, 400), None), ((1100, 500), 2)])
+def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path, size, ui_scale) -> None:
     """The panel covers the left of the legend strip, so the HUD takes the figures (one more part of it, wrapped
-    between the numbers) and moves up off the strip; without the error view it sits at the bottom."""
-    size = (720, 400)
+    between the numbers) and moves up off the strip, also off the taller strip of --ui-scale 2; without the error
+    view it sits at the bottom."""
+    legend = LEGEND_HEIGHT * (ui_scale or 1)
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, mode="gouraud", subdivisions=1))),
+    args = () if ui_scale is None else ("--ui-scale", str(ui_scale))
+    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, mode="gouraud", subdivisions=1))), *args,
                panel=True, rects=rects)
     w.wait_for(lambda: "hud" in rects.get(), "the HUD's rectangle")
     plain = rects.get()["hud"]
-    assert plain[3] > size[1] - LEGEND_HEIGHT
+    assert plain[3] > size[1] - legend
     w.key("e")
     w.wait_for(lambda: "gouraud vs truth: RMSE" in w.title(), "E: the figures in the title")
     # The frame E is pressed in lifts the HUD; the figures join it a frame later (the HUD is built first).
-    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - LEGEND_HEIGHT
+    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - legend
                      and h[3] - h[1] > plain[3] - plain[1] and h, "the HUD, lifted above the legend, with the figures")
     assert hud[0] >= rects.get()["panel"][2], "the HUD under the panel"
     w.key("e", "e", "e")
-    w.wait_for(lambda: " vs " not in w.title() and rects.get().get("hud", (0, 0, 0, 0))[3] > size[1] - LEGEND_HEIGHT,
+    w.wait_for(lambda: " vs " not in w.title() and rects.get().get("hud", (0, 0, 0, 0))[3] > size[1] - legend,
                "E off: the HUD back at the bottom")
     assert w.quit() == 0
 
