@@ -239,7 +239,7 @@ def test_after_a_file_changed_the_new_text_is_drawn_and_the_last_good_renderer_k
         running.release()
 
 
-ADOPTING = {"errorview/gpu_map.py", "window/error_layer.py"}
+ADOPTING: set[str] = set()
 """Drawers still building their programs themselves, until they take them from `GpuResources.programs`."""
 
 

@@ -382,7 +382,7 @@ def test_a_mesh_without_exact_surface_says_so_in_its_panel(egl_renderer, tmp_pat
     egl_renderer.make_current()
     ctx = egl_renderer.ctx
     screen = ctx.simple_framebuffer(SIZE)
-    layer = ErrorLayer(ctx)
+    layer = ErrorLayer(egl_renderer.resources)
     try:
         layer.draw(egl_renderer, scene, "truth", [("phong", (0, 0, *SIZE))], screen, SIZE)
         shot = np.frombuffer(screen.read(components=3), np.uint8).reshape(SIZE[1], SIZE[0], 3)[::-1]
@@ -405,7 +405,7 @@ def test_the_reference_map_beyond_memory_is_refused_in_its_panel(egl_renderer, t
     scene = load_scene(write(tmp_path / "scene.toml", SCENE))
     egl_renderer.make_current()
     screen = egl_renderer.ctx.simple_framebuffer(SIZE)
-    layer = ErrorLayer(egl_renderer.ctx)
+    layer = ErrorLayer(egl_renderer.resources)
     try:
         layer.draw(egl_renderer, scene, "reference", [("gouraud", (0, 0, *SIZE))], screen, SIZE)
         assert layer._running is None

@@ -30,7 +30,7 @@ import numpy as np
 from ..compare import SENTINEL
 from ..draw_list import DrawList
 from ..gpu.blocks import write_fresh
-from ..gpu.renderer import Renderer, compile_program
+from ..gpu.renderer import Renderer
 from ..gpu.target import ImageTexture, RenderTarget
 from ..palette import COLOR_BACKGROUND, colour_scale
 from ..paths import SHADER_DIR
@@ -78,9 +78,9 @@ def mesh_rectangles(frame: DrawList) -> list[tuple[int, int, int, int]]:
     return out
 
 
-def _program(ctx: moderngl.Context, fragment: str, shader_dir: Path,
+def _program(renderer: Renderer, fragment: str, shader_dir: Path,
              vertex: str = "fullscreen.vert") -> moderngl.Program:
-    program = compile_program(ctx, stage_sources({"vertex": vertex, "fragment": fragment}, shader_dir))
+    program = renderer.resources.programs.hold(stage_sources({"vertex": vertex, "fragment": fragment}, shader_dir))
     bind_error_pixel(program)
     return program
 
@@ -93,9 +93,9 @@ class LiveErrorView:
         renderer.make_current()
         self.ctx: moderngl.Context = renderer.ctx
         self.exact = ExactSurfaces(renderer, shader_dir)
-        self.program = _program(self.ctx, "error_map.frag", shader_dir)
-        self.reduce_program = _program(self.ctx, "error_reduce.frag", shader_dir)
-        self.cover_program = _program(self.ctx, "mode_cover.frag", shader_dir, vertex="exact_proxy.vert")
+        self.program = _program(renderer, "error_map.frag", shader_dir)
+        self.reduce_program = _program(renderer, "error_reduce.frag", shader_dir)
+        self.cover_program = _program(renderer, "mode_cover.frag", shader_dir, vertex="exact_proxy.vert")
         self._vao, self._reduce_vao = (self.ctx.vertex_array(p, []) for p in (self.program, self.reduce_program))
         self._polygon = self.ctx.buffer(reserve=PROXY_SIDES * 2 * 4)
         self._cover_vao = self.ctx.vertex_array(self.cover_program, [(self._polygon, "2f", "in_ndc")])

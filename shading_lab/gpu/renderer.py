@@ -24,7 +24,6 @@ from ..shader_source import ProgramKey, StageSource, program_key, program_source
 from .blocks import pack_camera, pack_lights, pack_object
 from .context import check_same_process, create_context
 from .mesh_buffers import GpuMesh
-from .programs import compile_program  # noqa: F401  (errorview.gpu_map and window.error_layer import it here)
 from .resources import GpuResources
 from .target import DTYPES as TARGETS, RenderTarget, TargetSlot
 

@@ -43,7 +43,7 @@ class Drawers:
         float32 radiance pass, which draws a NaN or Inf pixel in `nonfinite.MARK` as every writer does."""
         self.overlay: Overlay | None = None
         self.gamma: GammaPass | None = None
-        self.errors = ErrorLayer(renderer.ctx, wake)
+        self.errors = ErrorLayer(self.resources, wake)
         self._prepared: dict[tuple[str, tuple[int, int]], tuple[Scene, DrawList, tuple]] = {}
 
     def frame(self, scene: Scene, mode: str, size: tuple[int, int]) -> DrawList:

@@ -28,7 +28,8 @@ from ..draw_list import DrawList, prepare
 from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
 from ..gpu.blocks import pack_block, write_fresh
-from ..gpu.renderer import Renderer, compile_program
+from ..gpu.renderer import Renderer
+from ..gpu.resources import GpuResources
 from ..gpu.target import ImageTexture
 from ..image import font_of
 from ..palette import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
@@ -184,8 +185,9 @@ def _reference_map(image: np.ndarray, covered: np.ndarray, frame: DrawList, scal
 class ErrorLayer:
     """Draws the error view of a window's panels into its screen; `poll()` says when a reference map arrived."""
 
-    def __init__(self, ctx: moderngl.Context, wake: Callable[[], None] = lambda: None):
-        self.ctx = ctx
+    def __init__(self, resources: GpuResources, wake: Callable[[], None] = lambda: None):
+        self.ctx = ctx = resources.ctx
+        self._programs_of = resources.programs
         self.wake = wake
         self._live = None
         self._live_for: Renderer | None = None
@@ -219,7 +221,7 @@ class ErrorLayer:
         entry = self._programs.get(shader_dir)
         if entry is None:
             files = {"vertex": "fullscreen.vert", "fragment": "panel_image.frag"}
-            program = compile_program(self.ctx, stage_sources(files, shader_dir))
+            program = self._programs_of.hold(stage_sources(files, shader_dir))
             program["Placement"].binding = PLACEMENT_BINDING
             program["image"].value = 0
             entry = self._programs[shader_dir] = (program, self.ctx.vertex_array(program, []))
