@@ -89,9 +89,9 @@ def test_a_frame_after_another_at_the_same_size_leaves_nothing_of_it(egl_rendere
     before = _scene({**APART[0], "translate": [-1.6, 0.4, 0.0]}, size=(160, 80))
     live.draw(prepare(before, mode=mode), target, scale=24.0)
     scene = _scene(APART, size=(160, 80))
-    frame = prepare(scene, mode=mode)
-    live.draw(frame, target, scale=24.0)
-    headless = error_map(egl_renderer, frame, target, exact=live.exact if target == "truth" else None)
+    draw_list = prepare(scene, mode=mode)
+    live.draw(draw_list, target, scale=24.0)
+    headless = error_map(egl_renderer, draw_list, target, exact=live.exact if target == "truth" else None)
     assert live.figures().compared_pixels == headless.figures.compared_pixels
     assert np.abs(live.read_heatmap().astype(np.int16) - heatmap(headless, scale=24.0)).max() <= 2
 
@@ -99,10 +99,10 @@ def test_a_frame_after_another_at_the_same_size_leaves_nothing_of_it(egl_rendere
 def test_phong_against_itself_is_a_map_of_zeros(egl_renderer, live):
     """Phong against Phong draws Phong once and compares it with itself: every pixel it covers is compared, and
     the map is the headless one (zeros, and the background around them)."""
-    frame = prepare(_scene({"primitive": "teapot", "subdivisions": 3}), mode="phong")
-    live.draw(frame, "phong", scale=24.0)
+    draw_list = prepare(_scene({"primitive": "teapot", "subdivisions": 3}), mode="phong")
+    live.draw(draw_list, "phong", scale=24.0)
     figures = live.figures()
-    headless = error_map(egl_renderer, frame, "phong")
+    headless = error_map(egl_renderer, draw_list, "phong")
     assert figures.compared_pixels == headless.figures.compared_pixels > 1000
     assert figures.rmse_8bit == figures.max_8bit == 0.0 and figures.silhouette_mismatch == 0
     assert np.abs(live.read_heatmap().astype(np.int16) - heatmap(headless, scale=24.0)).max() <= 2
