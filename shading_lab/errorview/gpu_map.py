@@ -59,18 +59,18 @@ class LiveFigures:
     silhouette_mismatch: int
 
 
-def mesh_rectangles(frame: DrawList) -> list[tuple[int, int, int, int]]:
+def mesh_rectangles(draw_list: DrawList) -> list[tuple[int, int, int, int]]:
     """Pixel rectangles (x, y, w, h) holding every pixel each object's triangles can cover: the box of its
     vertices' projection with a pixel of margin; the whole image for an object reaching the near plane."""
-    w, h = frame.size
+    w, h = draw_list.size
     out = []
-    for item in frame.items:
+    for item in draw_list.items:
         eye = item.mesh.vertices @ item.modelview[:3, :3].T + item.modelview[:3, 3]
         if len(eye) == 0:
             continue
-        if eye[:, 2].max() >= -frame.scene.camera.near:
+        if eye[:, 2].max() >= -draw_list.scene.camera.near:
             return [(0, 0, w, h)]
-        clip = np.c_[eye, np.ones(len(eye))] @ frame.projection.T
+        clip = np.c_[eye, np.ones(len(eye))] @ draw_list.projection.T
         ndc = clip[:, :2] / clip[:, 3:4]
         lo = np.clip(np.floor((ndc.min(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) - 1, 0, (w, h))
         hi = np.clip(np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) + 1, 0, (w, h))
@@ -177,29 +177,29 @@ class LiveErrorView:
         self._full_screen(self.tile_target, self._reduce_vao)
         tiles.scissor = None
 
-    def _draw_image(self, target: RenderTarget, frame: DrawList, region: tuple[int, int, int, int]) -> None:
-        """`frame` into `target` where it can cover: only the depth is cleared, in the region (its depth then says
-        where the frame covers: error_pixel.glsl's mode_covers); outside it no pass reads the image."""
+    def _draw_image(self, target: RenderTarget, draw_list: DrawList, region: tuple[int, int, int, int]) -> None:
+        """`draw_list` into `target` where it can cover: only the depth is cleared, in the region (its depth then says
+        where its objects cover: error_pixel.glsl's mode_covers); outside it no pass reads the image."""
         target.clear(None, region)
-        self.renderer.draw(frame, fbo=target.fbo, clear=False)
+        self.renderer.draw(draw_list, fbo=target.fbo, clear=False)
 
-    def draw(self, frame: DrawList, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
+    def draw(self, draw_list: DrawList, target: str = "truth", scale: float = DEFAULT_SCALE) -> None:
         """Draw the mode and the map into this view's textures (`heatmap_texture` holds the picture) and add the
         figures up over tiles (`figures()` reads them). `region` (x, y, w, h) is then the part of the map that can
         differ from the background colour: a window need copy only that."""
         if target not in LIVE_TARGETS:
             raise ValueError(f"the live error view measures against {LIVE_TARGETS}, not {target!r}")
         self.renderer.make_current()
-        self._targets(frame.size)
-        probe = dataclasses.replace(frame, scene=frame.scene.with_render(background=(SENTINEL,) * 3))
+        self._targets(draw_list.size)
+        probe = dataclasses.replace(draw_list, scene=draw_list.scene.with_render(background=(SENTINEL,) * 3))
         if target == "truth":
-            proxies = frame_proxies(frame, (0, 0, *frame.size))
-            region = self._region(proxies.rectangles, frame.size)
+            proxies = frame_proxies(draw_list, (0, 0, *draw_list.size))
+            region = self._region(proxies.rectangles, draw_list.size)
         else:
-            region = self._region(mesh_rectangles(frame), frame.size)
+            region = self._region(mesh_rectangles(draw_list), draw_list.size)
         self._draw_image(self.mode, probe, region)
         self.region = region
-        write_fresh(self._block, pack_error_view(scale, frame.scene.render.gamma, TILE))
+        write_fresh(self._block, pack_error_view(scale, draw_list.scene.render.gamma, TILE))
         self._block.bind_to_uniform_block(ERROR_VIEW_BINDING)
         self.mode.colour.use(SAMPLER_UNITS["mode_image"])
         self.mode.depth.use(SAMPLER_UNITS["mode_depth"])
@@ -207,12 +207,12 @@ class LiveErrorView:
         if target == "truth":
             # The passes that draw into the mode's depth or test against it (the mode, the cover pass) sample
             # nothing on its unit, so it is never read and written by one draw.
-            self._start_map(frame.size, region, proxies.overlap, proxies.polygons)
+            self._start_map(draw_list.size, region, proxies.overlap, proxies.polygons)
             self.exact.draw(probe, self.map.fbo, clear=False, error_map=True, proxies=proxies)
         else:
             # Phong against itself is its own image; else Phong is drawn as the mode was.
             phong = self.mode
-            if frame.mode != "phong":
+            if draw_list.mode != "phong":
                 phong = self.phong
                 self._draw_image(phong, dataclasses.replace(probe, mode="phong"), region)
             phong.colour.use(SAMPLER_UNITS["target_image"])

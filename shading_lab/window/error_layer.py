@@ -170,14 +170,15 @@ def message_image(width: int, height: int, text: str, ui_scale: float = 1.0) -> 
     return np.asarray(sheet)
 
 
-def _reference_map(image: np.ndarray, covered: np.ndarray, frame: DrawList, scale: float) -> tuple[np.ndarray, tuple]:
-    """The worker's job: the float64 reference of the frame, the metric, the heatmap (no GL)."""
+def _reference_map(image: np.ndarray, covered: np.ndarray, draw_list: DrawList,
+                   scale: float) -> tuple[np.ndarray, tuple]:
+    """The worker's job: the float64 reference of the draw list, the metric, the heatmap (no GL)."""
     from ..errorview.errormap import error_map_of
     from ..errorview.heatmap import heatmap
     from ..reference.render import render_frame
 
-    reference, owner = render_frame(frame, return_coverage=True)
-    m = error_map_of(image, covered, reference, owner >= 0, frame.mode, "reference", frame.scene.render.gamma)
+    reference, owner = render_frame(draw_list, return_coverage=True)
+    m = error_map_of(image, covered, reference, owner >= 0, draw_list.mode, "reference", draw_list.scene.render.gamma)
     f = m.figures
     return heatmap(m, scale), (f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
 
@@ -275,7 +276,7 @@ class ErrorLayer:
 
     # -- the reference, off the GL thread ------------------------------------------------------
 
-    def _reference_result(self, renderer: Renderer, frame: DrawList, key: tuple, scale: float,
+    def _reference_result(self, renderer: Renderer, draw_list: DrawList, key: tuple, scale: float,
                           label: str) -> PanelResult | None:
         """The panel's reference map if computed; else starts it when no job is running, and returns None."""
         self._collect()
@@ -287,12 +288,12 @@ class ErrorLayer:
             from ..compare import gpu_pass
 
             try:
-                budget.check(budget.Need("the error view against the reference", frame.size, budget.REFERENCE))
-                image, covered, _ = gpu_pass(renderer, frame)
+                budget.check(budget.Need("the error view against the reference", draw_list.size, budget.REFERENCE))
+                image, covered, _ = gpu_pass(renderer, draw_list)
             except LabError as exc:
                 self._store(key, PanelResult(None, str(exc)))
                 return self._reference[key]
-            self._running = (key, label, self._start(_reference_map, image, covered, frame, scale))
+            self._running = (key, label, self._start(_reference_map, image, covered, draw_list, scale))
         return None
 
     def _start(self, job: Callable, *args: object) -> Future:
@@ -346,10 +347,10 @@ class ErrorLayer:
         screen.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0, depth=1.0)
         self.last_text = []
         for index, (mode, viewport) in enumerate(panels):
-            frame = prepare(scene, mode=mode, size=viewport[2:])
-            self.triangles = sum(item.mesh.triangle_count for item in frame.items)
+            draw_list = prepare(scene, mode=mode, size=viewport[2:])
+            self.triangles = sum(item.mesh.triangle_count for item in draw_list.items)
             label = f"{mode} vs {target}"
-            map_texture, text, message, part = self._panel(renderer, frame, target, scale, label, index)
+            map_texture, text, message, part = self._panel(renderer, draw_list, target, scale, label, index)
             legend = legend_rectangle(viewport, self.ui_scale)
             if map_texture is not None:
                 self._blit(screen, map_texture, viewport, shader_dir, part)
@@ -365,7 +366,7 @@ class ErrorLayer:
             self._blit(screen, texture, legend, shader_dir)
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
-    def _panel(self, renderer: Renderer, frame: DrawList, target: str, scale: float, label: str,
+    def _panel(self, renderer: Renderer, draw_list: DrawList, target: str, scale: float, label: str,
                index: int) -> tuple[moderngl.Texture | ImageTexture | None, str | Callable[[], str], str | None,
                                    Viewport | None]:
         """The panel's map texture (or None), its legend line, the message when there is no map, and the part of
@@ -373,26 +374,26 @@ class ErrorLayer:
         line is a call that reads its figures back, made after the map is queued to the screen: the read-back
         waits for the GPU, and the copy of the map then runs while the legend is drawn."""
         if target == "reference":
-            key = (frame.scene, frame.mode, frame.size, scale, label)
-            result = self._reference_result(renderer, frame, key, scale, label)
+            key = (draw_list.scene, draw_list.mode, draw_list.size, scale, label)
+            result = self._reference_result(renderer, draw_list, key, scale, label)
             if result is None:
                 shown = self._uploaded.get(("reference", index))
                 texture = self._textures.get(("reference", index))
-                keep = texture is not None and shown is not None and texture.size == tuple(frame.size)
+                keep = texture is not None and shown is not None and texture.size == tuple(draw_list.size)
                 return (texture if keep else None), f"{label}: {COMPUTING}", None, None
             if result.heatmap is None:
                 return None, f"{label}: {NO_MAP}", result.text, None
             heat = result.heatmap
-            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text, None, None
+            return self._upload(("reference", index), draw_list.size, key, lambda: heat), result.text, None, None
         if target == "truth":
             from ..errorview.exact import require_exact
 
             try:
-                require_exact(frame)
+                require_exact(draw_list)
             except LabError as exc:
                 return None, f"{label}: {NO_MAP}", str(exc), None
         live = self._live_view(renderer)
-        live.draw(frame, target, scale)
+        live.draw(draw_list, target, scale)
 
         def line() -> str:
             f = live.figures()
