@@ -1,8 +1,10 @@
 """Test-only composition of the shipped exercises, independent of the grader (shading_lab.exercises).
 
-A submission is rendered the way docs/exercises.md states it: a copy of shaders/, the exercise's harness/ over it,
-then the student's files over that; each (scene, mode) check is drawn with `Renderer(shader_dir=...)` and held
-against the NumPy reference with `compare`'s tolerance. Mutants are the solution with a catalogue entry's edits.
+A submission is rendered the way docs/exercises.md states it: a copy of shaders/, the exercise's harness/ over it
+(its `NAME.hook.glsl` files filling the hooks shaders/ marks, with the lab's `exercises.hooks`, tested on its own
+in test_exercise_hooks.py), then the student's files over that; each (scene, mode) check is drawn with
+`Renderer(shader_dir=...)` and held against the NumPy reference with `compare`'s tolerance. Mutants are the
+solution with a catalogue entry's edits.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 from shading_lab.compare import TOLERANCE, Comparison, compare_images, gpu_pass
 from shading_lab.draw_list import DrawList, prepare
+from shading_lab.exercises.hooks import fill, find_hooks, hook_name
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
 
@@ -75,10 +78,25 @@ def mutant_files(name: str, mistake: dict) -> dict[str, str]:
     return apply_edits(files, [e for e in mistake["edit"] if e["exercise"] == name])
 
 
+def hooked_shaders(name: str) -> dict[str, str]:
+    """The shipped shader files that mark a hook the exercise's harness fills, filled."""
+    wanted = {n for n in map(hook_name, harness_files(name)) if n is not None}
+    out = {}
+    for path in sorted(SHADER_DIR.iterdir()):
+        text = path.read_text(encoding="utf-8")
+        hooks = find_hooks(text, path.name)
+        if wanted & set(hooks):
+            out[path.name] = fill(text, hooks, wanted & set(hooks))
+            wanted -= set(hooks)
+    assert not wanted, f"{name}: the harness fills hooks no shipped file marks: {sorted(wanted)}"
+    return out
+
+
 def compose(name: str, files: dict[str, str], dest: Path) -> Path:
-    """shaders/, then the harness, then `files` (student files, or harness files a mutant edits) in `dest`."""
+    """shaders/ (hooks filled), then the harness, then `files` (student files, or harness files a mutant edits)
+    in `dest`."""
     shutil.copytree(SHADER_DIR, dest)
-    for part in (harness_files(name), files):
+    for part in (hooked_shaders(name), harness_files(name), files):
         for file_name, text in part.items():
             (dest / file_name).write_text(text, encoding="utf-8")
     return dest
@@ -100,7 +118,7 @@ def grading_size(name: str) -> tuple[int, int]:
 
 
 @cache
-def frame(name: str, check: Check) -> DrawList:
+def draw_list(name: str, check: Check) -> DrawList:
     return prepare(load_scene(EXERCISES / name / check.scene), mode=check.mode, size=grading_size(name))
 
 
@@ -108,7 +126,7 @@ def frame(name: str, check: Check) -> DrawList:
 def reference(name: str, check: Check):
     from shading_lab.reference.render import render_frame_detail
 
-    return render_frame_detail(frame(name, check))
+    return render_frame_detail(draw_list(name, check))
 
 
 @cache
@@ -116,7 +134,7 @@ def derived_bound(name: str, check: Check) -> np.ndarray:
     """`compare.with_derived_bound`'s per-pixel float32 bound, computed once per check (not once per program)."""
     from shading_lab.numerics import expected
 
-    return expected(frame(name, check)).bound
+    return expected(draw_list(name, check)).bound
 
 
 def sanitized(image: np.ndarray) -> np.ndarray:
@@ -141,7 +159,7 @@ def render_all(name: str, files: dict[str, str], work: Path, renderer_factory) -
     images, comparisons = {}, {}
     with renderer_factory(folder) as renderer:
         for check in checks(name):
-            f = frame(name, check)
+            f = draw_list(name, check)
             gpu, coverage, _ = gpu_pass(renderer, f)
             gpu = sanitized(gpu)
             ref = reference(name, check)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shading_lab.compare import (MAX_COVERAGE_MISMATCH_SHARE, TOLERANCE, Comparison, compare_frame, compare_images,
+from shading_lab.compare import (MAX_COVERAGE_MISMATCH_SHARE, TOLERANCE, Comparison, compare_draw_list, compare_images,
                                  compared_mask, gpu_pass, reference_pass)
 from shading_lab.draw_list import prepare
 from shading_lab.figures.diff_image import write_images
@@ -93,7 +93,7 @@ def test_matrix_holds_the_shipped_and_test_scenes():
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
 def test_gpu_matches_reference(renderer, artifact_dir, path: Path, lighting: str, specular: str, mode: str):
     scene = variant(path, lighting, specular)
-    c = compare_frame(renderer, prepare(scene, mode=mode))
+    c = compare_draw_list(renderer, prepare(scene, mode=mode))
     if not c.passed:
         folder = artifact_dir / f"{path.stem}-{lighting}-{specular}-{mode}-{renderer.backend}"
         write_images(c, folder)
@@ -189,9 +189,9 @@ def test_a_flat_pixel_drawn_from_the_triangle_across_an_edge_counts_as_coverage(
 
 def test_gpu_coverage_comes_from_the_sentinel_clear(renderer):
     scene = variant(ROOT / "scenes" / "default.toml", "scene", "phong")
-    frame = prepare(scene, mode="ambient")
-    image, coverage, _ = gpu_pass(renderer, frame)
-    ref = reference_pass(frame)[0]
+    draw_list = prepare(scene, mode="ambient")
+    image, coverage, _ = gpu_pass(renderer, draw_list)
+    ref = reference_pass(draw_list)[0]
     assert np.array_equal(coverage, ref.owner >= 0)
     np.testing.assert_array_equal(image[~coverage], np.broadcast_to(
         np.float32(scene.render.background), image[~coverage].shape))
@@ -211,8 +211,8 @@ def test_compare_command_writes_images_and_exits_by_tolerance(tmp_path, monkeypa
 
     real = compare_module.gpu_pass
 
-    def brighter(renderer, frame, warm_up=False):
-        image, coverage, seconds = real(renderer, frame, warm_up)
+    def brighter(renderer, draw_list, warm_up=False):
+        image, coverage, seconds = real(renderer, draw_list, warm_up)
         return image + np.where(coverage[:, :, None], np.float32(4 / 255), 0), coverage, seconds
 
     monkeypatch.setattr(compare_module, "gpu_pass", brighter)

@@ -1,5 +1,5 @@
 """The window's error view (key E), driven under the suite's Xvfb like tests/test_window.py: each
-map the window shows equals the headless error map of the same frame (`render --error ...`, or the `error_map`
+map the window shows equals the headless error map of the same scene (`render --error ...`, or the `error_map`
 and `heatmap` it calls) within 2/255 outside each panel's legend strip, E cycles off → truth → phong →
 reference → off, the reference says "computing…" until its map is ready, the legend holds the colour bar, and the
 comparison view shows one map per mode panel. The expected maps come from the headless command and scene text
@@ -43,8 +43,8 @@ def _headless_map(egl_renderer, tmp_path: Path, text: str, mode: str, target: st
     from shading_lab.draw_list import prepare
     from shading_lab.scene import load_scene
 
-    frame = prepare(load_scene(write(tmp_path / f"headless-{mode}-{target}.toml", text)), mode=mode)
-    return heatmap(error_map(egl_renderer, frame, target))
+    draw_list = prepare(load_scene(write(tmp_path / f"headless-{mode}-{target}.toml", text)), mode=mode)
+    return heatmap(error_map(egl_renderer, draw_list, target))
 
 
 def _map_part(image: np.ndarray) -> np.ndarray:
@@ -132,24 +132,27 @@ def test_e_cycles_the_error_view_and_each_map_is_the_headless_one(launch, headle
 
 
 @pytest.mark.window
-def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path) -> None:
+@pytest.mark.parametrize("size, ui_scale", [((720, 400), None), ((1100, 500), 2)])
+def test_with_the_panel_open_the_hud_shows_the_figures_above_the_legend(launch, tmp_path, size, ui_scale) -> None:
     """The panel covers the left of the legend strip, so the HUD takes the figures (one more part of it, wrapped
-    between the numbers) and moves up off the strip; without the error view it sits at the bottom."""
-    size = (720, 400)
+    between the numbers) and moves up off the strip, also off the taller strip of --ui-scale 2; without the error
+    view it sits at the bottom."""
+    legend = LEGEND_HEIGHT * (ui_scale or 1)
     rects = Rects(tmp_path / "rects.json")
-    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, mode="gouraud", subdivisions=1))),
+    args = () if ui_scale is None else ("--ui-scale", str(ui_scale))
+    w = launch(str(write(tmp_path / "scene.toml", scene_text(size=size, mode="gouraud", subdivisions=1))), *args,
                panel=True, rects=rects)
     w.wait_for(lambda: "hud" in rects.get(), "the HUD's rectangle")
     plain = rects.get()["hud"]
-    assert plain[3] > size[1] - LEGEND_HEIGHT
+    assert plain[3] > size[1] - legend
     w.key("e")
     w.wait_for(lambda: "gouraud vs truth: RMSE" in w.title(), "E: the figures in the title")
     # The frame E is pressed in lifts the HUD; the figures join it a frame later (the HUD is built first).
-    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - LEGEND_HEIGHT
+    hud = w.wait_for(lambda: (h := rects.get().get("hud")) and h[3] <= size[1] - legend
                      and h[3] - h[1] > plain[3] - plain[1] and h, "the HUD, lifted above the legend, with the figures")
     assert hud[0] >= rects.get()["panel"][2], "the HUD under the panel"
     w.key("e", "e", "e")
-    w.wait_for(lambda: " vs " not in w.title() and rects.get().get("hud", (0, 0, 0, 0))[3] > size[1] - LEGEND_HEIGHT,
+    w.wait_for(lambda: " vs " not in w.title() and rects.get().get("hud", (0, 0, 0, 0))[3] > size[1] - legend,
                "E off: the HUD back at the bottom")
     assert w.quit() == 0
 
@@ -159,8 +162,8 @@ def _phong_figures(egl_renderer, tmp_path: Path):
     from shading_lab.draw_list import prepare
     from shading_lab.scene import load_scene
 
-    frame = prepare(load_scene(write(tmp_path / "figures.toml", SCENE)), mode="gouraud")
-    return error_map(egl_renderer, frame, "phong").figures
+    draw_list = prepare(load_scene(write(tmp_path / "figures.toml", SCENE)), mode="gouraud")
+    return error_map(egl_renderer, draw_list, "phong").figures
 
 
 @pytest.mark.window
@@ -187,6 +190,174 @@ def test_comparison_view_shows_one_map_per_mode(launch, egl_renderer, tmp_path) 
     assert w.quit() == 0
 
 
+def _ink_rows(image: np.ndarray) -> int:
+    """Rows from the highest to the lowest of the text's ink (pixels brighter than 200 in every channel)."""
+    rows = np.flatnonzero((image.min(axis=2) > 200).any(axis=1))
+    return int(rows[-1] - rows[0] + 1) if len(rows) else 0
+
+
+def _bar_rows(image: np.ndarray) -> int:
+    """Rows holding the colour bar: saturated colours (the sheet and the text are grey) over half the width."""
+    spread = image.max(axis=2).astype(int) - image.min(axis=2)
+    return int(((spread > 40).mean(axis=1) > 0.5).sum())
+
+
+def _sheet_rows(shot: np.ndarray) -> int:
+    """The legend strip's height in a screenshot: the bottom rows whose first two pixels (the legend's margin; the
+    map's background above it) are the sheet's colour."""
+    sheet = (np.abs(shot[:, :2].astype(int) - SHEET).max(axis=2) <= TOLERANCE).all(axis=1)
+    above = np.flatnonzero(~sheet[::-1])
+    return int(above[0]) if len(above) else len(sheet)
+
+
+def test_the_legend_grows_with_the_ui_scale() -> None:
+    """At UI scale 2 the legend is twice as tall, its numbers' text and its colour bar with it (measured in its
+    pixels); at scale 1 it is LEGEND_HEIGHT rows, as before."""
+    from shading_lab.window.error_layer import legend_image, legend_sizes
+
+    line = "gouraud vs phong: RMSE 1.23  max 4.56  silhouette 78 px"
+    one, two = (legend_image(300 * k, legend_sizes(k).height, line, 24.0, k) for k in (1, 2))
+    assert one.shape[0] == LEGEND_HEIGHT and two.shape[0] == 2 * LEGEND_HEIGHT
+    text_one, text_two = _ink_rows(one[:LEGEND_HEIGHT // 2]), _ink_rows(two[:LEGEND_HEIGHT])
+    assert text_one >= 6 and abs(text_two - 2 * text_one) <= 2, (text_one, text_two)
+    assert _bar_rows(one) >= 5 and _bar_rows(two) == 2 * _bar_rows(one)
+    assert (one[:, :2] == SHEET).all() and (two[:, :4] == SHEET).all(), "the margin did not scale"
+
+
+@pytest.mark.window
+def test_the_legend_in_the_window_follows_the_ui_scale(launch, tmp_path) -> None:
+    """--ui-scale 2: the legend strip is 2 x LEGEND_HEIGHT rows of the screenshot, the map above it still the
+    headless one; `-` four times (scale 1) brings it to LEGEND_HEIGHT."""
+    size = (320, 240)
+    text = scene_text(size=size, mode="gouraud", subdivisions=1, p=30.0)
+    (truth,) = _cli_maps(tmp_path, text, "truth", "gouraud", 1)
+    w = launch(str(write(tmp_path / "scene.toml", text)), "--ui-scale", "2")
+    w.key("e")
+    tall = 2 * LEGEND_HEIGHT
+    w.wait_for(lambda: "gouraud vs truth: RMSE" in w.title() and _sheet_rows(w.shot()) == tall,
+               f"E at --ui-scale 2: a legend strip of {tall} rows")
+    shot = w.shot()
+    legend = shot[-tall:]
+    assert _ink_rows(legend[:tall // 2]) >= 12 and _bar_rows(legend) >= 12
+    above = np.abs(shot[:-tall].astype(int) - truth[:-tall]).max(axis=2)
+    assert (above > TOLERANCE).sum() <= 12, "the map above the taller legend is not the headless map"
+    w.key("minus", "minus", "minus", "minus")
+    w.wait_for(lambda: _sheet_rows(w.shot()) == LEGEND_HEIGHT, f"- four times: a legend of {LEGEND_HEIGHT} rows")
+    assert w.quit() == 0
+
+
+_AFTER_SCREEN_SCRIPT = """
+import sys, time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from shading_lab.gpu.target import RenderTarget
+from shading_lab.paths import SHADER_DIR
+from shading_lab.window.app import View
+from shading_lab.window.panels import panels
+
+scene, out = Path(sys.argv[1]), Path(sys.argv[2])
+view = View(scene, size=(240, 180), shader_dir=SHADER_DIR, out_dir=out, vsync=False)
+view.gui = None
+view.session.state = replace(view.session.state, error="reference")
+view.draw()
+deadline = time.monotonic() + 60
+while not view.error_layer.poll() and time.monotonic() < deadline:
+    time.sleep(0.05)
+view.draw()
+size = view.framebuffer_size()
+layer, shown = view.error_layer, view.session.shown(view.state)
+layout = panels(size, False, view.state.mode, (0, 0, *size))
+layer.draw(view.drawers.renderer, shown, "reference", layout, view.screen, size)
+screen = view.read_screen(size)
+target = RenderTarget(view.ctx, size, "rgba8")
+layer.draw(view.drawers.renderer, shown, "reference", layout, target.fbo, size)
+np.save(out / "screen.npy", screen)
+np.save(out / "target.npy", target.read_rgb8())
+(out / "text.txt").write_text(" | ".join(layer.last_text))
+target.release()
+view.close()
+"""
+
+
+@pytest.mark.window
+def test_the_reference_map_drawn_offscreen_right_after_the_screen_is_the_screens(xdisplay, tmp_path) -> None:
+    """The layer drawn into an offscreen target straight after the window's screen (as the kept picture is): the
+    same picture, map and legend. With gl_FragCoord in panel_image.frag, Mesa 22.3's llvmpipe drew it upside down
+    without its legend: nothing but the copies draws there against the reference."""
+    import os
+    import sys
+
+    scene = write(tmp_path / "scene.toml", scene_text(size=(240, 180), mode="gouraud", subdivisions=1, p=30.0))
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
+    done = subprocess.run([sys.executable, "-c", _AFTER_SCREEN_SCRIPT, str(scene), str(tmp_path)], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "gouraud vs reference: RMSE" in (tmp_path / "text.txt").read_text()
+    screen, target = (np.load(tmp_path / f"{name}.npy").astype(int) for name in ("screen", "target"))
+    _legend_has_bar_and_text(target)
+    assert (screen[:-LEGEND_HEIGHT].max(axis=2) > 40).sum() > 1000, "no map on the screen (all background)"
+    assert np.abs(screen - target).max() <= TOLERANCE
+
+
+_HOVER_SCRIPT = """
+import json, sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+import shading_lab.window.app as app
+from shading_lab.paths import SHADER_DIR
+
+scene, out = Path(sys.argv[1]), Path(sys.argv[2])
+view = app.View(scene, size=(400, 300), shader_dir=SHADER_DIR, out_dir=out, vsync=False)
+view.gui.panel = view.gui.hud = True
+view.session.state = replace(view.session.state, error="truth")
+real, calls = app.draw_view, []
+app.draw_view = lambda *a, **k: calls.append(1) or real(*a, **k)
+for _ in range(3):
+    view.draw()
+settled = view.read_screen(view.framebuffer_size())
+counts = {"settle": len(calls)}
+rect = view.gui.controls.rects["panel"]
+for i in range(6):
+    view.gui.cursor(rect[0] + 20 + 5 * i, rect[1] + 8)
+    view.draw()
+counts["hover"] = len(calls) - counts["settle"]
+hovered = view.read_screen(view.framebuffer_size())
+left = int(rect[2]) + 1
+counts["changed right of the panel"] = int((np.abs(hovered[:100, left:].astype(int) - settled[:100, left:]) > 2).sum())
+view.session.orbit(10.0, 0.0)
+view.draw()
+counts["orbit"] = len(calls) - counts["settle"] - counts["hover"]
+(out / "counts.json").write_text(json.dumps(counts))
+view.close()
+"""
+
+
+@pytest.mark.window
+def test_a_hover_in_the_error_view_keeps_its_picture(xdisplay, tmp_path) -> None:
+    """Frames that only ImGui changes (the mouse over the panel's title) draw the error view at most once (into the
+    kept picture) and show the same map right of the panel (its top third, above the HUD); a camera move draws
+    it."""
+    import json
+    import os
+    import sys
+
+    scene = write(tmp_path / "scene.toml", scene_text(size=(400, 300), mode="gouraud", subdivisions=1))
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
+    done = subprocess.run([sys.executable, "-c", _HOVER_SCRIPT, str(scene), str(tmp_path)], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    counts = json.loads((tmp_path / "counts.json").read_text())
+    assert counts["hover"] <= 1, f"six hover frames drew the error view {counts['hover']} times"
+    assert counts["changed right of the panel"] == 0, counts
+    assert counts["orbit"] == 1, counts
+
+
 def test_e_cycles_off_truth_phong_reference_off() -> None:
     from shading_lab.window.keys import action_for_key
     from shading_lab.window.state import ViewState, transitions
@@ -211,7 +382,7 @@ def test_a_mesh_without_exact_surface_says_so_in_its_panel(egl_renderer, tmp_pat
     egl_renderer.make_current()
     ctx = egl_renderer.ctx
     screen = ctx.simple_framebuffer(SIZE)
-    layer = ErrorLayer(ctx)
+    layer = ErrorLayer(egl_renderer.resources)
     try:
         layer.draw(egl_renderer, scene, "truth", [("phong", (0, 0, *SIZE))], screen, SIZE)
         shot = np.frombuffer(screen.read(components=3), np.uint8).reshape(SIZE[1], SIZE[0], 3)[::-1]
@@ -234,7 +405,7 @@ def test_the_reference_map_beyond_memory_is_refused_in_its_panel(egl_renderer, t
     scene = load_scene(write(tmp_path / "scene.toml", SCENE))
     egl_renderer.make_current()
     screen = egl_renderer.ctx.simple_framebuffer(SIZE)
-    layer = ErrorLayer(egl_renderer.ctx)
+    layer = ErrorLayer(egl_renderer.resources)
     try:
         layer.draw(egl_renderer, scene, "reference", [("gouraud", (0, 0, *SIZE))], screen, SIZE)
         assert layer._running is None

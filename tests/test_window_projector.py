@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
@@ -150,21 +149,21 @@ def test_off_screen_lights_get_an_arrow_at_the_views_edge(tmp_path: Path) -> Non
     lights = "".join(f'[[lights]]\ntype = "point"\nposition = [{x}, {y}, {z}]\ncolor = [0.5, 0.5, 0.5]\n'
                      for x, y, z in (right, behind, inside))
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=size, lights=(lights,))))
-    frame = prepare(scene, size=size)
+    draw_list = prepare(scene, size=size)
     got = light_markers(scene, size, size, inset=10.0)
     centre = np.array(size) / 2
-    toward = on_screen(frame, right, size) - centre
+    toward = on_screen(draw_list, right, size) - centre
     unit = toward / np.linalg.norm(toward)
     (at, direction) = got[0].edge
     assert np.allclose(direction, unit) and math.isclose(at[0], size[0] - 10.0)
     assert np.allclose(np.array(at) - centre, unit * (size[0] / 2 - 10.0) / unit[0])
     # Behind the camera (z = 9 > the camera's 3.6): no ring, and the arrow on the side the light is on (its eye-space
     # x and y; y down on screen), on the border 10 units inside the view.
-    eye = frame.view @ np.array([*behind, 1.0])
+    eye = draw_list.view @ np.array([*behind, 1.0])
     (bx, by), (ux, uy) = got[1].edge
     assert got[1].at is None and np.sign(ux) == np.sign(eye[0]) and np.sign(uy) == np.sign(-eye[1])
     assert math.isclose(min(bx - 10, size[0] - 10 - bx, by - 10, size[1] - 10 - by), 0.0, abs_tol=1e-9)
-    assert got[2].edge is None and np.allclose(got[2].at, on_screen(frame, inside, size))
+    assert got[2].edge is None and np.allclose(got[2].at, on_screen(draw_list, inside, size))
     assert got[0].handle is None and got[2].handle == got[2].at, "only a light in view has a ring to grab"
 
 
@@ -174,14 +173,14 @@ def test_a_directional_arrows_tail_follows_the_cursor_on_its_sphere(tmp_path: Pa
 
     size = (400, 300)
     scene = load_scene(write(tmp_path / "s.toml", scene_text(size=size)))
-    frame, cam = prepare(scene, size=size), scene.camera
+    draw_list, cam = prepare(scene, size=size), scene.camera
     target, length = np.array(cam.target), 1.1
     for d in ((-0.5, -0.6, -0.7), (0.3, -0.2, 0.9)):  # the tail seen from the camera, and hidden
         d = np.array(d) / np.linalg.norm(d)
-        start = on_screen(frame, target - length * d, size)
+        start = on_screen(draw_list, target - length * d, size)
         new = np.array(drag_direction(cam, tuple(d), length, 9.0, -6.0, size[1]))
         assert math.isclose(np.linalg.norm(new), 1.0)
-        assert np.allclose(on_screen(frame, target - length * new, size), start + (9.0, -6.0), atol=1e-6)
+        assert np.allclose(on_screen(draw_list, target - length * new, size), start + (9.0, -6.0), atol=1e-6)
         eye = np.array(cam.position)
         tails = [target - length * v for v in (d, new)]
         assert np.sign((tails[0] - target) @ (eye - tails[0])) == np.sign((tails[1] - target) @ (eye - tails[1])), \
@@ -212,7 +211,8 @@ def _text_height(shot: np.ndarray, rect, longest: bool = False) -> int:
 def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path) -> None:
     """1280 × 800: the HUD's text is at least 18 px high by default, `-` three times brings it to ImGui's 13 px and
     `=` back; a save, a refused value, a shader error with its file:line and the reload that fixes it are shown on
-    screen (in the rectangles and words support/panel_rects.py records) and go again after their seconds; the comparison view's
+    screen (in the rectangles and words support/panel_rects.py records); the error stays, pinned, until the fix, and
+    the timed ones go after their seconds; the comparison view's
     labels are as tall as the HUD's text."""
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, shaders)
@@ -222,30 +222,31 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     rects = Rects(tmp_path / "rects.json")
     w = launch(str(scene), "--shaders", str(shaders), panel=True, rects=rects)
     w.wait_for(lambda: {"panel", "hud"} <= set(rects.get()), "the panel's rectangles")
-    time.sleep(0.3)
-    big = _text_height(w.shot(), rects.get()["hud"])
-    assert big >= 18, f"the HUD's text is {big} px high at 1280 x 800"
+    # The rectangles are written before their frame is shown: each height is read from shots until it holds.
+    def hud_text(check, rect=None) -> bool:
+        try:
+            return check(_text_height(w.shot(), rect or rects.get()["hud"]))
+        except AssertionError:  # no text there yet
+            return False
+
+    w.wait_for(lambda: hud_text(lambda h: h >= 18), "the HUD's text at least 18 px high at 1280 x 800", timeout=5)
     hud = rects.get()["hud"]
     w.key("minus", "minus", "minus")
     w.wait_for(lambda: rects.get().get("panel", [0, 0, 0])[2] == 330, "- three times: the panel at scale 1")
-    time.sleep(0.3)
-    small = _text_height(w.shot(), rects.get()["hud"])
-    assert small <= 14, f"the HUD's text is {small} px high at scale 1"
+    w.wait_for(lambda: hud_text(lambda h: 0 < h <= 14), "the HUD's text at most 14 px high at scale 1", timeout=5)
     w.key("equal", "equal", "equal")
     w.wait_for(lambda: rects.get().get("hud", hud)[3] - rects.get().get("hud", hud)[1] >= hud[3] - hud[1],
                "= three times to enlarge the HUD again")
-    time.sleep(0.3)
-    assert _text_height(w.shot(), rects.get()["hud"]) >= 18
+    w.wait_for(lambda: hud_text(lambda h: h >= 18), "the HUD's text 18 px high again", timeout=5)
 
     w.key("ctrl+s")
     w.wait_for(lambda: ["saved", "saved scene-edited-1.toml"] in rects.get().get("notice texts", []),
                "the save's notice on screen")
     notice = rects.get()["notice 0"]
-    time.sleep(0.3)  # the rectangles are written before the frame is shown
+    assert notice[0] >= rects.get()["panel"][2]
     # No descender in "saved scene-edited-1.toml": its ink is the ascenders' (15 px at the HUD's scale, 9 at 1).
-    assert notice[0] >= rects.get()["panel"][2] and _text_height(w.shot(), notice) >= 14
+    w.wait_for(lambda: hud_text(lambda h: h >= 14, notice), "the save's notice 14 px high", timeout=5)
     assert "saved" in w.stdout()
-    w.wait_for(lambda: "notice 0" not in rects.get(), "the notice to go", timeout=10)
     w.mouse("mousemove", *rects.centre("objects[0] p typed"), "click", "1")
     w.wait_for(lambda: "text input" in rects.get(), "the p field to take the keyboard")
     w.key("ctrl+a")
@@ -260,13 +261,15 @@ def test_a_projector_window_scales_its_text_and_shows_messages(launch, tmp_path)
     w.wait_for(lambda: any(kind == "error" and f"shaders/lighting.glsl:{bad}:" in text
                            for kind, text in rects.get().get("notice texts", [])), "the shader error on screen")
     assert f"shaders/lighting.glsl:{bad}" in w.stderr() and "Traceback" not in w.stderr()
-    time.sleep(SECONDS["error"] + 1.0)
+    # It stays while the file is broken: pinned, not timed (Notices keeps a pinned one until it is unpinned).
     assert any(kind == "error" and f"shaders/lighting.glsl:{bad}:" in text
-               for kind, text in rects.get().get("notice texts", [])), "the shader error left while the file is broken"
+               for kind, text in rects.get().get("pinned notices", [])), rects.get().get("pinned notices")
     write(shaders / "lighting.glsl", original)
     w.wait_for(lambda: any(kind == "info" and text.startswith("reloaded the shaders")
                            for kind, text in rects.get().get("notice texts", [])), "the reload on screen")
-    w.wait_for(lambda: "notice 0" not in rects.get(), "the error and the reload to go", timeout=12)
+    assert not rects.get().get("pinned notices"), "the shader error stayed after the fix"
+    # Timed notices go after their seconds in the window too (the save's and the refusal's are long gone by now).
+    w.wait_for(lambda: "notice 0" not in rects.get(), "the reload's notice to go", timeout=SECONDS["info"] + 6)
 
     # The comparison view's labels: "Phong" (P to g) in the strip below the row divider, right of x = 640 (the
     # bottom right quadrant's label, whether the quadrants tile the window or the room right of the panel).
@@ -301,9 +304,9 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     w.key("m")
     marked = w.wait_change(start, "M: the light markers", by=TOLERANCE, settle=0.3)
     scene = load_scene(scene_path)
-    frame = prepare(scene, size=size)
+    draw_list = prepare(scene, size=size)
     centre = np.array(size) / 2
-    toward = on_screen(frame, FAR_RIGHT, size) - centre
+    toward = on_screen(draw_list, FAR_RIGHT, size) - centre
     unit = toward / np.linalg.norm(toward)
     reach = min((size[i] / 2 - EDGE_INSET) / abs(unit[i]) for i in (0, 1) if unit[i])
     ex, ey = centre + reach * unit
@@ -315,7 +318,7 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     target = np.array(cam.target)
     length = DIRECTIONAL_ARROW * float(np.linalg.norm(np.subtract(cam.position, cam.target)))
     d = np.array(scene.lights[0].direction) / np.linalg.norm(scene.lights[0].direction)
-    tx, ty = (round(v) for v in on_screen(frame, target - length * d, size))
+    tx, ty = (round(v) for v in on_screen(draw_list, target - length * d, size))
     assert tx > size[0] / 2 and ty < size[1] / 2, "the drag below goes towards the centre, inside the sphere"
     w.mouse("mousemove", str(tx), str(ty), "mousedown", "1", "mousemove", str(tx - 15), str(ty + 10),
             "mousemove", str(tx - 40), str(ty + 25), "mouseup", "1")
@@ -327,6 +330,6 @@ def test_m_shows_off_screen_lights_at_the_edge_and_a_directional_arrow_turns(lau
     assert turned.camera == cam, "the drag orbited the camera"
     new = np.array(turned.lights[0].direction)
     assert math.isclose(np.linalg.norm(new), 1.0, rel_tol=1e-6)
-    tail = on_screen(frame, target - length * new, size)
+    tail = on_screen(draw_list, target - length * new, size)
     assert np.allclose(tail, (tx - 40, ty + 25), atol=0.5), tail
     assert w.quit() == 0

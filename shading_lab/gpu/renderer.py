@@ -1,7 +1,7 @@
-"""The GPU renderer: programs built from the scene's features, cached; meshes uploaded once (`GpuResources`,
-shared with the other drawers of its context); float32 images in a `RenderTarget`.
+"""The GPU renderer: programs composed from the scene's features and built once (`GpuResources`, shared with the
+other drawers of its context, as the meshes are); float32 images in a `RenderTarget`.
 
-One `Renderer` holds one context and renders any number of frames, scenes and modes. Caches are
+One `Renderer` holds one context and renders any number of images, scenes and modes. Caches are
 bounded (least recently used are released), so long sessions keep their memory flat.
 """
 
@@ -20,16 +20,15 @@ from ..features import Features
 from ..modes import POSITION, mode as mode_entry
 from ..paths import SHADER_DIR
 from ..scene import Scene
-from ..shader_abi import CAMERA_BINDING, LIGHTS_BINDING, OBJECT_BINDING
-from ..shader_source import ProgramKey, StageSource, display_path, program_key, program_sources
+from ..shader_source import ProgramKey, StageSource, program_key, program_sources
 from .blocks import pack_camera, pack_lights, pack_object
 from .context import check_same_process, create_context
 from .mesh_buffers import GpuMesh
 from .resources import GpuResources
 from .target import DTYPES as TARGETS, RenderTarget, TargetSlot
 
-MAX_PROGRAMS = 32
-MAX_FAILED = 8
+MAX_NAMES = 64
+"""(mode, features) whose composed text a renderer keeps (the programs themselves are `GpuResources.programs`)."""
 
 
 def eight_bit_target(gamma: float | None, shader_dir: Path = SHADER_DIR) -> str:
@@ -40,40 +39,12 @@ def eight_bit_target(gamma: float | None, shader_dir: Path = SHADER_DIR) -> str:
     return "rgba8" if gamma is None and shipped else "float32"
 
 
-def compile_program(ctx: moderngl.Context, sources: dict[str, StageSource]) -> moderngl.Program:
-    """Build a program from composed stages; a failure becomes a ShaderError with the log mapped to file:line."""
-    kwargs = {"vertex": "vertex_shader", "geometry": "geometry_shader", "fragment": "fragment_shader"}
-    try:
-        return ctx.program(**{kwargs[s]: src.text for s, src in sources.items()})
-    except moderngl.Error as exc:
-        raise ShaderError("GLSL program failed to build:\n" + _map_log(str(exc), sources)) from None
-
-
-def _map_log(log: str, sources: dict[str, StageSource]) -> str:
-    """Map each stage's section of moderngl's log (headed 'vertex_shader' and so on) to file:line."""
-    stage_of = {"vertex_shader": "vertex", "geometry_shader": "geometry", "fragment_shader": "fragment"}
-    lines, out, current = log.splitlines(), [], None
-    for line in lines:
-        if line.strip() in stage_of:
-            current = sources.get(stage_of[line.strip()])
-            out.append(f"{stage_of[line.strip()]} stage:")
-            continue
-        if line.strip() == "GLSL Linker failed":
-            current = None
-            out.append("linking " + " + ".join(display_path(src.files[0]) for src in sources.values()) + ":")
-            continue
-        if set(line.strip()) == {"="} or line.strip() in ("GLSL Compiler failed", "Program"):
-            continue
-        out.append(current.map_message(line) if current is not None else line)
-    return "\n".join(l for l in out if l.strip()).strip()
-
-
 class Renderer:
     """Renders scenes headless (or into a given framebuffer) with the lab's GLSL programs."""
 
     def __init__(self, backend: str = "auto", ctx: moderngl.Context | None = None, shader_dir: Path = SHADER_DIR,
                  target: str = "float32", resources: GpuResources | None = None):
-        """`target` is the headless framebuffer: "float32" keeps unclamped radiance (NPY, comparisons, studies);
+        """`target` is the headless imagebuffer: "float32" keeps unclamped radiance (NPY, comparisons, studies);
         "rgba8" is what a PNG needs, clamped and rounded by GL on write, and costs a quarter of the bandwidth.
         `resources`: the meshes and blocks of `ctx` that other drawers share (default: the renderer's own)."""
         if not isinstance(target, str) or target not in TARGETS:
@@ -92,8 +63,8 @@ class Renderer:
         self.shader_dir = Path(shader_dir)
         self.nonfinite_pixels = 0
         """NaN or Inf pixels that `read_rgb8` has drawn magenta so far (`nonfinite`)."""
-        self._programs: OrderedDict[ProgramKey, moderngl.Program] = OrderedDict()
-        self._failed: OrderedDict[ProgramKey, str] = OrderedDict()
+        self._sources: OrderedDict[ProgramKey, dict[str, StageSource] | str] = OrderedDict()
+        """Each program's composed stages, or the message of its failure."""
         self._owns_resources = resources is None
         self.resources = resources if resources is not None else GpuResources(self.ctx)
         self._meshes = self.resources.meshes
@@ -113,49 +84,43 @@ class Renderer:
     # -- programs -----------------------------------------------------------------------------
 
     def program(self, mode: str, features: Features) -> moderngl.Program:
-        """The program for a mode and feature set, compiled on first use and cached.
+        """The program for a mode and feature set: composed from the renderer's folder on first use, built (or
+        found built by another drawer) in the context's `ProgramCache`. Ask for each draw; do not keep it.
 
-        A program that failed to build raises the same `ShaderError` again, without reading or compiling
-        anything, until `clear_programs()` or `forget_failures()` (the shader files changed): moderngl
-        5.13 leaks the program and the stages compiled before a stage that fails, and a window asks for
-        the same broken program on every frame."""
+        The composed text is kept, so a frame reads no file. A program that failed to compose or build raises
+        the same `ShaderError` again, without reading or compiling anything, until `clear_programs()` or
+        `forget_failures()` (the shader files changed): moderngl 5.13 leaks the program and the stages compiled
+        before a stage that fails, and a window asks for the same broken program on every frame."""
         self._check_alive()
         key = program_key(mode, features)
-        prog = self._programs.get(key)
-        if prog is not None:
-            self._programs.move_to_end(key)
-            return prog
-        failed = self._failed.get(key)
-        if failed is not None:
-            raise ShaderError(failed)
+        sources = self._sources.get(key)
+        if sources is None:
+            try:
+                sources = program_sources(mode, features, self.shader_dir)
+            except ShaderError as exc:
+                sources = str(exc)
+            self._sources[key] = sources
+            while len(self._sources) > MAX_NAMES:
+                self._sources.popitem(last=False)
+        else:
+            self._sources.move_to_end(key)
+        if isinstance(sources, str):
+            raise ShaderError(sources)
         try:
-            prog = compile_program(self.ctx, program_sources(mode, features, self.shader_dir))
+            return self.resources.programs.get(sources)
         except ShaderError as exc:
-            self._failed[key] = str(exc)
-            while len(self._failed) > MAX_FAILED:
-                self._failed.popitem(last=False)
+            self._sources[key] = str(exc)
             raise
-        for name, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING), ("Lights", LIGHTS_BINDING)):
-            if name in prog:
-                prog[name].binding = binding
-        self._programs[key] = prog
-        while len(self._programs) > MAX_PROGRAMS:
-            _, old = self._programs.popitem(last=False)
-            self._meshes.drop_vaos(old.glo)
-            old.release()
-        return prog
 
     def forget_failures(self) -> None:
-        """Let programs that failed to build be tried again (the shader files changed)."""
-        self._failed.clear()
+        """Let programs that failed be composed from the files and tried again (the shader files changed)."""
+        for key in [k for k, v in self._sources.items() if isinstance(v, str)]:
+            del self._sources[key]
 
     def clear_programs(self) -> None:
-        """Forget every compiled program and every failure (after the shader files changed)."""
-        for prog in self._programs.values():
-            self._meshes.drop_vaos(prog.glo)
-            prog.release()
-        self._programs.clear()
-        self.forget_failures()
+        """Forget the composed text of every program and every failure (the shader files changed): each is read
+        again on its next use. The built programs stay in the context's cache, for the text they are."""
+        self._sources.clear()
 
     # -- meshes ---------------------------------------------------------------------------------
 
@@ -183,12 +148,12 @@ class Renderer:
 
     @property
     def size(self) -> tuple[int, int] | None:
-        """The size of the last headless frame (None before the first)."""
+        """The size of the last headless image (None before the first)."""
         return None if self._slot.target is None else self._slot.target.size
 
     @property
     def headless_target(self) -> RenderTarget | None:
-        """The renderer's own target, holding the last headless frame."""
+        """The renderer's own target, holding the last headless image."""
         return self._slot.target
 
     def make_current(self) -> None:
@@ -199,32 +164,32 @@ class Renderer:
         if self._owns_ctx:
             self.ctx.__enter__()
 
-    def draw(self, frame: DrawList, fbo: moderngl.Framebuffer | None = None,
+    def draw(self, draw_list: DrawList, fbo: moderngl.Framebuffer | None = None,
              viewport: tuple[int, int, int, int] | None = None, clear: bool = True) -> None:
-        """Draw a prepared frame into `fbo` (default: the renderer's own float32 target)."""
-        if not isinstance(frame, DrawList):
-            raise ArgumentError(f"draw() takes a DrawList (prepare(scene, mode=...)), not {type(frame).__name__}; "
+        """Draw `draw_list` into `fbo` (default: the renderer's own float32 target)."""
+        if not isinstance(draw_list, DrawList):
+            raise ArgumentError(f"draw() takes a DrawList (prepare(scene, mode=...)), not {type(draw_list).__name__}; "
                                 "render(scene) draws a Scene.")
         self.make_current()
         ctx = self.ctx
-        target = fbo if fbo is not None else self._target(frame.size)
+        target = fbo if fbo is not None else self._target(draw_list.size)
         target.use()
-        target.viewport = viewport or (0, 0, *frame.size)
+        target.viewport = viewport or (0, 0, *draw_list.size)
         if clear:
             if viewport is not None:
                 target.scissor = viewport
-            target.clear(*frame.scene.render.background, 1.0, depth=1.0)
+            target.clear(*draw_list.scene.render.background, 1.0, depth=1.0)
             target.scissor = None
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
-        prog = self.program(frame.mode, frame.features)
+        prog = self.program(draw_list.mode, draw_list.features)
         res = self.resources
-        res.camera.write_for(frame.projection, pack_camera)
-        res.lights.write(pack_lights(frame))
-        for item in frame.items:
-            self._draw_item(item, prog, frame.mode)
+        res.camera.write_for(draw_list.projection, pack_camera)
+        res.lights.write(pack_lights(draw_list))
+        for item in draw_list.items:
+            self._draw_item(item, prog, draw_list.mode)
 
     def _draw_item(self, item: DrawItem, prog: moderngl.Program, mode: str) -> None:
         if item.cull_back:
@@ -235,13 +200,13 @@ class Renderer:
         self._vao(self._meshes.get(item.mesh), prog, mode).render(moderngl.TRIANGLES)
 
     def read(self) -> np.ndarray:
-        """The last headless frame as float32 (H, W, 3) radiance, row 0 at the top (quantized for "rgba8").
+        """The last headless image as float32 (H, W, 3) radiance, row 0 at the top (quantized for "rgba8").
 
         The array is a strided view of a fresh RGBA buffer (nothing else holds it), not a contiguous copy."""
         return self._headless().read_radiance()
 
     def read_rgb8(self, gamma: float | None = None) -> np.ndarray:
-        """The last headless frame as uint8 (H, W, 3), row 0 at the top: round(clamp(R)^(1/gamma) · 255)."""
+        """The last headless image as uint8 (H, W, 3), row 0 at the top: round(clamp(R)^(1/gamma) · 255)."""
         target = self._headless()
         if target.dtype == "rgba8":
             return target.read_rgb8(gamma)
@@ -255,8 +220,8 @@ class Renderer:
     def _headless(self) -> RenderTarget:
         self.make_current()
         if self._slot.target is None:
-            raise ContextError("this Renderer has drawn no headless frame yet, so there is nothing to read; "
-                               "draw(frame) (without an fbo) or render(scene) was expected first.")
+            raise ContextError("this Renderer has drawn no headless image yet, so there is nothing to read; "
+                               "draw(draw_list) (without an fbo) or render(scene) was expected first.")
         return self._slot.target
 
     def render(self, scene: Scene, mode: str | None = None, specular: str | None = None,
@@ -267,9 +232,10 @@ class Renderer:
         return self.read()
 
     def gl_object_count(self) -> int:
-        """How many GL objects this renderer holds (programs, buffers, VAOs, framebuffer parts)."""
+        """How many GL objects this renderer holds (its framebuffer parts; and programs, buffers and VAOs, when
+        its `GpuResources` are its own)."""
         shared = self.resources.gl_object_count() if self._owns_resources else 0
-        return len(self._programs) + self._slot.count() + shared
+        return self._slot.count() + shared
 
     def release(self) -> None:
         """Release every GL object, and the context if this renderer made it. Releasing again does nothing; any

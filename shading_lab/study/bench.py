@@ -1,7 +1,7 @@
 """`shading-lab bench`: the lab's per-frame cost per mode against a bare moderngl baseline, and cold start.
 
 Per mode, the lab's `Renderer` (float32 RGBA target, `read()` into a float32 (H, W, 3) array, row 0 at
-the top) and the bare program (`study.bare`) draw the same prepared frame in the same process and
+the top) and the bare program (`study.bare`) draw the same draw list in the same process and
 context, frame by frame in turn, so the machine's noise falls on both alike. The bare program runs
 twice: into an RGBA8 target read back as raw bytes (the fastest way to get the image: the baseline of
 the issue's target) and into a float32 target read back raw (the same pixels the lab keeps, to separate
@@ -112,14 +112,14 @@ def bench_modes(scene: Scene, size: tuple[int, int], frames: int, warmup: int = 
         triangles, culled = 0, False
         try:
             for mode in modes or tuple(m for m in mode_names() if m in BARE_MODES):
-                frame = prepare(scene, mode=mode, size=size)
-                triangles = sum(i.mesh.triangle_count for i in frame.items)
-                culled = all(i.cull_back for i in frame.items)
-                bare = BareRenderer(ctx, frame, "f1")
-                bare32 = BareRenderer(ctx, frame, "f4")
+                draw_list = prepare(scene, mode=mode, size=size)
+                triangles = sum(i.mesh.triangle_count for i in draw_list.items)
+                culled = all(i.cull_back for i in draw_list.items)
+                bare = BareRenderer(ctx, draw_list, "f1")
+                bare32 = BareRenderer(ctx, draw_list, "f4")
                 steps = {
-                    "lab": (lambda: lab8.draw(frame), lab8.read_rgb8),
-                    "lab-f32": (lambda: renderer.draw(frame), renderer.read),
+                    "lab": (lambda: lab8.draw(draw_list), lab8.read_rgb8),
+                    "lab-f32": (lambda: renderer.draw(draw_list), renderer.read),
                     "bare": (bare.draw, bare.read),
                     "bare-f32": (bare32.draw, bare32.read),
                 }
@@ -179,21 +179,22 @@ def _wall(argv: list[str], env: dict[str, str] | None = None) -> float:
 def bare_cold_spec(scene: Scene, size: tuple[int, int]) -> dict[str, Any]:
     """What `bare_cold.py` needs to draw `scene` as `render` does, from the lab's draw list (computed here, outside
     the timed runs): one icosphere under directional lights, in Phong mode with the Phong specular, no gamma."""
-    frame = prepare(scene, size=size)
+    draw_list = prepare(scene, size=size)
     obj = scene.objects[0] if len(scene.objects) == 1 else None
-    if (obj is None or obj.primitive != "icosphere" or frame.mode != "phong" or frame.features.blinn
-            or scene.render.gamma is not None or {l.type for l in frame.lights} != {"directional"}
-            or obj.normals != "average" or not frame.items[0].cull_back):
+    if (obj is None or obj.primitive != "icosphere" or draw_list.mode != "phong" or draw_list.features.blinn
+            or scene.render.gamma is not None or {l.type for l in draw_list.lights} != {"directional"}
+            or obj.normals != "average" or not draw_list.items[0].cull_back):
         raise ValueError("the bare cold-start script draws one culled icosphere (average normals) under directional "
                          "lights in Phong mode without gamma; this scene is something else")
-    item, params = frame.items[0], dict(obj.params)
+    item, params = draw_list.items[0], dict(obj.params)
     m = item.material
     return {"size": list(size), "subdivisions": int(params.get("subdivisions", 3)),
             "radius": float(params.get("radius", 1.0)), "background": list(scene.render.background),
-            "mvp": (frame.projection @ item.modelview).T.tolist(), "modelview": item.modelview.T.tolist(),
+            "mvp": (draw_list.projection @ item.modelview).T.tolist(), "modelview": item.modelview.T.tolist(),
             "nmat": item.normal_matrix.T.tolist(), "ka": list(m.ka), "kd": list(m.kd), "ks": list(m.ks),
-            "shininess": float(m.shininess), "ambient": frame.ambient.tolist(),
-            "dir_to": [l.to_light.tolist() for l in frame.lights], "dir_color": [l.color.tolist() for l in frame.lights]}
+            "shininess": float(m.shininess), "ambient": draw_list.ambient.tolist(),
+            "dir_to": [l.to_light.tolist() for l in draw_list.lights],
+            "dir_color": [l.color.tolist() for l in draw_list.lights]}
 
 
 @dataclass(frozen=True)
@@ -202,12 +203,19 @@ class ColdStart:
 
     render: Timing
     bare: Timing
+    bare_named: Timing
     python: Timing
     max_levels: int
 
     @property
     def ratio(self) -> float:
         return self.render.median / self.bare.median
+
+    @property
+    def ratio_named(self) -> float:
+        """Against the bare script that names its GL libraries as the lab does (no `ldconfig` lookups): the lab's
+        own cost, with the one start-up saving the lab makes that a plain script does not."""
+        return self.render.median / self.bare_named.median
 
 
 def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (640, 480),
@@ -223,26 +231,29 @@ def cold_start(runs: int, scene: Path = DEFAULT_SCENE, size: tuple[int, int] = (
 
     from ..scene import load_scene
 
-    spec = json.dumps(bare_cold_spec(load_scene(scene), size))
+    spec = bare_cold_spec(load_scene(scene), size)
     with tempfile.TemporaryDirectory() as tmp:
-        lab_png, bare_png = Path(tmp) / "lab.png", Path(tmp) / "bare.png"
+        lab_png, bare_png, named_png = Path(tmp) / "lab.png", Path(tmp) / "bare.png", Path(tmp) / "named.png"
         lab = _command() + ["render", str(scene), "--size", f"{size[0]}x{size[1]}", "-o", str(lab_png)]
         if shader_dir != SHADER_DIR:
             lab += ["--shaders", str(shader_dir)]
-        bare = [sys.executable, "-P", str(Path(__file__).with_name("bare_cold.py")), spec, str(bare_png)]
+        script = str(Path(__file__).with_name("bare_cold.py"))
+        bare = [sys.executable, "-P", script, json.dumps(spec), str(bare_png)]
+        named = [sys.executable, "-P", script, json.dumps({**spec, "named_libraries": True}), str(named_png)]
         python = [sys.executable, "-c", "pass"]
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        _wall(lab, env), _wall(bare, env)
-        times: dict[str, list[float]] = {"render": [], "bare": [], "python": []}
+        _wall(lab, env), _wall(bare, env), _wall(named, env)
+        times: dict[str, list[float]] = {"render": [], "bare": [], "bare_named": [], "python": []}
         for _ in range(runs):
-            for key, argv, png in (("bare", bare, bare_png), ("render", lab, lab_png), ("python", python, None)):
+            for key, argv, png in (("bare", bare, bare_png), ("render", lab, lab_png),
+                                   ("bare_named", named, named_png), ("python", python, None)):
                 if png is not None:
                     png.unlink(missing_ok=True)
                 times[key].append(_wall(argv, env))
                 if png is not None and not png.is_file():
                     raise RuntimeError(f"{' '.join(argv)} exited without writing {png}")
         levels = int(np.abs(np.asarray(Image.open(lab_png), int) - np.asarray(Image.open(bare_png), int)).max())
-    return ColdStart(*(Timing.of(times[k]) for k in ("render", "bare", "python")), levels)
+    return ColdStart(*(Timing.of(times[k]) for k in ("render", "bare", "bare_named", "python")), levels)
 
 
 def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_runs: int, backend: str,
@@ -273,14 +284,19 @@ def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_run
     if cold_runs > 0:
         cold = cold_start(cold_runs, shader_dir=shader_dir)
         seconds = {k: (t.median * 1e-3, t.min * 1e-3, t.max * 1e-3)
-                   for k, t in (("render", cold.render), ("bare", cold.bare), ("python", cold.python))}
+                   for k, t in (("render", cold.render), ("bare", cold.bare), ("bare_named", cold.bare_named),
+                                ("python", cold.python))}
         verdict = "met" if cold.ratio <= TARGET_COLD_RATIO else "missed"
+        verdict_named = "met" if cold.ratio_named <= TARGET_COLD_RATIO else "missed"
         lines += ["", f"cold start, {cold_runs} runs of each in turn, process start to PNG written "
                       f"({DEFAULT_SCENE.name} at 640x480; median [min–max]):",
                   "  shading-lab render        {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["render"]),
                   "  bare moderngl script      {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare"])
                   + f"  (study/bare_cold.py; its PNG at most {cold.max_levels} level(s) from render's)",
+                  "  bare, libraries named     {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare_named"])
+                  + "  (the same, naming libEGL/libGL as the lab does: no ldconfig lookups)",
                   "  python -c pass            {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["python"])
                   + "  (interpreter start)",
-                  f"  render / bare = {cold.ratio:.2f}×  (target ≤ {TARGET_COLD_RATIO}×: {verdict})"]
+                  f"  render / bare = {cold.ratio:.2f}×  (target ≤ {TARGET_COLD_RATIO}×: {verdict}); "
+                  f"render / bare with named libraries = {cold.ratio_named:.2f}× ({verdict_named})"]
     return "\n".join(lines)

@@ -32,7 +32,6 @@ from .glfw_window import glfw, open_window, say
 from .light_drag import drag_light
 from .canvas import ScreenCanvas
 from .draw import Drawers, draw_view
-from .error_layer import LEGEND_HEIGHT
 from .exercise_view import ExerciseView, StudentReporter, flip_shown
 from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
@@ -149,7 +148,7 @@ class View:
             return None
         from .gui import Gui
 
-        gui = Gui(self.ctx, ui_scale, glfw.get_window_content_scale(self.window)[1])
+        gui = Gui(self.ctx, ui_scale, glfw.get_window_content_scale(self.window)[1], self.drawers.resources.programs)
         gui.panel = gui.hud = shown
         return gui
 
@@ -365,14 +364,16 @@ class View:
             hud.append(f"{self.exercise.showing}'s program")
         self._hud_inputs = self._drawn_figures()
         figures = [part for line in self._hud_inputs[1] for part in line.split("  ")]  # wrapped between numbers
-        lift = LEGEND_HEIGHT / scale[1] if s.error is not None else 0.0
+        lift = self.error_layer.legend_height() / scale[1] if s.error is not None else 0.0
         if self.gui.frame(self.session, window_size, size, hud + figures, labels, markers, lift):
             self._dirty = True
+        self.error_layer.ui_scale = self.gui.scale * scale[1]
 
     def _scene_key(self, state: ViewState, size: tuple[int, int], area: Viewport) -> tuple:
         """What the scene's picture depends on; the same key twice draws nothing new."""
         d = self.drawers
-        return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma)
+        return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma,
+                d.errors.ui_scale)
 
     def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport) -> bool:
         """Draw the scene (or, if its programs do not build, the last good state) into `target`; False when a
@@ -410,7 +411,7 @@ class View:
 
     def _shown(self, state: ViewState) -> Scene:
         """`session.shown(state)`, the last one with the new camera when only the camera moved since (so the
-        frame is moved, not prepared again: `Drawers.frame`)."""
+        draw list is moved, not prepared again: `Drawers.draw_list`)."""
         edited, file_scene = self.session.edited, self.session.file_scene
         last = self._shown_for
         if last is not None and last[0] is file_scene and last[2] == state:
@@ -443,11 +444,10 @@ class View:
                 self._dirty = True  # the panel's width changed this frame: the next frame lays out anew
         self._area = area
         key = self._scene_key(self.state, size, area)
-        if self._stale or not self._same(key, self._shown_key) or self.state.error is not None:
+        if self._stale or not self._same(key, self._shown_key):
             # The scene changed: drawn straight to the screen, as a bare loop draws (the kept picture is made on
-            # the first frame after it that only ImGui changes). The error view is always drawn afresh: its
-            # kept picture, made the frame after a reference map arrived and ImGui drew, came out 3 rows off
-            # (without ImGui it matched); not understood.
+            # the first frame after it that only ImGui changes; in the error view too, a reference map's arrival
+            # making the scene stale).
             target = self.canvas.target()
             self._stale, self._kept_key = False, None
             if not self._draw_scene(target, size, area):

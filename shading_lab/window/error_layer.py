@@ -5,9 +5,10 @@ reference it is computed off the GL thread: the mode's image is drawn here, and 
 reference, the metric and the heatmap, one job at a time, and wakes the window when it is done; meanwhile the
 panel says "computing…" over the last map it had. A job is started only when none is running, so while the view
 keeps changing the latest view is computed as soon as the previous job ends, and the one the view stops on is
-always computed. A legend strip of `LEGEND_HEIGHT` pixels at the bottom of each panel holds the numbers (RMSE and
-max of |Δ| in 8-bit levels, the silhouette mismatch) and the colour bar labelled in 8-bit levels, drawn with
-Pillow's default font into a texture. No glfw here: the window passes its wake-up call in.
+always computed. A legend strip of `LEGEND_HEIGHT` pixels (times the window's UI scale: `legend_sizes`) at the
+bottom of each panel holds the numbers (RMSE and max of |Δ| in 8-bit levels, the silhouette mismatch) and the
+colour bar labelled in 8-bit levels, drawn with Pillow's default font into a texture. No glfw here: the window
+passes its wake-up call in.
 """
 
 from __future__ import annotations
@@ -27,7 +28,9 @@ from ..draw_list import DrawList, prepare
 from ..errors import LabError
 from ..errorview import DEFAULT_SCALE
 from ..gpu.blocks import pack_block, write_fresh
-from ..gpu.renderer import Renderer, compile_program
+from ..gpu.renderer import Renderer
+from ..gpu.resources import GpuResources
+from ..gpu.target import ImageTexture
 from ..image import font_of
 from ..palette import COLOR_BACKGROUND, SHEET, TEXT, colour_scale
 from ..paths import SHADER_DIR
@@ -38,7 +41,7 @@ from .glyphs import draw_text, text_width
 from .panels import Viewport
 
 LEGEND_HEIGHT = 30
-"""Rows at the bottom of each panel taken by the legend (numbers above the colour bar)."""
+"""Rows at the bottom of each panel taken by the legend (numbers above the colour bar), at UI scale 1."""
 FONT_SIZE = 10
 MARGIN = 3
 BAR_HEIGHT = 7
@@ -49,10 +52,36 @@ KEPT_REFERENCE_MAPS = 8
 
 
 
-def legend_rectangle(viewport: Viewport) -> Viewport:
-    """The legend's part of a panel (GL viewport): its bottom `LEGEND_HEIGHT` rows, or all of a smaller panel."""
+@dataclasses.dataclass(frozen=True)
+class LegendSizes:
+    """The legend's measures in pixels at one UI scale: its height, the font's size, the margin, the bar's
+    height (`LEGEND_HEIGHT`, `FONT_SIZE`, `MARGIN`, `BAR_HEIGHT` times the scale, rounded)."""
+
+    height: int
+    font: int
+    margin: int
+    bar: int
+
+    @property
+    def step(self) -> int:
+        """The small offsets of the text from the margins: a pixel at scale 1."""
+        return max(1, round(self.height / LEGEND_HEIGHT))
+
+
+@functools.lru_cache(maxsize=32)
+def legend_sizes(ui_scale: float = 1.0) -> LegendSizes:
+    """The legend at `ui_scale` pixels per unit (the window's UI scale times its framebuffer's pixels per window
+    unit), so that it grows with the panel, the HUD and the labels (`ui_scale.py`)."""
+    k = max(float(ui_scale), 0.5)
+    return LegendSizes(round(LEGEND_HEIGHT * k), round(FONT_SIZE * k), max(1, round(MARGIN * k)),
+                       max(1, round(BAR_HEIGHT * k)))
+
+
+def legend_rectangle(viewport: Viewport, ui_scale: float = 1.0) -> Viewport:
+    """The legend's part of a panel (GL viewport): its bottom `legend_sizes(ui_scale).height` rows, or all of a
+    smaller panel."""
     x, y, w, h = viewport
-    return (x, y, w, min(h, LEGEND_HEIGHT))
+    return (x, y, w, min(h, legend_sizes(ui_scale).height))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,64 +115,70 @@ def _shorter(text: str) -> list[str]:
 
 
 @functools.lru_cache(maxsize=16)
-def _legend_base(width: int, height: int, scale: float) -> np.ndarray:
+def _legend_base(width: int, height: int, scale: float, sizes: LegendSizes) -> np.ndarray:
     """The legend without its text line: the colour bar from 0 to `scale` levels with its two ends written. It
-    depends on the panel's width and the scale only, so it is drawn once, not at every frame the numbers change."""
+    depends on the panel's width, the scale and the sizes only, so it is drawn once, not at every frame the
+    numbers change."""
     from PIL import Image, ImageDraw
 
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = font_of(FONT_SIZE)
+    font = font_of(sizes.font)
+    margin = sizes.margin
     low, high = "0", f"{scale:g}"
-    top = height - MARGIN - BAR_HEIGHT
-    left = MARGIN + round(draw.textlength(low, font=font)) + MARGIN
-    right = width - MARGIN - round(draw.textlength(high, font=font)) - MARGIN
+    top = height - margin - sizes.bar
+    left = margin + round(draw.textlength(low, font=font)) + margin
+    right = width - margin - round(draw.textlength(high, font=font)) - margin
     if right > left:
         levels = colour_scale()
         bar = levels[np.linspace(0, len(levels) - 1, right - left).round().astype(np.intp)]
-        sheet.paste(Image.fromarray(np.repeat(bar[None], BAR_HEIGHT, axis=0), "RGB"), (left, top))
-        draw.text((MARGIN, top - 2), low, fill=TEXT, font=font)
-        draw.text((right + MARGIN, top - 2), high, fill=TEXT, font=font)
+        sheet.paste(Image.fromarray(np.repeat(bar[None], sizes.bar, axis=0), "RGB"), (left, top))
+        draw.text((margin, top - 2 * sizes.step), low, fill=TEXT, font=font)
+        draw.text((right + margin, top - 2 * sizes.step), high, fill=TEXT, font=font)
     base = np.asarray(sheet)
     base.flags.writeable = False
     return base
 
 
-def legend_image(width: int, height: int, text: str, scale: float) -> np.ndarray:
+def legend_image(width: int, height: int, text: str, scale: float, ui_scale: float = 1.0) -> np.ndarray:
     """uint8 (height, width, 3), rows top-down: the text line (shortened to fit), then the colour bar from 0 to
-    `scale` levels."""
-    sheet = _legend_base(width, height, scale).copy()
+    `scale` levels, both at `ui_scale` (`legend_sizes`)."""
+    sizes = legend_sizes(ui_scale)
+    sheet = _legend_base(width, height, scale, sizes).copy()
     forms = _shorter(text)
-    fits = [t for t in forms if text_width(t, FONT_SIZE) <= width - 2 * MARGIN]
-    draw_text(sheet, (MARGIN, MARGIN - 1), fits[0] if fits else forms[-1], FONT_SIZE, TEXT)
+    fits = [t for t in forms if text_width(t, sizes.font) <= width - 2 * sizes.margin]
+    draw_text(sheet, (sizes.margin, sizes.margin - sizes.step), fits[0] if fits else forms[-1], sizes.font, TEXT)
     return sheet
 
 
-def message_image(width: int, height: int, text: str) -> np.ndarray:
-    """uint8 (height, width, 3), rows top-down: `text` wrapped to the width, for a panel that has no map."""
+def message_image(width: int, height: int, text: str, ui_scale: float = 1.0) -> np.ndarray:
+    """uint8 (height, width, 3), rows top-down: `text` wrapped to the width at the legend's font size, for a
+    panel that has no map."""
     from PIL import Image, ImageDraw
 
+    sizes = legend_sizes(ui_scale)
     sheet = Image.new("RGB", (width, height), SHEET)
     draw = ImageDraw.Draw(sheet)
-    font = font_of(FONT_SIZE)
+    font = font_of(sizes.font)
     lines: list[str] = []
     for word in text.split():
-        if lines and draw.textlength(f"{lines[-1]} {word}", font=font) <= width - 2 * MARGIN:
+        if lines and draw.textlength(f"{lines[-1]} {word}", font=font) <= width - 2 * sizes.margin:
             lines[-1] = f"{lines[-1]} {word}"
         else:
             lines.append(word)
-    draw.multiline_text((MARGIN, MARGIN), "\n".join(lines), fill=TEXT, font=font)
+    draw.multiline_text((sizes.margin, sizes.margin), "\n".join(lines), fill=TEXT, font=font)
     return np.asarray(sheet)
 
 
-def _reference_map(image: np.ndarray, covered: np.ndarray, frame: DrawList, scale: float) -> tuple[np.ndarray, tuple]:
-    """The worker's job: the float64 reference of the frame, the metric, the heatmap (no GL)."""
+def _reference_map(image: np.ndarray, covered: np.ndarray, draw_list: DrawList,
+                   scale: float) -> tuple[np.ndarray, tuple]:
+    """The worker's job: the float64 reference of the draw list, the metric, the heatmap (no GL)."""
     from ..errorview.errormap import error_map_of
     from ..errorview.heatmap import heatmap
     from ..reference.render import render_frame
 
-    reference, owner = render_frame(frame, return_coverage=True)
-    m = error_map_of(image, covered, reference, owner >= 0, frame.mode, "reference", frame.scene.render.gamma)
+    reference, owner = render_frame(draw_list, return_coverage=True)
+    m = error_map_of(image, covered, reference, owner >= 0, draw_list.mode, "reference", draw_list.scene.render.gamma)
     f = m.figures
     return heatmap(m, scale), (f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
 
@@ -151,14 +186,15 @@ def _reference_map(image: np.ndarray, covered: np.ndarray, frame: DrawList, scal
 class ErrorLayer:
     """Draws the error view of a window's panels into its screen; `poll()` says when a reference map arrived."""
 
-    def __init__(self, ctx: moderngl.Context, wake: Callable[[], None] = lambda: None):
-        self.ctx = ctx
+    def __init__(self, resources: GpuResources, wake: Callable[[], None] = lambda: None):
+        self.ctx = ctx = resources.ctx
+        self._programs_of = resources.programs
         self.wake = wake
         self._live = None
         self._live_for: Renderer | None = None
         self._programs: dict[Path, tuple[moderngl.Program, moderngl.VertexArray]] = {}
-        self._placement = ctx.buffer(reserve=len(pack_block(PLACEMENT, {"origin": np.zeros(4)})))
-        self._textures: dict[tuple[str, int], moderngl.Texture] = {}
+        self._placement = ctx.buffer(reserve=len(pack_block(PLACEMENT, {"texels": np.zeros(4)})))
+        self._textures: dict[tuple[str, int], ImageTexture] = {}
         self._uploaded: dict[tuple[str, int], object] = {}
         self._running: tuple[tuple, str, Future] | None = None
         self._reference: OrderedDict[tuple, PanelResult] = OrderedDict()
@@ -167,6 +203,12 @@ class ErrorLayer:
         """Each panel's line of the last draw, the message whole where there is no map (the title and the HUD)."""
         self.triangles = 0
         """The triangles of the last panel drawn (every panel draws the same scene)."""
+        self.ui_scale = 1.0
+        """The legend's pixels per unit: a window sets its UI scale times its framebuffer's pixels per window unit."""
+
+    def legend_height(self) -> int:
+        """The rows the legend takes at the bottom of a panel (of one at least that tall)."""
+        return legend_sizes(self.ui_scale).height
 
     # -- GL helpers ----------------------------------------------------------------------------
 
@@ -180,7 +222,7 @@ class ErrorLayer:
         entry = self._programs.get(shader_dir)
         if entry is None:
             files = {"vertex": "fullscreen.vert", "fragment": "panel_image.frag"}
-            program = compile_program(self.ctx, stage_sources(files, shader_dir))
+            program = self._programs_of.hold(stage_sources(files, shader_dir))
             program["Placement"].binding = PLACEMENT_BINDING
             program["image"].value = 0
             entry = self._programs[shader_dir] = (program, self.ctx.vertex_array(program, []))
@@ -196,46 +238,45 @@ class ErrorLayer:
             self._live_for = renderer
         return self._live
 
-    def _texture(self, slot: tuple[str, int], size: tuple[int, int]) -> moderngl.Texture:
+    def _texture(self, slot: tuple[str, int], size: tuple[int, int]) -> ImageTexture:
         texture = self._textures.get(slot)
-        if texture is None or texture.size != size:
+        if texture is None or texture.size != tuple(size):
             if texture is not None:
                 texture.release()
-            texture = self._textures[slot] = self.ctx.texture(size, 3)
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            texture = self._textures[slot] = ImageTexture(self.ctx, size)
             self._uploaded.pop(slot, None)
         return texture
 
     def _upload(self, slot: tuple[str, int], size: tuple[int, int], key: object,
-                image: Callable[[], np.ndarray]) -> moderngl.Texture:
+                image: Callable[[], np.ndarray]) -> ImageTexture:
         """The slot's texture holding `image()` (8-bit RGB, rows top-down, `size` = (w, h)), made and written
         only when `key` changed."""
         texture = self._texture(slot, size)
         if self._uploaded.get(slot) != key:
-            texture.write(np.ascontiguousarray(image()[::-1]).tobytes())
+            texture.write(image())
             self._uploaded[slot] = key
         return texture
 
-    def _blit(self, screen: moderngl.Framebuffer, texture: moderngl.Texture, rect: Viewport,
+    def _blit(self, screen: moderngl.Framebuffer, texture: moderngl.Texture | ImageTexture, rect: Viewport,
               shader_dir: Path, part: Viewport | None = None) -> None:
         """The texture into `rect` of the screen, pixel for pixel; `part` (in the texture's pixels) copies only that."""
         program, vao = self._blit_program(shader_dir)
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         screen.use()
-        origin = rect[:2]
+        corner = (0, 0)
         if part is not None:
-            rect = (rect[0] + part[0], rect[1] + part[1], part[2], part[3])
+            rect, corner = (rect[0] + part[0], rect[1] + part[1], part[2], part[3]), part[:2]
             if rect[2] <= 0 or rect[3] <= 0:
                 return
         screen.viewport = rect
-        write_fresh(self._placement, pack_block(PLACEMENT, {"origin": np.array([origin[0], origin[1], 0.0, 0.0])}))
+        write_fresh(self._placement, pack_block(PLACEMENT, {"texels": np.array([*corner, *rect[2:]], float)}))
         self._placement.bind_to_uniform_block(PLACEMENT_BINDING)
         texture.use(0)
         vao.render(moderngl.TRIANGLES, vertices=3)
 
     # -- the reference, off the GL thread ------------------------------------------------------
 
-    def _reference_result(self, renderer: Renderer, frame: DrawList, key: tuple, scale: float,
+    def _reference_result(self, renderer: Renderer, draw_list: DrawList, key: tuple, scale: float,
                           label: str) -> PanelResult | None:
         """The panel's reference map if computed; else starts it when no job is running, and returns None."""
         self._collect()
@@ -247,12 +288,12 @@ class ErrorLayer:
             from ..compare import gpu_pass
 
             try:
-                budget.check(budget.Need("the error view against the reference", frame.size, budget.REFERENCE))
-                image, covered, _ = gpu_pass(renderer, frame)
+                budget.check(budget.Need("the error view against the reference", draw_list.size, budget.REFERENCE))
+                image, covered, _ = gpu_pass(renderer, draw_list)
             except LabError as exc:
                 self._store(key, PanelResult(None, str(exc)))
                 return self._reference[key]
-            self._running = (key, label, self._start(_reference_map, image, covered, frame, scale))
+            self._running = (key, label, self._start(_reference_map, image, covered, draw_list, scale))
         return None
 
     def _start(self, job: Callable, *args: object) -> Future:
@@ -306,52 +347,53 @@ class ErrorLayer:
         screen.clear(*(np.array(COLOR_BACKGROUND) / 255.0), 1.0, depth=1.0)
         self.last_text = []
         for index, (mode, viewport) in enumerate(panels):
-            frame = prepare(scene, mode=mode, size=viewport[2:])
-            self.triangles = sum(item.mesh.triangle_count for item in frame.items)
+            draw_list = prepare(scene, mode=mode, size=viewport[2:])
+            self.triangles = sum(item.mesh.triangle_count for item in draw_list.items)
             label = f"{mode} vs {target}"
-            map_texture, text, message, part = self._panel(renderer, frame, target, scale, label, index)
-            legend = legend_rectangle(viewport)
+            map_texture, text, message, part = self._panel(renderer, draw_list, target, scale, label, index)
+            legend = legend_rectangle(viewport, self.ui_scale)
             if map_texture is not None:
                 self._blit(screen, map_texture, viewport, shader_dir, part)
             elif message is not None and viewport[3] > legend[3]:
                 area = (viewport[0], viewport[1] + legend[3], viewport[2], viewport[3] - legend[3])
-                texture = self._upload(("message", index), area[2:], message,
-                                       lambda: message_image(area[2], area[3], message))
+                texture = self._upload(("message", index), area[2:], (message, self.ui_scale),
+                                       lambda: message_image(area[2], area[3], message, self.ui_scale))
                 self._blit(screen, texture, area, shader_dir)
             if callable(text):
                 text = text()
-            texture = self._upload(("legend", index), legend[2:], (text, scale),
-                                   lambda: legend_image(legend[2], legend[3], text, scale))
+            texture = self._upload(("legend", index), legend[2:], (text, scale, self.ui_scale),
+                                   lambda: legend_image(legend[2], legend[3], text, scale, self.ui_scale))
             self._blit(screen, texture, legend, shader_dir)
             self.last_text.append(f"{label}: {message}" if message is not None else text)
 
-    def _panel(self, renderer: Renderer, frame: DrawList, target: str, scale: float, label: str,
-               index: int) -> tuple[moderngl.Texture | None, str | Callable[[], str], str | None, Viewport | None]:
+    def _panel(self, renderer: Renderer, draw_list: DrawList, target: str, scale: float, label: str,
+               index: int) -> tuple[moderngl.Texture | ImageTexture | None, str | Callable[[], str], str | None,
+                                   Viewport | None]:
         """The panel's map texture (or None), its legend line, the message when there is no map, and the part of
         the map that differs from the background the screen was cleared to (None: all of it). The live map's
         line is a call that reads its figures back, made after the map is queued to the screen: the read-back
         waits for the GPU, and the copy of the map then runs while the legend is drawn."""
         if target == "reference":
-            key = (frame.scene, frame.mode, frame.size, scale, label)
-            result = self._reference_result(renderer, frame, key, scale, label)
+            key = (draw_list.scene, draw_list.mode, draw_list.size, scale, label)
+            result = self._reference_result(renderer, draw_list, key, scale, label)
             if result is None:
                 shown = self._uploaded.get(("reference", index))
                 texture = self._textures.get(("reference", index))
-                keep = texture is not None and shown is not None and texture.size == tuple(frame.size)
+                keep = texture is not None and shown is not None and texture.size == tuple(draw_list.size)
                 return (texture if keep else None), f"{label}: {COMPUTING}", None, None
             if result.heatmap is None:
                 return None, f"{label}: {NO_MAP}", result.text, None
             heat = result.heatmap
-            return self._upload(("reference", index), frame.size, key, lambda: heat), result.text, None, None
+            return self._upload(("reference", index), draw_list.size, key, lambda: heat), result.text, None, None
         if target == "truth":
             from ..errorview.exact import require_exact
 
             try:
-                require_exact(frame)
+                require_exact(draw_list)
             except LabError as exc:
                 return None, f"{label}: {NO_MAP}", str(exc), None
         live = self._live_view(renderer)
-        live.draw(frame, target, scale)
+        live.draw(draw_list, target, scale)
 
         def line() -> str:
             f = live.figures()

@@ -1,4 +1,4 @@
-"""The wireframe and normals overlays (W, N): GLSL programs drawn over a frame a `Renderer` drew.
+"""The wireframe and normals overlays (W, N): GLSL programs drawn over the image a `Renderer` drew.
 
 They are built from `shaders/overlay*` with the same include machinery as the lit programs, and read
 the same Camera and Object blocks (`blocks.glsl`, packed by `gpu.blocks`), so an overlay sits exactly
@@ -17,10 +17,8 @@ import numpy as np
 from ..draw_list import DrawItem, DrawList
 from ..gpu.blocks import pack_camera, pack_object
 from ..gpu.mesh_buffers import GpuMesh
-from ..gpu.renderer import compile_program
 from ..gpu.resources import GpuResources
 from ..modes import mode as mode_entry
-from ..shader_abi import CAMERA_BINDING, OBJECT_BINDING
 from ..shader_source import stage_sources
 
 PROGRAMS: dict[str, dict[str, str]] = {
@@ -44,20 +42,17 @@ def normal_length(item: DrawItem) -> float:
 
 
 class Overlay:
-    """Compiles all overlay programs up front (raising `ShaderError`), so a reload swaps in a whole set or none.
-    The meshes and blocks are the context's `GpuResources`, those the lit programs drew with."""
+    """Holds all overlay programs from the start (raising `ShaderError`), so a reload swaps in a whole set or
+    none. The meshes, blocks and programs are the context's `GpuResources`, those the lit programs drew with: a
+    reload that left the overlay files alone builds nothing."""
 
     def __init__(self, resources: GpuResources, shader_dir: Path):
-        self.ctx = ctx = resources.ctx
+        self.ctx = resources.ctx
         self.resources = resources
         self.programs: dict[str, moderngl.Program] = {}
         try:
             for name, files in PROGRAMS.items():
-                prog = compile_program(ctx, stage_sources(files, shader_dir))
-                for block, binding in (("Camera", CAMERA_BINDING), ("Object", OBJECT_BINDING)):
-                    if block in prog:
-                        prog[block].binding = binding
-                self.programs[name] = prog
+                self.programs[name] = resources.programs.hold(stage_sources(files, shader_dir))
         except BaseException:
             self._release_programs()
             raise
@@ -74,11 +69,11 @@ class Overlay:
             bufs.vaos[prog.glo] = vao
         return vao
 
-    def draw(self, frame: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
+    def draw(self, draw_list: DrawList, target: moderngl.Framebuffer, viewport: tuple[int, int, int, int],
              wireframe: bool, normals: bool) -> None:
-        """Draw the chosen overlays over a frame already drawn into `target` at `viewport`."""
+        """Draw the chosen overlays of `draw_list` over its image, already drawn into `target` at `viewport`."""
         passes = (["wire"] if wireframe else []) + (
-            [f"{mode_entry(frame.mode).overlay_normals}_normals"] if normals else [])
+            [f"{mode_entry(draw_list.mode).overlay_normals}_normals"] if normals else [])
         if not passes:
             return
         target.use()
@@ -87,8 +82,8 @@ class Overlay:
         self.ctx.disable(moderngl.CULL_FACE)
         self.ctx.depth_func = "<="
         res = self.resources
-        res.camera.write_for(frame.projection, pack_camera)
-        for item in frame.items:
+        res.camera.write_for(draw_list.projection, pack_camera)
+        for item in draw_list.items:
             res.object.write(pack_object(item))
             bufs = res.meshes.get(item.mesh)
             for name in passes:
@@ -104,7 +99,6 @@ class Overlay:
 
     def _release_programs(self) -> None:
         for prog in self.programs.values():
-            self.resources.meshes.drop_vaos(prog.glo)
             prog.release()
         self.programs.clear()
 
