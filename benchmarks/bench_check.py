@@ -91,7 +91,8 @@ def _children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def check_command(code: Path, *args: object, cache: Path, timeout: float = 900) -> tuple[float, subprocess.CompletedProcess]:
+def check_command(code: Path, *args: object, cache: Path,
+                  timeout: float = 900) -> tuple[float, subprocess.CompletedProcess]:
     """`shading-lab check ARGS` with the code of checkout `code`; its wall time (and, in `.cpu` of the result,
     the CPU seconds of the command and its grading children together: a steadier figure on a shared machine)."""
     env = {**os.environ, "PYTHONPATH": str(code), "SHADING_LAB_CACHE": str(cache)}
@@ -149,7 +150,7 @@ def one_submission(args: argparse.Namespace, work: Path) -> None:
         print(f"{name:8s} {state} {what:9s} median {statistics.median(values):5.2f} s  "
               f"(of {', '.join(f'{v:.2f}' for v in values)}), CPU {statistics.median(cpus[(name, state, what)]):5.2f} s"
               f"  score {scores[(name, state, what)]}")
-    _, done = check_command(ROOT, exercise.folder, wrong, "--json", work / "wrong.json", cache=work / "warm-this")
+    check_command(ROOT, exercise.folder, wrong, "--json", work / "wrong.json", cache=work / "warm-this")
     report = json.loads((work / "wrong.json").read_text())
     print("per check (warm, wrong, s): " + ", ".join(f"{c['name']} [{c['mode']}] {c['seconds']:.2f}"
                                                      for c in report["checks"]))
@@ -296,26 +297,27 @@ def a_class(args: argparse.Namespace, work: Path) -> int:
           f"{exercise.size[0]}x{exercise.size[1]}), --jobs {args.jobs}, an empty cache; load {load_text()}")
     print("  kinds: " + ", ".join(f"{k} x{list(kinds.values()).count(k)}" for k in dict.fromkeys(kinds.values())))
     run = Grading(command, cache)
-    seconds, out, err = run.wait()
+    seconds, _, err = run.wait()
     left = run.left_behind()
     rows = list(csv.DictReader(grades.open(encoding="utf-8")))
     problems = _problems(rows, kinds, exercise)
-    print(f"  wall {seconds:.1f} s ({seconds / 60:.2f} min, exit {run.proc.returncode}), {seconds / len(subs):.2f} s a "
-          f"submission, {seconds / len(subs) / len(exercise.graded):.2f} s a check; {len(rows)} CSV rows; {len(set(run.groups.values()))} grading process groups seen, "
-          f"{len(left)} left behind; load {load_text()}")
+    print(f"  wall {seconds:.1f} s ({seconds / 60:.2f} min, exit {run.proc.returncode}), "
+          f"{seconds / len(subs):.2f} s a submission, {seconds / len(subs) / len(exercise.graded):.2f} s a check; "
+          f"{len(rows)} CSV rows; {len(set(run.groups.values()))} grading process groups seen, {len(left)} left "
+          f"behind; load {load_text()}")
     _print_rows(rows, kinds)
     if err.strip() and "Traceback" in err:
         problems.append("the grader printed a traceback:\n" + err[-3000:])
     problems += [f"process group {g} was left behind" for g in left]
-    _, done = check_command(ROOT, exercise.folder, work / "subs" / _named(kinds, "loops"), "--json",
-                            work / "loops.json", cache=cache)
+    check_command(ROOT, exercise.folder, work / "subs" / _named(kinds, "loops"), "--json", work / "loops.json",
+                  cache=cache)
     per_check = json.loads((work / "loops.json").read_text())["checks"]
     print("  the looping submission alone: " + ", ".join(f"{c['name']} [{c['mode']}] {c['status']} {c['seconds']:.1f} s"
                                                           for c in per_check))
     for kind in ("loops", "solution"):
         results = work / f"results-{kind}.json"
-        _, done = check_command(ROOT, exercise.folder, work / "subs" / _named(kinds, kind), "--gradescope", results,
-                                cache=cache)
+        check_command(ROOT, exercise.folder, work / "subs" / _named(kinds, kind), "--gradescope", results,
+                      cache=cache)
         gs = json.loads(results.read_text())
         print(f"  Gradescope results.json of a {kind!r} submission: score {gs['score']}, "
               f"{len(gs['tests'])} tests ({', '.join(sorted({t['visibility'] for t in gs['tests']}))})")
@@ -374,14 +376,14 @@ def _resume(command: list[str], cache: Path, grades: Path, subs: list[str], kind
             run.proc.send_signal(signal.SIGTERM)
             break
         time.sleep(0.2)
-    seconds, _, err = run.wait()
+    seconds, _, _ = run.wait()
     left = run.left_behind()
     half = list(csv.DictReader(resumed.open(encoding="utf-8")))
     print(f"  --resume: stopped with SIGTERM after {seconds:.1f} s (exit {run.proc.returncode}) with {len(half)} rows; "
           f"{len(left)} process groups left behind")
     problems += [f"process group {g} was left behind by the stopped run" for g in left]
     run = Grading([*command, "--resume"], cache)
-    seconds, out, err = run.wait()
+    seconds, out, _ = run.wait()
     rows = list(csv.DictReader(resumed.open(encoding="utf-8")))
     skipped = next((l for l in out.splitlines() if l.startswith("--resume:")), "nothing skipped")
     print(f"  --resume: finished in {seconds:.1f} s (exit {run.proc.returncode}): {skipped}; {len(rows)} rows")

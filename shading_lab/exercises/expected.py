@@ -128,9 +128,9 @@ class ExerciseData:
                 self._memo[key] = compute()
             return self._memo[key]
 
-    # -- frames and references --------------------------------------------------------------------------
+    # -- draw lists and references ------------------------------------------------------------------------
 
-    def frame(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> DrawList:
+    def draw_list(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> DrawList:
         scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
         return prepare(scene, mode=gc.mode, size=self.exercise.size)
 
@@ -146,7 +146,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return ReferenceImage(data["image"], data["owner"], data["triangle"])
-            ref = render_frame_detail(self.frame(gc, terms))
+            ref = render_frame_detail(self.draw_list(gc, terms))
             self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
             return ref
 
@@ -161,7 +161,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return data["bound"]
-            bound = expected(self.frame(gc)).bound
+            bound = expected(self.draw_list(gc)).bound
             self._store(name, bound=bound)
             return bound
 
@@ -176,7 +176,7 @@ class ExerciseData:
                 return dict(zip(data["names"].tolist(), data["masks"]))
             terms = gc.check.scene.render.terms
             specular = self.reference(gc, ("specular",)).image if "specular" in terms else None
-            masks = region_masks(self.frame(gc), self.reference(gc), specular)
+            masks = region_masks(self.draw_list(gc), self.reference(gc), specular)
             self._store(name, names=np.array(list(masks)), masks=np.array(list(masks.values())))
             return masks
 
@@ -217,7 +217,7 @@ class ExerciseData:
         if bound and 0 < c.over_count <= QUICK_SHARE * c.compared_pixels:
             from ..compare import with_derived_bound
 
-            c = with_derived_bound(c, self.frame(gc), self.bound(gc))
+            c = with_derived_bound(c, self.draw_list(gc), self.bound(gc))
         return c
 
     # -- mutants -----------------------------------------------------------------------------------------

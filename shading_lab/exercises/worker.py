@@ -5,9 +5,9 @@
 It limits its own address space (RLIMIT_AS) and core dumps before it loads the GL driver, answers
 {"ready": renderer string} on stdout, then reads one JSON request per line on stdin
 ({"scene", "mode", "size", "terms", "out"}, and "shaders" to render from another folder: the mutants of an
-exercise share one child, and each folder keeps its compiled programs, on one GL context), renders it on the GPU with `compare.gpu_pass` and writes
-OUT_DIR/<out>.npz (float32 image, bool coverage), answering {"status": "ok" | "compile error" | "refused",
-"message", "seconds"}. The submission is GLSL only: nothing it holds is run as Python. The parent
+exercise share one child, each folder with a renderer of its own on the one GL context), renders it on the GPU
+with `compare.gpu_pass` and writes OUT_DIR/<out>.npz (float32 image, bool coverage), answering
+{"status": "ok" | "compile error" | "refused", "message", "seconds"}. The submission is GLSL only: nothing it holds is run as Python. The parent
 (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
 """
 
@@ -87,8 +87,8 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
                     scene = scenes[request["scene"]] = load_scene(request["scene"])
                 if request.get("terms") is not None:
                     scene = scene.with_render(terms=tuple(request["terms"]))
-                frame = prepare(scene, mode=request["mode"], size=tuple(request["size"]))
-                image, coverage, _ = gpu_pass(renderer, frame)
+                draw_list = prepare(scene, mode=request["mode"], size=tuple(request["size"]))
+                image, coverage, _ = gpu_pass(renderer, draw_list)
             except ShaderError as exc:
                 _answer({"status": "compile error", "message": str(exc)})
                 continue
