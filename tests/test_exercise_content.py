@@ -19,6 +19,9 @@ from shading_lab.modes import reference_names
 from shading_lab.paths import SHADER_DIR
 from shading_lab.scene import load_scene
 
+# One worker for the whole module: its references, mutant images and graders are made once, not once per worker.
+pytestmark = pytest.mark.xdist_group("exercises")
+
 LECTURE_ORDER = ["01-ambient-diffuse", "02-phong-specular", "03-blinn-phong", "04-attenuation-spot",
                  "05-gouraud-phong", "06-flat-normal"]
 REQUIRED_IDS = ["abs-not-max", "specular-without-guard", "reflect-sign", "unnormalized-normal", "view-vector-sign",
@@ -40,6 +43,9 @@ def rendered(tmp_path_factory):
 
     cache: dict[tuple[str, str], xc.Rendered] = {}
     work = tmp_path_factory.mktemp("exercises")
+    # One context for every program folder (a context costs more than the renders it makes); each folder's
+    # renderer has its own programs and meshes on it.
+    base = Renderer(backend="egl")
 
     def get(name: str, program: str) -> xc.Rendered:
         key = (name, program)
@@ -51,10 +57,11 @@ def rendered(tmp_path_factory):
             else:
                 files = xc.mutant_files(name, next(m for m in xc.mistakes() if m["id"] == program))
             folder = work / f"{name}-{program.replace(':', '-')}"
-            cache[key] = xc.render_all(name, files, folder, lambda d: Renderer(backend="egl", shader_dir=d))
+            cache[key] = xc.render_all(name, files, folder, lambda d: Renderer(ctx=base.ctx, shader_dir=d))
         return cache[key]
 
-    return get
+    yield get
+    base.release()
 
 
 def mutants_of(name: str) -> list[str]:
