@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_reference.py [SCENE] [--repeats N] [--backend egl|osmesa] [--profile]
 
-Prints, per mode, the median seconds of the reference (`render_frame`) and of the GPU (draw plus
+Prints, per mode, the median seconds of the reference (`render_draw_list`) and of the GPU (draw plus
 read-back, program compiled beforehand) over N repeats, and their ratio. The target is the
 reference under 2 s in Phong mode on the 2-core llvmpipe machine; `--profile` shows where the reference's
 time on a Phong image goes, split between rasterizer and shading.
@@ -33,11 +33,11 @@ def _median_seconds(run, repeats: int) -> float:
 
 
 def _profile(draw_list) -> None:
-    from shading_lab.reference.render import render_frame
+    from shading_lab.reference.render import render_draw_list
 
     prof = cProfile.Profile()
     prof.enable()
-    render_frame(draw_list)
+    render_draw_list(draw_list)
     prof.disable()
     stats = pstats.Stats(prof)
     total = stats.total_tt
@@ -62,13 +62,13 @@ def main(argv: list[str] | None = None) -> int:
 
     from shading_lab.draw_list import prepare
     from shading_lab.gpu.renderer import Renderer
-    from shading_lab.reference.render import render_frame
+    from shading_lab.reference.render import render_draw_list
     from shading_lab.scene import MODES, load_scene
 
     scene = load_scene(args.scene)
     draw_lists = {m: prepare(scene, mode=m, size=SIZE) for m in MODES}
     triangles = sum(item.mesh.triangle_count for item in draw_lists["phong"].items)
-    covered = float((render_frame(draw_lists["ambient"], return_coverage=True)[1] >= 0).mean())
+    covered = float((render_draw_list(draw_lists["ambient"], return_coverage=True)[1] >= 0).mean())
     with Renderer(backend=args.backend) as gpu:
         print(f"{args.scene.name} at {SIZE[0]}x{SIZE[1]}, {triangles} triangles covering {100 * covered:.1f} % of "
               f"the pixels, median of {args.repeats}; GPU: {gpu.renderer_string}")
@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         for mode, draw_list in draw_lists.items():
             gpu.draw(draw_list)
             gpu.read()
-            ref_s = _median_seconds(lambda: render_frame(draw_list), args.repeats)
+            ref_s = _median_seconds(lambda: render_draw_list(draw_list), args.repeats)
             gpu_s = _median_seconds(lambda: (gpu.draw(draw_list), gpu.read()), args.repeats)
             results[mode] = ref_s
             print(f"{mode:<8} {ref_s:12.3f} {gpu_s:9.4f} {ref_s / gpu_s:7.0f}x")

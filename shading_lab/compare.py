@@ -286,10 +286,10 @@ def gpu_pass(renderer: Renderer, draw_list: DrawList, warm_up: bool = False) -> 
 
 def reference_pass(draw_list: DrawList) -> tuple[ReferenceImage, float]:
     """The reference render with its object and triangle maps, and the seconds it took."""
-    from .reference.render import render_frame_detail
+    from .reference.render import render_draw_list_detail
 
     start = time.perf_counter()
-    result = render_frame_detail(draw_list)
+    result = render_draw_list_detail(draw_list)
     return result, time.perf_counter() - start
 
 

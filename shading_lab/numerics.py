@@ -21,7 +21,7 @@ import numpy as np
 
 from .draw_list import DrawList
 from .modes import mode
-from .reference.render import render_frame, render_frame_detail
+from .reference.render import render_draw_list, render_draw_list_detail
 
 UNIT_ROUNDOFF = 2.0 ** -24
 """u: the largest relative error of rounding a real number to float32."""
@@ -126,16 +126,16 @@ class Expected:
 
 def expected(draw_list: DrawList) -> Expected:
     """Reference, bound (see the module docstring) and the error float32 inputs alone cause."""
-    detail = render_frame_detail(draw_list)
+    detail = render_draw_list_detail(draw_list)
     reference = detail.image
     p = specular_exponent(draw_list)
     at_face = mode(draw_list.mode).evaluated_at == "face"
     eps = EPS_S + (flat_normal_error(draw_list, detail.owner, detail.triangle) if at_face else 0.0)
     lobe = np.expm1(np.minimum(p * np.asarray(eps), MAX_EXPONENT_OF_E)) if p > 0 else np.zeros(reference.shape[:2])
-    base = TAU * (1.0 + np.abs(reference)) + render_frame(specular_only(draw_list)) * np.broadcast_to(
+    base = TAU * (1.0 + np.abs(reference)) + render_draw_list(specular_only(draw_list)) * np.broadcast_to(
         lobe, reference.shape[:2])[..., None]
     spread = np.zeros_like(reference)
     for k in range(CONDITIONING_NUDGES):
-        spread = np.maximum(spread, np.abs(render_frame(perturbed(draw_list, k)) - reference))
-    f32 = float(np.abs(render_frame(float32_inputs(draw_list)) - reference).max())
+        spread = np.maximum(spread, np.abs(render_draw_list(perturbed(draw_list, k)) - reference))
+    f32 = float(np.abs(render_draw_list(float32_inputs(draw_list)) - reference).max())
     return Expected(reference, base + spread, (spread > base).any(axis=-1), f32)

@@ -124,9 +124,9 @@ def draw_list(name: str, check: Check) -> DrawList:
 
 @cache
 def reference(name: str, check: Check):
-    from shading_lab.reference.render import render_frame_detail
+    from shading_lab.reference.render import render_draw_list_detail
 
-    return render_frame_detail(draw_list(name, check))
+    return render_draw_list_detail(draw_list(name, check))
 
 
 @cache

@@ -66,14 +66,14 @@ def test_map_against_truth_is_the_difference_of_separate_renders(egl_renderer, m
 
 
 def test_map_against_phong_and_reference(egl_renderer):
-    from shading_lab.reference.render import render_frame
+    from shading_lab.reference.render import render_draw_list
 
     scene = _scene(SPHERE, DIRECTIONAL)
     phong = egl_renderer.render(scene.with_render(background=(SENTINEL,) * 3), mode="phong")
     both, expected = _independent(egl_renderer, scene, "gouraud", phong, phong[..., 0] != SENTINEL)
     m = error_map(egl_renderer, prepare(scene, mode="gouraud"), "phong")
     assert np.abs(m.difference[both] - expected[both]).max() <= 0.5 and m.figures.max_8bit > 5
-    reference, owner = render_frame(prepare(scene, mode="gouraud"), return_coverage=True)
+    reference, owner = render_draw_list(prepare(scene, mode="gouraud"), return_coverage=True)
     both, expected = _independent(egl_renderer, scene, "gouraud", reference, owner >= 0)
     m = error_map(egl_renderer, prepare(scene, mode="gouraud"), "reference")
     assert np.abs(m.difference[both] - expected[both]).max() <= 0.5 and m.figures.max_8bit < 2

@@ -16,7 +16,7 @@ import pytest
 
 from support.scenes import make_scene
 from shading_lab.draw_list import prepare
-from shading_lab.reference.render import render_frame, render_reference
+from shading_lab.reference.render import render_draw_list, render_reference
 from shading_lab.scene import MODES, load_scene
 
 W, H = 41, 31
@@ -291,7 +291,7 @@ def test_scenes_render_without_nan(path: Path):
     scene = load_scene(path)
     for mode in MODES:
         for specular in ("phong", "blinn"):
-            image, owner = render_frame(prepare(scene, mode=mode, specular=specular, size=(96, 72)),
+            image, owner = render_draw_list(prepare(scene, mode=mode, specular=specular, size=(96, 72)),
                                         return_coverage=True)
             assert np.isfinite(image).all(), f"{path.name}, {mode}, {specular}: NaN or Inf in the reference"
             assert (owner >= 0).any()

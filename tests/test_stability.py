@@ -25,7 +25,7 @@ from shading_lab.image import save_png, to_8bit
 from shading_lab.numerics import EPS_S, TAU, Expected, expected
 from shading_lab.paths import SHADER_DIR
 from shading_lab.reference import lighting
-from shading_lab.reference.render import render_frame
+from shading_lab.reference.render import render_draw_list
 from shading_lab.scene import MODES, SceneObject
 from shading_lab.study.stability.catalogue import CASE_NOTES, CATALOGUE_DIR, SPECULARS, Case, catalogue
 from shading_lab.study.stability.eps import (LOBE_EXPONENTS, POW_EXPONENTS, measure_pow_error, measure_rendered_eps,
@@ -125,7 +125,7 @@ def test_guards_matter(renderer, cases, expected_cache) -> None:
                 broken.setdefault(name, []).append(mode)
     assert set(broken) >= {"specular_p0", "light_on_surface", "attenuation_kc0"}, broken
     for name in ("specular_p0", "light_on_surface", "zero_intensity"):
-        unguarded = render_frame(prepare(cases[name].scene, mode="phong", guards=False))
+        unguarded = render_draw_list(prepare(cases[name].scene, mode="phong", guards=False))
         assert not np.isfinite(unguarded).all(), name
 
 

@@ -79,9 +79,9 @@ def target_image(renderer: Renderer, draw_list: DrawList, target: str,
         image, covered, _ = gpu_pass(renderer, dataclasses.replace(draw_list, mode="phong"))
         return image, covered
     if target == "reference":
-        from ..reference.render import render_frame
+        from ..reference.render import render_draw_list
 
-        image, owner = render_frame(draw_list, return_coverage=True)
+        image, owner = render_draw_list(draw_list, return_coverage=True)
         return image, owner >= 0
     raise ValueError(f"unknown error target {target!r}; one of {TARGETS}")
 

@@ -139,7 +139,7 @@ class Proxies:
     overlap: bool
 
 
-def frame_proxies(draw_list: DrawList, viewport: tuple[int, int, int, int]) -> Proxies:
+def draw_list_proxies(draw_list: DrawList, viewport: tuple[int, int, int, int]) -> Proxies:
     """The `Proxies` of `draw_list` in `viewport`, with one bounding sphere per object."""
     spheres = [bounding_sphere(item) for item in draw_list.items]
     rectangles = [screen_rectangle(draw_list, item, viewport, sphere) for item, sphere in zip(draw_list.items, spheres)]
@@ -223,7 +223,7 @@ class ExactSurfaces:
         With `error_map`, `fbo` is the live view's map (heatmap, figures, depth) and the caller has bound the
         ErrorView block and the mode's image: each pixel the exact surfaces cover is measured in place against
         the mode (the nearest surface wins, as in the image).
-        `proxies` (`frame_proxies` of this draw list and viewport) may be passed by a caller that has them already.
+        `proxies` (`draw_list_proxies` of this draw list and viewport) may be passed by a caller that has them already.
         Refuses (LabError naming the object) a draw list with an object that has no exact surface."""
         self.renderer.make_current()
         check_supported(draw_list.scene)
@@ -234,7 +234,7 @@ class ExactSurfaces:
             fbo.scissor = viewport
             fbo.clear(*draw_list.scene.render.background, 1.0, depth=1.0)
             fbo.scissor = None
-        proxies = proxies or frame_proxies(draw_list, viewport)
+        proxies = proxies or draw_list_proxies(draw_list, viewport)
         write_depth = proxies.overlap
         self.ctx.disable(moderngl.CULL_FACE)
         if write_depth:

@@ -37,7 +37,7 @@ from ..paths import SHADER_DIR
 from ..shader_abi import ERROR_VIEW_BINDING
 from ..shader_source import stage_sources
 from . import DEFAULT_SCALE
-from .exact import PROXY_SIDES, ExactSurfaces, frame_proxies
+from .exact import PROXY_SIDES, ExactSurfaces, draw_list_proxies
 from .pixel import SAMPLER_UNITS, bind_error_pixel, pack_error_view
 
 LIVE_TARGETS = ("truth", "phong")
@@ -193,7 +193,7 @@ class LiveErrorView:
         self._targets(draw_list.size)
         probe = dataclasses.replace(draw_list, scene=draw_list.scene.with_render(background=(SENTINEL,) * 3))
         if target == "truth":
-            proxies = frame_proxies(draw_list, (0, 0, *draw_list.size))
+            proxies = draw_list_proxies(draw_list, (0, 0, *draw_list.size))
             region = self._region(proxies.rectangles, draw_list.size)
         else:
             region = self._region(mesh_rectangles(draw_list), draw_list.size)

@@ -27,7 +27,7 @@ from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
 from ..draw_list import DrawList, prepare
 from ..image import to_8bit
 from ..paths import SHADER_DIR
-from ..reference.render import ReferenceImage, render_frame_detail
+from ..reference.render import ReferenceImage, render_draw_list_detail
 from . import compose
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
@@ -146,7 +146,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return ReferenceImage(data["image"], data["owner"], data["triangle"])
-            ref = render_frame_detail(self.draw_list(gc, terms))
+            ref = render_draw_list_detail(self.draw_list(gc, terms))
             self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
             return ref
 

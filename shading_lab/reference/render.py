@@ -123,7 +123,7 @@ class ReferenceImage:
     triangle: np.ndarray
 
 
-def render_frame_detail(draw_list: DrawList) -> ReferenceImage:
+def render_draw_list_detail(draw_list: DrawList) -> ReferenceImage:
     """Float64 (H, W, 3) radiance of a draw list, with the object and triangle seen at each pixel."""
     shade_hit = evaluator(draw_list.mode)
     w, h = draw_list.size
@@ -144,9 +144,9 @@ def render_frame_detail(draw_list: DrawList) -> ReferenceImage:
     return ReferenceImage(image, owner, triangle)
 
 
-def render_frame(draw_list: DrawList, return_coverage: bool = False):
+def render_draw_list(draw_list: DrawList, return_coverage: bool = False):
     """Float64 (H, W, 3) radiance of a draw list (and the per-pixel item index, -1 for background)."""
-    result = render_frame_detail(draw_list)
+    result = render_draw_list_detail(draw_list)
     if return_coverage:
         return result.image, result.owner
     return result.image
@@ -155,4 +155,4 @@ def render_frame(draw_list: DrawList, return_coverage: bool = False):
 def render_reference(scene: Scene, mode: str | None = None, specular: str | None = None,
                      size: tuple[int, int] | None = None, guards: bool = True) -> np.ndarray:
     """Render a scene with the NumPy reference: float64 (H, W, 3) radiance, row 0 at the top."""
-    return render_frame(prepare(scene, mode=mode, specular=specular, size=size, guards=guards))
+    return render_draw_list(prepare(scene, mode=mode, specular=specular, size=size, guards=guards))

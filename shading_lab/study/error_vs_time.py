@@ -32,7 +32,7 @@ from ..metrics import Timing, displayed, error_figures, mean_square, time_frames
 from ..modes import lit_names
 from ..paths import SHADER_DIR
 from ..progress import Progress
-from ..reference.render import render_frame
+from ..reference.render import render_draw_list
 from ..scene import Scene
 from ..truth import check_supported, render_truth
 from .scenes import SCENE_SETS, at_level, builtin_scene, level_label, levels_of
@@ -141,7 +141,7 @@ def _baseline(renderer: Renderer, draw_list: DrawList, frames: int, warmup: int)
 
 def _reference_figures(draw_list: DrawList, image: np.ndarray, covered: np.ndarray) -> dict[str, Any]:
     t0 = time.perf_counter()
-    ref, owner = render_frame(draw_list, return_coverage=True)
+    ref, owner = render_draw_list(draw_list, return_coverage=True)
     ms = (time.perf_counter() - t0) * 1e3
     ref_covered = owner >= 0
     both = covered & ref_covered

@@ -175,9 +175,9 @@ def _reference_map(image: np.ndarray, covered: np.ndarray, draw_list: DrawList,
     """The worker's job: the float64 reference of the draw list, the metric, the heatmap (no GL)."""
     from ..errorview.errormap import error_map_of
     from ..errorview.heatmap import heatmap
-    from ..reference.render import render_frame
+    from ..reference.render import render_draw_list
 
-    reference, owner = render_frame(draw_list, return_coverage=True)
+    reference, owner = render_draw_list(draw_list, return_coverage=True)
     m = error_map_of(image, covered, reference, owner >= 0, draw_list.mode, "reference", draw_list.scene.render.gamma)
     f = m.figures
     return heatmap(m, scale), (f.rmse_8bit, f.max_8bit, f.silhouette_mismatch)
