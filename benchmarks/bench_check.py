@@ -268,15 +268,13 @@ def _verdict(kind: str, row: dict, max_score: str) -> str | None:
     score, status, mistakes = row["score"], row["status"], row["mistakes"].split()
     want = {"solution": (max_score, "ok"), "starter": ("0", "ok"), "loops": ("0", "timed out"),
             "compile-error": ("0", "compile error"), "too-large": ("0", "refused"), "symlink": ("0", "refused"),
-            "missing-file": ("0", "refused")}
+            "missing-file": ("0", "refused"), "while-true": ("0", "refused")}
     if kind.startswith("variant-"):
         want[kind] = (max_score, "ok")
     if kind.startswith("mistake-"):
         if kind.removeprefix("mistake-") not in mistakes or score == max_score:
             return f"expected {kind.removeprefix('mistake-')} named and points lost, got {score} {mistakes}"
         return None
-    if kind == "while-true":
-        return None  # llvmpipe ends the loop after 65535 iterations: graded on what is left (reported)
     score_ok, status_ok = want[kind]
     if (score, status) != (score_ok, status_ok):
         return f"expected {score_ok} points and status {status_ok!r}, got {score} {status!r}"

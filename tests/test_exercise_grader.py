@@ -201,6 +201,34 @@ def test_links_special_and_large_files_are_refused(grader, tmp_path):
     assert "does not exist" in grader.grade(empty).checks[0].details[0]
 
 
+ENDLESS = {
+    "while (true) {}": 1, "x;\nwhile(true){ x += 1.0; }": 2, "for (;;) { }": 1, "for (int i = 0; ; i++) { y++; }": 1,
+    "do { x++; } while (true);": 1, "/* while (true) {} */ while (1) x++;": 1, "while (!false) { }": 1,
+}
+ENDING = ["while (true) { if (a) break; }", "for (int i = 0; i < 4; i++) { }", "do { if (x) return 1.0; } while (true);",
+          "while (s < 2.0) { s = sin(s); }", "// while (true) {}\nreturn x;", "while (true) return x;",
+          "float truest = 1.0; while (truest > 0.0) {}", "while (true) { discard; }"]
+
+
+def test_loops_that_can_never_end_are_found_and_loops_that_can_are_not():
+    from shading_lab.exercises.endless import endless_loop
+
+    assert {src: endless_loop(src) for src in ENDLESS} == ENDLESS
+    assert [src for src in ENDING if endless_loop(src) is not None] == []
+
+
+def test_a_loop_that_never_ends_is_refused_with_its_line_and_the_batch_goes_on(grader, tmp_path):
+    """llvmpipe stops `while (true) {}` after 65,535 rounds and renders on (a GPU hangs): the grader refuses it
+    before anything runs, naming the file and line, for 0 points."""
+    lines = SOLUTION.splitlines()
+    at = next(i for i, line in enumerate(lines) if "return kd" in line)
+    lines.insert(at, "    while (true) {}")
+    report = grader.grade(_submission(tmp_path, "\n".join(lines) + "\n", "endless"))
+    assert {c.status for c in report.checks} == {"refused"} and report.score == 0
+    assert f"diffuse.glsl, line {at + 1}: this loop's condition is always true" in report.checks[0].details[0]
+    assert grader.grade(EXERCISE / "solution").score == report.max_score
+
+
 def test_an_include_cannot_leave_the_composed_folder(grader, tmp_path):
     sneaky = '#include "../../../../../../etc/passwd"\n' + SOLUTION
     report = grader.grade(_submission(tmp_path, sneaky))

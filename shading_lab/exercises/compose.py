@@ -17,11 +17,13 @@ import os
 import stat
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from .. import modes as registry
 from ..errors import ExerciseError
 from ..paths import SHADER_DIR
 from ..safe_files import UnusableFile, read_regular
+from .endless import endless_loop
 from .hooks import HOOK_SUFFIX, Hook, HookError, find_hooks, fill, hook_name
 from .model import Exercise, Mistake
 
@@ -99,7 +101,7 @@ def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[st
         data = submission.encode("utf-8")
         if len(data) > MAX_FILE_BYTES:
             raise Refused(f"the GLSL string is {len(data):,} bytes; at most {MAX_FILE_BYTES >> 10} KiB was expected.")
-        return {names[0]: data}, None
+        return _refuse_endless_loops({names[0]: data}, lambda _: "the GLSL string"), None
     path = Path(submission)
     shown = str(path)
     if path.is_symlink():
@@ -108,7 +110,7 @@ def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[st
         if len(names) != 1:
             raise Refused(f"{shown}: is one file, but {exercise.name} asks for {', '.join(names)}; a folder was "
                           "expected.")
-        return {names[0]: _read_file(path, shown)}, None
+        return _refuse_endless_loops({names[0]: _read_file(path, shown)}, lambda _: shown), None
     if not path.is_dir():
         raise Refused(f"{shown}: is not a folder; a submission folder holding {', '.join(names)} was expected.")
     if is_full_copy(path):
@@ -117,8 +119,21 @@ def read_submission(exercise: Exercise, submission: str | Path) -> tuple[dict[st
         if missing:
             raise Refused(f"{shown}: is a copy of shaders/ without {', '.join(missing)}; the exercise's files were "
                           "expected in it.")
+        _refuse_endless_loops(base, lambda n: f"{shown}/{n}")
         return {n: base[n] for n in names}, base
-    return {n: _read_file(path / n, f"{shown}/{n}") for n in names}, None
+    student = {n: _read_file(path / n, f"{shown}/{n}") for n in names}
+    return _refuse_endless_loops(student, lambda n: f"{shown}/{n}"), None
+
+
+def _refuse_endless_loops(files: dict[str, bytes], shown: Callable[[str], str]) -> dict[str, bytes]:
+    """`files`, unless one holds a loop that can never end (`endless.py`): then `Refused`, naming its line."""
+    for name, data in files.items():
+        line = endless_loop(data.decode("utf-8", "replace"))
+        if line is not None:
+            raise Refused(f"{shown(name)}, line {line}: this loop's condition is always true and nothing in it "
+                          "leaves it (no break, return or discard), so it never ends: a GPU hangs on it, and llvmpipe "
+                          "stops it after 65,535 rounds and would grade what comes out. A loop that ends was expected.")
+    return files
 
 
 def looks_like_path(text: str) -> bool:
