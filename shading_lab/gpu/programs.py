@@ -79,17 +79,37 @@ class _Entry:
         self.holds = 0
 
 
-class HeldProgram(moderngl.Program):
-    """One drawer's hold on a program of the cache: the same GL program (its uniforms and blocks, vertex arrays
-    made with it), whose `release()` gives the hold back instead of deleting what other drawers share."""
+class HeldProgram:
+    """One drawer's hold on a program of the cache: it reads as that GL program (its uniforms and blocks, vertex
+    arrays made with it: every attribute and `program["name"]` pass through), and its `release()` gives the hold
+    back instead of deleting what other drawers share. A released hold reads as nothing."""
 
-    _cache: "ProgramCache | None"
-    _key: SourceKey
+    def __init__(self, program: moderngl.Program, cache: "ProgramCache", key: SourceKey):
+        self._program: moderngl.Program | None = program
+        self._cache: ProgramCache | None = cache
+        self._key = key
+
+    def __getattr__(self, name: str):
+        return getattr(self._held(), name)
+
+    def _held(self) -> moderngl.Program:
+        program = self.__dict__.get("_program")
+        if program is None:
+            raise AttributeError("this hold on a shared program was released; its program is gone with it")
+        return program
+
+    def __getitem__(self, name: str):
+        return self._held()[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._held()
+
+    def __iter__(self):
+        return iter(self._held())
 
     def release(self) -> None:
-        cache, self._cache = self._cache, None
+        cache, self._cache, self._program = self._cache, None, None
         if cache is not None:
-            self.mglo = moderngl.InvalidObject()
             cache._let_go(self._key)
 
 
@@ -118,17 +138,14 @@ class ProgramCache:
             self._entries.move_to_end(key)
         return entry.program
 
-    def hold(self, sources: dict[str, StageSource]) -> moderngl.Program:
+    def hold(self, sources: dict[str, StageSource]) -> HeldProgram:
         """`get`, kept until the returned program's `release()` (which releases only this hold): for a drawer
         that keeps the program, and vertex arrays or uniforms of it, from one draw to the next."""
         key = source_key(sources)
         program = self.get(sources)
         entry = self._entries[key]
         entry.holds += 1
-        held = HeldProgram.__new__(HeldProgram)
-        held.__dict__.update(program.__dict__)
-        held._cache, held._key = self, key
-        return held
+        return HeldProgram(program, self, key)
 
     def _build(self, key: SourceKey, sources: dict[str, StageSource]) -> _Entry:
         failed_key = (key, tuple(src.files for src in sources.values()))

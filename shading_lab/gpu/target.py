@@ -115,10 +115,10 @@ class RenderTarget:
             depth_part = depth.depth
         else:
             depth_part = self.depth if depth else None
-        view = RenderTarget.__new__(RenderTarget)
-        view.ctx, view.size, view.dtype = self.ctx, self.size, self.dtype
-        view.colours, view.depth, view._owned = parts, depth_part, []
-        view.fbo = view._own(self.ctx.framebuffer(color_attachments=parts, depth_attachment=depth_part))
+        fbo = self.ctx.framebuffer(color_attachments=parts, depth_attachment=depth_part)
+        view = RenderTarget(self.ctx, self.size, self.dtype, wrap=fbo)
+        view._own(fbo)
+        view.colours, view.depth = parts, depth_part
         return view
 
     def use(self, viewport: tuple[int, int, int, int] | None = None) -> moderngl.Framebuffer:
