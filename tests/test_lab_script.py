@@ -134,6 +134,7 @@ def test_python_env_installs_with_the_constraints_and_again_when_they_change(tmp
 @pytest.mark.parametrize("args, pytest_args", [("-q", f"-m pytest {PARALLEL} -q"), ("-n 1 -x", "-m pytest -n 1 -x")])
 def test_lab_test_runs_pytest_on_every_core(tmp_path: Path, args: str, pytest_args: str):
     """`./lab test ARGS` (main, with the system set-up faked and a stamped venv whose python logs its arguments)
+    compiles the package first (its processes then start from .pyc files even with PYTHONDONTWRITEBYTECODE), then
     runs pytest with -n auto --dist loadgroup unless ARGS choose the workers."""
     venv = tmp_path / "venv"
     (venv / "bin").mkdir(parents=True)
@@ -145,4 +146,5 @@ def test_lab_test_runs_pytest_on_every_core(tmp_path: Path, args: str, pytest_ar
     installed = " ".join(REQUIRED + ("libosmesa6", "chromium", "chromium-driver"))
     result, calls = run_lab(tmp_path, script, installed=installed, candidates=installed)
     assert result.returncode == 0 and calls == [], result.stderr
-    assert (tmp_path / "python.log").read_text().splitlines() == [pytest_args]
+    assert (tmp_path / "python.log").read_text().splitlines() == [f"-m compileall -q {LAB.parent}/shading_lab",
+                                                                  pytest_args]

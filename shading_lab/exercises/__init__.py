@@ -18,18 +18,40 @@ term is off, where on the surface, which way, and which catalogued mistake it lo
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from .grade import Grader, default_catalogue, grade
-from .load import load_catalogue, load_exercise
-from .model import Catalogue, Exercise, Mistake
-from .report import Report
-from .results import CheckResult, Diagnosis
+_PUBLIC = {
+    "Grader": "grade", "default_catalogue": "grade", "grade": "grade",
+    "load_catalogue": "load", "load_exercise": "load",
+    "Catalogue": "model", "Exercise": "model", "Mistake": "model",
+    "Report": "report", "CheckResult": "results", "Diagnosis": "results",
+}
+"""Each public name and its module, imported on first use: the grading child (`python -m
+shading_lab.exercises.worker`) imports this package too, and needs none of the grader's side."""
+
+if TYPE_CHECKING:
+    from .grade import Grader, default_catalogue, grade
+    from .load import load_catalogue, load_exercise
+    from .model import Catalogue, Exercise, Mistake
+    from .report import Report
+    from .results import CheckResult, Diagnosis
+
+
+def __getattr__(name: str) -> Any:
+    if name in _PUBLIC:
+        return getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
+    raise AttributeError(f"module 'shading_lab.exercises' has no attribute {name!r}")
 
 
 def check(exercise: str | Path | Exercise, submission: str | Path) -> Report:
     """`shading_lab.check`: grade a submission (a folder, or a string of GLSL typed in a cell for a one-file
     exercise) of an exercise (its folder or a loaded Exercise); the report shows itself in a notebook."""
+    from .grade import grade
+    from .load import load_exercise
+    from .model import Exercise
+
     ex = exercise if isinstance(exercise, Exercise) else load_exercise(exercise)
     return grade(ex, submission)
 
