@@ -682,6 +682,52 @@ def test_the_panel_draws_offscreen_inside_its_rectangle_only(egl_renderer, tmp_p
         imgui.destroy_context(context)
 
 
+def test_every_control_of_the_panel_has_its_own_id(tmp_path: Path) -> None:
+    """Dear ImGui tells widgets apart by their id path and label: two with one id (the "specular" combo and the
+    "specular" term's checkbox once) answer each other's clicks and show ImGui's "conflicting ID" popup on hover.
+    Every section open, with each kind of light, no two widgets of a frame share an id."""
+    from imgui_bundle import imgui
+
+    from shading_lab.window.controls import Controls
+    from support.panel_rects import WIDGETS
+
+    class Ids:
+        def __init__(self, real):
+            self.real, self.path, self.seen = real, [], []
+
+        def __getattr__(self, name):
+            attr = getattr(self.real, name)
+            if name == "push_id":
+                return lambda id_, *a: (self.path.append(str(id_)), attr(id_, *a))[1]
+            if name == "pop_id":
+                return lambda: (self.path.pop(), attr())[1]
+            if name == "collapsing_header":
+                return lambda label, *a, **k: (attr(label, *a, **k), True)[1]
+            if name in WIDGETS:
+                def widget(label, *a, **k):
+                    text = str(label)  # ImGui hashes the whole label, or only what follows "###"
+                    self.seen.append(" ".join([*self.path, text.split("###", 1)[1] if "###" in text else text]))
+                    return attr(label, *a, **k)
+                return widget
+            return attr
+
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text())))
+    context = imgui.create_context()
+    try:
+        imgui.get_io().set_ini_filename(None)
+        imgui.get_io().display_size = imgui.ImVec2(640, 480)
+        imgui.get_io().backend_flags |= imgui.BackendFlags_.renderer_has_textures  # no GL: nothing is drawn
+        controls = Controls()
+        ids = controls.imgui = Ids(imgui)
+        imgui.new_frame()
+        controls.draw(session, 480)
+        imgui.render()
+    finally:
+        imgui.destroy_context(context)
+    twice = sorted({i for i in ids.seen if ids.seen.count(i) > 1})
+    assert len(ids.seen) > 20 and not twice, twice
+
+
 def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_change(egl_renderer,
                                                                                       tmp_path: Path) -> None:
     """The window's way (`cached=True`): over a scene-like background the composited layer gives the pixels that

@@ -129,6 +129,7 @@ class Controls:
         if changed:
             self._apply(session, lambda: session.set_view(specular=variants[index]))
         terms = set(s.terms)
+        imgui.push_id("terms")  # the "specular" checkbox beside the "specular" combo: one id each
         for term in TERMS:
             changed, on = imgui.checkbox(term, term in terms)
             if changed:
@@ -136,6 +137,7 @@ class Controls:
                 self._apply(session, lambda new=new: session.set_view(terms=tuple(new)))
             if term != TERMS[-1]:
                 imgui.same_line()
+        imgui.pop_id()
 
     def _object(self, session: Session, i: int) -> None:
         imgui = self.imgui
