@@ -6,6 +6,7 @@ a process behind, and the refusals of untrusted input."""
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -205,9 +206,13 @@ ENDLESS = {
     "while (true) {}": 1, "x;\nwhile(true){ x += 1.0; }": 2, "for (;;) { }": 1, "for (int i = 0; ; i++) { y++; }": 1,
     "do { x++; } while (true);": 1, "/* while (true) {} */ while (1) x++;": 1, "while (!false) { }": 1,
 }
-ENDING = ["while (true) { if (a) break; }", "for (int i = 0; i < 4; i++) { }", "do { if (x) return 1.0; } while (true);",
-          "while (s < 2.0) { s = sin(s); }", "// while (true) {}\nreturn x;", "while (true) return x;",
-          "float truest = 1.0; while (truest > 0.0) {}", "while (true) { discard; }"]
+ENDING = ["while (true) { if (a) break; }", "for (int i = 0; i < 4; i++) { }",
+          "do { if (x) return 1.0; } while (true);", "while (s < 2.0) { s = sin(s); }", "// while (true) {}\nreturn x;", "while (true) return x;",
+          "float truest = 1.0; while (truest > 0.0) {}", "while (true) { discard; }",
+          "while (true) if (a) { b = 1; } else break;", "#define STOP break\nwhile (true) { STOP; }",
+          "for(;;){break;" * 4000]
+"""The last: 4,000 loop headers, which a search per header through the text took 10 s to read (the checker runs
+in the grading parent, before any time limit); brackets are matched once."""
 
 
 def test_loops_that_can_never_end_are_found_and_loops_that_can_are_not():
@@ -380,6 +385,22 @@ def test_requests_behind_one_that_hangs_are_not_run_and_nothing_is_left(tmp_path
         assert first.result.status == "timed out" and worker.dead == "timed out"
         assert worker.render(gc.check.scene_path, gc.mode, exercise.size).status == NOT_RUN
         assert _gone(worker.proc.pid)
+
+
+def test_an_answer_waiting_in_the_pipe_counts_however_late_the_parent_reads_it(tmp_path):
+    """The parent may be busy (a cold reference, the mutants' lock) past a check's time limit while the child has
+    long answered: the answer in the pipe is the check's, not "timed out"."""
+    from shading_lab.exercises.sandbox import Worker
+
+    exercise = load_exercise(EXERCISE)
+    folder = compose.compose(exercise, {"diffuse.glsl": SOLUTION.encode()}, None).write(tmp_path / "shaders")
+    gc = exercise.graded[0]
+    with Worker(folder, timeout=5.0) as worker:
+        assert worker.render(gc.check.scene_path, gc.mode, exercise.size).status == "ok"
+        worker.timeout = 0.2
+        late = worker.send(gc.check.scene_path, gc.mode, exercise.size)
+        time.sleep(3.0)
+        assert worker.receive(late).status == "ok" and worker.dead is None
 
 
 def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypatch):

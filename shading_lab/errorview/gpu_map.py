@@ -93,9 +93,17 @@ class LiveErrorView:
         renderer.make_current()
         self.ctx: moderngl.Context = renderer.ctx
         self.exact = ExactSurfaces(renderer, shader_dir)
-        self.program = _program(renderer, "error_map.frag", shader_dir)
-        self.reduce_program = _program(renderer, "error_reduce.frag", shader_dir)
-        self.cover_program = _program(renderer, "mode_cover.frag", shader_dir, vertex="exact_proxy.vert")
+        built: list = [self.exact]
+        try:  # an edited folder's program that fails to build leaves nothing held (a window asks every frame)
+            for name, fragment, vertex in (("program", "error_map.frag", "fullscreen.vert"),
+                                           ("reduce_program", "error_reduce.frag", "fullscreen.vert"),
+                                           ("cover_program", "mode_cover.frag", "exact_proxy.vert")):
+                setattr(self, name, _program(renderer, fragment, shader_dir, vertex=vertex))
+                built.append(getattr(self, name))
+        except BaseException:
+            for thing in reversed(built):
+                thing.release()
+            raise
         self._vao, self._reduce_vao = (self.ctx.vertex_array(p, []) for p in (self.program, self.reduce_program))
         self._polygon = self.ctx.buffer(reserve=PROXY_SIDES * 2 * 4)
         self._cover_vao = self.ctx.vertex_array(self.cover_program, [(self._polygon, "2f", "in_ndc")])

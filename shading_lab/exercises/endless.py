@@ -23,56 +23,70 @@ def _blank_comments(text: str) -> str:
     return _COMMENT.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
 
 
-def _closing(text: str, start: int, opening: str, closing: str) -> int:
-    """The index of the bracket that closes the one at `start` (or the end of the text)."""
-    depth = 0
-    for i in range(start, len(text)):
-        if text[i] == opening:
-            depth += 1
-        elif text[i] == closing:
-            depth -= 1
-            if depth == 0:
-                return i
-    return len(text)
+def _pairs(code: str) -> dict[int, int]:
+    """Each bracket's index to its partner's, both ways, for (), {} in one pass (an unmatched one has none)."""
+    pairs: dict[int, int] = {}
+    stacks: dict[str, list[int]] = {"(": [], "{": []}
+    for i, ch in enumerate(code):
+        if ch in stacks:
+            stacks[ch].append(i)
+        elif ch in ")}":
+            stack = stacks["(" if ch == ")" else "{"]
+            if stack:
+                j = stack.pop()
+                pairs[i], pairs[j] = j, i
+    return pairs
 
 
-def _opening(text: str, end: int) -> int:
-    """The index of the `{` that the `}` at `end` closes (or 0)."""
-    depth = 0
-    for i in range(end, -1, -1):
-        if text[i] == "}":
-            depth += 1
-        elif text[i] == "{":
-            depth -= 1
-            if depth == 0:
-                return i
-    return 0
+def _statement_end(code: str, start: int, pairs: dict[int, int]) -> int:
+    """The end of the statement at `start` (no braces of its own): its `;` outside any bracket, or the end of a
+    block that follows an `if (...)` or `else` in it."""
+    i = start
+    while i < len(code):
+        ch = code[i]
+        if ch in "({" and i in pairs:
+            i = pairs[i]
+        elif ch == ";":
+            return i + 1
+        i += 1
+    return len(code)
 
 
-def _body(code: str, head: re.Match) -> str:
+def _body(code: str, head: re.Match, pairs: dict[int, int]) -> str:
     """The statement a loop header governs: its block, its one statement, or for `do { } while (true);` the
     block before the `while`."""
-    if head.group(0).startswith("for"):
-        after = _closing(code, code.index("(", head.start()), "(", ")") + 1
-    else:
-        after = head.end()
-    rest = code[after:].lstrip()
-    start = len(code) - len(rest)
-    if rest.startswith(";") and not head.group(0).startswith("for"):
-        before = code[:head.start()].rstrip()
-        if before.endswith("}"):
-            return code[_opening(code, len(before) - 1):len(before)]
-        return ""
-    if rest.startswith("{"):
-        return code[start:_closing(code, start, "{", "}") + 1]
-    end = code.find(";", start)
-    return code[start:end + 1 if end >= 0 else len(code)]
+    opening = code.index("(", head.start())
+    after = pairs.get(opening, len(code) - 1) + 1
+    start = after
+    while start < len(code) and code[start].isspace():
+        start += 1
+    if code.startswith(";", start) and not head.group(0).startswith("for"):
+        end = head.start() - 1
+        while end >= 0 and code[end].isspace():
+            end -= 1
+        return code[pairs[end]:end + 1] if end >= 0 and code[end] == "}" and end in pairs else ""
+    if code.startswith("{", start):
+        return code[start:pairs.get(start, len(code) - 1) + 1]
+    end = _statement_end(code, start, pairs)
+    while True:  # `if (a) x; else break;`: the else belongs to the statement
+        rest = start = end
+        while rest < len(code) and code[rest].isspace():
+            rest += 1
+        if not re.match(r"else\b", code[rest:rest + 5]):
+            return code[after:end]
+        end = _statement_end(code, rest + 4, pairs)
 
 
 def endless_loop(text: str) -> int | None:
-    """The 1-based line of the first loop in GLSL `text` that can never end, or None."""
+    """The 1-based line of the first loop in GLSL `text` that can never end, or None. A name `#define`d to hold
+    break, return or discard counts as one of them."""
     code = _blank_comments(text)
+    exits = _EXIT
+    aliases = re.findall(r"#[ \t]*define[ \t]+(\w+)[^\n]*\b(?:break|return|discard)\b", code)
+    if aliases:
+        exits = re.compile(r"\b(?:break|return|discard|" + "|".join(map(re.escape, aliases)) + r")\b")
+    pairs = _pairs(code)
     for head in _HEAD.finditer(code):
-        if not _EXIT.search(_body(code, head)):
+        if not exits.search(_body(code, head, pairs)):
             return code.count("\n", 0, head.start()) + 1
     return None

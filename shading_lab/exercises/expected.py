@@ -35,9 +35,13 @@ from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
 
 CACHE_ENV = "SHADING_LAB_CACHE"
 PACKAGE = Path(__file__).resolve().parent.parent
-CODE_FILES = ("reference/render.py", "reference/raster.py", "reference/lighting.py", "numerics.py", "compare.py",
-              "draw_list.py", "exercises/regions.py", "exercises/expected.py")
-"""The lab's code whose results the cache keeps (references, bounds, regions, mutant verdicts)."""
+CODE_FOLDERS = ("reference", "meshes", "scene", "gpu")
+CODE_FILES = tuple(sorted(
+    [str(p.relative_to(PACKAGE)) for folder in CODE_FOLDERS for p in (PACKAGE / folder).rglob("*.py")]
+    + ["numerics.py", "compare.py", "draw_list.py", "features.py", "modes.py", "image.py", "metrics.py",
+       "shader_abi.py", "exercises/regions.py", "exercises/expected.py"]))
+"""The lab's code whose results the cache keeps (references, bounds, regions, mutant images and verdicts): the
+reference renderer, the meshes and scenes it draws, the GPU side that renders the mutants, and the comparison."""
 QUICK_EROSION_PX = 2
 QUICK_SHARE = 0.05
 

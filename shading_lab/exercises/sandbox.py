@@ -109,7 +109,7 @@ class Worker:
             sel.register(self.proc.stdout, selectors.EVENT_READ)
             while b"\n" not in self._buffer:
                 left = deadline - time.monotonic()
-                if left <= 0 or not sel.select(left):
+                if not sel.select(max(left, 0.0)):  # an answer already there counts, however late it is read
                     self.dead = "timed out"
                     self.kill()
                     return None

@@ -7,8 +7,8 @@ It limits its own address space (RLIMIT_AS) and core dumps before it loads the G
 ({"scene", "mode", "size", "terms", "out"}, and "shaders" to render from another folder: the mutants of an
 exercise share one child, each folder with a renderer of its own on the one GL context), renders it on the GPU
 with `compare.gpu_pass` and writes OUT_DIR/<out>.npz (float32 image, bool coverage), answering
-{"status": "ok" | "compile error" | "refused", "message", "seconds"}. The submission is GLSL only: nothing it holds is run as Python. The parent
-(`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
+{"status": "ok" | "compile error" | "refused", "message", "seconds"}. The submission is GLSL only: nothing it
+holds is run as Python. The parent (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ import io
 import logging
 import os
 import re
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -135,9 +136,19 @@ def _load_kwargs(path: Path, ext: str) -> dict:
         _check_obj_indices(data, path)
     if ext == "stl":
         _check_binary_stl(data, path)
+    with _QUIET_TRIMESH:
+        return _call_loader(loader, data, path, ext)
+
+
+_QUIET_TRIMESH = threading.Lock()
+"""Held while trimesh reads a file with its logger raised to ERROR (what it logs of a file, the lab's MeshError or
+hygiene report says): the save, set and restore of that process-wide level never interleave between threads."""
+
+
+def _call_loader(loader, data: bytes, path: Path, ext: str) -> dict:
     log = logging.getLogger("trimesh")
     level = log.level
-    log.setLevel(max(level, logging.ERROR))  # what trimesh logs of a file, the lab's MeshError or hygiene report says
+    log.setLevel(max(level, logging.ERROR))
     try:
         return loader(io.BytesIO(data), file_type=ext, resolver=_side_file_resolver(path),
                       **LOADER_OPTIONS.get(ext, {}))
