@@ -360,6 +360,13 @@ def test_setup_sh_installs_mesa_python_and_this_repository(tmp_path):
     assert lines[-1] == f"would run: {root}/venv/bin/python -m pip install -q {root}/source"
     skipped = _run("setup.sh", root, SHADING_LAB_DRY_RUN="1", SHADING_LAB_SKIP_APT="1")
     assert skipped.returncode == 0 and "apt-get" not in skipped.stdout
+    # With an exercise named, the starter is graded once, into the cache run_autograder reads
+    (root / "source" / "exercises").symlink_to(xc.EXERCISES)
+    (root / "source" / "exercise").write_text("02-phong-specular\n")
+    warm = _run("setup.sh", root, SHADING_LAB_DRY_RUN="1", SHADING_LAB_SKIP_APT="1").stdout.splitlines()
+    ex = f"{root}/source/exercises/02-phong-specular"
+    assert warm[-1] == (f"would run: env SHADING_LAB_CACHE={root}/cache {root}/venv/bin/shading-lab check {ex} "
+                        f"{ex}/starter")
 
 
 def test_run_autograder_without_an_exercise_writes_a_message_for_the_student(tmp_path):
@@ -416,8 +423,9 @@ def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
         root = _fake_root(tmp_path / part, exercise=name)
         for f in xc.student_paths(name):
             shutil.copy(xc.EXERCISES / name / part / f, root / "submission" / f)
-        done = _run("run_autograder", root, SHADING_LAB=lab, PYTHONPATH=str(xc.ROOT))
+        done = _run("run_autograder", root, SHADING_LAB=lab, PYTHONPATH=str(xc.ROOT), SHADING_LAB_CACHE="")
         assert done.returncode == 0, done.stderr
+        assert any((root / "cache").iterdir()), "the references were not kept where setup.sh leaves them"
         results = json.loads((root / "results" / "results.json").read_text())
         total = sum(t["max_score"] for t in results["tests"])
         assert total > 0 and results["score"] == (total if full else 0)

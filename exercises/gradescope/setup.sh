@@ -4,7 +4,8 @@
 # the exercise folder (e.g. 02-phong-specular); Gradescope unpacks it into $AUTOGRADER_ROOT/source.
 #
 # It installs Mesa's software OpenGL (EGL; OSMesa where the distribution still has it), a Python of at least 3.11
-# with venv, and this repository into $AUTOGRADER_ROOT/venv.
+# with venv, and this repository into $AUTOGRADER_ROOT/venv, then grades the exercise's starter once so that its
+# reference and mutant images are in $AUTOGRADER_ROOT/cache for every submission.
 #   AUTOGRADER_ROOT        the autograder folder (default /autograder; a test passes a fake one)
 #   SHADING_LAB_SKIP_APT=1 install no system packages (they are there already)
 #   SHADING_LAB_DRY_RUN=1  print each command instead of running it
@@ -47,3 +48,14 @@ fi
 run "$PYTHON" -m venv "$VENV"
 run "$VENV/bin/python" -m pip install -q --upgrade pip
 run "$VENV/bin/python" -m pip install -q "$SOURCE"
+
+# The exercise's references and mutant images, made once here, into the image: every student's run then starts
+# from them instead of being a machine's cold first grade (docs/exercises.md, "Speed"). The starter fails every
+# check, so grading it makes them all; run_autograder reads the same $AUTOGRADER_ROOT/cache.
+if [ -f "$SOURCE/exercise" ]; then
+  EXERCISE=$(tr -d '[:space:]' < "$SOURCE/exercise")
+  if [ -f "$SOURCE/exercises/$EXERCISE/exercise.toml" ]; then
+    run env SHADING_LAB_CACHE="$ROOT/cache" "$VENV/bin/shading-lab" check "$SOURCE/exercises/$EXERCISE" \
+      "$SOURCE/exercises/$EXERCISE/starter" || true
+  fi
+fi
