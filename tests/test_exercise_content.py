@@ -410,6 +410,14 @@ def test_make_zip_puts_the_scripts_and_the_exercise_at_the_top(tmp_path):
 
 
 @pytest.mark.slow
+def test_run_autograder_reads_the_cache_setup_sh_fills(tmp_path):
+    """Unless told otherwise, the grader run_autograder starts reads $AUTOGRADER_ROOT/cache, where setup.sh graded
+    the starter (here the "grader" prints the variable)."""
+    root = _fake_root(tmp_path)
+    done = _run("run_autograder", root, SHADING_LAB="printenv SHADING_LAB_CACHE", SHADING_LAB_CACHE="")
+    assert done.returncode == 0 and done.stdout.splitlines()[0] == f"{root}/cache", done.stdout
+
+
 def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
     """The real grader through run_autograder: the solution gets full marks, the starter 0, hidden checks are
     "after_published"."""
@@ -423,9 +431,8 @@ def test_run_autograder_grades_a_submission_into_results_json(tmp_path):
         root = _fake_root(tmp_path / part, exercise=name)
         for f in xc.student_paths(name):
             shutil.copy(xc.EXERCISES / name / part / f, root / "submission" / f)
-        done = _run("run_autograder", root, SHADING_LAB=lab, PYTHONPATH=str(xc.ROOT), SHADING_LAB_CACHE="")
+        done = _run("run_autograder", root, SHADING_LAB=lab, PYTHONPATH=str(xc.ROOT))
         assert done.returncode == 0, done.stderr
-        assert any((root / "cache").iterdir()), "the references were not kept where setup.sh leaves them"
         results = json.loads((root / "results" / "results.json").read_text())
         total = sum(t["max_score"] for t in results["tests"])
         assert total > 0 and results["score"] == (total if full else 0)
