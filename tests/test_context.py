@@ -154,7 +154,8 @@ def test_driver_settings_that_do_not_crash_still_render(env: dict[str, str], tmp
 
 
 def test_the_normal_egl_path_starts_no_probe(monkeypatch: pytest.MonkeyPatch):
-    """The child process costs a Python start-up; without driver settings EGL must not pay it."""
+    """The child process costs a Python start-up; without driver settings (or with LP_NUM_THREADS alone) EGL must
+    not pay it."""
     from shading_lab.gpu import context, crash_probe
 
     for name in list(os.environ):
@@ -165,6 +166,9 @@ def test_the_normal_egl_path_starts_no_probe(monkeypatch: pytest.MonkeyPatch):
     ctx, backend = context.create_context("egl")
     ctx.release()
     assert backend == "egl" and called == []
+    monkeypatch.setenv("LP_NUM_THREADS", "1")  # llvmpipe's thread count: set by the suite's workers, and harmless
+    context.create_context("egl")[0].release()
+    assert called == []
     monkeypatch.setenv("GALLIUM_DRIVER", "llvmpipe")
     ctx, _ = context.create_context("egl")
     ctx.release()

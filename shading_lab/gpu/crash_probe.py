@@ -21,14 +21,19 @@ MIN_VECTOR_BITS = 32
 DRIVER_SETTINGS = ("GALLIUM_DRIVER", "MESA_LOADER_DRIVER_OVERRIDE", "MESA_GL_VERSION_OVERRIDE",
                    "MESA_GLSL_VERSION_OVERRIDE", "LIBGL_DRIVERS_PATH")
 DRIVER_SETTING_PREFIXES = ("LP_", "GALLIVM_", "SOFTPIPE_")
+HARMLESS_SETTINGS = ("LP_NUM_THREADS",)
+"""Tuning that cannot crash llvmpipe (its thread count, clamped by Mesa, any text read as a number): no probe for it.
+Machines and test runs set it often, and a probe costs each start a child process that makes a context."""
 CHILD = "shading_lab.gpu.probe_child"
 """The module the child runs (`python -m`): it imports `context`, which imports this module, so it lives apart."""
 
 
 def driver_settings() -> list[str]:
-    """`NAME=value` for each variable in the environment that chooses or tunes Mesa's driver."""
+    """`NAME=value` for each variable in the environment that chooses or tunes Mesa's driver (HARMLESS_SETTINGS
+    left out)."""
     return [f"{name}={value}" for name, value in sorted(os.environ.items())
-            if value and (name in DRIVER_SETTINGS or name.startswith(DRIVER_SETTING_PREFIXES))]
+            if value and name not in HARMLESS_SETTINGS
+            and (name in DRIVER_SETTINGS or name.startswith(DRIVER_SETTING_PREFIXES))]
 
 
 def known_bad_setting() -> str | None:
