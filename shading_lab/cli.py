@@ -163,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
 def _run(argv: list[str]) -> int:
     """Parse (importing only the chosen command) and run the command; LabErrors reach `main`."""
     chosen = next((a for a in argv if not a.startswith("-")), None)
-    parser = build_parser(chosen if chosen in COMMANDS else None)
+    chosen = chosen if chosen in COMMANDS else None
+    parser = build_parser(chosen, listing=chosen is None or argv[0] != chosen)
     args = parser.parse_args(argv)
     with warnings.catch_warnings():
         warnings.simplefilter("always", LabWarning)

@@ -5,6 +5,7 @@ was closed, and names the terminal cannot encode. Never a traceback."""
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -112,3 +113,21 @@ def test_a_name_the_terminal_cannot_encode_is_printed_escaped(tmp_path: Path, sc
     assert result.returncode == 0 and b"Traceback" not in result.stderr, result.stderr
     assert result.stdout.strip() == b"wrote \\udcff.png"
     assert (tmp_path / name).stat().st_size > 0
+
+
+def test_a_line_that_starts_with_its_command_builds_only_that_parser_and_help_still_lists_all(tmp_path: Path):
+    """`render ...` builds the parser of `render` alone (each command's parser costs a cold start ~0.4 ms); the
+    list of commands is still whole wherever it can be asked for: `-h`, `-h render`, an unknown command."""
+    from shading_lab.cli import COMMANDS, build_parser
+
+    def commands(parser) -> list[str]:
+        return list(next(a for a in parser._actions if a.dest == "command").choices)
+
+    assert commands(build_parser("render", listing=False)) == ["render"]
+    assert commands(build_parser("render")) == list(COMMANDS)
+    assert commands(build_parser(None, listing=False)) == list(COMMANDS)
+    for line in (["-h"], ["-h", "render"], ["--he", "render"]):
+        shown = _cli(*line, cwd=tmp_path, text=True).stdout
+        assert [name for name in COMMANDS if re.search(rf"^    {name}\b", shown, re.M)] == list(COMMANDS), (line, shown)
+    wrong = _cli("rendr", "x", cwd=tmp_path, text=True)
+    assert wrong.returncode == 2 and all(repr(name) in wrong.stderr for name in COMMANDS), wrong.stderr

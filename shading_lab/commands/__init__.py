@@ -26,14 +26,20 @@ def _command_module(name: str):
     return importlib.import_module(f"{__name__}.{name}")
 
 
-def build_parser(chosen: str | None = None) -> argparse.ArgumentParser:
-    """The parser; only the chosen command's module is imported to declare its arguments."""
+def build_parser(chosen: str | None = None, listing: bool = True) -> argparse.ArgumentParser:
+    """The parser; only the chosen command's module is imported to declare its arguments.
+
+    `listing=False` (with a chosen command) leaves the other commands out: they serve only the list of commands
+    in `shading-lab -h`, which a line that starts with its command cannot ask for, and argparse takes about 0.4 ms
+    to build each one's parser (5 ms of a cold `render`)."""
     parser = argparse.ArgumentParser(
         prog="shading-lab",
         description="A GPU shader playground for the Phong illumination model and flat, Gouraud and Phong shading.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, help_text in COMMANDS.items():
+        if not listing and chosen is not None and name != chosen:
+            continue
         p = sub.add_parser(name, help=help_text, description=help_text)
         if name == chosen:
             module = _command_module(name)
