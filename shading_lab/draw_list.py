@@ -57,7 +57,7 @@ def projection_matrix(scene: Scene, size: tuple[int, int]) -> np.ndarray:
                      [0.0, 0.0, -1.0, 0.0]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class EyeLight:
     """A light in eye space: `to_light` is the unit vector towards a directional light; `axis` a spot's direction."""
 
@@ -74,7 +74,7 @@ class EyeLight:
     folder may read the angle itself, as exercise 04 does)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DrawItem:
     """One object ready to draw: its mesh, material and float64 matrices."""
 
@@ -86,9 +86,12 @@ class DrawItem:
     cull_back: bool
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DrawList:
-    """Everything a renderer needs for one image."""
+    """Everything a renderer needs for one image.
+
+    The draw list and its parts compare by identity (`eq=False`): a generated `==` of their arrays has no single
+    truth value, and a generated hash fails on them."""
 
     scene: Scene
     size: tuple[int, int]

@@ -22,9 +22,10 @@ MAX_MESH_BYTES = 512 * 2**20
 """GPU bytes of mesh buffers kept between frames (a frame keeps all it uses, whatever they add up to)."""
 
 
-@dataclass
+@dataclass(eq=False)
 class GpuMesh:
-    """A mesh's buffers and its vertex arrays, keyed by whatever the user binds them to (a program)."""
+    """A mesh's buffers and its vertex arrays, keyed by whatever the user binds them to (a program); compared by
+    identity, as the GL objects it holds are."""
 
     vbo: moderngl.Buffer
     ibo: moderngl.Buffer
