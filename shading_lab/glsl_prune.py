@@ -26,6 +26,8 @@ _IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
 
 @dataclass(frozen=True)
 class _Definition:
+    """A top-level function (or, `function=False`, a `const`) named `name` on lines `first`..`last` of the program."""
+
     name: str
     first: int
     last: int
