@@ -65,7 +65,7 @@ class Include:
     name: str
 
 
-@dataclass
+@dataclass(eq=False)
 class Branch:
     """One branch of a group: its directive line, the condition, the nodes it holds."""
 
@@ -76,7 +76,7 @@ class Branch:
     body: list[Node] = field(default_factory=list)
 
 
-@dataclass
+@dataclass(eq=False)
 class Group:
     """`#if … #endif` with its branches; `lab` when the lab resolves it."""
 

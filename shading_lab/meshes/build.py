@@ -46,7 +46,7 @@ class Mesh:
         return int(len(self.faces))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Built:
     """A freshly built mesh, whether its report holds news, and the warnings its building raised."""
 

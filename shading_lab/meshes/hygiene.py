@@ -25,7 +25,7 @@ ZERO_LENGTH = 1e-12
 """Supplied normals at most this long have no direction: they are replaced by averages."""
 
 
-@dataclass
+@dataclass(eq=False)
 class Findings:
     """Report lines in order, and whether any of them is worth telling the user."""
 

@@ -37,7 +37,7 @@ _ATOM = re.compile(r"[A-Za-z0-9_+:.\-]+")
 _KEY, _VALUE, _AFTER = "key", "value", "after"
 
 
-@dataclass
+@dataclass(eq=False)
 class _Frame:
     """An open array or inline table: its key path, where it starts and (arrays) its items so far."""
 
@@ -47,7 +47,7 @@ class _Frame:
     items: int = 0
 
 
-@dataclass
+@dataclass(eq=False)
 class Scan:
     """What one pass found: key path → line, key path → value as written, and the first bound passed."""
 
