@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import budget
 from . import modes as registry
-from .display import ModeImages, Radiance
 from .errors import ArgumentError
 from .draw_list import check_overrides, prepare
 from .paths import SHADER_DIR
 from .scene import Scene, load_scene, parse_modes
+
+if TYPE_CHECKING:
+    from .display import ModeImages, Radiance
 
 
 def render_modes(scene: Scene, modes: list[str], specular: str | None = None,
@@ -79,6 +82,8 @@ def render(scene: Scene | str | Path, mode: str | list[str] | None = None, specu
         modes = parse_modes(modes, every=registry.names(), known=registry.names())
     except ValueError as exc:
         raise ArgumentError(f"render(mode={mode!r}): {exc}.") from None
+    from .display import ModeImages, Radiance  # here, not at the top: `render -o` shows no image
+
     check_overrides(specular=specular, size=size)
     budget.check(budget.Need("render()", size or scene.render.size, budget.NPY, len(modes)))
     images = [Radiance(image, scene.render.gamma) for image in
