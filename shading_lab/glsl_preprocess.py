@@ -41,10 +41,11 @@ MAX_NESTING = 64
 LAB_GRAMMAR = "integers, defined(NAME), !, &&, ||, ==, !=, <, >, <=, >= and parentheses"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Line:
     """One logical line of a file: physical lines `number`.. (`raw`, as written) and their `code` without
-    comments or continuations. `number` is None for lines the lab inserts (the `#define`s)."""
+    comments or continuations. `number` is None for lines the lab inserts (the `#define`s). Lines, includes and
+    groups are occurrences in one parse and compare by identity (`eq=False`)."""
 
     source: int
     number: int | None
@@ -57,7 +58,7 @@ class Line:
         return (m.group(1) or "", m.group(2).strip()) if m else None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Include:
     """An `#include "name"` the lab expands."""
 

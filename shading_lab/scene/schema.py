@@ -21,7 +21,7 @@ from .model import (CULL_MODES, LIGHT_TYPES, MODES, NORMAL_METHODS, SPECULAR_MOD
                     RenderSettings, Scene, SceneObject)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Kind:
     """A type and range: `check(ctx, key, value)` returns the value to store or raises the loader's message.
 
@@ -71,7 +71,7 @@ FROM_MODEL = object()
 """A key whose default is its table dataclass's field default."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Key:
     """One key of a table: its name, kind, a line of doc, and (where the table's dataclass has none) a default."""
 
@@ -85,9 +85,11 @@ class Key:
     """For lights: the light types that have this key."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Table:
-    """A table of the scene file and the dataclass whose field defaults are its keys' defaults."""
+    """A table of the scene file and the dataclass whose field defaults are its keys' defaults.
+
+    Tables, keys and kinds are this module's constants and compare by identity (`eq=False`)."""
 
     name: str
     written: str
