@@ -31,9 +31,10 @@ MEMORY_LIMIT_ENV = "SHADING_LAB_MEMORY_LIMIT"
 _UNITS = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Rate:
-    """Bytes per pixel of the image size: `base` once, `each` per panel; `parts` names what they hold."""
+    """Bytes per pixel of the image size: `base` once, `each` per panel; `parts` names what they hold. Rates (this
+    module's constants) and needs compare by identity (`eq=False`)."""
 
     base: float
     each: float
@@ -60,7 +61,7 @@ WINDOW = Rate(140, 0, "the window's framebuffer and depth, the X server's and th
 rates above; the error view against the float64 reference checks `REFERENCE` when it starts."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Need:
     """What one command will allocate for its images: `rate` for `panels` panels of `size` pixels."""
 

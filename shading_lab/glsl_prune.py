@@ -24,7 +24,7 @@ _TOKEN = re.compile(r"[A-Za-z_]\w*|\d[\w.]*|\S")
 _IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Definition:
     """A top-level function (or, `function=False`, a `const`) named `name` on lines `first`..`last` of the program."""
 
