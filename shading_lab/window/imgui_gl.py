@@ -20,8 +20,6 @@ markers: small, and changing as the view moves) is drawn straight over the scene
 from __future__ import annotations
 
 import ctypes
-import hashlib
-
 import moderngl
 import numpy as np
 
@@ -90,7 +88,7 @@ class ImguiRenderer:
         self._copy_vao = ctx.vertex_array(self._copy_program, [(self._box_corners, "2f", "in_ndc")])
         self._layer: moderngl.Texture | None = None
         self._layer_fbo: moderngl.Framebuffer | None = None
-        self._layer_key: bytes | None = None
+        self._layer_key: list | None = None
         self._layer_box: Box | None = None
         io = imgui.get_io()
         io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
@@ -176,18 +174,20 @@ class ImguiRenderer:
 
     # -- the layer of the windows' lists ----------------------------------------------------------
 
-    def _fingerprint(self, lists: list, fb_size: tuple[int, int], scale: tuple[float, float]) -> bytes:
-        """A digest of everything the lists draw: vertices, indices, commands (clip, texture, range)."""
-        digest = hashlib.blake2b(repr((fb_size, scale, self._texture_version)).encode(), digest_size=16)
+    def _snapshot(self, lists: list, fb_size: tuple[int, int], scale: tuple[float, float]) -> list:
+        """Everything the lists draw, to compare with the layer's: vertices, indices, commands (clip, texture,
+        range). Bytes compared as they are: copying and comparing the panel's ~30 KB costs a seventh of hashing
+        them."""
         imgui = self.imgui
+        out: list = [fb_size, scale, self._texture_version]
         for commands in lists:
-            digest.update(ctypes.string_at(commands.vtx_buffer.data_address(),
-                                           commands.vtx_buffer.size() * imgui.VERTEX_SIZE))
-            digest.update(ctypes.string_at(commands.idx_buffer.data_address(),
-                                           commands.idx_buffer.size() * imgui.INDEX_SIZE))
-            for c in commands.cmd_buffer:
-                digest.update(repr((tuple(c.clip_rect), c.tex_ref.get_tex_id(), c.elem_count, c.idx_offset)).encode())
-        return digest.digest()
+            out.append(ctypes.string_at(commands.vtx_buffer.data_address(),
+                                        commands.vtx_buffer.size() * imgui.VERTEX_SIZE))
+            out.append(ctypes.string_at(commands.idx_buffer.data_address(),
+                                        commands.idx_buffer.size() * imgui.INDEX_SIZE))
+            out.append([(tuple(c.clip_rect), c.tex_ref.get_tex_id(), c.elem_count, c.idx_offset)
+                        for c in commands.cmd_buffer])
+        return out
 
     def _bounds(self, lists: list, scale: tuple[float, float], fb_size: tuple[int, int]) -> Box | None:
         """The framebuffer box (x, y, w, h; GL's y up) around every vertex of the lists, or None for none."""
@@ -216,8 +216,8 @@ class ImguiRenderer:
             self._layer_fbo = ctx.framebuffer([ctx.renderbuffer(fb_size, 4)])
             self._layer_fbo.clear(0.0, 0.0, 0.0, 0.0)
             self._layer = ctx.texture(fb_size, 4)
-        fingerprint = self._fingerprint(lists, fb_size, scale)
-        if fingerprint != self._layer_key:
+        snapshot = self._snapshot(lists, fb_size, scale)
+        if snapshot != self._layer_key:
             box = self._bounds(lists, scale, fb_size)
             for old in (self._layer_box, box):
                 if old is not None:
@@ -228,7 +228,9 @@ class ImguiRenderer:
             self._draw(lists, scale, fb_size)
             ctx.scissor = None
             ctx.copy_framebuffer(self._layer, self._layer_fbo)
-            self._layer_key, self._layer_box = fingerprint, box
+            if box is not None and box != self._layer_box:
+                write_fresh(self._box_corners, box_triangles(box, fb_size).tobytes())
+            self._layer_key, self._layer_box = snapshot, box
         if self._layer_box is None:
             return
         target.use()
@@ -239,7 +241,6 @@ class ImguiRenderer:
         else:
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-        write_fresh(self._box_corners, box_triangles(self._layer_box, fb_size).tobytes())
         self._layer.use(location=ATLAS_UNIT)
         self._copy_vao.render(moderngl.TRIANGLES, vertices=6)
 
