@@ -106,3 +106,29 @@ def test_phong_against_itself_is_a_map_of_zeros(egl_renderer, live):
     assert figures.compared_pixels == headless.figures.compared_pixels > 1000
     assert figures.rmse_8bit == figures.max_8bit == 0.0 and figures.silhouette_mismatch == 0
     assert np.abs(live.read_heatmap().astype(np.int16) - heatmap(headless, scale=24.0)).max() <= 2
+
+
+def test_a_target_the_driver_refuses_half_way_leaves_none_of_the_others_held(egl_renderer, monkeypatch):
+    """The third of the live view's targets fails (as a size the driver refuses would): the two made before it
+    are released at once, not held until the view is released."""
+    import shading_lab.errorview.gpu_map as gpu_map
+    from shading_lab.errors import ContextError
+
+    made: list = []
+
+    class Failing(gpu_map.RenderTarget):
+        def __init__(self, *args, **kwargs):
+            if len(made) == 2:
+                raise ContextError("refused, as planted")
+            super().__init__(*args, **kwargs)
+            made.append(self)
+
+    view = LiveErrorView(egl_renderer)
+    try:
+        monkeypatch.setattr(gpu_map, "RenderTarget", Failing)
+        with pytest.raises(ContextError, match="as planted"):
+            view.draw(prepare(_scene({"primitive": "icosphere", "subdivisions": 1}), mode="gouraud"), "phong")
+        assert len(made) == 2 and all(t.count() == 0 for t in made), [t.count() for t in made]
+    finally:
+        monkeypatch.undo()
+        view.release()

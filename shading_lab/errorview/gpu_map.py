@@ -123,16 +123,24 @@ class LiveErrorView:
         # The mode's and Phong's images, each with a depth texture that says where it covers (so only depth is
         # cleared); the map (heatmap and figures) with its own depth, and framebuffers over its parts: with the
         # mode's depth (the cover pass tests against it), the heatmap alone and the figures alone (for clears).
-        self.mode = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
-        self.phong = RenderTarget(ctx, size, "float32", texture=True, depth="texture")
-        self.map = RenderTarget(ctx, size, "rgba8", texture=True, extra=[("float32", 2)])
-        self._cover = self.map.share(depth=self.mode)
-        self._heatmap_only = self.map.share([0], depth=False)
-        self._figures_only = self.map.share([1], depth=False)
-        self.tiles = (-(-size[0] // TILE), -(-size[1] // TILE))
-        self.tile_target = RenderTarget(ctx, self.tiles, "float32", texture=True, depth=None)
-        self._parts = [self._cover, self._heatmap_only, self._figures_only, self.tile_target, self.map, self.phong,
-                       self.mode]
+        parts = self._parts = []
+
+        def own(target: RenderTarget) -> RenderTarget:
+            parts.append(target)
+            return target
+
+        try:  # a size the driver refuses half way leaves nothing held
+            self.mode = own(RenderTarget(ctx, size, "float32", texture=True, depth="texture"))
+            self.phong = own(RenderTarget(ctx, size, "float32", texture=True, depth="texture"))
+            self.map = own(RenderTarget(ctx, size, "rgba8", texture=True, extra=[("float32", 2)]))
+            self._cover = own(self.map.share(depth=self.mode))
+            self._heatmap_only = own(self.map.share([0], depth=False))
+            self._figures_only = own(self.map.share([1], depth=False))
+            self.tiles = (-(-size[0] // TILE), -(-size[1] // TILE))
+            self.tile_target = own(RenderTarget(ctx, self.tiles, "float32", texture=True, depth=None))
+        except BaseException:
+            self._release_targets()
+            raise
         self._tile_data = np.empty((self.tiles[1], self.tiles[0], 4), np.float32)
         self._size = size
 
@@ -261,7 +269,7 @@ class LiveErrorView:
         return out
 
     def _release_targets(self) -> None:
-        for part in self._parts:
+        for part in reversed(self._parts):  # the shared framebuffers before the targets they share
             part.release()
         self._parts, self._size = [], None
 

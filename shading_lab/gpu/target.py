@@ -183,22 +183,23 @@ class RenderTarget:
 
 
 class ImageTexture:
-    """A small picture a pass samples (a legend, a message, a colour scale): uint8 RGB or RGBA uploaded from NumPy,
-    rows top-down, unfiltered."""
+    """A small picture or data array a pass samples (a legend, a message, a colour scale, a probe's vectors):
+    uint8 or float32 (`dtype`, as `DTYPES` names them), RGB or RGBA, uploaded from NumPy rows top-down,
+    unfiltered."""
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], components: int = 3,
-                 image: np.ndarray | None = None):
-        self.size, self.components = (int(size[0]), int(size[1])), components
-        self.texture = _sampled(ctx.texture(self.size, components))
+                 image: np.ndarray | None = None, dtype: str = "rgba8"):
+        self.size, self.components, self.dtype = (int(size[0]), int(size[1])), components, dtype
+        self.texture = _sampled(ctx.texture(self.size, components, dtype=DTYPES[dtype]))
         if image is not None:
             self.write(image)
 
     def write(self, image: np.ndarray) -> None:
-        """`image`: uint8 (H, W, components), row 0 at the top, of this texture's size."""
+        """`image`: (H, W, components) of this texture's size and dtype (uint8 or float32), row 0 at the top."""
         w, h = self.size
         if image.shape != (h, w, self.components):
             raise ValueError(f"an image of {image.shape} for a texture of {(h, w, self.components)}")
-        self.texture.write(np.ascontiguousarray(image[::-1], np.uint8).tobytes())
+        self.texture.write(np.ascontiguousarray(image[::-1], _NUMPY[DTYPES[self.dtype]]).tobytes())
 
     def use(self, unit: int) -> None:
         self.texture.use(unit)

@@ -12,6 +12,7 @@ from typing import Sequence
 import numpy as np
 
 from ...draw_list import prepare
+from ...gpu.target import ImageTexture, RenderTarget
 from ...features import Features
 from ...modes import lit_names
 from ...modes import mode as mode_entry
@@ -93,7 +94,8 @@ def _probe_program(renderer, features: Features):
 
 
 def _probe_draw(renderer, program, target, vao, p: float, vectors: Sequence[np.ndarray], size: int) -> np.ndarray:
-    """One probe pass at exponent p: the float32 (direct term, s, n·l) per sample, as float64 rows."""
+    """One probe pass at exponent p: the float32 (direct term, s, n·l) per sample, as float64 rows (sample i is
+    the pixel at row i // size from the top, column i % size, in the inputs and the read-back alike)."""
     import moderngl
 
     from ...shader_abi import LIGHTS_BINDING, OBJECT, OBJECT_BINDING, layout
@@ -102,11 +104,10 @@ def _probe_draw(renderer, program, target, vao, p: float, vectors: Sequence[np.n
     offsets, block_size = layout(OBJECT)
     textures = []
     for unit, (name, data) in enumerate(zip(("probe_n", "probe_l", "probe_v"), vectors)):
-        tex = ctx.texture((size, size), 3, data.astype("f4").tobytes(), dtype="f4")
-        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        tex = ImageTexture(ctx, (size, size), 3, data.reshape(size, size, 3), dtype="float32")
+        textures.append(tex)
         tex.use(unit)
         program[name] = unit
-        textures.append(tex)
     block = np.zeros(block_size // 4, np.float32)
     block[offsets["material_ks"] // 4:offsets["material_ks"] // 4 + 3] = 1.0
     block[offsets["shininess"] // 4] = p
@@ -117,11 +118,9 @@ def _probe_draw(renderer, program, target, vao, p: float, vectors: Sequence[np.n
             if name in program:
                 program[name].binding = binding
                 buffer.bind_to_uniform_block(binding)
-        target.use()
-        target.clear()
+        target.clear((0.0, 0.0, 0.0), alpha=0.0, depth=False)
         vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-        return np.frombuffer(target.read(components=4, dtype="f4"), np.float32).reshape(-1, 4)[:, :3].astype(
-            np.float64)
+        return target.read_floats().reshape(-1, 4)[:, :3].astype(np.float64)
     finally:
         for obj in (*textures, object_buffer, lights_buffer):
             obj.release()
@@ -141,7 +140,7 @@ def measure_pow_error(renderer, exponents: Sequence[float] = POW_EXPONENTS, vari
     renderer.make_current()
     features = Features(ambient=False, diffuse=False, specular=True, blinn=variant == "blinn")
     program = _probe_program(renderer, features)
-    target = renderer.ctx.framebuffer(color_attachments=[renderer.ctx.renderbuffer((size, size), 4, dtype="f4")])
+    target = RenderTarget(renderer.ctx, (size, size), "float32", depth=None)
     vao = renderer.ctx.vertex_array(program, [])
     out: list[PowError] = []
     try:
