@@ -39,10 +39,12 @@ from ..shader_abi import PLACEMENT, PLACEMENT_BINDING
 from ..shader_source import stage_sources
 from .glyphs import draw_text, text_width
 from .panels import Viewport
+from .ui_scale import BASE_FONT_PX
 
-LEGEND_HEIGHT = 30
+LEGEND_HEIGHT = 34
 """Rows at the bottom of each panel taken by the legend (numbers above the colour bar), at UI scale 1."""
-FONT_SIZE = 10
+FONT_SIZE = round(BASE_FONT_PX)
+"""The legend's text at UI scale 1: the panel's and the HUD's size, so it reads as well from the back of a room."""
 MARGIN = 3
 BAR_HEIGHT = 7
 COMPUTING = "computing…"
@@ -133,8 +135,9 @@ def _legend_base(width: int, height: int, scale: float, sizes: LegendSizes) -> n
         levels = colour_scale()
         bar = levels[np.linspace(0, len(levels) - 1, right - left).round().astype(np.intp)]
         sheet.paste(Image.fromarray(np.repeat(bar[None], sizes.bar, axis=0), "RGB"), (left, top))
-        draw.text((margin, top - 2 * sizes.step), low, fill=TEXT, font=font)
-        draw.text((right + margin, top - 2 * sizes.step), high, fill=TEXT, font=font)
+        beside = top - round((sizes.font - sizes.bar) / 2) - sizes.step  # the ends' numbers level with the bar
+        draw.text((margin, beside), low, fill=TEXT, font=font)
+        draw.text((right + margin, beside), high, fill=TEXT, font=font)
     base = np.asarray(sheet)
     base.flags.writeable = False
     return base
