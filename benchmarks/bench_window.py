@@ -8,7 +8,9 @@ the table shows the median over `--rounds` rounds and the time per frame's ratio
 the GL is Mesa's llvmpipe, so this measures the CPU rasterizer plus the copy of each frame to the X server: on
 a shared machine quote the load beside it (printed).
 
-Rows: the bare loop; the lab's Phong without ImGui ("no panel"), with the panel and HUD (cached layer), the
+Rows: the bare loop; the lab's Phong without ImGui ("no panel"), with the panel and HUD (cached layer), the bare
+loop that also copies a picture of the panel to the window's left edge each frame (the floor of a window with an
+unchanged panel: `bare_window.py`), the
 comparison view and the error view (against Phong, as the teapot has no exact surface: Gouraud against it, and
 Phong against itself), all without ImGui but the panel row. Then: the main thread's CPU time a frame of the lab
 beyond the bare loop's (Python and the lab's extra GL calls), the panel alone (build, draw, glFinish; no scene),
@@ -117,6 +119,20 @@ def program_builds_while_dragging_p(view, gui) -> int:
     return len(builds)
 
 
+def panel_picture(view, gui):
+    """The panel's pixels as the lab's window shows them (uint8 (h, w, 4), rows top-down): the picture the bare
+    loop copies each frame for the floor of a window with its panel open."""
+    import numpy as np
+
+    configure(view, gui, "phong + panel")
+    for _ in range(3):
+        view.draw()
+    fb, window_size = view.framebuffer_size(), view.window_size()
+    right = round(gui.controls.rects["panel"][2] * fb[0] / window_size[0])
+    screen = view.read_screen(fb)[:, :right]
+    return np.concatenate([screen, np.full((*screen.shape[:2], 1), 255, np.uint8)], axis=2)
+
+
 def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
     """Milliseconds of the ImGui layer alone per frame (build the panel and HUD, draw them, glFinish), no scene:
     a figure less shaken by the machine's load than the difference of two frame rates."""
@@ -173,19 +189,30 @@ def main() -> int:
         bare.draw()
         bare_image = view.read_screen(fb)
         same = int(np.abs(lab_image.astype(int) - bare_image).max())
+        bare_panel = None
+        if "phong + panel" in loops:
+            bare_panel = BareLoop(view.window, view.ctx, prepare(view.session.shown(), mode="phong", size=fb),
+                                  -ORBIT_PX * ORBIT_RAD_PER_PX, panel=panel_picture(view, gui))
+            loops = (*loops[:3], "bare + panel copy", *loops[3:])
         results: dict[str, list[tuple[float, float]]] = {name: [] for name in loops}
         for name in loops[1:]:
             configure(view, gui, name)
             lab_rates(view, 5)
         bare.rates(5)
+        if bare_panel is not None:
+            bare_panel.rates(5)
         for _ in range(args.rounds):
             for name in loops:
                 if name == "bare":
                     results[name].append(bare.rates(args.frames))
+                elif name == "bare + panel copy":
+                    results[name].append(bare_panel.rates(args.frames))
                 else:
                     configure(view, gui, name)
                     results[name].append(lab_rates(view, args.frames))
         bare.release()
+        if bare_panel is not None:
+            bare_panel.release()
         panel = "phong + panel" in loops
         hover_draws, hover_ms = hover_scene_draws(view, gui) if panel else (None, None)
         builds = program_builds_while_dragging_p(view, gui) if panel else None
