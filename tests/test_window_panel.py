@@ -728,6 +728,60 @@ def test_every_control_of_the_panel_has_its_own_id(tmp_path: Path) -> None:
     assert len(ids.seen) > 20 and not twice, twice
 
 
+def test_the_panel_builds_only_the_lights_it_shows_and_keeps_its_scroll_range(tmp_path: Path) -> None:
+    """With 40 lights most of the Lights section lies below the panel's visible part: after the first frame the
+    panel builds the widgets of the lights it shows only (the others keep their room), so its per-frame cost does
+    not grow with the scene, and the scroll range is the one of the frame that built them all. Scrolled to the
+    bottom, the last lights are the ones built."""
+    from imgui_bundle import imgui
+
+    from shading_lab.window.controls import Controls
+
+    class Counting(Controls):
+        built: list[int] = []
+
+        def _light_block(self, session, i, light) -> None:
+            self.built.append(i)
+            super()._light_block(session, i, light)
+
+    lights = [f'[[lights]]\ntype = "point"\nposition = [{i % 5 - 2.0}, 2.0, 1.0]\ncolor = [0.02, 0.02, 0.02]\n'
+              for i in range(40)]
+    session = Session(load_scene(write(tmp_path / "s.toml", scene_text(lights=lights))))
+    context = imgui.create_context()
+    try:
+        io = imgui.get_io()
+        io.set_ini_filename(None)
+        io.display_size = imgui.ImVec2(640, 480)
+        io.backend_flags |= imgui.BackendFlags_.renderer_has_textures  # no GL: nothing is drawn
+        controls = Counting()
+
+        def frame(scroll: float | None = None) -> tuple[list[int], float]:
+            controls.built = []
+            imgui.new_frame()
+            if scroll is not None:
+                imgui.set_next_window_scroll(imgui.ImVec2(0.0, scroll))
+            controls.draw(session, 480)
+            imgui.begin("shading-lab")
+            scroll_max = imgui.get_scroll_max_y()
+            imgui.end()
+            imgui.render()
+            return controls.built, scroll_max
+
+        first, _ = frame()
+        assert first == list(range(40))
+        _, full_range = frame()  # ImGui measures a frame's content at its end: the range of the frame that built all
+        for _ in range(3):
+            shown, scroll_range = frame()
+        assert shown and max(shown) < 6, shown
+        assert scroll_range == pytest.approx(full_range, abs=1.0) and full_range > 2000
+        for _ in range(2):
+            bottom, scroll_range = frame(scroll=full_range)
+        assert bottom and min(bottom) > 30 and 39 in bottom, bottom
+        assert scroll_range == pytest.approx(full_range, abs=1.0)
+    finally:
+        imgui.destroy_context(context)
+
+
 def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_change(egl_renderer,
                                                                                       tmp_path: Path) -> None:
     """The window's way (`cached=True`): over a scene-like background the composited layer gives the pixels that

@@ -15,7 +15,7 @@ from typing import Any, Callable
 from .. import modes
 from ..errors import SceneError
 from ..scene import LIGHT_TYPES, SPECULAR_MODELS, TERMS
-from ..scene.model import NORMAL_METHODS
+from ..scene.model import NORMAL_METHODS, Light
 from ..scene.edit import light_data
 from ..scene.schema import LIGHTS, light_keys
 from .session import Session
@@ -69,6 +69,8 @@ class Controls:
         self.wide_p = False
         """The p sliders span P_WIDE_RANGE (the panel's "wide p" box)."""
         self._changed = False
+        self._heights: dict[tuple, float] = {}
+        """Each object's and light's block height when last drawn, by (section, index, kind, UI scale)."""
 
     # -- helpers ----------------------------------------------------------------------------------
 
@@ -110,13 +112,26 @@ class Controls:
         self._view(session)
         if imgui.collapsing_header("Materials", imgui.TreeNodeFlags_.default_open):
             for i, _ in enumerate(session.edited.objects):
-                self._object(session, i)
+                self._block(("object", i, scale), lambda i=i: self._object(session, i))
         if imgui.collapsing_header("Lights", imgui.TreeNodeFlags_.default_open):
-            self._lights(session)
+            self._lights(session, scale)
         if imgui.collapsing_header("Camera and image"):
             self._camera(session)
         imgui.end()
         return self._changed
+
+    def _block(self, key: tuple, draw: Callable[[], None]) -> None:
+        """One object's or light's widgets, or, while that block lies outside the panel's visible part, only the
+        room it took when last drawn: the panel's Python then costs what it shows, not what the scene holds (a
+        scene may have thousands of objects), and its scroll range stays."""
+        imgui = self.imgui
+        height = self._heights.get(key)
+        if height is not None and not imgui.is_rect_visible(imgui.ImVec2(1.0, height)):
+            imgui.dummy(imgui.ImVec2(1.0, max(0.0, height - imgui.get_style().item_spacing.y)))
+            return
+        top = imgui.get_cursor_pos_y()
+        draw()
+        self._heights[key] = imgui.get_cursor_pos_y() - top
 
     def _view(self, session: Session) -> None:
         imgui, s = self.imgui, session.state
@@ -169,21 +184,24 @@ class Controls:
             self.set(session, f"{key}.normals", methods[index])
         imgui.pop_id()
 
-    def _lights(self, session: Session) -> None:
+    def _lights(self, session: Session, scale: float) -> None:
         imgui = self.imgui
-        lights = [light_data(light) for light in session.edited.lights]
-        for i, light in enumerate(lights):
-            imgui.push_id(f"lights[{i}]")
-            imgui.separator_text(f"light {i + 1} ({light['type']})")
-            self._light(session, i, light)
-            if imgui.button("duplicate"):
-                self._apply(session, lambda i=i: session.duplicate_light(i))
-            imgui.same_line()
-            if imgui.button("remove"):
-                self._apply(session, lambda i=i: session.remove_light(i))
-            imgui.pop_id()
+        for i, light in enumerate(session.edited.lights):
+            self._block(("light", i, light.type, scale), lambda i=i, light=light: self._light_block(session, i, light))
         if imgui.button("add a light"):
             self._apply(session, lambda: session.add_light(dict(NEW_LIGHT)))
+
+    def _light_block(self, session: Session, i: int, light: Light) -> None:
+        imgui = self.imgui
+        imgui.push_id(f"lights[{i}]")
+        imgui.separator_text(f"light {i + 1} ({light.type})")
+        self._light(session, i, light_data(light))
+        if imgui.button("duplicate"):
+            self._apply(session, lambda: session.duplicate_light(i))
+        imgui.same_line()
+        if imgui.button("remove"):
+            self._apply(session, lambda: session.remove_light(i))
+        imgui.pop_id()
 
     def _light(self, session: Session, i: int, light: dict[str, Any]) -> None:
         imgui = self.imgui
