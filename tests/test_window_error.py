@@ -302,57 +302,18 @@ def test_the_reference_map_drawn_offscreen_right_after_the_screen_is_the_screens
     assert np.abs(screen - target).max() <= TOLERANCE
 
 
-_HOVER_SCRIPT = """
-import json, sys
-from dataclasses import replace
-from pathlib import Path
-
-import numpy as np
-
-import shading_lab.window.app as app
-from shading_lab.paths import SHADER_DIR
-
-scene, out = Path(sys.argv[1]), Path(sys.argv[2])
-view = app.View(scene, size=(400, 300), shader_dir=SHADER_DIR, out_dir=out, vsync=False)
-view.gui.panel = view.gui.hud = True
-view.session.state = replace(view.session.state, error="truth")
-real, calls = app.draw_view, []
-app.draw_view = lambda *a, **k: calls.append(1) or real(*a, **k)
-for _ in range(3):
-    view.draw()
-settled = view.read_screen(view.framebuffer_size())
-counts = {"settle": len(calls)}
-rect = view.gui.controls.rects["panel"]
-for i in range(6):
-    view.gui.cursor(rect[0] + 20 + 5 * i, rect[1] + 8)
-    view.draw()
-counts["hover"] = len(calls) - counts["settle"]
-hovered = view.read_screen(view.framebuffer_size())
-left = int(rect[2]) + 1
-counts["changed right of the panel"] = int((np.abs(hovered[:100, left:].astype(int) - settled[:100, left:]) > 2).sum())
-view.session.orbit(10.0, 0.0)
-view.draw()
-counts["orbit"] = len(calls) - counts["settle"] - counts["hover"]
-(out / "counts.json").write_text(json.dumps(counts))
-view.close()
-"""
-
-
 @pytest.mark.window
 def test_a_hover_in_the_error_view_keeps_its_picture(xdisplay, tmp_path) -> None:
     """Frames that only ImGui changes (the mouse over the panel's title) draw the error view at most once (into the
     kept picture) and show the same map right of the panel (its top third, above the HUD); a camera move draws
     it."""
-    import json
     import os
-    import sys
+
+    from support.hover import hover_counts
 
     scene = write(tmp_path / "scene.toml", scene_text(size=(400, 300), mode="gouraud", subdivisions=1))
     env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
-    done = subprocess.run([sys.executable, "-c", _HOVER_SCRIPT, str(scene), str(tmp_path)], env=env,
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    counts = json.loads((tmp_path / "counts.json").read_text())
+    counts = hover_counts(scene, tmp_path, env, error="truth", hover_y=8.0)
     assert counts["hover"] <= 1, f"six hover frames drew the error view {counts['hover']} times"
     assert counts["changed right of the panel"] == 0, counts
     assert counts["orbit"] == 1, counts

@@ -457,48 +457,19 @@ view.close()
 """
 
 
-_HOVER_SCRIPT = """
-import json, sys
-from pathlib import Path
-
-import shading_lab.window.app as app
-from shading_lab.paths import SHADER_DIR
-
-scene, out = Path(sys.argv[1]), Path(sys.argv[2])
-view = app.View(scene, size=(400, 300), shader_dir=SHADER_DIR, out_dir=out, vsync=False)
-real, calls = app.draw_view, []
-app.draw_view = lambda *a, **k: calls.append(1) or real(*a, **k)
-for _ in range(3):
-    view.draw()
-counts = {"settle": len(calls)}
-rect = view.gui.controls.rects["panel"]
-for i in range(6):
-    view.gui.cursor(rect[0] + 20 + 5 * i, rect[1] + 60)
-    view.draw()
-counts["hover"] = len(calls) - counts["settle"]
-view.session.orbit(10.0, 0.0)
-view.draw()
-counts["orbit"] = len(calls) - counts["settle"] - counts["hover"]
-(out / "counts.json").write_text(json.dumps(counts))
-view.close()
-"""
-
-
 @pytest.mark.window
 def test_a_hover_redraws_the_panel_not_the_scene(xdisplay, tmp_path) -> None:
     """Frames that only ImGui changes (the mouse over the panel) draw the scene at most once (into the kept
-    picture); a camera move draws it."""
+    picture); the picture right of the panel stays; a camera move draws it."""
     import os
-    import subprocess
-    import sys
+
+    from support.hover import hover_counts
 
     scene = write(tmp_path / "scene.toml", playground_text())
     env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
-    done = subprocess.run([sys.executable, "-c", _HOVER_SCRIPT, str(scene), str(tmp_path)], env=env,
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    counts = json.loads((tmp_path / "counts.json").read_text())
+    counts = hover_counts(scene, tmp_path, env)
     assert counts["hover"] <= 1, f"six hover frames drew the scene {counts['hover']} times"
+    assert counts["changed right of the panel"] == 0, counts
     assert counts["orbit"] == 1, counts
 
 
@@ -738,7 +709,9 @@ def test_the_panel_builds_only_the_lights_it_shows_and_keeps_its_scroll_range(tm
     from shading_lab.window.controls import Controls
 
     class Counting(Controls):
-        built: list[int] = []
+        def __init__(self) -> None:
+            super().__init__()
+            self.built: list[int] = []
 
         def _light_block(self, session, i, light) -> None:
             self.built.append(i)
