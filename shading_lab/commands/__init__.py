@@ -31,7 +31,7 @@ def build_parser(chosen: str | None = None, listing: bool = True) -> argparse.Ar
 
     `listing=False` (with a chosen command) leaves the other commands out: they serve only the list of commands
     in `shading-lab -h`, which a line that starts with its command cannot ask for, and argparse takes about 0.4 ms
-    to build each one's parser (5 ms of a cold `render`)."""
+    to build each one's parser (2–3 ms of a cold `render`, measured)."""
     parser = argparse.ArgumentParser(
         prog="shading-lab",
         description="A GPU shader playground for the Phong illumination model and flat, Gouraud and Phong shading.",
