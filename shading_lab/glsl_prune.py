@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 from collections import Counter
+from itertools import chain
 from dataclasses import dataclass
 
 from .glsl_preprocess import Line
@@ -105,14 +106,12 @@ def drop_unused(lines: list[Line], left_out: list[Line] = ()) -> list[Line]:
     definitions = _definitions(lines)
     if not definitions:
         return _squeezed(lines)
-    names = [Counter(_IDENTIFIER.findall(line.code)) for line in lines]
-    uses: Counter[str] = Counter()
-    for counts in names:
-        uses.update(counts)
+    names = [_IDENTIFIER.findall(line.code) for line in lines]
+    uses: Counter[str] = Counter(chain.from_iterable(names))
     own: Counter[str] = Counter()
     for d in definitions:
         for i in range(d.first, d.last + 1):
-            own[d.name] += names[i][d.name]
+            own[d.name] += names[i].count(d.name)
     left_out_uses = Counter(name for line in left_out for name in _IDENTIFIER.findall(line.code))
     unnamed = {d.name for d in definitions if d.name != "main" and uses[d.name] == own[d.name]
                and not left_out_uses[d.name]}
@@ -127,7 +126,7 @@ def drop_unused(lines: list[Line], left_out: list[Line] = ()) -> list[Line]:
                 dropped.append(d)
                 for i in range(d.first, d.last + 1):
                     uses.subtract(names[i])
-                    own.subtract({d.name: names[i][d.name]})
+                    own[d.name] -= names[i].count(d.name)
         remaining = [d for d in remaining if d.name not in unused]
     removed: set[int] = set()
     for d in dropped:
