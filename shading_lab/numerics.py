@@ -21,7 +21,7 @@ import numpy as np
 
 from .draw_list import DrawList
 from .modes import mode
-from .reference.render import render_draw_list, render_draw_list_detail
+from .reference.render import Fragments, rasterize_draw_list, render_draw_list, render_draw_list_detail
 
 UNIT_ROUNDOFF = 2.0 ** -24
 """u: the largest relative error of rounding a real number to float32."""
@@ -124,18 +124,23 @@ class Expected:
     f32_inputs: float
 
 
-def expected(draw_list: DrawList) -> Expected:
-    """Reference, bound (see the module docstring) and the error float32 inputs alone cause."""
-    detail = render_draw_list_detail(draw_list)
+def expected(draw_list: DrawList, fragments: Fragments | None = None) -> Expected:
+    """Reference, bound (see the module docstring) and the error float32 inputs alone cause. The reference, S and
+    the nudged R_k share one rasterization (`fragments`, if given: `rasterize_draw_list` of this geometry); the
+    float32 inputs move the corners, so that one is rasterized again."""
+    if fragments is None:
+        fragments = rasterize_draw_list(draw_list)
+    detail = render_draw_list_detail(draw_list, fragments)
     reference = detail.image
     p = specular_exponent(draw_list)
     at_face = mode(draw_list.mode).evaluated_at == "face"
     eps = EPS_S + (flat_normal_error(draw_list, detail.owner, detail.triangle) if at_face else 0.0)
     lobe = np.expm1(np.minimum(p * np.asarray(eps), MAX_EXPONENT_OF_E)) if p > 0 else np.zeros(reference.shape[:2])
-    base = TAU * (1.0 + np.abs(reference)) + render_draw_list(specular_only(draw_list)) * np.broadcast_to(
-        lobe, reference.shape[:2])[..., None]
+    specular = render_draw_list_detail(specular_only(draw_list), fragments).image
+    base = TAU * (1.0 + np.abs(reference)) + specular * np.broadcast_to(lobe, reference.shape[:2])[..., None]
     spread = np.zeros_like(reference)
     for k in range(CONDITIONING_NUDGES):
-        spread = np.maximum(spread, np.abs(render_draw_list(perturbed(draw_list, k)) - reference))
+        nudged = render_draw_list_detail(perturbed(draw_list, k), fragments).image
+        spread = np.maximum(spread, np.abs(nudged - reference))
     f32 = float(np.abs(render_draw_list(float32_inputs(draw_list)) - reference).max())
     return Expected(reference, base + spread, (spread > base).any(axis=-1), f32)

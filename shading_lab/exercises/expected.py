@@ -27,7 +27,7 @@ from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
 from ..draw_list import DrawList, prepare
 from ..image import to_8bit
 from ..paths import SHADER_DIR
-from ..reference.render import ReferenceImage, render_draw_list_detail
+from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, render_draw_list_detail
 from . import compose
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
@@ -135,8 +135,16 @@ class ExerciseData:
     # -- draw lists and references ------------------------------------------------------------------------
 
     def draw_list(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> DrawList:
-        scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
-        return prepare(scene, mode=gc.mode, size=self.exercise.size)
+        def compute() -> DrawList:
+            scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
+            return prepare(scene, mode=gc.mode, size=self.exercise.size)
+
+        return self._memoized(("draw list", gc, terms), compute)
+
+    def fragments(self, gc: GradedCheck) -> Fragments:
+        """The reference's rasterization of a check, once: its references (each term alone too), its bound and its
+        regions all shade these fragments (the terms change the lighting, never the geometry)."""
+        return self._memoized(("fragments", gc), lambda: rasterize_draw_list(self.draw_list(gc)))
 
     def _key(self, gc: GradedCheck, *more: object) -> str:
         if gc not in self._scene_digests:
@@ -150,7 +158,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return ReferenceImage(data["image"], data["owner"], data["triangle"])
-            ref = render_draw_list_detail(self.draw_list(gc, terms))
+            ref = render_draw_list_detail(self.draw_list(gc, terms), self.fragments(gc))
             self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
             return ref
 
@@ -165,7 +173,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return data["bound"]
-            bound = expected(self.draw_list(gc)).bound
+            bound = expected(self.draw_list(gc), self.fragments(gc)).bound
             self._store(name, bound=bound)
             return bound
 
@@ -180,7 +188,7 @@ class ExerciseData:
                 return dict(zip(data["names"].tolist(), data["masks"]))
             terms = gc.check.scene.render.terms
             specular = self.reference(gc, ("specular",)).image if "specular" in terms else None
-            masks = region_masks(self.draw_list(gc), self.reference(gc), specular)
+            masks = region_masks(self.draw_list(gc), self.fragments(gc), specular)
             self._store(name, names=np.array(list(masks)), masks=np.array(list(masks.values())))
             return masks
 

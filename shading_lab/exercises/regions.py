@@ -19,8 +19,7 @@ import numpy as np
 from ..compare import coverage_edges
 from ..draw_list import DrawList
 from ..reference.lighting import safe_normalize
-from ..reference.raster import rasterize
-from ..reference.render import ReferenceImage, clip_positions
+from ..reference.render import Fragments
 
 HIGHLIGHT_SHARE = 0.1
 BAND_PX = 2
@@ -41,19 +40,19 @@ def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
     return out
 
 
-def _geometry(draw_list: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray]:
+def _geometry(draw_list: DrawList, fragments: Fragments) -> tuple[np.ndarray, np.ndarray]:
     """Eye-space P and unit interpolated N per pixel (zeros off the objects)."""
-    h, w = ref.owner.shape
+    h, w = fragments.owner.shape
     P, N = np.zeros((h, w, 3)), np.zeros((h, w, 3))
-    for index, item in enumerate(draw_list.items):
-        hit = ref.owner == index
+    for index, cov, _ in fragments.layers:
+        hit = fragments.owner == index
         if not hit.any():
             continue
-        cov = rasterize(clip_positions(draw_list, item), (w, h), cull="back" if item.cull_back else "none")
+        item = draw_list.items[index]
         mv = item.modelview
         Pv = item.mesh.vertices @ mv[:3, :3].T + mv[:3, 3]
         Nv = item.mesh.normals @ item.normal_matrix.T
-        tri = ref.triangle[hit]
+        tri = fragments.triangle[hit]
         faces = item.mesh.faces[tri]
         weights = cov.bary[hit][:, :, None]
         P[hit] = (Pv[faces] * weights).sum(axis=1)
@@ -64,11 +63,11 @@ def _geometry(draw_list: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.
     return P, N
 
 
-def region_masks(draw_list: DrawList, ref: ReferenceImage, specular: np.ndarray | None) -> dict[str, np.ndarray]:
-    """Each region of ORDER that the scene has, as a boolean (H, W) mask; `specular` is the reference's
-    specular term alone (None when the scene has none)."""
-    covered = ref.owner >= 0
-    P, N = _geometry(draw_list, ref)
+def region_masks(draw_list: DrawList, fragments: Fragments, specular: np.ndarray | None) -> dict[str, np.ndarray]:
+    """Each region of ORDER that the scene has, as a boolean (H, W) mask, on the reference's own rasterization
+    (`fragments`); `specular` is the reference's specular term alone (None when the scene has none)."""
+    covered = fragments.owner >= 0
+    P, N = _geometry(draw_list, fragments)
     lit = np.zeros_like(covered)
     faces_spot = np.zeros_like(covered)
     cone = np.zeros_like(covered)

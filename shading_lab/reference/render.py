@@ -123,25 +123,64 @@ class ReferenceImage:
     triangle: np.ndarray
 
 
-def render_draw_list_detail(draw_list: DrawList) -> ReferenceImage:
-    """Float64 (H, W, 3) radiance of a draw list, with the object and triangle seen at each pixel."""
-    shade_hit = evaluator(draw_list.mode)
+@dataclass(frozen=True)
+class Fragments:
+    """The reference's rasterization of a draw list: per item, in draw order, its coverage and the pixels it is
+    drawn at (depth-tested against the items before it), and the final item and triangle per pixel.
+
+    It depends only on the size, each item's clip-space corners and culling: draw lists of one scene that differ
+    in their terms, lights, normals or materials share it, and shading it gives each of them bit for bit what
+    rasterizing it again would (`fits` says whether a draw list is one of them)."""
+
+    size: tuple[int, int]
+    clips: tuple[np.ndarray, ...]
+    culls: tuple[bool, ...]
+    layers: tuple[tuple[int, Coverage, np.ndarray], ...]
+    owner: np.ndarray
+    triangle: np.ndarray
+
+    def fits(self, draw_list: DrawList) -> bool:
+        """Whether `draw_list` has this rasterization's geometry (the same size, corners and culling)."""
+        return (tuple(draw_list.size) == self.size and len(draw_list.items) == len(self.clips)
+                and all(item.cull_back == cull and np.array_equal(clip_positions(draw_list, item), clip)
+                        for item, clip, cull in zip(draw_list.items, self.clips, self.culls)))
+
+
+def rasterize_draw_list(draw_list: DrawList) -> Fragments:
+    """Rasterize every item of a draw list once, with the depth test between items (no shading)."""
     w, h = draw_list.size
-    image = np.empty((h, w, 3))
-    image[:] = draw_list.scene.render.background
     depth = np.full((h, w), np.inf)
     owner = np.full((h, w), -1)
     triangle = np.full((h, w), -1)
-    for index, item in enumerate(draw_list.items):
-        cov = rasterize(clip_positions(draw_list, item), (w, h), cull="back" if item.cull_back else "none")
+    clips = tuple(clip_positions(draw_list, item) for item in draw_list.items)
+    layers = []
+    for index, (item, clip) in enumerate(zip(draw_list.items, clips)):
+        cov = rasterize(clip, (w, h), cull="back" if item.cull_back else "none")
         hit = (cov.tri >= 0) & (cov.depth < depth)
         if not hit.any():
             continue
-        image[hit] = shade_hit(draw_list, item, cov, hit)
+        layers.append((index, cov, hit))
         depth[hit] = cov.depth[hit]
         owner[hit] = index
         triangle[hit] = cov.tri[hit]
-    return ReferenceImage(image, owner, triangle)
+    return Fragments((w, h), clips, tuple(item.cull_back for item in draw_list.items), tuple(layers), owner,
+                     triangle)
+
+
+def render_draw_list_detail(draw_list: DrawList, fragments: Fragments | None = None) -> ReferenceImage:
+    """Float64 (H, W, 3) radiance of a draw list, with the object and triangle seen at each pixel; `fragments`
+    (`rasterize_draw_list` of a draw list with the same geometry) spares rasterizing it again."""
+    shade_hit = evaluator(draw_list.mode)
+    if fragments is None:
+        fragments = rasterize_draw_list(draw_list)
+    elif not fragments.fits(draw_list):
+        raise ValueError("these fragments were rasterized from another geometry (size, corners or culling)")
+    w, h = draw_list.size
+    image = np.empty((h, w, 3))
+    image[:] = draw_list.scene.render.background
+    for index, cov, hit in fragments.layers:
+        image[hit] = shade_hit(draw_list, draw_list.items[index], cov, hit)
+    return ReferenceImage(image, fragments.owner.copy(), fragments.triangle.copy())
 
 
 def render_draw_list(draw_list: DrawList, return_coverage: bool = False):
