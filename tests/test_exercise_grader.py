@@ -491,3 +491,63 @@ def test_one_child_renders_several_folders_each_with_its_own_programs(grader, tm
     assert not np.array_equal(alone[solution].image, alone[mutant].image)
     for rendered, folder in zip(shared, (solution, mutant, solution, mutant)):
         assert rendered.status == "ok" and np.array_equal(rendered.image, alone[folder].image)
+
+
+class _Logged(grade_module.Worker):
+    """A student's grading child that records the requests it is sent."""
+
+    sent: list[tuple[str, str, tuple | None]] = []
+
+    def send(self, scene, mode, size, terms=None, shaders=None):
+        _Logged.sent.append((Path(scene).name, mode, terms))
+        return super().send(scene, mode, size, terms, shaders)
+
+
+def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchanged(tmp_path, monkeypatch):
+    """The term renders of the checks after a failed one are sent with its own (a wrong student fails those too),
+    behind the checks' renders, and the report is the one sending each check's terms only when it fails gives."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(grade_module, "Worker", _Logged)
+    exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
+    wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
+    reports = {}
+    for lookahead in (0, grade_module.TERMS_LOOKAHEAD):
+        monkeypatch.setattr(grade_module, "TERMS_LOOKAHEAD", lookahead)
+        _Logged.sent = []
+        with Grader(exercise, catalogue) as g:
+            reports[lookahead] = g.grade(wrong).to_dict()
+        full = [(gc.check.scene_path.name, gc.mode, None) for gc in exercise.graded]
+        assert _Logged.sent[:3] == full
+        if lookahead:
+            terms = [(s, m, (t,)) for s, m, _ in full for t in ("ambient", "diffuse")]
+            assert _Logged.sent[3:] == terms
+    for r in reports.values():
+        for c in r["checks"]:
+            c.pop("seconds")
+    assert reports[0] == reports[grade_module.TERMS_LOOKAHEAD]
+    failed = [c for c in reports[0]["checks"] if c["status"] == "fail"]
+    assert len(failed) >= 2 and all(c["diagnosis"]["terms"] == ["diffuse"] for c in failed)
+    assert any("abs-not-max" in c["diagnosis"]["mistakes"] for c in failed)
+
+
+def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path, monkeypatch):
+    """A failed check sends the mutant renders of the next checks too; when the mutants' child dies, those not run
+    are rendered by a fresh child: the same images as a grader that asks for them one check at a time."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
+    first, later = exercise.graded[0], exercise.graded[-1]
+    with grade_module.Worker(compose.solution(exercise).write(tmp_path / "s")) as worker:
+        renderer = worker.renderer_string
+    with Grader(exercise, catalogue) as g:
+        data = g.data
+        data.start_mutants(first, renderer)
+        assert len(data._mutant_sent) == len(exercise.graded) * len(data.mistakes)
+        data._mutant_worker.kill()
+        got = data.mutants(later, data.mistakes, renderer)
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "fresh"))
+    with Grader(exercise, catalogue) as g:
+        want = g.data.mutants(later, g.data.mistakes, renderer)
+    assert set(got) == set(want) == {m.id for m in catalogue.for_exercise(exercise.name)}
+    assert any(w is not None for w in want.values())
+    for m, w in want.items():
+        assert (got[m] is None) == (w is None) and (w is None or np.array_equal(got[m].image, w.image)), m

@@ -31,7 +31,7 @@ from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, r
 from . import compose
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
-from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, NOT_RUN, Pending, Worker
 
 CACHE_ENV = "SHADING_LAB_CACHE"
 PACKAGE = Path(__file__).resolve().parent.parent
@@ -44,6 +44,8 @@ CODE_FILES = tuple(sorted(
 reference renderer, the meshes and scenes it draws, the GPU side that renders the mutants, and the comparison."""
 QUICK_EROSION_PX = 2
 QUICK_SHARE = 0.05
+MUTANT_LOOKAHEAD = 2
+"""A failed check's mutant renders are sent with those of this many checks after it (`start_mutants`)."""
 
 
 def cache_root() -> Path:
@@ -92,6 +94,7 @@ class ExerciseData:
         self._lock = threading.RLock()
         self._memo: dict[tuple, object] = {}
         self._mutant_worker: Worker | None = None
+        self._mutant_sent: dict[tuple, tuple[Worker, Pending]] = {}
         self._scene_digests: dict[GradedCheck, str] = {}
         solution = compose.solution(exercise, shaders).digest()
         self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
@@ -262,16 +265,26 @@ class ExerciseData:
         return "mutant-" + self._key(gc, self._mutant_digest(mistake), renderer)
 
     def start_mutants(self, gc: GradedCheck, renderer: str) -> None:
-        """Start the mutants' child now, in the background, if a mutant image of this check is neither in memory
-        nor on disk: it gets ready while the caller works (a failed check asks for the mutants soon after)."""
+        """Send the mutants' child (started now if need be) every mutant render of this check and of the
+        MUTANT_LOOKAHEAD checks after it that is neither in memory nor on disk: it renders them in the background
+        while the caller works (a failed check asks for its mutants soon after, a wrong student fails the next
+        checks too). Renders asked for and never collected cost the child's time only."""
         with self._lock:
-            if self._mutant_worker is not None and not self._mutant_worker.dead:
-                return
-            for m in self.mistakes:
-                if ("mutant", gc, m.id, renderer) not in self._memo and \
-                        not (self.folder / f"{self._mutant_name(gc, m, renderer)}.npz").is_file():
-                    self._worker(self._mutant_folder(m))
-                    return
+            graded = list(self.exercise.graded)
+            at = graded.index(gc)
+            for g in graded[at:at + 1 + MUTANT_LOOKAHEAD]:
+                for m in self.mistakes:
+                    key = ("mutant", g, m.id, renderer)
+                    if key in self._memo or key in self._mutant_sent:
+                        continue
+                    name = self._mutant_name(g, m, renderer)
+                    if not (self.folder / f"{name}.npz").is_file():
+                        self._mutant_sent[key] = self._send_mutant(g, m)
+
+    def _send_mutant(self, gc: GradedCheck, mistake: Mistake) -> tuple[Worker, Pending]:
+        folder = self._mutant_folder(mistake)
+        worker = self._worker(folder)
+        return worker, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, shaders=folder)
 
     def mutant(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> ReferenceImage | None:
         """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
@@ -279,9 +292,10 @@ class ExerciseData:
         return self.mutants(gc, [mistake], renderer)[mistake.id]
 
     def mutants(self, gc: GradedCheck, mistakes: list[Mistake], renderer: str) -> dict[str, ReferenceImage | None]:
-        """`mutant` of several mistakes: those not cached are sent to the child together and compared as their
-        images come back. A render that does not come back (its child died) gives None and is not kept: the next
-        submission tries again with a fresh child."""
+        """`mutant` of several mistakes: those not cached are sent to the child together (unless `start_mutants`
+        sent them already) and compared as their images come back. A render that does not come back (its child
+        died) gives None and is not kept: the next submission tries again with a fresh child; one queued behind it
+        ("not run") is sent again to a fresh child."""
         with self._lock:
             out: dict[str, ReferenceImage | None] = {}
             sent: list[tuple[Mistake, str, Worker, Pending]] = []
@@ -291,16 +305,19 @@ class ExerciseData:
                     out[m.id] = self._memo[key]
                     continue
                 name = self._mutant_name(gc, m, renderer)
+                if key in self._mutant_sent:
+                    sent.append((m, name, *self._mutant_sent.pop(key)))
+                    continue
                 data = self._load(name)
                 if data is not None:
                     out[m.id] = self._memo[key] = self._as_reference(gc, data)
                     continue
-                folder = self._mutant_folder(m)
-                worker = self._worker(folder)
-                sent.append((m, name, worker, worker.send(gc.check.scene_path, gc.mode, self.exercise.size,
-                                                          shaders=folder)))
+                sent.append((m, name, *self._send_mutant(gc, m)))
             for m, name, worker, pending in sent:
                 rendered = worker.receive(pending)
+                if rendered.status == NOT_RUN:
+                    worker, pending = self._send_mutant(gc, m)
+                    rendered = worker.receive(pending)
                 self.mutant_renders += 1
                 if rendered.status != "ok":
                     out[m.id] = None
@@ -321,6 +338,7 @@ class ExerciseData:
         return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
 
     def close(self) -> None:
+        self._mutant_sent.clear()
         if self._mutant_worker is not None:
             self._mutant_worker.close()
             self._mutant_worker = None

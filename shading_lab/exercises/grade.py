@@ -21,6 +21,9 @@ from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
 
 MAX_STOPS = 2
 """After this many timed-out or crashed renders of one submission, its remaining checks are not run."""
+TERMS_LOOKAHEAD = 2
+"""A failed check's term renders are sent with those of this many checks after it: a wrong submission usually
+fails those too, and then their terms are rendered by the time they are asked for."""
 
 
 def _direction(signed: np.ndarray, wrong: np.ndarray) -> str | None:
@@ -93,8 +96,10 @@ class Grader:
 
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
         """Every check's render is sent at once, so the child starts and renders while the parent computes (or
-        loads) the references and compares; after a child stops, a fresh one gets the checks not yet rendered."""
+        loads) the references and compares; a failed check sends its terms' renders and those of the next checks
+        (TERMS_LOOKAHEAD). After a child stops, a fresh one gets the checks not yet rendered."""
         results: list[CheckResult] = []
+        terms_sent: dict[GradedCheck, tuple[Worker, list[tuple[str, Pending]]]] = {}
         stops = 0
         worker = Worker(folder, self.timeout, self.memory, self.threads)
         renderer = ""
@@ -110,7 +115,7 @@ class Grader:
                     worker.close()
                     worker = Worker(folder, self.timeout, self.memory, self.threads)
                     pending[i:] = [worker.send(g.check.scene_path, g.mode, self.exercise.size) for g in graded[i:]]
-                result = self._check(worker, gc, folder, pending[i])
+                result = self._check(worker, graded, i, folder, pending[i], terms_sent)
                 if result.status in ("timed out", "crashed"):
                     stops += 1
                 results.append(result)
@@ -147,7 +152,9 @@ class Grader:
             d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
             d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
-    def _check(self, worker: Worker, gc: GradedCheck, folder: Path, pending: Pending) -> CheckResult:
+    def _check(self, worker: Worker, graded: tuple[GradedCheck, ...], at: int, folder: Path, pending: Pending,
+               terms_sent: dict) -> CheckResult:
+        gc = graded[at]
         start = time.perf_counter()
         ref = self.data.reference(gc)
         rendered = worker.receive(pending)
@@ -157,11 +164,13 @@ class Grader:
         c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
-        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage)
+        self._send_terms(worker, graded[at:at + 1 + TERMS_LOOKAHEAD], terms_sent)
+        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage, terms_sent)
         return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
                             seconds=time.perf_counter() - start)
 
-    def _diagnose(self, worker: Worker, gc: GradedCheck, c, image: np.ndarray, coverage: np.ndarray):
+    def _diagnose(self, worker: Worker, gc: GradedCheck, c, image: np.ndarray, coverage: np.ndarray,
+                  terms_sent: dict):
         self.data.start_mutants(gc, worker.renderer_string)  # it gets ready while the terms are rendered
         signed = (c.gpu8.astype(np.int16) - c.reference8.astype(np.int16)).mean(axis=2)
         over = c.over_mask
@@ -169,7 +178,7 @@ class Grader:
         masks = self.data.regions(gc)
         region = locate(over if over.any() else wrong, masks)
         direction = _direction(signed, over)
-        terms = self._terms(worker, gc)
+        terms = self._terms(worker, gc, terms_sent)
         mutants = self.data.mutants(gc, self.data.mistakes, worker.renderer_string)
         mistakes = [m.id for m in self.data.mistakes
                     if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
@@ -189,15 +198,24 @@ class Grader:
         sheet = SheetData(c.gpu8, c.reference8, signed, region_mask if region_mask.any() else wrong)
         return Diagnosis(terms, region, direction, mistakes, message, hints), sheet
 
-    def _terms(self, worker: Worker, gc: GradedCheck) -> list[str]:
+    def _send_terms(self, worker: Worker, checks: tuple[GradedCheck, ...], sent: dict) -> None:
+        """Send the renders of each term alone of `checks` that this worker was not sent yet (`sent` records them)."""
+        for gc in checks:
+            if gc in sent and sent[gc][0] is worker:
+                continue
+            terms = gc.check.scene.render.terms
+            computed = [t for t in terms if _computed(gc, t)] if len(terms) > 1 else []
+            sent[gc] = (worker, [(t, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)))
+                                 for t in computed])
+
+    def _terms(self, worker: Worker, gc: GradedCheck, sent: dict) -> list[str]:
         """The terms whose image alone fails, student's against the reference's (each rendered by itself)."""
         terms = gc.check.scene.render.terms
         if len(terms) == 1:
             return list(terms)
-        computed = [t for t in terms if _computed(gc, t)]
-        sent = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)) for t in computed]
+        self._send_terms(worker, (gc,), sent)
         off = []
-        for term, pending in zip(computed, sent):
+        for term, pending in sent.pop(gc)[1]:
             ref = self.data.reference(gc, (term,))
             rendered = worker.receive(pending)
             if rendered.status == "ok" and not self.data.matches(gc, rendered.image, rendered.coverage, ref):
