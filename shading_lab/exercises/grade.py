@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import tempfile
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +53,17 @@ def _words(terms: list[str]) -> str:
     return f"the {names} term{'s' if len(terms) > 1 else ''}"
 
 
+@dataclass
+class _Run:
+    """One submission's grading: its composed folder, its checks, the seconds each check's reference took (it
+    is counted in the check's time) and the term renders sent ahead, per check, with the child they went to."""
+
+    folder: Path
+    graded: tuple[GradedCheck, ...]
+    reference_seconds: dict[GradedCheck, float] = field(default_factory=dict)
+    terms_sent: dict[GradedCheck, tuple[Worker, list[tuple[str, Pending]]]] = field(default_factory=dict)
+
+
 class Grader:
     """Grades submissions of one exercise; the exercise's expectations are computed once and shared."""
 
@@ -95,16 +107,21 @@ class Grader:
         return Report(self.exercise, label, results, renderer)
 
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
-        """Every check's render is sent at once, so the child starts and renders while the parent computes (or
-        loads) the references and compares; a failed check sends its terms' renders and those of the next checks
+        """Every check's render is sent at once, and every check's reference is computed (or loaded) while the
+        child starts and renders; a failed check sends its terms' renders and those of the next checks
         (TERMS_LOOKAHEAD). After a child stops, a fresh one gets the checks not yet rendered."""
         results: list[CheckResult] = []
-        terms_sent: dict[GradedCheck, tuple[Worker, list[tuple[str, Pending]]]] = {}
+        run = _Run(folder, graded)
         stops = 0
         worker = Worker(folder, self.timeout, self.memory, self.threads)
         renderer = ""
         try:
             pending = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size) for gc in graded]
+            self.data.start_mutant_worker()
+            for gc in graded:
+                start = time.perf_counter()
+                self.data.reference(gc)
+                run.reference_seconds[gc] = time.perf_counter() - start
             for i, gc in enumerate(graded):
                 if stops >= MAX_STOPS:
                     results.append(self._result(gc, results[-1].status, [
@@ -115,7 +132,7 @@ class Grader:
                     worker.close()
                     worker = Worker(folder, self.timeout, self.memory, self.threads)
                     pending[i:] = [worker.send(g.check.scene_path, g.mode, self.exercise.size) for g in graded[i:]]
-                result = self._check(worker, graded, i, folder, pending[i], terms_sent)
+                result = self._check(worker, run, i, pending[i])
                 if result.status in ("timed out", "crashed"):
                     stops += 1
                 results.append(result)
@@ -152,20 +169,19 @@ class Grader:
             d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
             d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
-    def _check(self, worker: Worker, graded: tuple[GradedCheck, ...], at: int, folder: Path, pending: Pending,
-               terms_sent: dict) -> CheckResult:
-        gc = graded[at]
-        start = time.perf_counter()
+    def _check(self, worker: Worker, run: "_Run", at: int, pending: Pending) -> CheckResult:
+        gc = run.graded[at]
+        start = time.perf_counter() - run.reference_seconds.get(gc, 0.0)
         ref = self.data.reference(gc)
         rendered = worker.receive(pending)
         if rendered.status != "ok":
-            message = rendered.message.replace(str(folder) + "/", "")
+            message = rendered.message.replace(str(run.folder) + "/", "")
             return self._result(gc, rendered.status, [message], seconds=time.perf_counter() - start)
         c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
-        self._send_terms(worker, graded[at:at + 1 + TERMS_LOOKAHEAD], terms_sent)
-        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage, terms_sent)
+        self._send_terms(worker, run.graded[at:at + 1 + TERMS_LOOKAHEAD], run.terms_sent)
+        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage, run.terms_sent)
         return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
                             seconds=time.perf_counter() - start)
 
