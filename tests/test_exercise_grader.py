@@ -126,7 +126,7 @@ def test_the_mutants_are_rendered_once_per_exercise_and_cached(cache, grader, tm
     """A second grader of the same exercise (a new run) finds the mutant images on disk: no mutant is rendered."""
     wrong = _submission(tmp_path, SOLUTION.replace("return kd", "return 0.25 * kd"))
     grader.grade(wrong)
-    assert any(cache.rglob("mutant-*.npz"))
+    assert any(cache.rglob("mutant-*.arrays"))
     with Grader(grader.exercise, grader.catalogue) as again:
         report = again.grade(wrong)
         assert again.data.mutant_renders == 0
@@ -442,7 +442,7 @@ def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
     wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
     with Grader(exercise, catalogue) as g:
         first = g.grade(wrong)
-    files = sorted((tmp_path / "cache").rglob("*.npz"))
+    files = sorted((tmp_path / "cache").rglob("*.arrays"))
     assert {p.name.split("-")[0] for p in files} >= {"ref", "regions", "mutant"}
     assert not list((tmp_path / "cache").rglob("*.tmp"))
     for i, p in enumerate(files):
@@ -552,3 +552,26 @@ def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path,
     assert any(w is not None for w in want.values())
     for m, w in want.items():
         assert (got[m] is None) == (w is None) and (w is None or np.array_equal(got[m].image, w.image)), m
+
+
+def test_named_arrays_read_back_exactly_and_a_file_cut_short_does_not_read(tmp_path):
+    """The cache's and the child's file format: every array back with its dtype and bits; a file cut anywhere, or
+    with bytes after its last array, fails to read (so the cache computes it again)."""
+    from shading_lab.exercises.arrays import read_arrays, write_arrays
+
+    arrays = {"image": np.random.default_rng(1).random((5, 7, 3)), "owner": np.arange(35).reshape(5, 7) - 1,
+              "names": np.array(["lit side", "silhouette"]), "same": np.array(True)}
+    path = tmp_path / "a.arrays"
+    with open(path, "wb") as fh:
+        write_arrays(fh, **arrays)
+    back = read_arrays(path)
+    assert list(back) == list(arrays)
+    assert all(back[k].dtype == a.dtype and np.array_equal(back[k], a) for k, a in arrays.items())
+    data = path.read_bytes()
+    for cut in (0, 1, 100, len(data) // 2, len(data) - 30, len(data) - 1):
+        path.write_bytes(data[:cut])
+        with pytest.raises((ValueError, EOFError)):
+            read_arrays(path)
+    path.write_bytes(data + b"\0")
+    with pytest.raises(ValueError):
+        read_arrays(path)

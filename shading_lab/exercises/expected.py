@@ -18,7 +18,6 @@ import hashlib
 import os
 import tempfile
 import threading
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +28,7 @@ from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, render_draw_list_detail
 from . import compose
+from .arrays import SUFFIX, read_arrays, write_arrays
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
 from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, NOT_RUN, Pending, Worker
@@ -39,7 +39,7 @@ CODE_FOLDERS = ("reference", "meshes", "scene", "gpu")
 CODE_FILES = tuple(sorted(
     [str(p.relative_to(PACKAGE)) for folder in CODE_FOLDERS for p in (PACKAGE / folder).rglob("*.py")]
     + ["numerics.py", "compare.py", "draw_list.py", "features.py", "modes.py", "image.py", "metrics.py",
-       "shader_abi.py", "exercises/regions.py", "exercises/expected.py"]))
+       "shader_abi.py", "exercises/regions.py", "exercises/expected.py", "exercises/arrays.py"]))
 """The lab's code whose results the cache keeps (references, bounds, regions, mutant images and verdicts): the
 reference renderer, the meshes and scenes it draws, the GPU side that renders the mutants, and the comparison."""
 QUICK_EROSION_PX = 2
@@ -107,9 +107,8 @@ class ExerciseData:
 
     def _load(self, name: str) -> dict[str, np.ndarray] | None:
         try:
-            with np.load(self.folder / f"{name}.npz") as data:
-                return {k: data[k] for k in data.files}
-        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile):
+            return read_arrays(self.folder / f"{name}{SUFFIX}")
+        except (OSError, ValueError, EOFError):
             return None
 
     def _store(self, name: str, **arrays: np.ndarray) -> None:
@@ -118,8 +117,8 @@ class ExerciseData:
             self.folder.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.folder)
             with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.replace(tmp, self.folder / f"{name}.npz")
+                write_arrays(fh, **arrays)
+            os.replace(tmp, self.folder / f"{name}{SUFFIX}")
         except OSError:  # an unwritable cache only costs time
             if tmp is not None:
                 try:
@@ -268,7 +267,7 @@ class ExerciseData:
         """Start the mutants' child now, in the background, when the cache holds no mutant image of the exercise
         yet (the first submission a machine grades): it is ready by the time a failed check asks for mutants."""
         with self._lock:
-            if self.mistakes and self._mutant_worker is None and not any(self.folder.glob("mutant-*.npz")):
+            if self.mistakes and self._mutant_worker is None and not any(self.folder.glob(f"mutant-*{SUFFIX}")):
                 self._worker(self._mutant_folder(self.mistakes[0]))
 
     def start_mutants(self, gc: GradedCheck, renderer: str) -> None:
@@ -285,7 +284,7 @@ class ExerciseData:
                     if key in self._memo or key in self._mutant_sent:
                         continue
                     name = self._mutant_name(g, m, renderer)
-                    if not (self.folder / f"{name}.npz").is_file():
+                    if not (self.folder / f"{name}{SUFFIX}").is_file():
                         self._mutant_sent[key] = self._send_mutant(g, m)
 
     def _send_mutant(self, gc: GradedCheck, mistake: Mistake) -> tuple[Worker, Pending]:

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .arrays import SUFFIX, read_arrays
+
 DEFAULT_TIMEOUT = 20.0
 """Seconds one render (compile, draw, read-back) may take in the child; a normal check takes well under one."""
 START_TIMEOUT = 60.0
@@ -173,9 +175,9 @@ class Worker:
             head.result = Rendered(answer.get("status", "crashed"), message=answer.get("message", ""),
                                    seconds=seconds)
         else:
-            path = self.out_dir / f"{head.name}.npz"
-            with np.load(path) as data:
-                image, coverage = data["image"], data["coverage"]
+            path = self.out_dir / f"{head.name}{SUFFIX}"
+            data = read_arrays(path)
+            image, coverage = data["image"], data["coverage"]
             path.unlink()
             head.result = Rendered("ok", image, coverage, seconds=seconds)
 

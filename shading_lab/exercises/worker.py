@@ -6,8 +6,8 @@ It limits its own address space (RLIMIT_AS) and core dumps before it loads the G
 {"ready": renderer string} on stdout, then reads one JSON request per line on stdin
 ({"scene", "mode", "size", "terms", "out"}, and "shaders" to render from another folder: the mutants of an
 exercise share one child, each folder with a renderer of its own on the one GL context), renders it on the GPU
-with `compare.gpu_pass` and writes OUT_DIR/<out>.npz (float32 image, bool coverage), answering
-{"status": "ok" | "compile error" | "refused", "message", "seconds"}. The submission is GLSL only: nothing it
+with `compare.gpu_pass` and writes OUT_DIR/<out>.arrays (`arrays.write_arrays`: float32 image, bool coverage),
+answering {"status": "ok" | "compile error" | "refused", "message", "seconds"}. The submission is GLSL only: nothing it
 holds is run as Python. The parent (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
 """
 
@@ -68,6 +68,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
     from ..draw_list import prepare
     from ..gpu.renderer import Renderer
     from ..scene import load_scene
+    from .arrays import SUFFIX, write_arrays
 
     scenes: dict[str, object] = {}
     with Renderer(shader_dir=shader_dir) as first:
@@ -96,9 +97,10 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
                 _answer({"status": "refused", "message": str(exc)})
                 continue
             image = np.nan_to_num(np.asarray(image, np.float32), nan=0.0, posinf=0.0, neginf=0.0)
-            target = out_dir / f"{request['out']}.npz"
-            tmp = target.with_suffix(".tmp.npz")
-            np.savez(tmp, image=image, coverage=coverage)
+            target = out_dir / f"{request['out']}{SUFFIX}"
+            tmp = out_dir / f"{request['out']}.tmp"
+            with open(tmp, "wb") as fh:
+                write_arrays(fh, image=image, coverage=coverage)
             os.replace(tmp, target)
             _answer({"status": "ok", "seconds": time.perf_counter() - start})
 
