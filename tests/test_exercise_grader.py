@@ -575,3 +575,17 @@ def test_named_arrays_read_back_exactly_and_a_file_cut_short_does_not_read(tmp_p
     path.write_bytes(data + b"\0")
     with pytest.raises(ValueError):
         read_arrays(path)
+
+
+def test_the_regions_interpolate_as_numpys_sum_over_the_corners():
+    """regions.interpolate adds the three weighted corners in order: bit for bit numpy's sum over the corner axis
+    (the masks are those the (n, 3, 3) product gave), on values wide apart in magnitude."""
+    from shading_lab.exercises.regions import interpolate
+
+    rng = np.random.default_rng(7)
+    values = rng.standard_normal((500, 3)) * 10.0 ** rng.integers(-8, 8, (500, 1))
+    corners = rng.integers(0, 500, (20000, 3))
+    weights = rng.random((20000, 3))
+    weights /= weights.sum(axis=1, keepdims=True)
+    assert np.array_equal(interpolate(values, corners, weights),
+                          (values[corners] * weights[:, :, None]).sum(axis=1))

@@ -40,27 +40,34 @@ def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
     return out
 
 
+def interpolate(values: np.ndarray, corners: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Σ_k weights[:, k]·values[corners[:, k]], summed in corner order (what numpy's sum over the corner axis
+    gives, bit for bit, without the (n, 3, 3) temporary)."""
+    return (values[corners[:, 0]] * weights[:, 0:1] + values[corners[:, 1]] * weights[:, 1:2]
+            + values[corners[:, 2]] * weights[:, 2:3])
+
+
 def _geometry(draw_list: DrawList, fragments: Fragments) -> tuple[np.ndarray, np.ndarray]:
     """Eye-space P and unit interpolated N per pixel (zeros off the objects)."""
     h, w = fragments.owner.shape
-    P, N = np.zeros((h, w, 3)), np.zeros((h, w, 3))
+    P, N = np.zeros((h * w, 3)), np.zeros((h * w, 3))
+    owner, triangle = fragments.owner.ravel(), fragments.triangle.ravel()
     for index, cov, _ in fragments.layers:
-        hit = fragments.owner == index
-        if not hit.any():
+        at = np.flatnonzero(owner == index)
+        if not len(at):
             continue
         item = draw_list.items[index]
         mv = item.modelview
         Pv = item.mesh.vertices @ mv[:3, :3].T + mv[:3, 3]
         Nv = item.mesh.normals @ item.normal_matrix.T
-        tri = fragments.triangle[hit]
-        faces = item.mesh.faces[tri]
-        weights = cov.bary[hit][:, :, None]
-        P[hit] = (Pv[faces] * weights).sum(axis=1)
-        n = safe_normalize((Nv[faces] * weights).sum(axis=1))
+        corners = item.mesh.faces[triangle[at]]
+        weights = cov.bary.reshape(-1, 3)[at]
+        P[at] = interpolate(Pv, corners, weights)
+        n = safe_normalize(interpolate(Nv, corners, weights))
         if draw_list.features.two_sided:
-            n = np.where(cov.front[hit][:, None], n, -n)
-        N[hit] = n
-    return P, N
+            n = np.where(cov.front.ravel()[at][:, None], n, -n)
+        N[at] = n
+    return P.reshape(h, w, 3), N.reshape(h, w, 3)
 
 
 def region_masks(draw_list: DrawList, fragments: Fragments, specular: np.ndarray | None) -> dict[str, np.ndarray]:
