@@ -211,6 +211,12 @@ def coverage_edges(coverage: np.ndarray) -> np.ndarray:
     return edge
 
 
+def channel_max(a: np.ndarray) -> np.ndarray:
+    """The largest of the three channels (last axis) of each pixel: a.max(axis=-1), without NumPy's slow
+    reduction over a short last axis."""
+    return np.maximum(np.maximum(a[..., 0], a[..., 1]), a[..., 2])
+
+
 def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndarray, triangle: np.ndarray,
                         candidates: np.ndarray, max_abs_diff: int) -> np.ndarray:
     """Candidate pixels the GPU drew from the triangle across an edge.
@@ -224,12 +230,14 @@ def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndar
     if not len(ys):
         return flips
     h, w = owner.shape
+    own, tri, gpu = owner[ys, xs], triangle[ys, xs], gpu8[ys, xs].astype(np.int16)
+    neighbour_ok = channel_max(np.abs(gpu8.astype(np.int16) - reference8)) <= max_abs_diff
     for dy in (-1, 0, 1):
         for dx in (-1, 0, 1):
             ny, nx = np.clip(ys + dy, 0, h - 1), np.clip(xs + dx, 0, w - 1)
-            across = (owner[ny, nx] == owner[ys, xs]) & (triangle[ny, nx] != triangle[ys, xs])
-            close = np.abs(gpu8[ys, xs].astype(np.int16) - reference8[ny, nx]).max(axis=1) <= max_abs_diff
-            close &= np.abs(gpu8[ny, nx].astype(np.int16) - reference8[ny, nx]).max(axis=1) <= max_abs_diff
+            across = (owner[ny, nx] == own) & (triangle[ny, nx] != tri)
+            close = channel_max(np.abs(gpu - reference8[ny, nx])) <= max_abs_diff
+            close &= neighbour_ok[ny, nx]
             flips[ys[across & close], xs[across & close]] = True
     return flips
 
@@ -237,19 +245,23 @@ def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndar
 def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndarray, owner: np.ndarray,
                    triangle: np.ndarray | None = None, mode: str = "", gamma: float | None = None,
                    tolerance: Tolerance = TOLERANCE, gpu_seconds: float = float("nan"),
-                   reference_seconds: float = float("nan")) -> Comparison:
+                   reference_seconds: float = float("nan"), reference8: np.ndarray | None = None) -> Comparison:
     """Compare radiance images (H, W, 3) given the GPU's coverage mask and the reference's owner map.
 
     In a mode evaluated per face (flat), given the reference's per-pixel `triangle` map, pixels the GPU
     drew from the neighbouring triangle count as coverage mismatches instead of colour differences. Only
     there: each triangle has one colour, so the neighbour's colour is exactly what such a pixel must
     show, while in the smooth modes the two sides of an edge agree and a flip needs no excuse.
+
+    `reference8` is `to_8bit(reference, gamma)` where the caller keeps it (the grader compares many images with one
+    reference).
     """
     if gpu.shape != reference.shape or gpu.shape[:2] != owner.shape or owner.shape != gpu_coverage.shape:
         raise ValueError(f"shapes differ: gpu {gpu.shape}, reference {reference.shape}, owner {owner.shape}, "
                          f"coverage {gpu_coverage.shape}")
-    gpu8, ref8 = to_8bit(gpu, gamma), to_8bit(reference, gamma)
-    delta = np.abs(gpu8.astype(np.int16) - ref8).max(axis=2)
+    gpu8 = to_8bit(gpu, gamma)
+    ref8 = to_8bit(reference, gamma) if reference8 is None else reference8
+    delta = channel_max(np.abs(gpu8.astype(np.int16) - ref8))
     compared = compared_mask(owner, gpu_coverage, tolerance.erosion_px)
     flips = np.zeros_like(compared)
     if triangle is not None and mode and mode_entry(mode).evaluated_at == "face":

@@ -187,6 +187,39 @@ def test_a_flat_pixel_drawn_from_the_triangle_across_an_edge_counts_as_coverage(
     assert not compare_images(wrong, cover, ref, owner, triangle, mode="flat").passed
 
 
+def _flips_by_definition(gpu8, ref8, owner, triangle, candidates, tol):
+    """triangle_edge_flips' docstring, pixel by pixel: a candidate whose GPU colour is the reference colour of a
+    3x3 neighbour (clamped at the border) in another triangle of its object, a neighbour that itself matches."""
+    h, w = owner.shape
+    out = np.zeros((h, w), bool)
+    for y, x in zip(*np.nonzero(candidates)):
+        for ny in range(max(y - 1, 0), min(y + 1, h - 1) + 1):
+            for nx in range(max(x - 1, 0), min(x + 1, w - 1) + 1):
+                if owner[ny, nx] != owner[y, x] or triangle[ny, nx] == triangle[y, x]:
+                    continue
+                near = np.abs(gpu8[y, x].astype(int) - ref8[ny, nx]).max() <= tol
+                if near and np.abs(gpu8[ny, nx].astype(int) - ref8[ny, nx]).max() <= tol:
+                    out[y, x] = True
+    return out
+
+
+def test_triangle_edge_flips_are_those_of_their_definition():
+    from shading_lab.compare import channel_max, triangle_edge_flips
+
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        h, w = (int(v) for v in rng.integers(1, 14, 2))
+        owner, triangle = rng.integers(-1, 2, (h, w)), rng.integers(0, 4, (h, w))
+        gpu8 = rng.choice(np.array([100, 102, 105], np.uint8), (h, w, 3))  # few colours: neighbours often match
+        ref8 = (gpu8 + rng.integers(-3, 4, (h, w, 3))).astype(np.uint8)
+        candidates = rng.random((h, w)) < 0.6
+        tol = int(rng.integers(0, 4))
+        got = triangle_edge_flips(gpu8, ref8, owner, triangle, candidates, tol)
+        assert np.array_equal(got, _flips_by_definition(gpu8, ref8, owner, triangle, candidates, tol))
+        d = np.abs(gpu8.astype(np.int16) - ref8)
+        assert np.array_equal(channel_max(d), d.max(axis=-1))
+
+
 def test_gpu_coverage_comes_from_the_sentinel_clear(renderer):
     scene = variant(ROOT / "scenes" / "default.toml", "scene", "phong")
     draw_list = prepare(scene, mode="ambient")

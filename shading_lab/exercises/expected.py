@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
+from ..compare import TOLERANCE, Tolerance, channel_max, compare_images, compared_mask
 from ..draw_list import DrawList, prepare
 from ..image import to_8bit
 from ..paths import SHADER_DIR
@@ -200,6 +200,18 @@ class ExerciseData:
         ref = self.reference(gc)
         return self._memoized(("interior", gc), lambda: compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX))
 
+    def _eight_bit(self, gc: GradedCheck, expected: ReferenceImage) -> np.ndarray:
+        """to_8bit of an expected image (a reference, a term's, a mutant's), kept beside it: each is compared with
+        many images. Kept by identity; the entry holds the image, so its id is not reused while kept."""
+        kept = self._memo.get(("8-bit", id(expected)))
+        if kept is None or kept[0] is not expected:
+            image8 = to_8bit(expected.image, gc.check.scene.render.gamma)
+            image8.flags.writeable = False  # a Comparison and a sheet hold it too
+            kept = (expected, image8)
+            with self._lock:
+                self._memo[("8-bit", id(expected))] = kept
+        return kept[1]
+
     def clearly_differs(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray,
                         expected: ReferenceImage) -> bool:
         """True when more than QUICK_SHARE of the pixels well inside the object are over the tolerance: then
@@ -209,7 +221,7 @@ class ExerciseData:
         if not n:
             return False
         gamma = gc.check.scene.render.gamma
-        d = np.abs(to_8bit(image[mask], gamma).astype(np.int16) - to_8bit(expected.image[mask], gamma)).max(axis=-1)
+        d = channel_max(np.abs(to_8bit(image[mask], gamma).astype(np.int16) - self._eight_bit(gc, expected)[mask]))
         return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
 
     def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
@@ -227,7 +239,7 @@ class ExerciseData:
         most QUICK_SHARE of the compared pixels are over the tolerance: it accounts for float32 at a huge exponent
         or a light exactly at a step, never for a picture that is wrong all over."""
         c = compare_images(image, coverage, expected.image, expected.owner, expected.triangle, gc.mode,
-                           gc.check.scene.render.gamma, self.tolerance)
+                           gc.check.scene.render.gamma, self.tolerance, reference8=self._eight_bit(gc, expected))
         if bound and 0 < c.over_count <= QUICK_SHARE * c.compared_pixels:
             from ..compare import with_derived_bound
 
