@@ -405,8 +405,7 @@ def test_an_answer_waiting_in_the_pipe_counts_however_late_the_parent_reads_it(t
 
 def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypatch):
     """Mutant images and region masks serve the diagnosis of a failed check only: a student who passes every
-    check, even the first one a machine grades, renders no mutant and computes no region (on an empty cache the
-    mutants' child is started ahead, and renders nothing)."""
+    check, even the first one a machine grades, pays for neither."""
     monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
 
     def no_regions(*args, **kwargs):

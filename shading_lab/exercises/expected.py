@@ -275,13 +275,6 @@ class ExerciseData:
     def _mutant_name(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> str:
         return "mutant-" + self._key(gc, self._mutant_digest(mistake), renderer)
 
-    def start_mutant_worker(self) -> None:
-        """Start the mutants' child now, in the background, when the cache holds no mutant image of the exercise
-        yet (the first submission a machine grades): it is ready by the time a failed check asks for mutants."""
-        with self._lock:
-            if self.mistakes and self._mutant_worker is None and not any(self.folder.glob(f"mutant-*{SUFFIX}")):
-                self._worker(self._mutant_folder(self.mistakes[0]))
-
     def start_mutants(self, gc: GradedCheck, renderer: str) -> None:
         """Send the mutants' child (started now if need be) every mutant render of this check and of the
         MUTANT_LOOKAHEAD checks after it that is neither in memory nor on disk: it renders them in the background

@@ -56,12 +56,14 @@ def _words(terms: list[str]) -> str:
 @dataclass
 class _Run:
     """One submission's grading: its composed folder, its checks, the seconds each check's reference took (it
-    is counted in the check's time) and the term renders sent ahead, per check, with the child they went to."""
+    is counted in the check's time), the term renders sent ahead, per check, with the child they went to, and the
+    failed checks' images (index, image, coverage), matched with the mutants once every check is graded."""
 
     folder: Path
     graded: tuple[GradedCheck, ...]
     reference_seconds: dict[GradedCheck, float] = field(default_factory=dict)
     terms_sent: dict[GradedCheck, tuple[Worker, list[tuple[str, Pending]]]] = field(default_factory=dict)
+    failed: list[tuple[int, np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 class Grader:
@@ -109,7 +111,9 @@ class Grader:
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
         """Every check's render is sent at once, and every check's reference is computed (or loaded) while the
         child starts and renders; a failed check sends its terms' renders and those of the next checks
-        (TERMS_LOOKAHEAD). After a child stops, a fresh one gets the checks not yet rendered."""
+        (TERMS_LOOKAHEAD), and its mutants' renders to the mutants' child, and is matched with the mutants once
+        every check is graded (the mutants' child starts and renders meanwhile). After a child stops, a fresh one
+        gets the checks not yet rendered."""
         results: list[CheckResult] = []
         run = _Run(folder, graded)
         stops = 0
@@ -117,7 +121,6 @@ class Grader:
         renderer = ""
         try:
             pending = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size) for gc in graded]
-            self.data.start_mutant_worker()
             for gc in graded:
                 start = time.perf_counter()
                 self.data.reference(gc)
@@ -139,8 +142,22 @@ class Grader:
             renderer = renderer or worker.renderer_string
         finally:
             worker.close()
+        self._name_mistakes(run, results, renderer)
         self._keep_consistent_mistakes(graded, results, renderer)
         return results, renderer
+
+    def _name_mistakes(self, run: "_Run", results: list[CheckResult], renderer: str) -> None:
+        """Each failed check's likely mistakes: the catalogued mutants whose image the student's matches there."""
+        for at, image, coverage in run.failed:
+            start = time.perf_counter()
+            gc, result = run.graded[at], results[at]
+            mutants = self.data.mutants(gc, self.data.mistakes, renderer)
+            mistakes = [m.id for m in self.data.mistakes
+                        if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
+            d = result.diagnosis
+            d.mistakes, d.hints = mistakes, [self.catalogue.get(m).hint.strip() for m in mistakes]
+            d.message += _likely(self.catalogue, mistakes)
+            result.seconds += time.perf_counter() - start
 
     def _keep_consistent_mistakes(self, graded: tuple[GradedCheck, ...], results: list[CheckResult],
                                   renderer: str) -> None:
@@ -181,13 +198,14 @@ class Grader:
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
         self._send_terms(worker, run.graded[at:at + 1 + TERMS_LOOKAHEAD], run.terms_sent)
-        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage, run.terms_sent)
+        diagnosis, sheet = self._diagnose(worker, gc, c, run.terms_sent)
+        run.failed.append((at, rendered.image, rendered.coverage))
         return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
                             seconds=time.perf_counter() - start)
 
-    def _diagnose(self, worker: Worker, gc: GradedCheck, c, image: np.ndarray, coverage: np.ndarray,
-                  terms_sent: dict):
-        self.data.start_mutants(gc, worker.renderer_string)  # it gets ready while the terms are rendered
+    def _diagnose(self, worker: Worker, gc: GradedCheck, c, terms_sent: dict):
+        """Which terms are off, where and which way; the likely mistakes are named later (`_name_mistakes`)."""
+        self.data.start_mutants(gc, worker.renderer_string)  # rendered while the other checks are graded
         signed = (c.gpu8.astype(np.int16) - c.reference8.astype(np.int16)).mean(axis=2)
         over = c.over_mask
         wrong = over | c.gpu_only | c.reference_only | c.edge_flips
@@ -195,9 +213,6 @@ class Grader:
         region = locate(over if over.any() else wrong, masks)
         direction = _direction(signed, over)
         terms = self._terms(worker, gc, terms_sent)
-        mutants = self.data.mutants(gc, self.data.mistakes, worker.renderer_string)
-        mistakes = [m.id for m in self.data.mistakes
-                    if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
         parts = [f"{_words(terms)} {'is' if len(terms) == 1 else 'are'} off"
                  if terms else "each term alone matches, their sum does not"]
         if region:
@@ -207,12 +222,9 @@ class Grader:
             parts.append(direction + _elsewhere(signed, over, direction))
         elif c.coverage_mismatches:
             parts.append("the outline differs")
-        message = ", ".join(parts)
-        hints = [self.catalogue.get(m).hint.strip() for m in mistakes]
-        message += _likely(self.catalogue, mistakes)
         region_mask = masks[region] & wrong if region else wrong
         sheet = SheetData(c.gpu8, c.reference8, signed, region_mask if region_mask.any() else wrong)
-        return Diagnosis(terms, region, direction, mistakes, message, hints), sheet
+        return Diagnosis(terms, region, direction, [], ", ".join(parts), []), sheet
 
     def _send_terms(self, worker: Worker, checks: tuple[GradedCheck, ...], sent: dict) -> None:
         """Send the renders of each term alone of `checks` that this worker was not sent yet (`sent` records them)."""
