@@ -292,7 +292,10 @@ def gpu_pass(renderer: Renderer, draw_list: DrawList, warm_up: bool = False) -> 
     renderer.draw(probe)
     image = renderer.read()
     seconds = time.perf_counter() - start
-    coverage = np.any(image != np.float32(SENTINEL), axis=2)
+    sentinel = np.float32(SENTINEL)
+    coverage = image[..., 0] != sentinel
+    for c in range(1, image.shape[2]):  # np.any over the channel axis, without its slow short-axis reduction
+        coverage |= image[..., c] != sentinel
     return np.where(coverage[:, :, None], image, background), coverage, seconds
 
 

@@ -200,11 +200,14 @@ class ExerciseData:
         ref = self.reference(gc)
         return self._memoized(("interior", gc), lambda: compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX))
 
-    def _eight_bit(self, gc: GradedCheck, expected: ReferenceImage) -> np.ndarray:
-        """to_8bit of an expected image (a reference, a term's, a mutant's), kept beside it: each is compared with
-        many images. Kept by identity; the entry holds the image, so its id is not reused while kept."""
+    def _eight_bit(self, gc: GradedCheck, expected: ReferenceImage, compute: bool = True) -> np.ndarray | None:
+        """to_8bit of an expected image (a reference, a term's, a mutant's), kept beside it: each may be compared
+        with many images (None if not kept yet and not `compute`). Kept by identity; the entry holds the image, so
+        its id is not reused while kept."""
         kept = self._memo.get(("8-bit", id(expected)))
         if kept is None or kept[0] is not expected:
+            if not compute:
+                return None
             image8 = to_8bit(expected.image, gc.check.scene.render.gamma)
             image8.flags.writeable = False  # a Comparison and a sheet hold it too
             kept = (expected, image8)
@@ -221,7 +224,9 @@ class ExerciseData:
         if not n:
             return False
         gamma = gc.check.scene.render.gamma
-        d = channel_max(np.abs(to_8bit(image[mask], gamma).astype(np.int16) - self._eight_bit(gc, expected)[mask]))
+        kept = self._eight_bit(gc, expected, compute=False)
+        expected8 = to_8bit(expected.image[mask], gamma) if kept is None else kept[mask]
+        d = channel_max(np.abs(to_8bit(image[mask], gamma).astype(np.int16) - expected8))
         return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
 
     def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
