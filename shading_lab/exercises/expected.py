@@ -197,8 +197,10 @@ class ExerciseData:
         return self._memoized(("regions", gc), compute)
 
     def _interior(self, gc: GradedCheck) -> np.ndarray:
+        """Flat indices (row-major, ascending) of the pixels well inside the reference's objects."""
         ref = self.reference(gc)
-        return self._memoized(("interior", gc), lambda: compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX))
+        return self._memoized(("interior", gc), lambda: np.flatnonzero(
+            compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX)))
 
     def _eight_bit(self, gc: GradedCheck, expected: ReferenceImage, compute: bool = True) -> np.ndarray | None:
         """to_8bit of an expected image (a reference, a term's, a mutant's), kept beside it: each may be compared
@@ -219,14 +221,15 @@ class ExerciseData:
                         expected: ReferenceImage) -> bool:
         """True when more than QUICK_SHARE of the pixels well inside the object are over the tolerance: then
         `compare` fails too (its edge band and triangle-edge flips excuse far fewer), so it need not be run."""
-        mask = self._interior(gc) & coverage & (expected.owner >= 0)
-        n = int(np.count_nonzero(mask))
+        inside = self._interior(gc)
+        at = inside[coverage.ravel()[inside] & (expected.owner.ravel()[inside] >= 0)]
+        n = len(at)
         if not n:
             return False
         gamma = gc.check.scene.render.gamma
         kept = self._eight_bit(gc, expected, compute=False)
-        expected8 = to_8bit(expected.image[mask], gamma) if kept is None else kept[mask]
-        d = channel_max(np.abs(to_8bit(image[mask], gamma).astype(np.int16) - expected8))
+        expected8 = to_8bit(expected.image.reshape(-1, 3)[at], gamma) if kept is None else kept.reshape(-1, 3)[at]
+        d = channel_max(np.abs(to_8bit(image.reshape(-1, 3)[at], gamma).astype(np.int16) - expected8))
         return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
 
     def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
