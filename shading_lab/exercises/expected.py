@@ -243,9 +243,10 @@ class ExerciseData:
                 bound: bool = True):
         """compare's verdict of a GPU image against `expected`, with the float32 bound where it is the reference.
 
-        The bound (numerics.expected: eight more reference renders, once per check) is asked for only where at
-        most QUICK_SHARE of the compared pixels are over the tolerance: it accounts for float32 at a huge exponent
-        or a light exactly at a step, never for a picture that is wrong all over."""
+        The bound (numerics.expected: seven more shadings of the check's fragments and one more render, once per
+        check) is asked for only where at most QUICK_SHARE of the compared pixels are over the tolerance: it
+        accounts for float32 at a huge exponent or a light exactly at a step, never for a picture that is wrong all
+        over."""
         c = compare_images(image, coverage, expected.image, expected.owner, expected.triangle, gc.mode,
                            gc.check.scene.render.gamma, self.tolerance, reference8=self._eight_bit(gc, expected))
         if bound and 0 < c.over_count <= QUICK_SHARE * c.compared_pixels:
