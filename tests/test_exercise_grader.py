@@ -504,8 +504,9 @@ class _Logged(grade_module.Worker):
 
 
 def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchanged(tmp_path, monkeypatch):
-    """The term renders of the checks after a failed one are sent with its own (a wrong student fails those too),
-    behind the checks' renders, and the report is the one sending each check's terms only when it fails gives."""
+    """The first check's term renders are sent right behind its render, and those of the checks after a failed one
+    with its own (a wrong student fails those too), behind the checks' renders; the report is the one sending each
+    check's terms only when it fails gives."""
     monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
     monkeypatch.setattr(grade_module, "Worker", _Logged)
     exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
@@ -517,10 +518,10 @@ def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchang
         with Grader(exercise, catalogue) as g:
             reports[lookahead] = g.grade(wrong).to_dict()
         full = [(gc.check.scene_path.name, gc.mode, None) for gc in exercise.graded]
-        assert _Logged.sent[:3] == full
+        terms = [[(s, m, (t,)) for t in ("ambient", "diffuse")] for s, m, _ in full]
+        assert _Logged.sent[:5] == [full[0], *terms[0], *full[1:]]
         if lookahead:
-            terms = [(s, m, (t,)) for s, m, _ in full for t in ("ambient", "diffuse")]
-            assert _Logged.sent[3:] == terms
+            assert _Logged.sent[5:] == terms[1] + terms[2]
     for r in reports.values():
         for c in r["checks"]:
             c.pop("seconds")

@@ -109,9 +109,9 @@ class Grader:
         return Report(self.exercise, label, results, renderer)
 
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
-        """Every check's render is sent at once, and every check's reference is computed (or loaded) while the
-        child starts and renders; a failed check sends its terms' renders and those of the next checks
-        (TERMS_LOOKAHEAD), and its mutants' renders to the mutants' child, and is matched with the mutants once
+        """Every check's render is sent at once (the first check's terms' renders right behind its own), and every
+        check's reference is computed (or loaded) while the child starts and renders; a failed check sends its
+        terms' renders and those of the next checks (TERMS_LOOKAHEAD), and its mutants' renders to the mutants' child, and is matched with the mutants once
         every check is graded (the mutants' child starts and renders meanwhile). After a child stops, a fresh one
         gets the checks not yet rendered."""
         results: list[CheckResult] = []
@@ -120,7 +120,11 @@ class Grader:
         worker = Worker(folder, self.timeout, self.memory, self.threads)
         renderer = ""
         try:
-            pending = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size) for gc in graded]
+            pending = []
+            for i, gc in enumerate(graded):
+                pending.append(worker.send(gc.check.scene_path, gc.mode, self.exercise.size))
+                if i == 0:  # a wrong submission fails its first check: its terms are ready, not behind the rest
+                    self._send_terms(worker, graded[:1], run.terms_sent)
             for gc in graded:
                 start = time.perf_counter()
                 self.data.reference(gc)
@@ -146,7 +150,7 @@ class Grader:
         self._keep_consistent_mistakes(graded, results, renderer)
         return results, renderer
 
-    def _name_mistakes(self, run: "_Run", results: list[CheckResult], renderer: str) -> None:
+    def _name_mistakes(self, run: _Run, results: list[CheckResult], renderer: str) -> None:
         """Each failed check's likely mistakes: the catalogued mutants whose image the student's matches there."""
         for at, image, coverage in run.failed:
             start = time.perf_counter()
@@ -186,7 +190,7 @@ class Grader:
             d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
             d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
-    def _check(self, worker: Worker, run: "_Run", at: int, pending: Pending) -> CheckResult:
+    def _check(self, worker: Worker, run: _Run, at: int, pending: Pending) -> CheckResult:
         gc = run.graded[at]
         start = time.perf_counter() - run.reference_seconds.get(gc, 0.0)
         ref = self.data.reference(gc)
