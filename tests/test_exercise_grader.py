@@ -126,7 +126,7 @@ def test_the_mutants_are_rendered_once_per_exercise_and_cached(cache, grader, tm
     """A second grader of the same exercise (a new run) finds the mutant images on disk: no mutant is rendered."""
     wrong = _submission(tmp_path, SOLUTION.replace("return kd", "return 0.25 * kd"))
     grader.grade(wrong)
-    assert any(cache.rglob("mutant-*.npz"))
+    assert any(cache.rglob("mutant-*.arrays"))
     with Grader(grader.exercise, grader.catalogue) as again:
         report = again.grade(wrong)
         assert again.data.mutant_renders == 0
@@ -441,7 +441,7 @@ def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
     wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
     with Grader(exercise, catalogue) as g:
         first = g.grade(wrong)
-    files = sorted((tmp_path / "cache").rglob("*.npz"))
+    files = sorted((tmp_path / "cache").rglob("*.arrays"))
     assert {p.name.split("-")[0] for p in files} >= {"ref", "regions", "mutant"}
     assert not list((tmp_path / "cache").rglob("*.tmp"))
     for i, p in enumerate(files):
@@ -491,3 +491,101 @@ def test_one_child_renders_several_folders_each_with_its_own_programs(grader, tm
     assert not np.array_equal(alone[solution].image, alone[mutant].image)
     for rendered, folder in zip(shared, (solution, mutant, solution, mutant)):
         assert rendered.status == "ok" and np.array_equal(rendered.image, alone[folder].image)
+
+
+class _Logged(grade_module.Worker):
+    """A student's grading child that records the requests it is sent."""
+
+    sent: list[tuple[str, str, tuple | None]] = []
+
+    def send(self, scene, mode, size, terms=None, shaders=None):
+        _Logged.sent.append((Path(scene).name, mode, terms))
+        return super().send(scene, mode, size, terms, shaders)
+
+
+def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchanged(tmp_path, monkeypatch):
+    """The first check's term renders are sent right behind its render, and those of the checks after a failed one
+    with its own (a wrong student fails those too), behind the checks' renders; the report is the one sending each
+    check's terms only when it fails gives."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(grade_module, "Worker", _Logged)
+    exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
+    wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
+    reports = {}
+    for lookahead in (0, grade_module.TERMS_LOOKAHEAD):
+        monkeypatch.setattr(grade_module, "TERMS_LOOKAHEAD", lookahead)
+        _Logged.sent = []
+        with Grader(exercise, catalogue) as g:
+            reports[lookahead] = g.grade(wrong).to_dict()
+        full = [(gc.check.scene_path.name, gc.mode, None) for gc in exercise.graded]
+        terms = [[(s, m, (t,)) for t in ("ambient", "diffuse")] for s, m, _ in full]
+        assert _Logged.sent[:5] == [full[0], *terms[0], *full[1:]]
+        if lookahead:
+            assert _Logged.sent[5:] == terms[1] + terms[2]
+    for r in reports.values():
+        for c in r["checks"]:
+            c.pop("seconds")
+    assert reports[0] == reports[grade_module.TERMS_LOOKAHEAD]
+    failed = [c for c in reports[0]["checks"] if c["status"] == "fail"]
+    assert len(failed) >= 2 and all(c["diagnosis"]["terms"] == ["diffuse"] for c in failed)
+    assert any("abs-not-max" in c["diagnosis"]["mistakes"] for c in failed)
+
+
+def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path, monkeypatch):
+    """A failed check sends the mutant renders of the next checks too; when the mutants' child dies, those not run
+    are rendered by a fresh child: the same images as a grader that asks for them one check at a time."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
+    first, later = exercise.graded[0], exercise.graded[-1]
+    with grade_module.Worker(compose.solution(exercise).write(tmp_path / "s")) as worker:
+        renderer = worker.renderer_string
+    with Grader(exercise, catalogue) as g:
+        data = g.data
+        data.start_mutants(first, renderer)
+        assert len(data._mutant_sent) == len(exercise.graded) * len(data.mistakes)
+        data._mutant_worker.kill()
+        got = data.mutants(later, data.mistakes, renderer)
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "fresh"))
+    with Grader(exercise, catalogue) as g:
+        want = g.data.mutants(later, g.data.mistakes, renderer)
+    assert set(got) == set(want) == {m.id for m in catalogue.for_exercise(exercise.name)}
+    assert any(w is not None for w in want.values())
+    for m, w in want.items():
+        assert (got[m] is None) == (w is None) and (w is None or np.array_equal(got[m].image, w.image)), m
+
+
+def test_named_arrays_read_back_exactly_and_a_file_cut_short_does_not_read(tmp_path):
+    """The cache's and the child's file format: every array back with its dtype and bits; a file cut anywhere, or
+    with bytes after its last array, fails to read (so the cache computes it again)."""
+    from shading_lab.exercises.arrays import read_arrays, write_arrays
+
+    arrays = {"image": np.random.default_rng(1).random((5, 7, 3)), "owner": np.arange(35).reshape(5, 7) - 1,
+              "names": np.array(["lit side", "silhouette"]), "same": np.array(True)}
+    path = tmp_path / "a.arrays"
+    with open(path, "wb") as fh:
+        write_arrays(fh, **arrays)
+    back = read_arrays(path)
+    assert list(back) == list(arrays)
+    assert all(back[k].dtype == a.dtype and np.array_equal(back[k], a) for k, a in arrays.items())
+    data = path.read_bytes()
+    for cut in (0, 1, 100, len(data) // 2, len(data) - 30, len(data) - 1):
+        path.write_bytes(data[:cut])
+        with pytest.raises((ValueError, EOFError)):
+            read_arrays(path)
+    path.write_bytes(data + b"\0")
+    with pytest.raises(ValueError):
+        read_arrays(path)
+
+
+def test_the_regions_interpolate_as_numpys_sum_over_the_corners():
+    """regions.interpolate adds the three weighted corners in order: bit for bit numpy's sum over the corner axis
+    (the masks are those the (n, 3, 3) product gave), on values wide apart in magnitude."""
+    from shading_lab.exercises.regions import interpolate
+
+    rng = np.random.default_rng(7)
+    values = rng.standard_normal((500, 3)) * 10.0 ** rng.integers(-8, 8, (500, 1))
+    corners = rng.integers(0, 500, (20000, 3))
+    weights = rng.random((20000, 3))
+    weights /= weights.sum(axis=1, keepdims=True)
+    assert np.array_equal(interpolate(values, corners, weights),
+                          (values[corners] * weights[:, :, None]).sum(axis=1))

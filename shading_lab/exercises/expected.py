@@ -18,20 +18,20 @@ import hashlib
 import os
 import tempfile
 import threading
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
-from ..compare import TOLERANCE, Tolerance, compare_images, compared_mask
+from ..compare import TOLERANCE, Tolerance, channel_max, compare_images, compared_mask
 from ..draw_list import DrawList, prepare
 from ..image import to_8bit
 from ..paths import SHADER_DIR
-from ..reference.render import ReferenceImage, render_draw_list_detail
+from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, render_draw_list_detail
 from . import compose
+from .arrays import SUFFIX, read_arrays, write_arrays
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
-from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, NOT_RUN, Pending, Worker
 
 CACHE_ENV = "SHADING_LAB_CACHE"
 PACKAGE = Path(__file__).resolve().parent.parent
@@ -39,11 +39,13 @@ CODE_FOLDERS = ("reference", "meshes", "scene", "gpu")
 CODE_FILES = tuple(sorted(
     [str(p.relative_to(PACKAGE)) for folder in CODE_FOLDERS for p in (PACKAGE / folder).rglob("*.py")]
     + ["numerics.py", "compare.py", "draw_list.py", "features.py", "modes.py", "image.py", "metrics.py",
-       "shader_abi.py", "exercises/regions.py", "exercises/expected.py"]))
+       "shader_abi.py", "exercises/regions.py", "exercises/expected.py", "exercises/arrays.py"]))
 """The lab's code whose results the cache keeps (references, bounds, regions, mutant images and verdicts): the
 reference renderer, the meshes and scenes it draws, the GPU side that renders the mutants, and the comparison."""
 QUICK_EROSION_PX = 2
 QUICK_SHARE = 0.05
+MUTANT_LOOKAHEAD = 2
+"""A failed check's mutant renders are sent with those of this many checks after it (`start_mutants`)."""
 
 
 def cache_root() -> Path:
@@ -92,6 +94,7 @@ class ExerciseData:
         self._lock = threading.RLock()
         self._memo: dict[tuple, object] = {}
         self._mutant_worker: Worker | None = None
+        self._mutant_sent: dict[tuple, tuple[Worker, Pending]] = {}
         self._scene_digests: dict[GradedCheck, str] = {}
         solution = compose.solution(exercise, shaders).digest()
         self.folder = cache_root() / "exercises" / _digest(exercise.name, solution, exercise.size,
@@ -104,9 +107,8 @@ class ExerciseData:
 
     def _load(self, name: str) -> dict[str, np.ndarray] | None:
         try:
-            with np.load(self.folder / f"{name}.npz") as data:
-                return {k: data[k] for k in data.files}
-        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile):
+            return read_arrays(self.folder / f"{name}{SUFFIX}")
+        except (OSError, ValueError, EOFError):
             return None
 
     def _store(self, name: str, **arrays: np.ndarray) -> None:
@@ -115,8 +117,8 @@ class ExerciseData:
             self.folder.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.folder)
             with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.replace(tmp, self.folder / f"{name}.npz")
+                write_arrays(fh, **arrays)
+            os.replace(tmp, self.folder / f"{name}{SUFFIX}")
         except OSError:  # an unwritable cache only costs time
             if tmp is not None:
                 try:
@@ -135,8 +137,16 @@ class ExerciseData:
     # -- draw lists and references ------------------------------------------------------------------------
 
     def draw_list(self, gc: GradedCheck, terms: tuple[str, ...] | None = None) -> DrawList:
-        scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
-        return prepare(scene, mode=gc.mode, size=self.exercise.size)
+        def compute() -> DrawList:
+            scene = gc.check.scene if terms is None else gc.check.scene.with_render(terms=terms)
+            return prepare(scene, mode=gc.mode, size=self.exercise.size)
+
+        return self._memoized(("draw list", gc, terms), compute)
+
+    def fragments(self, gc: GradedCheck) -> Fragments:
+        """The reference's rasterization of a check, once: its references (each term alone too), its bound and its
+        regions all shade these fragments (the terms change the lighting, never the geometry)."""
+        return self._memoized(("fragments", gc), lambda: rasterize_draw_list(self.draw_list(gc)))
 
     def _key(self, gc: GradedCheck, *more: object) -> str:
         if gc not in self._scene_digests:
@@ -150,7 +160,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return ReferenceImage(data["image"], data["owner"], data["triangle"])
-            ref = render_draw_list_detail(self.draw_list(gc, terms))
+            ref = render_draw_list_detail(self.draw_list(gc, terms), self.fragments(gc))
             self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
             return ref
 
@@ -165,7 +175,7 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return data["bound"]
-            bound = expected(self.draw_list(gc)).bound
+            bound = expected(self.draw_list(gc), self.fragments(gc)).bound
             self._store(name, bound=bound)
             return bound
 
@@ -180,26 +190,46 @@ class ExerciseData:
                 return dict(zip(data["names"].tolist(), data["masks"]))
             terms = gc.check.scene.render.terms
             specular = self.reference(gc, ("specular",)).image if "specular" in terms else None
-            masks = region_masks(self.draw_list(gc), self.reference(gc), specular)
+            masks = region_masks(self.draw_list(gc), self.fragments(gc), specular)
             self._store(name, names=np.array(list(masks)), masks=np.array(list(masks.values())))
             return masks
 
         return self._memoized(("regions", gc), compute)
 
     def _interior(self, gc: GradedCheck) -> np.ndarray:
+        """Flat indices (row-major, ascending) of the pixels well inside the reference's objects."""
         ref = self.reference(gc)
-        return self._memoized(("interior", gc), lambda: compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX))
+        return self._memoized(("interior", gc), lambda: np.flatnonzero(
+            compared_mask(ref.owner, ref.owner >= 0, QUICK_EROSION_PX)))
+
+    def _eight_bit(self, gc: GradedCheck, expected: ReferenceImage, compute: bool = True) -> np.ndarray | None:
+        """to_8bit of an expected image (a reference, a term's, a mutant's), kept beside it: each may be compared
+        with many images (None if not kept yet and not `compute`). Kept by identity; the entry holds the image, so
+        its id is not reused while kept."""
+        kept = self._memo.get(("8-bit", id(expected)))
+        if kept is None or kept[0] is not expected:
+            if not compute:
+                return None
+            image8 = to_8bit(expected.image, gc.check.scene.render.gamma)
+            image8.flags.writeable = False  # a Comparison and a sheet hold it too
+            kept = (expected, image8)
+            with self._lock:
+                self._memo[("8-bit", id(expected))] = kept
+        return kept[1]
 
     def clearly_differs(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray,
                         expected: ReferenceImage) -> bool:
         """True when more than QUICK_SHARE of the pixels well inside the object are over the tolerance: then
         `compare` fails too (its edge band and triangle-edge flips excuse far fewer), so it need not be run."""
-        mask = self._interior(gc) & coverage & (expected.owner >= 0)
-        n = int(np.count_nonzero(mask))
+        inside = self._interior(gc)
+        at = inside[coverage.ravel()[inside] & (expected.owner.ravel()[inside] >= 0)]
+        n = len(at)
         if not n:
             return False
         gamma = gc.check.scene.render.gamma
-        d = np.abs(to_8bit(image[mask], gamma).astype(np.int16) - to_8bit(expected.image[mask], gamma)).max(axis=-1)
+        kept = self._eight_bit(gc, expected, compute=False)
+        expected8 = to_8bit(expected.image.reshape(-1, 3)[at], gamma) if kept is None else kept.reshape(-1, 3)[at]
+        d = channel_max(np.abs(to_8bit(image.reshape(-1, 3)[at], gamma).astype(np.int16) - expected8))
         return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
 
     def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
@@ -213,11 +243,12 @@ class ExerciseData:
                 bound: bool = True):
         """compare's verdict of a GPU image against `expected`, with the float32 bound where it is the reference.
 
-        The bound (numerics.expected: eight more reference renders, once per check) is asked for only where at
-        most QUICK_SHARE of the compared pixels are over the tolerance: it accounts for float32 at a huge exponent
-        or a light exactly at a step, never for a picture that is wrong all over."""
+        The bound (numerics.expected: seven more shadings of the check's fragments and one more render, once per
+        check) is asked for only where at most QUICK_SHARE of the compared pixels are over the tolerance: it
+        accounts for float32 at a huge exponent or a light exactly at a step, never for a picture that is wrong all
+        over."""
         c = compare_images(image, coverage, expected.image, expected.owner, expected.triangle, gc.mode,
-                           gc.check.scene.render.gamma, self.tolerance)
+                           gc.check.scene.render.gamma, self.tolerance, reference8=self._eight_bit(gc, expected))
         if bound and 0 < c.over_count <= QUICK_SHARE * c.compared_pixels:
             from ..compare import with_derived_bound
 
@@ -254,16 +285,26 @@ class ExerciseData:
         return "mutant-" + self._key(gc, self._mutant_digest(mistake), renderer)
 
     def start_mutants(self, gc: GradedCheck, renderer: str) -> None:
-        """Start the mutants' child now, in the background, if a mutant image of this check is neither in memory
-        nor on disk: it gets ready while the caller works (a failed check asks for the mutants soon after)."""
+        """Send the mutants' child (started now if need be) every mutant render of this check and of the
+        MUTANT_LOOKAHEAD checks after it that is neither in memory nor on disk: it renders them in the background
+        while the caller works (a failed check asks for its mutants soon after, a wrong student fails the next
+        checks too). Renders asked for and never collected cost the child's time only."""
         with self._lock:
-            if self._mutant_worker is not None and not self._mutant_worker.dead:
-                return
-            for m in self.mistakes:
-                if ("mutant", gc, m.id, renderer) not in self._memo and \
-                        not (self.folder / f"{self._mutant_name(gc, m, renderer)}.npz").is_file():
-                    self._worker(self._mutant_folder(m))
-                    return
+            graded = list(self.exercise.graded)
+            at = graded.index(gc)
+            for g in graded[at:at + 1 + MUTANT_LOOKAHEAD]:
+                for m in self.mistakes:
+                    key = ("mutant", g, m.id, renderer)
+                    if key in self._memo or key in self._mutant_sent:
+                        continue
+                    name = self._mutant_name(g, m, renderer)
+                    if not (self.folder / f"{name}{SUFFIX}").is_file():
+                        self._mutant_sent[key] = self._send_mutant(g, m)
+
+    def _send_mutant(self, gc: GradedCheck, mistake: Mistake) -> tuple[Worker, Pending]:
+        folder = self._mutant_folder(mistake)
+        worker = self._worker(folder)
+        return worker, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, shaders=folder)
 
     def mutant(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> ReferenceImage | None:
         """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
@@ -271,9 +312,10 @@ class ExerciseData:
         return self.mutants(gc, [mistake], renderer)[mistake.id]
 
     def mutants(self, gc: GradedCheck, mistakes: list[Mistake], renderer: str) -> dict[str, ReferenceImage | None]:
-        """`mutant` of several mistakes: those not cached are sent to the child together and compared as their
-        images come back. A render that does not come back (its child died) gives None and is not kept: the next
-        submission tries again with a fresh child."""
+        """`mutant` of several mistakes: those not cached are sent to the child together (unless `start_mutants`
+        sent them already) and compared as their images come back. A render that does not come back (its child
+        died) gives None and is not kept: the next submission tries again with a fresh child; one queued behind it
+        ("not run") is sent again to a fresh child."""
         with self._lock:
             out: dict[str, ReferenceImage | None] = {}
             sent: list[tuple[Mistake, str, Worker, Pending]] = []
@@ -283,16 +325,19 @@ class ExerciseData:
                     out[m.id] = self._memo[key]
                     continue
                 name = self._mutant_name(gc, m, renderer)
+                if key in self._mutant_sent:
+                    sent.append((m, name, *self._mutant_sent.pop(key)))
+                    continue
                 data = self._load(name)
                 if data is not None:
                     out[m.id] = self._memo[key] = self._as_reference(gc, data)
                     continue
-                folder = self._mutant_folder(m)
-                worker = self._worker(folder)
-                sent.append((m, name, worker, worker.send(gc.check.scene_path, gc.mode, self.exercise.size,
-                                                          shaders=folder)))
+                sent.append((m, name, *self._send_mutant(gc, m)))
             for m, name, worker, pending in sent:
                 rendered = worker.receive(pending)
+                if rendered.status == NOT_RUN:
+                    worker, pending = self._send_mutant(gc, m)
+                    rendered = worker.receive(pending)
                 self.mutant_renders += 1
                 if rendered.status != "ok":
                     out[m.id] = None
@@ -313,6 +358,7 @@ class ExerciseData:
         return ReferenceImage(data["image"].astype(np.float64), owner, ref.triangle)
 
     def close(self) -> None:
+        self._mutant_sent.clear()
         if self._mutant_worker is not None:
             self._mutant_worker.close()
             self._mutant_worker = None

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import tempfile
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,9 @@ from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
 
 MAX_STOPS = 2
 """After this many timed-out or crashed renders of one submission, its remaining checks are not run."""
+TERMS_LOOKAHEAD = 2
+"""A failed check's term renders are sent with those of this many checks after it: a wrong submission usually
+fails those too, and then their terms are rendered by the time they are asked for."""
 
 
 def _direction(signed: np.ndarray, wrong: np.ndarray) -> str | None:
@@ -47,6 +51,19 @@ def _words(terms: list[str]) -> str:
         return "the sum of the terms"
     names = " and ".join(terms) if len(terms) < 3 else ", ".join(terms[:-1]) + " and " + terms[-1]
     return f"the {names} term{'s' if len(terms) > 1 else ''}"
+
+
+@dataclass
+class _Run:
+    """One submission's grading: its composed folder, its checks, the seconds each check's reference took (it
+    is counted in the check's time), the term renders sent ahead, per check, with the child they went to, and the
+    failed checks' images (index, image, coverage), matched with the mutants once every check is graded."""
+
+    folder: Path
+    graded: tuple[GradedCheck, ...]
+    reference_seconds: dict[GradedCheck, float] = field(default_factory=dict)
+    terms_sent: dict[GradedCheck, tuple[Worker, list[tuple[str, Pending]]]] = field(default_factory=dict)
+    failed: list[tuple[int, np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 class Grader:
@@ -92,14 +109,26 @@ class Grader:
         return Report(self.exercise, label, results, renderer)
 
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
-        """Every check's render is sent at once, so the child starts and renders while the parent computes (or
-        loads) the references and compares; after a child stops, a fresh one gets the checks not yet rendered."""
+        """Every check's render is sent at once (the first check's terms' renders right behind its own), and every
+        check's reference is computed (or loaded) while the child starts and renders; a failed check sends its
+        terms' renders and those of the next checks (TERMS_LOOKAHEAD), and its mutants' renders to the mutants' child, and is matched with the mutants once
+        every check is graded (the mutants' child starts and renders meanwhile). After a child stops, a fresh one
+        gets the checks not yet rendered."""
         results: list[CheckResult] = []
+        run = _Run(folder, graded)
         stops = 0
         worker = Worker(folder, self.timeout, self.memory, self.threads)
         renderer = ""
         try:
-            pending = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size) for gc in graded]
+            pending = []
+            for i, gc in enumerate(graded):
+                pending.append(worker.send(gc.check.scene_path, gc.mode, self.exercise.size))
+                if i == 0:  # a wrong submission fails its first check: its terms are ready, not behind the rest
+                    self._send_terms(worker, graded[:1], run.terms_sent)
+            for gc in graded:
+                start = time.perf_counter()
+                self.data.reference(gc)
+                run.reference_seconds[gc] = time.perf_counter() - start
             for i, gc in enumerate(graded):
                 if stops >= MAX_STOPS:
                     results.append(self._result(gc, results[-1].status, [
@@ -110,15 +139,29 @@ class Grader:
                     worker.close()
                     worker = Worker(folder, self.timeout, self.memory, self.threads)
                     pending[i:] = [worker.send(g.check.scene_path, g.mode, self.exercise.size) for g in graded[i:]]
-                result = self._check(worker, gc, folder, pending[i])
+                result = self._check(worker, run, i, pending[i])
                 if result.status in ("timed out", "crashed"):
                     stops += 1
                 results.append(result)
             renderer = renderer or worker.renderer_string
         finally:
             worker.close()
+        self._name_mistakes(run, results, renderer)
         self._keep_consistent_mistakes(graded, results, renderer)
         return results, renderer
+
+    def _name_mistakes(self, run: _Run, results: list[CheckResult], renderer: str) -> None:
+        """Each failed check's likely mistakes: the catalogued mutants whose image the student's matches there."""
+        for at, image, coverage in run.failed:
+            start = time.perf_counter()
+            gc, result = run.graded[at], results[at]
+            mutants = self.data.mutants(gc, self.data.mistakes, renderer)
+            mistakes = [m.id for m in self.data.mistakes
+                        if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
+            d = result.diagnosis
+            d.mistakes, d.hints = mistakes, [self.catalogue.get(m).hint.strip() for m in mistakes]
+            d.message += _likely(self.catalogue, mistakes)
+            result.seconds += time.perf_counter() - start
 
     def _keep_consistent_mistakes(self, graded: tuple[GradedCheck, ...], results: list[CheckResult],
                                   renderer: str) -> None:
@@ -147,32 +190,33 @@ class Grader:
             d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
             d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
-    def _check(self, worker: Worker, gc: GradedCheck, folder: Path, pending: Pending) -> CheckResult:
-        start = time.perf_counter()
+    def _check(self, worker: Worker, run: _Run, at: int, pending: Pending) -> CheckResult:
+        gc = run.graded[at]
+        start = time.perf_counter() - run.reference_seconds.get(gc, 0.0)
         ref = self.data.reference(gc)
         rendered = worker.receive(pending)
         if rendered.status != "ok":
-            message = rendered.message.replace(str(folder) + "/", "")
+            message = rendered.message.replace(str(run.folder) + "/", "")
             return self._result(gc, rendered.status, [message], seconds=time.perf_counter() - start)
         c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
-        diagnosis, sheet = self._diagnose(worker, gc, c, rendered.image, rendered.coverage)
+        self._send_terms(worker, run.graded[at:at + 1 + TERMS_LOOKAHEAD], run.terms_sent)
+        diagnosis, sheet = self._diagnose(worker, gc, c, run.terms_sent)
+        run.failed.append((at, rendered.image, rendered.coverage))
         return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
                             seconds=time.perf_counter() - start)
 
-    def _diagnose(self, worker: Worker, gc: GradedCheck, c, image: np.ndarray, coverage: np.ndarray):
-        self.data.start_mutants(gc, worker.renderer_string)  # it gets ready while the terms are rendered
+    def _diagnose(self, worker: Worker, gc: GradedCheck, c, terms_sent: dict):
+        """Which terms are off, where and which way; the likely mistakes are named later (`_name_mistakes`)."""
+        self.data.start_mutants(gc, worker.renderer_string)  # rendered while the other checks are graded
         signed = (c.gpu8.astype(np.int16) - c.reference8.astype(np.int16)).mean(axis=2)
         over = c.over_mask
         wrong = over | c.gpu_only | c.reference_only | c.edge_flips
         masks = self.data.regions(gc)
         region = locate(over if over.any() else wrong, masks)
         direction = _direction(signed, over)
-        terms = self._terms(worker, gc)
-        mutants = self.data.mutants(gc, self.data.mistakes, worker.renderer_string)
-        mistakes = [m.id for m in self.data.mistakes
-                    if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
+        terms = self._terms(worker, gc, terms_sent)
         parts = [f"{_words(terms)} {'is' if len(terms) == 1 else 'are'} off"
                  if terms else "each term alone matches, their sum does not"]
         if region:
@@ -182,22 +226,28 @@ class Grader:
             parts.append(direction + _elsewhere(signed, over, direction))
         elif c.coverage_mismatches:
             parts.append("the outline differs")
-        message = ", ".join(parts)
-        hints = [self.catalogue.get(m).hint.strip() for m in mistakes]
-        message += _likely(self.catalogue, mistakes)
         region_mask = masks[region] & wrong if region else wrong
         sheet = SheetData(c.gpu8, c.reference8, signed, region_mask if region_mask.any() else wrong)
-        return Diagnosis(terms, region, direction, mistakes, message, hints), sheet
+        return Diagnosis(terms, region, direction, [], ", ".join(parts), []), sheet
 
-    def _terms(self, worker: Worker, gc: GradedCheck) -> list[str]:
+    def _send_terms(self, worker: Worker, checks: tuple[GradedCheck, ...], sent: dict) -> None:
+        """Send the renders of each term alone of `checks` that this worker was not sent yet (`sent` records them)."""
+        for gc in checks:
+            if gc in sent and sent[gc][0] is worker:
+                continue
+            terms = gc.check.scene.render.terms
+            computed = [t for t in terms if _computed(gc, t)] if len(terms) > 1 else []
+            sent[gc] = (worker, [(t, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)))
+                                 for t in computed])
+
+    def _terms(self, worker: Worker, gc: GradedCheck, sent: dict) -> list[str]:
         """The terms whose image alone fails, student's against the reference's (each rendered by itself)."""
         terms = gc.check.scene.render.terms
         if len(terms) == 1:
             return list(terms)
-        computed = [t for t in terms if _computed(gc, t)]
-        sent = [worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)) for t in computed]
+        self._send_terms(worker, (gc,), sent)
         off = []
-        for term, pending in zip(computed, sent):
+        for term, pending in sent.pop(gc)[1]:
             ref = self.data.reference(gc, (term,))
             rendered = worker.receive(pending)
             if rendered.status == "ok" and not self.data.matches(gc, rendered.image, rendered.coverage, ref):

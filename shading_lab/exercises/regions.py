@@ -19,8 +19,7 @@ import numpy as np
 from ..compare import coverage_edges
 from ..draw_list import DrawList
 from ..reference.lighting import safe_normalize
-from ..reference.raster import rasterize
-from ..reference.render import ReferenceImage, clip_positions
+from ..reference.render import Fragments
 
 HIGHLIGHT_SHARE = 0.1
 BAND_PX = 2
@@ -41,34 +40,41 @@ def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
     return out
 
 
-def _geometry(draw_list: DrawList, ref: ReferenceImage) -> tuple[np.ndarray, np.ndarray]:
+def interpolate(values: np.ndarray, corners: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Σ_k weights[:, k]·values[corners[:, k]], summed in corner order (what numpy's sum over the corner axis
+    gives, bit for bit, without the (n, 3, 3) temporary)."""
+    return (values[corners[:, 0]] * weights[:, 0:1] + values[corners[:, 1]] * weights[:, 1:2]
+            + values[corners[:, 2]] * weights[:, 2:3])
+
+
+def _geometry(draw_list: DrawList, fragments: Fragments) -> tuple[np.ndarray, np.ndarray]:
     """Eye-space P and unit interpolated N per pixel (zeros off the objects)."""
-    h, w = ref.owner.shape
-    P, N = np.zeros((h, w, 3)), np.zeros((h, w, 3))
-    for index, item in enumerate(draw_list.items):
-        hit = ref.owner == index
-        if not hit.any():
+    h, w = fragments.owner.shape
+    P, N = np.zeros((h * w, 3)), np.zeros((h * w, 3))
+    owner, triangle = fragments.owner.ravel(), fragments.triangle.ravel()
+    for index, cov, _ in fragments.layers:
+        at = np.flatnonzero(owner == index)
+        if not len(at):
             continue
-        cov = rasterize(clip_positions(draw_list, item), (w, h), cull="back" if item.cull_back else "none")
+        item = draw_list.items[index]
         mv = item.modelview
         Pv = item.mesh.vertices @ mv[:3, :3].T + mv[:3, 3]
         Nv = item.mesh.normals @ item.normal_matrix.T
-        tri = ref.triangle[hit]
-        faces = item.mesh.faces[tri]
-        weights = cov.bary[hit][:, :, None]
-        P[hit] = (Pv[faces] * weights).sum(axis=1)
-        n = safe_normalize((Nv[faces] * weights).sum(axis=1))
+        corners = item.mesh.faces[triangle[at]]
+        weights = cov.bary.reshape(-1, 3)[at]
+        P[at] = interpolate(Pv, corners, weights)
+        n = safe_normalize(interpolate(Nv, corners, weights))
         if draw_list.features.two_sided:
-            n = np.where(cov.front[hit][:, None], n, -n)
-        N[hit] = n
-    return P, N
+            n = np.where(cov.front.ravel()[at][:, None], n, -n)
+        N[at] = n
+    return P.reshape(h, w, 3), N.reshape(h, w, 3)
 
 
-def region_masks(draw_list: DrawList, ref: ReferenceImage, specular: np.ndarray | None) -> dict[str, np.ndarray]:
-    """Each region of ORDER that the scene has, as a boolean (H, W) mask; `specular` is the reference's
-    specular term alone (None when the scene has none)."""
-    covered = ref.owner >= 0
-    P, N = _geometry(draw_list, ref)
+def region_masks(draw_list: DrawList, fragments: Fragments, specular: np.ndarray | None) -> dict[str, np.ndarray]:
+    """Each region of ORDER that the scene has, as a boolean (H, W) mask, on the reference's own rasterization
+    (`fragments`); `specular` is the reference's specular term alone (None when the scene has none)."""
+    covered = fragments.owner >= 0
+    P, N = _geometry(draw_list, fragments)
     lit = np.zeros_like(covered)
     faces_spot = np.zeros_like(covered)
     cone = np.zeros_like(covered)
