@@ -177,6 +177,25 @@ def test_a_shader_that_never_ends_times_out_and_the_batch_goes_on(cache, tmp_pat
     assert all(_gone(pid) for pid in _Recorded.pids)
 
 
+TERM_LOOP = SOLUTION.replace("    return kd", "#ifndef USE_AMBIENT\n    float s = dot(N, L);\n"
+                            + "    while (s < 2.0) { s = " + "sin(" * 64 + "s" + ")" * 64 + " + 0.5; }\n"
+                            + "    kd *= s;\n#endif\n    return kd")
+"""The solution, with LOOP's endless loop where the ambient term is not compiled: a check renders as the
+solution, its diffuse term alone never ends."""
+
+
+def test_a_term_render_nobody_needs_that_hangs_costs_the_next_check_nothing(cache, tmp_path, monkeypatch):
+    """The first check's term renders are queued before the second check's render; when the first check passes
+    and one of them hangs, the child is stopped and the second check is rendered by a fresh one: not "not run",
+    and no stop counted against the submission."""
+    monkeypatch.setattr(grade_module, "Worker", _Recorded)
+    _Recorded.pids = []
+    with Grader(load_exercise(EXERCISE), timeout=1.0) as g:
+        report = g.grade(_submission(tmp_path, TERM_LOOP))
+    assert [c.status for c in report.checks] == ["pass"] * 3 and report.score == 4.0
+    assert len(_Recorded.pids) == 2 and all(_gone(pid) for pid in _Recorded.pids)
+
+
 def test_a_grading_process_that_dies_is_crashed_and_the_batch_goes_on(cache, tmp_path):
     exercise = load_exercise(EXERCISE)
     with Grader(exercise, memory=64 << 20) as g:
@@ -529,6 +548,22 @@ def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchang
     failed = [c for c in reports[0]["checks"] if c["status"] == "fail"]
     assert len(failed) >= 2 and all(c["diagnosis"]["terms"] == ["diffuse"] for c in failed)
     assert any("abs-not-max" in c["diagnosis"]["mistakes"] for c in failed)
+
+
+def test_a_fresh_child_is_sent_only_the_renders_the_stopped_one_did_not_answer(tmp_path, monkeypatch):
+    """A wrong submission whose diffuse term alone hangs stops the child at each failed check's terms; the third
+    check is answered already when the second one's terms stop it (it was queued before them): it is not
+    rendered again."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(grade_module, "Worker", _Logged)
+    _Logged.sent = []
+    wrong = TERM_LOOP.replace("max(0.0, dot(N, L))", "abs(dot(N, L))")
+    with Grader(load_exercise(EXERCISE), timeout=1.0) as g:
+        report = g.grade(_submission(tmp_path, wrong))
+    assert [c.status for c in report.checks] == ["fail", "fail", "pass"]
+    full = [s for s, m, terms in _Logged.sent if terms is None]
+    first, second, third = (gc.check.scene_path.name for gc in g.exercise.graded)
+    assert full == [first, second, third, second, third]
 
 
 def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path, monkeypatch):

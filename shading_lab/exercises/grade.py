@@ -18,7 +18,7 @@ from .model import EMPTY_CATALOGUE, Catalogue, Exercise, GradedCheck
 from .regions import locate
 from .report import Report
 from .results import CheckResult, Diagnosis, SheetData
-from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, Pending, Worker
+from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, NOT_RUN, Pending, Worker
 
 MAX_STOPS = 2
 """After this many timed-out or crashed renders of one submission, its remaining checks are not run."""
@@ -111,9 +111,11 @@ class Grader:
     def _run(self, folder: Path, graded: tuple[GradedCheck, ...]) -> tuple[list[CheckResult], str]:
         """Every check's render is sent at once (the first check's terms' renders right behind its own), and every
         check's reference is computed (or loaded) while the child starts and renders; a failed check sends its
-        terms' renders and those of the next checks (TERMS_LOOKAHEAD), and its mutants' renders to the mutants' child, and is matched with the mutants once
-        every check is graded (the mutants' child starts and renders meanwhile). After a child stops, a fresh one
-        gets the checks not yet rendered."""
+        terms' renders and those of the next checks (TERMS_LOOKAHEAD), and its mutants' renders to the mutants'
+        child, and is matched with the mutants once every check is graded (the mutants' child starts and renders
+        meanwhile). After a child stops, a fresh one gets the checks it left without an answer; a check whose
+        render was not run because the child stopped at another check's term render is graded again on it (only
+        a check's own render that times out or crashes counts as a stop)."""
         results: list[CheckResult] = []
         run = _Run(folder, graded)
         stops = 0
@@ -134,12 +136,17 @@ class Grader:
                     results.append(self._result(gc, results[-1].status, [
                         f"not run: the grading process was stopped {stops} times for this submission already."]))
                     continue
-                if worker.dead:
-                    renderer = renderer or worker.renderer_string
-                    worker.close()
-                    worker = Worker(folder, self.timeout, self.memory, self.threads)
-                    pending[i:] = [worker.send(g.check.scene_path, g.mode, self.exercise.size) for g in graded[i:]]
-                result = self._check(worker, run, i, pending[i])
+                for _ in range(2):  # on a fresh child this check's render is the first in its queue
+                    if worker.dead:
+                        renderer = renderer or worker.renderer_string
+                        worker.close()
+                        worker = Worker(folder, self.timeout, self.memory, self.threads)
+                        pending[i:] = [p if _answered(p) else worker.send(g.check.scene_path, g.mode,
+                                                                           self.exercise.size)
+                                       for g, p in zip(graded[i:], pending[i:])]
+                    result = self._check(worker, run, i, pending[i])
+                    if result.status != NOT_RUN:
+                        break
                 if result.status in ("timed out", "crashed"):
                     stops += 1
                 results.append(result)
@@ -257,6 +264,11 @@ class Grader:
 
 def _likely(catalogue: Catalogue, mistakes: list[str]) -> str:
     return "; likely mistake: " + "; ".join(f"{catalogue.get(m).title} ({m})" for m in mistakes) if mistakes else ""
+
+
+def _answered(pending: Pending) -> bool:
+    """Whether a request has its answer (a render a stopped child never got to has none)."""
+    return pending.result is not None and pending.result.status != NOT_RUN
 
 
 def _computed(gc: GradedCheck, term: str) -> bool:
