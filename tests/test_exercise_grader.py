@@ -452,8 +452,10 @@ def test_the_region_masks_are_kept_on_disk(tmp_path, monkeypatch):
 
 
 def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
-    """Cache files are renamed into place without fsync: one a power cut truncated must not load, and the grade is
-    the same as from a clean cache."""
+    """Cache files are renamed into place without fsync: one a power cut truncated, or of the right length with a
+    damaged byte, must not load (it is computed again), and the grade is the same as from a clean cache."""
+    from shading_lab.exercises.arrays import read_arrays
+
     monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
     exercise = load_exercise(EXERCISE)
     catalogue = load_catalogue(DATA / "catalogue.toml")
@@ -463,12 +465,19 @@ def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
     files = sorted((tmp_path / "cache").rglob("*.arrays"))
     assert {p.name.split("-")[0] for p in files} >= {"ref", "regions", "mutant"}
     assert not list((tmp_path / "cache").rglob("*.tmp"))
+    flipped = {}
     for i, p in enumerate(files):
         data = p.read_bytes()
-        p.write_bytes(data[: [len(data) // 2, len(data) - 30, 0][i % 3]])
+        if i % 4 == 3:  # the right length, one byte of an array's data damaged
+            flipped[p] = data[:len(data) // 2] + bytes([data[len(data) // 2] ^ 0x10]) + data[len(data) // 2 + 1:]
+            p.write_bytes(flipped[p])
+        else:
+            p.write_bytes(data[: [len(data) // 2, len(data) - 30, 0][i % 4]])
+    assert {p.name.split("-")[0] for p in flipped} >= {"ref", "regions", "mutant"}
     with Grader(exercise, catalogue) as g:
         again = g.grade(wrong)
         assert g.data.mutant_renders > 0
+    assert all(p.read_bytes() != damaged and read_arrays(p) for p, damaged in flipped.items())
     assert [(c.status, c.points, c.diagnosis and c.diagnosis.message) for c in again.checks] == \
         [(c.status, c.points, c.diagnosis and c.diagnosis.message) for c in first.checks]
     assert again.mistakes == ["abs-not-max"]
@@ -610,6 +619,23 @@ def test_named_arrays_read_back_exactly_and_a_file_cut_short_does_not_read(tmp_p
     path.write_bytes(data + b"\0")
     with pytest.raises(ValueError):
         read_arrays(path)
+    at = len(data) - 200  # in the data of "owner", the file's length unchanged
+    path.write_bytes(data[:at] + bytes([data[at] ^ 1]) + data[at + 1:])
+    with pytest.raises(ValueError, match="CRC-32"):
+        read_arrays(path)
+
+
+def test_a_cache_file_whose_header_claims_a_huge_array_reads_as_damaged(tmp_path, monkeypatch):
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    data = expected_module.ExerciseData(load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml"))
+    data.folder.mkdir(parents=True)
+    for shape in ((1 << 40,), (1 << 62, 9), (10 ** 30,)):
+        with open(data.folder / "ref-huge.arrays", "wb") as fh:
+            np.save(fh, np.array(["image"]))
+            np.save(fh, np.array([0], dtype=np.uint32))
+            np.lib.format.write_array_header_1_0(fh, {"descr": "<f8", "fortran_order": False, "shape": shape})
+            fh.write(bytes(64))
+        assert data._load("ref-huge") is None
 
 
 def test_the_regions_interpolate_as_numpys_sum_over_the_corners():

@@ -9,7 +9,8 @@ The folder's digest also holds the source of the lab code whose results are kept
 reference renderer never reuses old images.
 
 A cache file is written to a temporary name and renamed over its target, without fsync: a reader sees a whole
-file or none, and a file a power cut truncated fails to load and is computed again.
+file or none, and a file a power cut truncated, or whose data does not match its CRC-32, fails to load and is
+computed again.
 """
 
 from __future__ import annotations
@@ -106,9 +107,11 @@ class ExerciseData:
     # -- the disk cache ------------------------------------------------------------------------------
 
     def _load(self, name: str) -> dict[str, np.ndarray] | None:
+        """A cache file's arrays, or None where it is missing or damaged (cut short, a CRC-32 that does not match,
+        a header claiming a shape too big to hold): then it is computed again."""
         try:
             return read_arrays(self.folder / f"{name}{SUFFIX}")
-        except (OSError, ValueError, EOFError):
+        except (OSError, ValueError, EOFError, MemoryError, OverflowError):
             return None
 
     def _store(self, name: str, **arrays: np.ndarray) -> None:
