@@ -422,6 +422,22 @@ def test_an_answer_waiting_in_the_pipe_counts_however_late_the_parent_reads_it(t
         assert worker.receive(late).status == "ok" and worker.dead is None
 
 
+def test_the_first_renders_time_limit_counts_from_the_childs_start_not_the_parents_first_read(tmp_path):
+    """The parent reads the child's first answer only after computing the references: a render that hangs from
+    the moment the child is ready is stopped `timeout` after that moment, not `timeout` after the parent looks."""
+    from shading_lab.exercises.sandbox import Worker
+
+    exercise = load_exercise(EXERCISE)
+    folder = compose.compose(exercise, {"diffuse.glsl": LOOP.encode()}, None).write(tmp_path / "shaders")
+    gc = exercise.graded[0]
+    with Worker(folder, timeout=1.0) as worker:
+        pending = worker.send(gc.check.scene_path, gc.mode, exercise.size)
+        time.sleep(4.0)  # the child is ready within about 1 s, and hangs from then on
+        start = time.monotonic()
+        assert worker.receive(pending).status == "timed out"
+        assert time.monotonic() - start < 0.5
+
+
 def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypatch):
     """Mutant images and region masks serve the diagnosis of a failed check only: a student who passes every
     check, even the first one a machine grades, pays for neither."""

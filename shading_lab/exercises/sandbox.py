@@ -7,7 +7,9 @@ in time, the group is killed, and the check is "timed out". A driver crash or th
 
 The child starts in the background: `Worker(...)` returns at once, and requests may be sent before it is ready
 (they wait in its stdin). `send` and `receive` let the parent work while the child renders; answers come in the
-order the requests were sent, each within `timeout` of its request or of the answer before it.
+order the requests were sent, each within `timeout` of the moment the child could start it: the later of its
+request and the child's previous answer (or its being ready), as the child stamps them, however late the parent
+reads them.
 """
 
 from __future__ import annotations
@@ -96,7 +98,7 @@ class Worker:
             self.kill()
             return
         self._renderer = ready["ready"]
-        self._clock = time.monotonic()
+        self._clock = self._stamp(ready, self._started)
 
     @property
     def renderer_string(self) -> str:
@@ -164,8 +166,9 @@ class Worker:
         answer = None
         if not self.dead:
             answer = self._receive(max(head.sent, self._clock) + self.timeout - time.monotonic())
-        now = time.monotonic()
-        seconds, self._clock = now - max(head.sent, self._clock), now
+        start = max(head.sent, self._clock)
+        now = self._stamp(answer, start) if answer is not None else time.monotonic()
+        seconds, self._clock = now - start, now
         if answer is None:
             head.result = self._lost(seconds)
             for p in self._pending:
@@ -180,6 +183,15 @@ class Worker:
             image, coverage = data["image"], data["coverage"]
             path.unlink()
             head.result = Rendered("ok", image, coverage, seconds=seconds)
+
+    @staticmethod
+    def _stamp(answer: dict, earliest: float) -> float:
+        """When the child wrote `answer` (its time.monotonic(): one clock for every process of the machine), kept
+        between `earliest` and now: the next render's time limit counts from there, not from when the parent,
+        busy with references or comparisons, read the answer."""
+        now = time.monotonic()
+        t = answer.get("t")
+        return min(now, max(earliest, float(t))) if isinstance(t, (int, float)) else now
 
     def _lost(self, seconds: float = 0.0) -> Rendered:
         return Rendered(self.dead or "crashed", message=self.death_message(), seconds=seconds)

@@ -3,11 +3,12 @@
     python -m shading_lab.exercises.worker SHADER_DIR OUT_DIR MEMORY_BYTES PARENT_PID
 
 It limits its own address space (RLIMIT_AS) and core dumps before it loads the GL driver, answers
-{"ready": renderer string} on stdout, then reads one JSON request per line on stdin
+{"ready": renderer string, "t": its time.monotonic()} on stdout, then reads one JSON request per line on stdin
 ({"scene", "mode", "size", "terms", "out"}, and "shaders" to render from another folder: the mutants of an
 exercise share one child, each folder with a renderer of its own on the one GL context), renders it on the GPU
 with `compare.gpu_pass` and writes OUT_DIR/<out>.arrays (`arrays.write_arrays`: float32 image, bool coverage),
-answering {"status": "ok" | "compile error" | "refused", "message", "seconds"}. The submission is GLSL only: nothing it
+answering {"status": "ok" | "compile error" | "refused", "message", "seconds", "t"} ("t": when it answered, on
+the machine's monotonic clock, which the parent shares). The submission is GLSL only: nothing it
 holds is run as Python. The parent (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
 """
 
@@ -73,7 +74,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
     scenes: dict[str, object] = {}
     with Renderer(shader_dir=shader_dir) as first:
         renderers = {shader_dir: first}
-        _answer({"ready": first.renderer_string})
+        _answer({"ready": first.renderer_string, "t": time.monotonic()})
         for line in sys.stdin:
             request = json.loads(line)
             start = time.perf_counter()
@@ -91,10 +92,10 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
                 draw_list = prepare(scene, mode=request["mode"], size=tuple(request["size"]))
                 image, coverage, _ = gpu_pass(renderer, draw_list)
             except ShaderError as exc:
-                _answer({"status": "compile error", "message": str(exc)})
+                _answer({"status": "compile error", "message": str(exc), "t": time.monotonic()})
                 continue
             except LabError as exc:
-                _answer({"status": "refused", "message": str(exc)})
+                _answer({"status": "refused", "message": str(exc), "t": time.monotonic()})
                 continue
             image = np.nan_to_num(np.asarray(image, np.float32), nan=0.0, posinf=0.0, neginf=0.0)
             target = out_dir / f"{request['out']}{SUFFIX}"
@@ -102,7 +103,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
             with open(tmp, "wb") as fh:
                 write_arrays(fh, image=image, coverage=coverage)
             os.replace(tmp, target)
-            _answer({"status": "ok", "seconds": time.perf_counter() - start})
+            _answer({"status": "ok", "seconds": time.perf_counter() - start, "t": time.monotonic()})
 
 
 def main(argv: list[str]) -> int:
