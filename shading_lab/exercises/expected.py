@@ -25,6 +25,7 @@ import numpy as np
 
 from ..compare import TOLERANCE, Tolerance, channel_max, compare_images, compared_mask
 from ..draw_list import DrawList, prepare
+from ..features import features_of
 from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, render_draw_list_detail
@@ -147,9 +148,31 @@ class ExerciseData:
         return self._memoized(("draw list", gc, terms), compute)
 
     def fragments(self, gc: GradedCheck) -> Fragments:
-        """The reference's rasterization of a check, once: its references (each term alone too), its bound and its
-        regions all shade these fragments (the terms change the lighting, never the geometry)."""
+        """The reference's rasterization of a check: its references (each term alone too), its bound and its
+        regions all shade these fragments (the terms change the lighting, never the geometry). Kept until the
+        check's references and regions are (`_release_fragments`): a later bound rasterizes it again."""
         return self._memoized(("fragments", gc), lambda: rasterize_draw_list(self.draw_list(gc)))
+
+    def _release_fragments(self, gc: GradedCheck) -> None:
+        """Drop a check's fragments (megabytes at 320x240) once everything a grader shades from them but the
+        bound (asked for only by a near miss) is in memory."""
+        wanted = [("ref", gc, None), ("regions", gc)] + [("ref", gc, (t,)) for t in self.terms_alone(gc)]
+        if all(key in self._memo for key in wanted):
+            self._memo.pop(("fragments", gc), None)
+
+    def terms_alone(self, gc: GradedCheck) -> tuple[str, ...]:
+        """The terms a failed check renders alone to tell which one is off: none for a one-term scene, and only
+        those its program computes (no kd > 0, or ks > 0, anywhere compiles no diffuse, or specular, code: that
+        term alone is black for every submission and cannot be the one that is off)."""
+        terms = gc.check.scene.render.terms
+        if len(terms) < 2:
+            return ()
+
+        def computed(term: str) -> bool:
+            features = features_of(gc.check.scene.with_render(terms=(term,)))
+            return {"ambient": features.ambient, "diffuse": features.diffuse, "specular": features.specular}[term]
+
+        return self._memoized(("terms alone", gc), lambda: tuple(t for t in terms if computed(t)))
 
     def _key(self, gc: GradedCheck, *more: object) -> str:
         if gc not in self._scene_digests:
@@ -167,7 +190,9 @@ class ExerciseData:
             self._store(name, image=ref.image, owner=ref.owner, triangle=ref.triangle)
             return ref
 
-        return self._memoized(("ref", gc, terms), compute)
+        ref = self._memoized(("ref", gc, terms), compute)
+        self._release_fragments(gc)
+        return ref
 
     def bound(self, gc: GradedCheck) -> np.ndarray:
         """numerics' per-pixel float32 bound of the check (what `compare` accepts beyond 2/255)."""
@@ -197,7 +222,9 @@ class ExerciseData:
             self._store(name, names=np.array(list(masks)), masks=np.array(list(masks.values())))
             return masks
 
-        return self._memoized(("regions", gc), compute)
+        masks = self._memoized(("regions", gc), compute)
+        self._release_fragments(gc)
+        return masks
 
     def _interior(self, gc: GradedCheck) -> np.ndarray:
         """Flat indices (row-major, ascending) of the pixels well inside the reference's objects."""

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..features import features_of
 from ..paths import SHADER_DIR
 from .compose import Refused, compose, looks_like_path, read_submission
 from .expected import ExerciseData
@@ -242,10 +241,8 @@ class Grader:
         for gc in checks:
             if gc in sent and sent[gc][0] is worker:
                 continue
-            terms = gc.check.scene.render.terms
-            computed = [t for t in terms if _computed(gc, t)] if len(terms) > 1 else []
             sent[gc] = (worker, [(t, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)))
-                                 for t in computed])
+                                 for t in self.data.terms_alone(gc)])
 
     def _terms(self, worker: Worker, gc: GradedCheck, sent: dict) -> list[str]:
         """The terms whose image alone fails, student's against the reference's (each rendered by itself)."""
@@ -269,13 +266,6 @@ def _likely(catalogue: Catalogue, mistakes: list[str]) -> str:
 def _answered(pending: Pending) -> bool:
     """Whether a request has its answer (a render a stopped child never got to has none)."""
     return pending.result is not None and pending.result.status != NOT_RUN
-
-
-def _computed(gc: GradedCheck, term: str) -> bool:
-    """Whether the scene's program computes a term at all: no kd > 0 (ks > 0) anywhere compiles no diffuse
-    (specular) code, so that term alone is black for every submission and cannot be the one that is off."""
-    features = features_of(gc.check.scene.with_render(terms=(term,)))
-    return {"ambient": features.ambient, "diffuse": features.diffuse, "specular": features.specular}[term]
 
 
 def grade(exercise: Exercise, submission: str | Path, catalogue: Catalogue | None = None,
