@@ -608,6 +608,35 @@ def test_a_fresh_child_is_sent_only_the_renders_the_stopped_one_did_not_answer(t
     assert full == [first, second, third, second, third]
 
 
+class _HangsAt(grade_module.Worker):
+    """A student's grading child whose render of one request (scene file, mode, terms) runs `loop`'s shaders."""
+
+    target: tuple = ()
+    loop: Path | None = None
+
+    def send(self, scene, mode, size, terms=None, shaders=None):
+        if (Path(scene).name, mode, terms) == self.target:
+            shaders = self.loop
+        return super().send(scene, mode, size, terms, shaders)
+
+
+def test_a_checks_terms_queued_behind_another_checks_render_that_hangs_are_rendered_by_a_fresh_child(
+        tmp_path, monkeypatch):
+    """The second check's terms are queued behind the third check's render: when that one hangs, the third check
+    is "timed out" and the second one's terms are rendered by a fresh child, so its diagnosis is the first one's
+    (the diffuse term is off), not "each term alone matches"."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(grade_module, "Worker", _HangsAt)
+    exercise = load_exercise(EXERCISE)
+    third = exercise.graded[2]
+    _HangsAt.target = (third.check.scene_path.name, third.mode, None)
+    _HangsAt.loop = compose.compose(exercise, {"diffuse.glsl": LOOP.encode()}, None).write(tmp_path / "loop")
+    with Grader(exercise, timeout=1.0) as g:
+        report = g.grade(_submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))")))
+    assert [c.status for c in report.checks] == ["fail", "fail", "timed out"]
+    assert [c.diagnosis.terms for c in report.checks[:2]] == [["diffuse"], ["diffuse"]]
+
+
 def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path, monkeypatch):
     """A failed check sends the mutant renders of the next checks too; when the mutants' child dies, those not run
     are rendered by a fresh child: the same images as a grader that asks for them one check at a time."""

@@ -54,12 +54,16 @@ def _words(terms: list[str]) -> str:
 
 @dataclass
 class _Run:
-    """One submission's grading: its composed folder, its checks, the seconds each check's reference took (it
-    is counted in the check's time), the term renders sent ahead, per check, with the child they went to, and the
-    failed checks' images (index, image, coverage), matched with the mutants once every check is graded."""
+    """One submission's grading: its composed folder, its checks, its grading child and each check's request to
+    it, the renderer string of the first child, the seconds each check's reference took (it is counted in the
+    check's time), the term renders sent ahead, per check, with the child they went to, and the failed checks'
+    images (index, image, coverage), matched with the mutants once every check is graded."""
 
     folder: Path
     graded: tuple[GradedCheck, ...]
+    worker: Worker
+    pending: list[Pending] = field(default_factory=list)
+    renderer: str = ""
     reference_seconds: dict[GradedCheck, float] = field(default_factory=dict)
     terms_sent: dict[GradedCheck, tuple[Worker, list[tuple[str, Pending]]]] = field(default_factory=dict)
     failed: list[tuple[int, np.ndarray, np.ndarray]] = field(default_factory=list)
@@ -116,16 +120,13 @@ class Grader:
         render was not run because the child stopped at another check's term render is graded again on it (only
         a check's own render that times out or crashes counts as a stop)."""
         results: list[CheckResult] = []
-        run = _Run(folder, graded)
+        run = _Run(folder, graded, Worker(folder, self.timeout, self.memory, self.threads))
         stops = 0
-        worker = Worker(folder, self.timeout, self.memory, self.threads)
-        renderer = ""
         try:
-            pending = []
             for i, gc in enumerate(graded):
-                pending.append(worker.send(gc.check.scene_path, gc.mode, self.exercise.size))
+                run.pending.append(run.worker.send(gc.check.scene_path, gc.mode, self.exercise.size))
                 if i == 0:  # a wrong submission fails its first check: its terms are ready, not behind the rest
-                    self._send_terms(worker, graded[:1], run.terms_sent)
+                    self._send_terms(run.worker, graded[:1], run.terms_sent)
             for gc in graded:
                 start = time.perf_counter()
                 self.data.reference(gc)
@@ -136,25 +137,32 @@ class Grader:
                         f"not run: the grading process was stopped {stops} times for this submission already."]))
                     continue
                 for _ in range(2):  # on a fresh child this check's render is the first in its queue
-                    if worker.dead:
-                        renderer = renderer or worker.renderer_string
-                        worker.close()
-                        worker = Worker(folder, self.timeout, self.memory, self.threads)
-                        pending[i:] = [p if _answered(p) else worker.send(g.check.scene_path, g.mode,
-                                                                           self.exercise.size)
-                                       for g, p in zip(graded[i:], pending[i:])]
-                    result = self._check(worker, run, i, pending[i])
+                    if run.worker.dead:
+                        self._restart(run)
+                        self._resend(run, i)
+                    result = self._check(run, i)
                     if result.status != NOT_RUN:
                         break
                 if result.status in ("timed out", "crashed"):
                     stops += 1
                 results.append(result)
-            renderer = renderer or worker.renderer_string
+            run.renderer = run.renderer or run.worker.renderer_string
         finally:
-            worker.close()
-        self._name_mistakes(run, results, renderer)
-        self._keep_consistent_mistakes(graded, results, renderer)
-        return results, renderer
+            run.worker.close()
+        self._name_mistakes(run, results, run.renderer)
+        self._keep_consistent_mistakes(graded, results, run.renderer)
+        return results, run.renderer
+
+    def _restart(self, run: _Run) -> None:
+        """A fresh grading child in place of the one that stopped (it is sent nothing yet)."""
+        run.renderer = run.renderer or run.worker.renderer_string
+        run.worker.close()
+        run.worker = Worker(run.folder, self.timeout, self.memory, self.threads)
+
+    def _resend(self, run: _Run, at: int) -> None:
+        """Send the child the renders of the checks from `at` on that have no answer yet."""
+        run.pending[at:] = [p if _answered(p) else run.worker.send(g.check.scene_path, g.mode, self.exercise.size)
+                            for g, p in zip(run.graded[at:], run.pending[at:])]
 
     def _name_mistakes(self, run: _Run, results: list[CheckResult], renderer: str) -> None:
         """Each failed check's likely mistakes: the catalogued mutants whose image the student's matches there."""
@@ -196,33 +204,34 @@ class Grader:
             d.message = d.message.split("; likely mistake: ")[0] + _likely(self.catalogue, kept)
             d.mistakes, d.hints = kept, [self.catalogue.get(m).hint.strip() for m in kept]
 
-    def _check(self, worker: Worker, run: _Run, at: int, pending: Pending) -> CheckResult:
+    def _check(self, run: _Run, at: int) -> CheckResult:
         gc = run.graded[at]
         start = time.perf_counter() - run.reference_seconds.get(gc, 0.0)
         ref = self.data.reference(gc)
-        rendered = worker.receive(pending)
+        rendered = run.worker.receive(run.pending[at])
         if rendered.status != "ok":
             message = rendered.message.replace(str(run.folder) + "/", "")
             return self._result(gc, rendered.status, [message], seconds=time.perf_counter() - start)
         c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
-        self._send_terms(worker, run.graded[at:at + 1 + TERMS_LOOKAHEAD], run.terms_sent)
-        diagnosis, sheet = self._diagnose(worker, gc, c, run.terms_sent)
+        self._send_terms(run.worker, run.graded[at:at + 1 + TERMS_LOOKAHEAD], run.terms_sent)
+        diagnosis, sheet = self._diagnose(run, at, c)
         run.failed.append((at, rendered.image, rendered.coverage))
         return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
                             seconds=time.perf_counter() - start)
 
-    def _diagnose(self, worker: Worker, gc: GradedCheck, c, terms_sent: dict):
+    def _diagnose(self, run: _Run, at: int, c):
         """Which terms are off, where and which way; the likely mistakes are named later (`_name_mistakes`)."""
-        self.data.start_mutants(gc, worker.renderer_string)  # rendered while the other checks are graded
+        gc = run.graded[at]
+        self.data.start_mutants(gc, run.worker.renderer_string)  # rendered while the other checks are graded
         signed = (c.gpu8.astype(np.int16) - c.reference8.astype(np.int16)).mean(axis=2)
         over = c.over_mask
         wrong = over | c.gpu_only | c.reference_only | c.edge_flips
         masks = self.data.regions(gc)
         region = locate(over if over.any() else wrong, masks)
         direction = _direction(signed, over)
-        terms = self._terms(worker, gc, terms_sent)
+        terms = self._terms(run, at)
         parts = [f"{_words(terms)} {'is' if len(terms) == 1 else 'are'} off"
                  if terms else "each term alone matches, their sum does not"]
         if region:
@@ -244,18 +253,31 @@ class Grader:
             sent[gc] = (worker, [(t, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)))
                                  for t in self.data.terms_alone(gc)])
 
-    def _terms(self, worker: Worker, gc: GradedCheck, sent: dict) -> list[str]:
-        """The terms whose image alone fails, student's against the reference's (each rendered by itself)."""
+    def _terms(self, run: _Run, at: int) -> list[str]:
+        """The terms whose image alone fails, student's against the reference's (each rendered by itself). Where
+        the child stopped at a render queued before them (another check's), a fresh one renders those left, then
+        the checks after this one that have no answer."""
+        gc = run.graded[at]
         terms = gc.check.scene.render.terms
         if len(terms) == 1:
             return list(terms)
-        self._send_terms(worker, (gc,), sent)
-        off = []
-        for term, pending in sent.pop(gc)[1]:
+        self._send_terms(run.worker, (gc,), run.terms_sent)
+        todo = run.terms_sent.pop(gc)[1]
+        off, k, restarted = [], 0, False
+        while k < len(todo):
+            term, pending = todo[k]
             ref = self.data.reference(gc, (term,))
-            rendered = worker.receive(pending)
+            rendered = run.worker.receive(pending)
+            if rendered.status == NOT_RUN and not restarted:
+                restarted = True
+                self._restart(run)
+                todo[k:] = [(t, run.worker.send(gc.check.scene_path, gc.mode, self.exercise.size, (t,)))
+                            for t, _ in todo[k:]]
+                self._resend(run, at + 1)
+                continue
             if rendered.status == "ok" and not self.data.matches(gc, rendered.image, rendered.coverage, ref):
                 off.append(term)
+            k += 1
         return off
 
 
