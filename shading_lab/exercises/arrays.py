@@ -1,9 +1,8 @@
 """Named arrays in one file, as the grader's cache and its child's answers keep them: a .npy record of the names,
 one of their CRC-32s, then one .npy record per array. np.savez's zip costs a copy of every byte each way (a
 320x240 reference: 8 ms to write and 8 ms to read, against about 5 and 4 here, the CRC-32s 1 ms of that); nothing
-here is pickled. A file cut short or with bytes after
-its last array fails to read (ValueError or EOFError), and so does one whose data does not match its CRC-32 (a
-damaged sector of the right length), as a damaged zip does."""
+here is pickled. A file cut short or with bytes after its last array fails to read (ValueError or EOFError), and
+so does one whose data does not match its CRC-32 (a damaged sector of the right length), as a damaged zip does."""
 
 from __future__ import annotations
 
