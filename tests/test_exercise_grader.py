@@ -177,6 +177,25 @@ def test_a_shader_that_never_ends_times_out_and_the_batch_goes_on(cache, tmp_pat
     assert all(_gone(pid) for pid in _Recorded.pids)
 
 
+TERM_LOOP = SOLUTION.replace("    return kd", "#ifndef USE_AMBIENT\n    float s = dot(N, L);\n"
+                            + "    while (s < 2.0) { s = " + "sin(" * 64 + "s" + ")" * 64 + " + 0.5; }\n"
+                            + "    kd *= s;\n#endif\n    return kd")
+"""The solution, with LOOP's endless loop where the ambient term is not compiled: a check renders as the
+solution, its diffuse term alone never ends."""
+
+
+def test_a_term_render_nobody_needs_that_hangs_costs_the_next_check_nothing(cache, tmp_path, monkeypatch):
+    """The first check's term renders are queued before the second check's render; when the first check passes
+    and one of them hangs, the child is stopped and the second check is rendered by a fresh one: not "not run",
+    and no stop counted against the submission."""
+    monkeypatch.setattr(grade_module, "Worker", _Recorded)
+    _Recorded.pids = []
+    with Grader(load_exercise(EXERCISE), timeout=1.0) as g:
+        report = g.grade(_submission(tmp_path, TERM_LOOP))
+    assert [c.status for c in report.checks] == ["pass"] * 3 and report.score == 4.0
+    assert len(_Recorded.pids) == 2 and all(_gone(pid) for pid in _Recorded.pids)
+
+
 def test_a_grading_process_that_dies_is_crashed_and_the_batch_goes_on(cache, tmp_path):
     exercise = load_exercise(EXERCISE)
     with Grader(exercise, memory=64 << 20) as g:
@@ -403,6 +422,22 @@ def test_an_answer_waiting_in_the_pipe_counts_however_late_the_parent_reads_it(t
         assert worker.receive(late).status == "ok" and worker.dead is None
 
 
+def test_the_first_renders_time_limit_counts_from_the_childs_start_not_the_parents_first_read(tmp_path):
+    """The parent reads the child's first answer only after computing the references: a render that hangs from
+    the moment the child is ready is stopped `timeout` after that moment, not `timeout` after the parent looks."""
+    from shading_lab.exercises.sandbox import Worker
+
+    exercise = load_exercise(EXERCISE)
+    folder = compose.compose(exercise, {"diffuse.glsl": LOOP.encode()}, None).write(tmp_path / "shaders")
+    gc = exercise.graded[0]
+    with Worker(folder, timeout=1.0) as worker:
+        pending = worker.send(gc.check.scene_path, gc.mode, exercise.size)
+        time.sleep(4.0)  # the child is ready within about 1 s, and hangs from then on
+        start = time.monotonic()
+        assert worker.receive(pending).status == "timed out"
+        assert time.monotonic() - start < 0.5
+
+
 def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypatch):
     """Mutant images and region masks serve the diagnosis of a failed check only: a student who passes every
     check, even the first one a machine grades, pays for neither."""
@@ -433,8 +468,10 @@ def test_the_region_masks_are_kept_on_disk(tmp_path, monkeypatch):
 
 
 def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
-    """Cache files are renamed into place without fsync: one a power cut truncated must not load, and the grade is
-    the same as from a clean cache."""
+    """Cache files are renamed into place without fsync: one a power cut truncated, or of the right length with a
+    damaged byte, must not load (it is computed again), and the grade is the same as from a clean cache."""
+    from shading_lab.exercises.arrays import read_arrays
+
     monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
     exercise = load_exercise(EXERCISE)
     catalogue = load_catalogue(DATA / "catalogue.toml")
@@ -444,15 +481,39 @@ def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
     files = sorted((tmp_path / "cache").rglob("*.arrays"))
     assert {p.name.split("-")[0] for p in files} >= {"ref", "regions", "mutant"}
     assert not list((tmp_path / "cache").rglob("*.tmp"))
+    flipped = {}
     for i, p in enumerate(files):
         data = p.read_bytes()
-        p.write_bytes(data[: [len(data) // 2, len(data) - 30, 0][i % 3]])
+        if i % 4 == 3:  # the right length, one byte of an array's data damaged
+            flipped[p] = data[:len(data) // 2] + bytes([data[len(data) // 2] ^ 0x10]) + data[len(data) // 2 + 1:]
+            p.write_bytes(flipped[p])
+        else:
+            p.write_bytes(data[: [len(data) // 2, len(data) - 30, 0][i % 4]])
+    assert {p.name.split("-")[0] for p in flipped} >= {"ref", "regions", "mutant"}
     with Grader(exercise, catalogue) as g:
         again = g.grade(wrong)
         assert g.data.mutant_renders > 0
+    assert all(p.read_bytes() != damaged and read_arrays(p) for p, damaged in flipped.items())
     assert [(c.status, c.points, c.diagnosis and c.diagnosis.message) for c in again.checks] == \
         [(c.status, c.points, c.diagnosis and c.diagnosis.message) for c in first.checks]
     assert again.mistakes == ["abs-not-max"]
+
+
+def test_a_checks_fragments_are_let_go_once_its_references_and_regions_are_kept(tmp_path, monkeypatch):
+    """The reference's rasterization of a check (megabytes) is not kept for the grader's lifetime: once a failed
+    check's references (each term alone too) and regions are computed it is dropped, and a bound asked for later
+    rasterizes it again, to the same bound."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    exercise = load_exercise(EXERCISE)
+    wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
+    with Grader(exercise) as g:
+        report = g.grade(wrong)
+        failed = [gc for gc, c in zip(exercise.graded, report.checks) if c.status == "fail"]
+        assert failed and all(("fragments", gc) not in g.data._memo for gc in failed)
+        bounds = [g.data.bound(gc) for gc in failed]
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "fresh"))
+    with Grader(exercise) as g:
+        assert all(np.array_equal(b, g.data.bound(gc)) for b, gc in zip(bounds, failed))
 
 
 def test_the_cache_key_holds_the_code_it_keeps_results_of(tmp_path, monkeypatch):
@@ -531,6 +592,51 @@ def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchang
     assert any("abs-not-max" in c["diagnosis"]["mistakes"] for c in failed)
 
 
+def test_a_fresh_child_is_sent_only_the_renders_the_stopped_one_did_not_answer(tmp_path, monkeypatch):
+    """A wrong submission whose diffuse term alone hangs stops the child at each failed check's terms; the third
+    check is answered already when the second one's terms stop it (it was queued before them): it is not
+    rendered again."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(grade_module, "Worker", _Logged)
+    _Logged.sent = []
+    wrong = TERM_LOOP.replace("max(0.0, dot(N, L))", "abs(dot(N, L))")
+    with Grader(load_exercise(EXERCISE), timeout=1.0) as g:
+        report = g.grade(_submission(tmp_path, wrong))
+    assert [c.status for c in report.checks] == ["fail", "fail", "pass"]
+    full = [s for s, m, terms in _Logged.sent if terms is None]
+    first, second, third = (gc.check.scene_path.name for gc in g.exercise.graded)
+    assert full == [first, second, third, second, third]
+
+
+class _HangsAt(grade_module.Worker):
+    """A student's grading child whose render of one request (scene file, mode, terms) runs `loop`'s shaders."""
+
+    target: tuple = ()
+    loop: Path | None = None
+
+    def send(self, scene, mode, size, terms=None, shaders=None):
+        if (Path(scene).name, mode, terms) == self.target:
+            shaders = self.loop
+        return super().send(scene, mode, size, terms, shaders)
+
+
+def test_a_checks_terms_queued_behind_another_checks_render_that_hangs_are_rendered_by_a_fresh_child(
+        tmp_path, monkeypatch):
+    """The second check's terms are queued behind the third check's render: when that one hangs, the third check
+    is "timed out" and the second one's terms are rendered by a fresh child, so its diagnosis is the first one's
+    (the diffuse term is off), not "each term alone matches"."""
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(grade_module, "Worker", _HangsAt)
+    exercise = load_exercise(EXERCISE)
+    third = exercise.graded[2]
+    _HangsAt.target = (third.check.scene_path.name, third.mode, None)
+    _HangsAt.loop = compose.compose(exercise, {"diffuse.glsl": LOOP.encode()}, None).write(tmp_path / "loop")
+    with Grader(exercise, timeout=1.0) as g:
+        report = g.grade(_submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))")))
+    assert [c.status for c in report.checks] == ["fail", "fail", "timed out"]
+    assert [c.diagnosis.terms for c in report.checks[:2]] == [["diffuse"], ["diffuse"]]
+
+
 def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path, monkeypatch):
     """A failed check sends the mutant renders of the next checks too; when the mutants' child dies, those not run
     are rendered by a fresh child: the same images as a grader that asks for them one check at a time."""
@@ -575,6 +681,23 @@ def test_named_arrays_read_back_exactly_and_a_file_cut_short_does_not_read(tmp_p
     path.write_bytes(data + b"\0")
     with pytest.raises(ValueError):
         read_arrays(path)
+    at = len(data) - 200  # in the data of "owner", the file's length unchanged
+    path.write_bytes(data[:at] + bytes([data[at] ^ 1]) + data[at + 1:])
+    with pytest.raises(ValueError, match="CRC-32"):
+        read_arrays(path)
+
+
+def test_a_cache_file_whose_header_claims_a_huge_array_reads_as_damaged(tmp_path, monkeypatch):
+    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    data = expected_module.ExerciseData(load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml"))
+    data.folder.mkdir(parents=True)
+    for shape in ((1 << 40,), (1 << 62, 9), (10 ** 30,)):
+        with open(data.folder / "ref-huge.arrays", "wb") as fh:
+            np.save(fh, np.array(["image"]))
+            np.save(fh, np.array([0], dtype=np.uint32))
+            np.lib.format.write_array_header_1_0(fh, {"descr": "<f8", "fortran_order": False, "shape": shape})
+            fh.write(bytes(64))
+        assert data._load("ref-huge") is None
 
 
 def test_the_regions_interpolate_as_numpys_sum_over_the_corners():
