@@ -217,11 +217,6 @@ def starter(exercise: Exercise, shaders: Path = SHADER_DIR) -> Sources:
                    shaders=shaders)
 
 
-def solution_text(exercise: Exercise, name: str) -> str | None:
-    data = solution(exercise).files.get(name)
-    return None if data is None else data.decode("utf-8", "replace")
-
-
 def mutant(exercise: Exercise, mistake: Mistake, shaders: Path = SHADER_DIR) -> Sources:
     """The solution with the mistake's edits for this exercise applied (the catalogue checked they apply on the
     shipped shaders; on another `shaders` folder an edit that does not apply leaves that file as it is)."""

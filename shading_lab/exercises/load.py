@@ -174,14 +174,14 @@ def load_exercise(folder: str | Path) -> Exercise:
 def load_catalogue(path: str | Path, exercises_root: str | Path | None = None) -> Catalogue:
     """Read catalogue.toml and check every edit against the composed solution of the exercise it names (the
     folder of that name beside the catalogue, or in `exercises_root`)."""
-    from .compose import solution_text
+    from .compose import solution
 
     path = Path(path)
     root = Path(exercises_root) if exercises_root is not None else path.parent
     data = read_toml(path, "a mistake catalogue")
     keys = _Keys(path, data, "", ("mistake",))
     mistakes, seen = [], set()
-    loaded: dict[str, Exercise] = {}
+    composed: dict[str, dict[str, bytes]] = {}  # each named exercise's composed solution, composed once
     for i, table in enumerate(keys.tables("mistake")):
         mk = _Keys(path, table, f"mistake[{i}]", MISTAKE_KEYS)
         mid = mk.string("id")
@@ -195,12 +195,13 @@ def load_catalogue(path: str | Path, exercises_root: str | Path | None = None) -
             exercise = ek.string("exercise")
             file = _relative_name(ek, "file", "a file of the composed solution")
             find, replace = ek.string("find"), ek.string("replace", nonempty=False)
-            if exercise not in loaded:
+            if exercise not in composed:
                 folder = root / exercise
                 if not (folder / "exercise.toml").is_file():
                     raise ek.fail("exercise", f"the name of an exercise folder in {root}")
-                loaded[exercise] = load_exercise(folder)
-            text = solution_text(loaded[exercise], file)
+                composed[exercise] = solution(load_exercise(folder)).files
+            data = composed[exercise].get(file)
+            text = None if data is None else data.decode("utf-8", "replace")
             if text is None:
                 raise ek.fail("file", f"a file of {exercise}'s composed solution (solution/, harness/ or shaders/)")
             count = text.count(find)
