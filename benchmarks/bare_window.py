@@ -61,6 +61,7 @@ class BareLoop:
     def __init__(self, window, ctx: moderngl.Context, draw_list: DrawList, step: float,
                  panel: np.ndarray | None = None):
         self.window, self.ctx, self.draw_list, self.step = window, ctx, draw_list, step
+        self.panel_picture = panel
         self.panel = None if panel is None else self._panel_copy(panel)
         self.bare = BareRenderer(ctx, draw_list)
         for part in (self.bare.fbo, self.bare.color, self.bare.depth):

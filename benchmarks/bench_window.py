@@ -189,30 +189,33 @@ def main() -> int:
         bare.draw()
         bare_image = view.read_screen(fb)
         same = int(np.abs(lab_image.astype(int) - bare_image).max())
-        bare_panel = None
+        bares = {"bare": bare}
         if "phong + panel" in loops:
-            bare_panel = BareLoop(view.window, view.ctx, prepare(view.session.shown(), mode="phong", size=fb),
-                                  -ORBIT_PX * ORBIT_RAD_PER_PX, panel=panel_picture(view, gui))
+            bares["bare + panel copy"] = BareLoop(view.window, view.ctx,
+                                                  prepare(view.session.shown(), mode="phong", size=fb),
+                                                  -ORBIT_PX * ORBIT_RAD_PER_PX, panel=panel_picture(view, gui))
             loops = (*loops[:3], "bare + panel copy", *loops[3:])
+            picture = bares["bare + panel copy"].panel_picture
+            bares["bare + panel copy"].draw()
+            copied = view.read_screen(fb)[:picture.shape[0], :picture.shape[1]]
+            print(f"the bare loop's panel copy against the lab's panel: max difference "
+                  f"{int(np.abs(copied.astype(int) - picture[..., :3]).max())} levels (8-bit)")
         results: dict[str, list[tuple[float, float]]] = {name: [] for name in loops}
-        for name in loops[1:]:
-            configure(view, gui, name)
-            lab_rates(view, 5)
-        bare.rates(5)
-        if bare_panel is not None:
-            bare_panel.rates(5)
+        for name in loops:
+            if name in bares:
+                bares[name].rates(5)
+            else:
+                configure(view, gui, name)
+                lab_rates(view, 5)
         for _ in range(args.rounds):
             for name in loops:
-                if name == "bare":
-                    results[name].append(bare.rates(args.frames))
-                elif name == "bare + panel copy":
-                    results[name].append(bare_panel.rates(args.frames))
+                if name in bares:
+                    results[name].append(bares[name].rates(args.frames))
                 else:
                     configure(view, gui, name)
                     results[name].append(lab_rates(view, args.frames))
-        bare.release()
-        if bare_panel is not None:
-            bare_panel.release()
+        for loop in bares.values():
+            loop.release()
         panel = "phong + panel" in loops
         hover_draws, hover_ms = hover_scene_draws(view, gui) if panel else (None, None)
         builds = program_builds_while_dragging_p(view, gui) if panel else None

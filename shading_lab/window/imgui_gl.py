@@ -20,6 +20,7 @@ markers: small, and changing as the view moves) is drawn straight over the scene
 from __future__ import annotations
 
 import ctypes
+
 import moderngl
 import numpy as np
 
