@@ -98,8 +98,8 @@ class LiveErrorView:
             for name, fragment, vertex in (("program", "error_map.frag", "fullscreen.vert"),
                                            ("reduce_program", "error_reduce.frag", "fullscreen.vert"),
                                            ("cover_program", "mode_cover.frag", "exact_proxy.vert")):
-                setattr(self, name, _program(renderer, fragment, shader_dir, vertex=vertex))
-                built.append(getattr(self, name))
+                built.append(_program(renderer, fragment, shader_dir, vertex=vertex))
+                setattr(self, name, built[-1])
         except BaseException:
             for thing in reversed(built):
                 thing.release()

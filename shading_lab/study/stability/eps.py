@@ -12,8 +12,8 @@ from typing import Sequence
 import numpy as np
 
 from ...draw_list import prepare
-from ...gpu.target import ImageTexture, RenderTarget
 from ...features import Features
+from ...gpu.target import ImageTexture, RenderTarget
 from ...modes import lit_names
 from ...modes import mode as mode_entry
 from ...numerics import expected, specular_only
