@@ -218,12 +218,13 @@ def channel_max(a: np.ndarray) -> np.ndarray:
 
 
 def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndarray, triangle: np.ndarray,
-                        candidates: np.ndarray, max_abs_diff: int) -> np.ndarray:
+                        candidates: np.ndarray, max_abs_diff: int, delta: np.ndarray | None = None) -> np.ndarray:
     """Candidate pixels the GPU drew from the triangle across an edge.
 
     Such a pixel's GPU colour matches the reference colour of a 3×3 neighbour in another triangle of the
     same object, and that neighbour itself matches between the images; a wrong colour everywhere
-    (a shading bug) therefore never passes for a flip.
+    (a shading bug) therefore never passes for a flip. `delta`: the images' per-pixel largest channel
+    difference, where the caller has it.
     """
     flips = np.zeros_like(candidates)
     ys, xs = np.nonzero(candidates)
@@ -231,7 +232,9 @@ def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndar
         return flips
     h, w = owner.shape
     own, tri, gpu = owner[ys, xs], triangle[ys, xs], gpu8[ys, xs].astype(np.int16)
-    neighbour_ok = channel_max(np.abs(gpu8.astype(np.int16) - reference8)) <= max_abs_diff
+    if delta is None:
+        delta = channel_max(np.abs(gpu8.astype(np.int16) - reference8))
+    neighbour_ok = delta <= max_abs_diff
     for dy in (-1, 0, 1):
         for dx in (-1, 0, 1):
             ny, nx = np.clip(ys + dy, 0, h - 1), np.clip(xs + dx, 0, w - 1)
@@ -266,7 +269,7 @@ def compare_images(gpu: np.ndarray, gpu_coverage: np.ndarray, reference: np.ndar
     flips = np.zeros_like(compared)
     if triangle is not None and mode and mode_entry(mode).evaluated_at == "face":
         flips = triangle_edge_flips(gpu8, ref8, owner, triangle, compared & (delta > tolerance.max_abs_diff),
-                                    tolerance.max_abs_diff)
+                                    tolerance.max_abs_diff, delta)
     ref_cov = owner >= 0
     mismatch = ref_cov != gpu_coverage
     return Comparison(
@@ -292,10 +295,7 @@ def gpu_pass(renderer: Renderer, draw_list: DrawList, warm_up: bool = False) -> 
     renderer.draw(probe)
     image = renderer.read()
     seconds = time.perf_counter() - start
-    sentinel = np.float32(SENTINEL)
-    coverage = image[..., 0] != sentinel
-    for c in range(1, image.shape[2]):  # np.any over the channel axis, without its slow short-axis reduction
-        coverage |= image[..., c] != sentinel
+    coverage = channel_max(image != np.float32(SENTINEL))
     return np.where(coverage[:, :, None], image, background), coverage, seconds
 
 

@@ -113,7 +113,8 @@ def test_the_bound_on_one_rasterization_is_the_bound_of_separate_renders(mode: s
     lobe = np.expm1(np.minimum(p * np.asarray(eps), numerics.MAX_EXPONENT_OF_E))
     base = numerics.TAU * (1.0 + np.abs(reference)) + rasterized_alone(specular_only(draw_list))[0] * np.broadcast_to(
         lobe, reference.shape[:2])[..., None]
-    spread = np.max([np.abs(rasterized_alone(perturbed(draw_list, k))[0] - reference) for k in range(6)], axis=0)
+    spread = np.max([np.abs(rasterized_alone(perturbed(draw_list, k))[0] - reference)
+                     for k in range(numerics.CONDITIONING_NUDGES)], axis=0)
     assert p > 0 and spread.any()
     assert np.array_equal(got.reference, reference)
     assert np.array_equal(got.bound, base + spread)

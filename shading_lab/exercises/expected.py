@@ -46,6 +46,7 @@ CODE_FILES = tuple(sorted(
 reference renderer, the meshes and scenes it draws, the GPU side that renders the mutants, and the comparison."""
 QUICK_EROSION_PX = 2
 QUICK_SHARE = 0.05
+_MISSING = object()
 MUTANT_LOOKAHEAD = 2
 """A failed check's mutant renders are sent with those of this many checks after it (`start_mutants`)."""
 
@@ -131,8 +132,9 @@ class ExerciseData:
                     pass
 
     def _memoized(self, key: tuple, compute):
-        if key in self._memo:  # no lock for what is known: another thread may be waiting on a child
-            return self._memo[key]
+        known = self._memo.get(key, _MISSING)  # no lock for what is known: another thread may wait on a child
+        if known is not _MISSING:
+            return known
         with self._lock:
             if key not in self._memo:
                 self._memo[key] = compute()
@@ -150,7 +152,7 @@ class ExerciseData:
     def fragments(self, gc: GradedCheck) -> Fragments:
         """The reference's rasterization of a check: its references (each term alone too), its bound and its
         regions all shade these fragments (the terms change the lighting, never the geometry). Kept until the
-        check's references and regions are (`_release_fragments`): a later bound rasterizes it again."""
+        check's references and regions are (`_release_fragments`): a later bound rasterizes it again, for itself."""
         return self._memoized(("fragments", gc), lambda: rasterize_draw_list(self.draw_list(gc)))
 
     def _release_fragments(self, gc: GradedCheck) -> None:
@@ -203,7 +205,8 @@ class ExerciseData:
             data = self._load(name)
             if data is not None:
                 return data["bound"]
-            bound = expected(self.draw_list(gc), self.fragments(gc)).bound
+            # the check's fragments if still kept; else rasterized for this bound alone, not kept again
+            bound = expected(self.draw_list(gc), self._memo.get(("fragments", gc))).bound
             self._store(name, bound=bound)
             return bound
 
@@ -262,12 +265,14 @@ class ExerciseData:
         d = channel_max(np.abs(to_8bit(image.reshape(-1, 3)[at], gamma).astype(np.int16) - expected8))
         return int(np.count_nonzero(d > self.tolerance.max_abs_diff)) > QUICK_SHARE * n
 
-    def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage) -> bool:
+    def matches(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage,
+                bound: bool = False) -> bool:
         """Whether an image matches `expected` (a term's reference, a mutant) within the tolerance, without the
-        float32 bound; the clear misses are found without a full comparison."""
+        float32 bound unless `bound` (`expected` is then the check's reference); the clear misses are found without
+        a full comparison."""
         if self.clearly_differs(gc, image, coverage, expected):
             return False
-        return self.compare(gc, image, coverage, expected, bound=False).passed
+        return self.compare(gc, image, coverage, expected, bound=bound).passed
 
     def compare(self, gc: GradedCheck, image: np.ndarray, coverage: np.ndarray, expected: ReferenceImage,
                 bound: bool = True):
@@ -336,13 +341,10 @@ class ExerciseData:
         worker = self._worker(folder)
         return worker, worker.send(gc.check.scene_path, gc.mode, self.exercise.size, shaders=folder)
 
-    def mutant(self, gc: GradedCheck, mistake: Mistake, renderer: str) -> ReferenceImage | None:
-        """The mutant's GPU image of a check as a ReferenceImage (owner from its coverage), or None when the
-        mutant does not render or looks like the solution there (it cannot be told apart in this check)."""
-        return self.mutants(gc, [mistake], renderer)[mistake.id]
-
     def mutants(self, gc: GradedCheck, mistakes: list[Mistake], renderer: str) -> dict[str, ReferenceImage | None]:
-        """`mutant` of several mistakes: those not cached are sent to the child together (unless `start_mutants`
+        """Each mistake's mutant GPU image of a check as a ReferenceImage (owner from its coverage), or None when
+        the mutant does not render or looks like the solution there (it cannot be told apart in this check).
+        Those not cached are sent to the child together (unless `start_mutants`
         sent them already) and compared as their images come back. A render that does not come back (its child
         died) gives None and is not kept: the next submission tries again with a fresh child; one queued behind it
         ("not run") is sent again to a fresh child."""
@@ -373,8 +375,7 @@ class ExerciseData:
                     out[m.id] = None
                     continue
                 ref = self.reference(gc)
-                same = not self.clearly_differs(gc, rendered.image, rendered.coverage, ref) and \
-                    self.compare(gc, rendered.image, rendered.coverage, ref).passed
+                same = self.matches(gc, rendered.image, rendered.coverage, ref, bound=True)
                 data = {"image": rendered.image, "coverage": rendered.coverage, "same": np.array(same)}
                 self._store(name, **data)
                 out[m.id] = self._memo[("mutant", gc, m.id, renderer)] = self._as_reference(gc, data)

@@ -126,7 +126,7 @@ class Grader:
             for i, gc in enumerate(graded):
                 run.pending.append(run.worker.send(gc.check.scene_path, gc.mode, self.exercise.size))
                 if i == 0:  # a wrong submission fails its first check: its terms are ready, not behind the rest
-                    self._send_terms(run.worker, graded[:1], run.terms_sent)
+                    self._send_terms(run, graded[:1])
             for gc in graded:
                 start = time.perf_counter()
                 self.data.reference(gc)
@@ -149,7 +149,7 @@ class Grader:
             run.renderer = run.renderer or run.worker.renderer_string
         finally:
             run.worker.close()
-        self._name_mistakes(run, results, run.renderer)
+        self._name_mistakes(run, results)
         self._keep_consistent_mistakes(graded, results, run.renderer)
         return results, run.renderer
 
@@ -164,12 +164,12 @@ class Grader:
         run.pending[at:] = [p if _answered(p) else run.worker.send(g.check.scene_path, g.mode, self.exercise.size)
                             for g, p in zip(run.graded[at:], run.pending[at:])]
 
-    def _name_mistakes(self, run: _Run, results: list[CheckResult], renderer: str) -> None:
+    def _name_mistakes(self, run: _Run, results: list[CheckResult]) -> None:
         """Each failed check's likely mistakes: the catalogued mutants whose image the student's matches there."""
         for at, image, coverage in run.failed:
             start = time.perf_counter()
             gc, result = run.graded[at], results[at]
-            mutants = self.data.mutants(gc, self.data.mistakes, renderer)
+            mutants = self.data.mutants(gc, self.data.mistakes, run.renderer)
             mistakes = [m.id for m in self.data.mistakes
                         if mutants[m.id] is not None and self.data.matches(gc, image, coverage, mutants[m.id])]
             d = result.diagnosis
@@ -215,7 +215,7 @@ class Grader:
         c = self.data.compare(gc, rendered.image, rendered.coverage, ref)
         if c.passed:
             return self._result(gc, "pass", seconds=time.perf_counter() - start)
-        self._send_terms(run.worker, run.graded[at:at + 1 + TERMS_LOOKAHEAD], run.terms_sent)
+        self._send_terms(run, run.graded[at:at + 1 + TERMS_LOOKAHEAD])
         diagnosis, sheet = self._diagnose(run, at, c)
         run.failed.append((at, rendered.image, rendered.coverage))
         return self._result(gc, "fail", c.failures(), diagnosis=diagnosis, sheet=sheet,
@@ -245,8 +245,10 @@ class Grader:
         sheet = SheetData(c.gpu8, c.reference8, signed, region_mask if region_mask.any() else wrong)
         return Diagnosis(terms, region, direction, [], ", ".join(parts), []), sheet
 
-    def _send_terms(self, worker: Worker, checks: tuple[GradedCheck, ...], sent: dict) -> None:
-        """Send the renders of each term alone of `checks` that this worker was not sent yet (`sent` records them)."""
+    def _send_terms(self, run: _Run, checks: tuple[GradedCheck, ...]) -> None:
+        """Send the renders of each term alone of `checks` that the run's child was not sent yet (`terms_sent`
+        records them)."""
+        worker, sent = run.worker, run.terms_sent
         for gc in checks:
             if gc in sent and sent[gc][0] is worker:
                 continue
@@ -261,7 +263,7 @@ class Grader:
         terms = gc.check.scene.render.terms
         if len(terms) == 1:
             return list(terms)
-        self._send_terms(run.worker, (gc,), run.terms_sent)
+        self._send_terms(run, (gc,))
         todo = run.terms_sent.pop(gc)[1]
         off, k, restarted = [], 0, False
         while k < len(todo):

@@ -200,10 +200,10 @@ def load_catalogue(path: str | Path, exercises_root: str | Path | None = None) -
                 if not (folder / "exercise.toml").is_file():
                     raise ek.fail("exercise", f"the name of an exercise folder in {root}")
                 composed[exercise] = solution(load_exercise(folder)).files
-            data = composed[exercise].get(file)
-            text = None if data is None else data.decode("utf-8", "replace")
-            if text is None:
+            source = composed[exercise].get(file)
+            if source is None:
                 raise ek.fail("file", f"a file of {exercise}'s composed solution (solution/, harness/ or shaders/)")
+            text = source.decode("utf-8", "replace")
             count = text.count(find)
             if count != 1:
                 raise ExerciseError(f"{path}: key 'mistake[{i}].edit[{j}].find' = {find!r} occurs {count} times in "

@@ -56,6 +56,11 @@ class Rendered:
     seconds: float = 0.0
 
 
+def _not_run() -> Rendered:
+    """The answer to a request the child never reached (it had stopped)."""
+    return Rendered(NOT_RUN, message=STOPPED_BEFORE)
+
+
 class Pending:
     """A request sent to the child, answered by `Worker.receive` (`result` is set once the answer is in)."""
 
@@ -138,7 +143,7 @@ class Worker:
         self._count += 1
         pending = Pending(f"r{self._count}", time.monotonic())
         if self.dead:
-            pending.result = Rendered(NOT_RUN, message=STOPPED_BEFORE)
+            pending.result = _not_run()
             return pending
         request = {"scene": str(scene), "mode": mode, "size": list(size), "terms": None if terms is None else
                    list(terms), "out": pending.name, "shaders": None if shaders is None else str(shaders)}
@@ -164,15 +169,15 @@ class Worker:
         head = self._pending.popleft()
         self._await_ready()
         answer = None
-        if not self.dead:
-            answer = self._receive(max(head.sent, self._clock) + self.timeout - time.monotonic())
         start = max(head.sent, self._clock)
+        if not self.dead:
+            answer = self._receive(start + self.timeout - time.monotonic())
         now = self._stamp(answer, start) if answer is not None else time.monotonic()
         seconds, self._clock = now - start, now
         if answer is None:
             head.result = self._lost(seconds)
             for p in self._pending:
-                p.result = Rendered(NOT_RUN, message=STOPPED_BEFORE)
+                p.result = _not_run()
             self._pending.clear()
         elif answer.get("status") != "ok":
             head.result = Rendered(answer.get("status", "crashed"), message=answer.get("message", ""),
