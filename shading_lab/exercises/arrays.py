@@ -6,6 +6,8 @@ so does one whose data does not match its CRC-32 (a damaged sector of the right 
 
 from __future__ import annotations
 
+import os
+import tempfile
 import zlib
 from pathlib import Path
 from typing import BinaryIO
@@ -26,6 +28,22 @@ def write_arrays(fh: BinaryIO, **arrays: np.ndarray) -> None:
     np.save(fh, np.array([_crc(a) for a in values], dtype=np.uint32), allow_pickle=False)
     for a in values:
         np.save(fh, a, allow_pickle=False)
+
+
+def save_arrays(path: Path, **arrays: np.ndarray) -> None:
+    """`write_arrays` into `path` whole or not at all: a temporary file beside it, renamed over it (not fsynced:
+    the cache and the child's answers can be computed again). Raises OSError; nothing is left behind."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write_arrays(fh, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def read_arrays(path: Path) -> dict[str, np.ndarray]:

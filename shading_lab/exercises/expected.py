@@ -30,7 +30,7 @@ from ..image import to_8bit
 from ..paths import SHADER_DIR
 from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, render_draw_list_detail
 from . import compose
-from .arrays import SUFFIX, read_arrays, write_arrays
+from .arrays import SUFFIX, read_arrays, save_arrays
 from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
 from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, NOT_RUN, Pending, Worker
@@ -117,19 +117,11 @@ class ExerciseData:
             return None
 
     def _store(self, name: str, **arrays: np.ndarray) -> None:
-        tmp = None
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.folder)
-            with os.fdopen(fd, "wb") as fh:
-                write_arrays(fh, **arrays)
-            os.replace(tmp, self.folder / f"{name}{SUFFIX}")
+            save_arrays(self.folder / f"{name}{SUFFIX}", **arrays)
         except OSError:  # an unwritable cache only costs time
-            if tmp is not None:
-                try:
-                    os.unlink(tmp)
-                except OSError:
-                    pass
+            pass
 
     def _memoized(self, key: tuple, compute):
         known = self._memo.get(key, _MISSING)  # no lock for what is known: another thread may wait on a child

@@ -6,7 +6,7 @@ It limits its own address space (RLIMIT_AS) and core dumps before it loads the G
 {"ready": renderer string, "t": its time.monotonic()} on stdout, then reads one JSON request per line on stdin
 ({"scene", "mode", "size", "terms", "out"}, and "shaders" to render from another folder: the mutants of an
 exercise share one child, each folder with a renderer of its own on the one GL context), renders it on the GPU
-with `compare.gpu_pass` and writes OUT_DIR/<out>.arrays (`arrays.write_arrays`: float32 image, bool coverage),
+with `compare.gpu_pass` and writes OUT_DIR/<out>.arrays (`arrays.save_arrays`: float32 image, bool coverage),
 answering {"status": "ok" | "compile error" | "refused", "message", "seconds", "t"} ("t": when it answered, on
 the machine's monotonic clock, which the parent shares). The submission is GLSL only: nothing it
 holds is run as Python. The parent (`sandbox.Worker`) enforces the wall-clock limit and kills the process group.
@@ -69,7 +69,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
     from ..draw_list import prepare
     from ..gpu.renderer import Renderer
     from ..scene import load_scene
-    from .arrays import SUFFIX, write_arrays
+    from .arrays import SUFFIX, save_arrays
 
     scenes: dict[str, object] = {}
     with Renderer(shader_dir=shader_dir) as first:
@@ -98,11 +98,7 @@ def _serve(shader_dir: Path, out_dir: Path) -> None:
                 _answer({"status": "refused", "message": str(exc), "t": time.monotonic()})
                 continue
             image = np.nan_to_num(np.asarray(image, np.float32), nan=0.0, posinf=0.0, neginf=0.0)
-            target = out_dir / f"{request['out']}{SUFFIX}"
-            tmp = out_dir / f"{request['out']}.tmp"
-            with open(tmp, "wb") as fh:
-                write_arrays(fh, image=image, coverage=coverage)
-            os.replace(tmp, target)
+            save_arrays(out_dir / f"{request['out']}{SUFFIX}", image=image, coverage=coverage)
             _answer({"status": "ok", "seconds": time.perf_counter() - start, "t": time.monotonic()})
 
 
