@@ -13,7 +13,8 @@ loop that also copies a picture of the panel to the window's left edge each fram
 unchanged panel: `bare_window.py`), the
 comparison view and the error view (against Phong, as the teapot has no exact surface: Gouraud against it, and
 Phong against itself), all without ImGui but the panel row. Then: the main thread's CPU time a frame of the lab
-beyond the bare loop's (Python and the lab's extra GL calls), the panel alone (build, draw, glFinish; no scene),
+beyond the bare loop's (Python and the lab's extra GL calls), the panel alone (build, draw, glFinish; no scene;
+left where the screen keeps it, as the window does, and copied every frame, as where the screen keeps nothing),
 how many scene draws 30 ImGui-only frames (a hover) made (expect 0: they copy the scene's last picture), and the
 GLSL programs built while p is dragged through 60 values with the panel open (expect 0). `--loops` keeps the
 bare and Phong rows and the named ones only, and leaves the panel's figures out.
@@ -93,7 +94,7 @@ def redrawn(gui, cached: bool) -> Iterator[None]:
     """With `cached` False, the panel drawn afresh every frame (its layer's cache bypassed): the worst case, a
     panel whose lists change every frame, as while a slider is dragged."""
     if gui is not None and not cached:
-        gui.render = lambda target, fb_size: gui.renderer.render(gui.imgui.get_draw_data(), target, fb_size)
+        gui.render = lambda target, fb_size, held=False: gui.renderer.render(gui.imgui.get_draw_data(), target, fb_size)
     try:
         yield
     finally:
@@ -133,9 +134,11 @@ def panel_picture(view, gui):
     return np.concatenate([screen, np.full((*screen.shape[:2], 1), 255, np.uint8)], axis=2)
 
 
-def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
+def panel_alone_ms(view, gui, frames: int, cached: bool = True, keep: bool = True) -> list[float]:
     """Milliseconds of the ImGui layer alone per frame (build the panel and HUD, draw them, glFinish), no scene:
-    a figure less shaken by the machine's load than the difference of two frame rates."""
+    a figure less shaken by the machine's load than the difference of two frame rates. `keep`: as the window does
+    it, the unchanged panel left where a screen that keeps its pixels holds it (`View._panel_held`); False: copied
+    every frame, as on a screen that does not."""
     view.gui = gui
     size = view.framebuffer_size()
     times = []
@@ -143,7 +146,8 @@ def panel_alone_ms(view, gui, frames: int, cached: bool = True) -> list[float]:
         for _ in range(frames):
             start = time.perf_counter()
             view._gui_frame(size)
-            gui.render(view.ctx.screen, size)
+            held = keep and view.canvas.keeps_pixels and gui.panel_box(size) is not None
+            gui.render(view.ctx.screen, size, held=held)
             view.ctx.finish()
             times.append(1000 * (time.perf_counter() - start))
     return times
@@ -220,6 +224,7 @@ def main() -> int:
         hover_draws, hover_ms = hover_scene_draws(view, gui) if panel else (None, None)
         builds = program_builds_while_dragging_p(view, gui) if panel else None
         alone = panel_alone_ms(view, gui, args.frames * args.rounds) if panel else None
+        copied = panel_alone_ms(view, gui, args.frames * args.rounds, keep=False) if panel else None
         triangles = view.triangles
         info = view.ctx.info
         load_after = load_text()
@@ -251,8 +256,11 @@ def main() -> int:
         c for _, c in results["bare"])
     print(f"main-thread CPU a frame beyond the bare loop's (lab's Python and extra GL calls): {extra:+.2f} ms")
     if panel:
-        print(f"panel alone (build, draw, glFinish; no scene): median {statistics.median(alone):.2f} ms, "
+        kept = "left where the screen keeps it" if view.canvas.keeps_pixels else "copied: this screen keeps nothing"
+        print(f"panel alone (build, draw, glFinish; no scene; {kept}): median {statistics.median(alone):.2f} ms, "
               f"range {min(alone):.2f}-{max(alone):.2f} ms over {len(alone)} frames")
+        print(f"panel alone, copied every frame (a screen that does not keep its pixels): median "
+              f"{statistics.median(copied):.2f} ms, range {min(copied):.2f}-{max(copied):.2f} ms")
         print(f"30 ImGui-only frames (hover): {hover_draws} scene draws, median {hover_ms:.2f} ms a frame")
         print(f"programs built while p was dragged through 60 values: {builds}")
     if args.json:
@@ -261,7 +269,8 @@ def main() -> int:
             "frames": args.frames, "rounds": args.rounds, "load_before": load_before, "load_after": load_after,
             "loops": {name: {"fps": [r for r, _ in v], "cpu_ms": [c for _, c in v]} for name, v in results.items()},
             "bare_vs_lab_max_levels": same, "cpu_beyond_bare_ms": extra,
-            "panel_alone_ms": statistics.median(alone) if panel else None,
+            "panel_alone_ms": statistics.median(alone) if panel else None, "screen_keeps_pixels": view.canvas.keeps_pixels,
+            "panel_alone_copied_ms": statistics.median(copied) if panel else None,
             "hover_scene_draws": hover_draws, "hover_ms": hover_ms, "program_builds_dragging_p": builds,
         }, indent=2))
     return 0

@@ -823,3 +823,34 @@ def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_c
         renderer.release()
     finally:
         imgui.destroy_context(context)
+
+
+@pytest.mark.window
+def test_a_screen_that_keeps_its_pixels_keeps_the_panel_and_the_picture_is_the_same(xdisplay, tmp_path) -> None:
+    """While the camera moves beside an unchanged panel, a screen that keeps its pixels (llvmpipe on X11, as here)
+    is not given the panel's layer again, and shows what a screen given it every frame shows, to the bit (a
+    notice over the scene included); a screen found not to keep them (its back buffer filled with magenta) is
+    caught on the first frame that would rely on it and given the panel from then on."""
+    import os
+
+    from support.kept_screen import kept_screen
+
+    scene = write(tmp_path / "scene.toml", playground_text())
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
+    kept, kept_image = kept_screen(scene, tmp_path, env, "kept")
+    copied, copied_image = kept_screen(scene, tmp_path, env, "copied")
+    trashed, trashed_image = kept_screen(scene, tmp_path, env, "trashed")
+    assert kept["found"], "llvmpipe under Xvfb was not taken to keep its back buffer"
+    assert kept["keeps"] and kept["checked"] and kept["orbit copies"] == 0, kept
+    assert copied["orbit copies"] == 6 and not copied["checked"], copied
+    assert np.array_equal(kept_image, copied_image)
+    assert trashed["checked"] and not trashed["keeps"] and trashed["orbit copies"] == 6, trashed
+    assert np.array_equal(trashed_image, copied_image)
+    panel_right = int(kept["panel"][2])
+    assert np.abs(kept_image[:, panel_right + 4:].astype(int) - kept_image[0, -1].astype(int)).max() > 40, \
+        "no scene right of the panel"
+    (tmp_path / "gamma").mkdir()
+    gamma = write(tmp_path / "gamma" / "scene.toml", playground_text(gamma=2.2))
+    kept, kept_image = kept_screen(gamma, gamma.parent, env, "kept")
+    copied, copied_image = kept_screen(gamma, gamma.parent, env, "copied")
+    assert kept["orbit copies"] == 0 and np.array_equal(kept_image, copied_image), "the gamma pass drew under the panel"

@@ -28,7 +28,7 @@ from .. import budget
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget, TargetSlot, read_back
 from ..scene import Scene, load_scene
-from .glfw_window import glfw, open_window, say
+from .glfw_window import KEPT_FRAMES, glfw, keeps_back_buffer, open_window, say
 from .light_drag import drag_light
 from .canvas import ScreenCanvas
 from .draw import Drawers, draw_view
@@ -75,6 +75,7 @@ class View:
         glfw.swap_interval(1 if vsync else 0)
         self.ctx = moderngl.create_context(require=330)
         self.canvas = ScreenCanvas(self.ctx, lambda: self.framebuffer_size(), lambda: glfw.swap_buffers(self.window))
+        self.canvas.keeps_pixels = keeps_back_buffer(self.ctx.info["GL_RENDERER"])
         self.drawers = Drawers(Renderer(ctx=self.ctx, shader_dir=shader_dir), shader_dir, glfw.post_empty_event)
         self.reporter = Reporter(self.session) if exercise is None else StudentReporter(self.session, exercise)
         resize = None if size is not None else (lambda s: glfw.set_window_size(self.window, *s))
@@ -106,6 +107,9 @@ class View:
         self.triangles = 0
         self._hud_inputs: tuple = ()
         self._fallback = False
+        self._panel_shown: tuple = (None, 0)
+        """What the last frame left on the screen of the panel, ((size, layer version), frames in a row), or (None,
+        0): a frame may leave it there once `KEPT_FRAMES` frames did (`_panel_held`)."""
         self._markers: list[Marker] = []
         self._light_drag: int | None = None
         self._marker_height = 1.0
@@ -375,16 +379,17 @@ class View:
         return (self.session.file_scene, self.session.edited, state, size, area, d.renderer, d.overlay, d.gamma,
                 d.errors.ui_scale)
 
-    def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport) -> bool:
-        """Draw the scene (or, if its programs do not build, the last good state) into `target`; False when a
-        mesh no longer reads (the last picture then stays)."""
+    def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport,
+                    keep_outside: bool = False) -> bool:
+        """Draw the scene (or, if its programs do not build, the last good state) into `target` (only inside `area`
+        with `keep_outside`); False when a mesh no longer reads (the last picture then stays)."""
         self._fallback = not self._build(self.state)
         state = self.state if not self._fallback else self._good
         try:
             if state is None:
-                target.clear(self.session.file_scene.render.background)
+                target.clear(self.session.file_scene.render.background, area if keep_outside else None)
             else:
-                drawn = draw_view(self.drawers, self._shown(state), state, target, area)
+                drawn = draw_view(self.drawers, self._shown(state), state, target, area, keep_outside)
                 self.triangles = drawn.triangles
                 if not self._fallback:
                     self._good = state
@@ -444,18 +449,21 @@ class View:
                 self._dirty = True  # the panel's width changed this frame: the next frame lays out anew
         self._area = area
         key = self._scene_key(self.state, size, area)
+        shown, self._panel_shown = self._panel_shown, (None, 0)
         if self._stale or not self._same(key, self._shown_key):
             # The scene changed: drawn straight to the screen, as a bare loop draws (the kept picture is made on
             # the first frame after it that only ImGui changes; in the error view too, a reference map's arrival
-            # making the scene stale).
+            # making the scene stale). Beside a panel the screen kept, only the scene's area is drawn.
+            held = self._panel_held(size, area, shown)
             target = self.canvas.target()
             self._stale, self._kept_key = False, None
-            if not self._draw_scene(target, size, area):
+            if not self._draw_scene(target, size, area, keep_outside=held):
                 self._shown_key = None
                 self._shot_requested = False
                 return
             self._shown_key = key
         else:
+            held = False
             target = self.scene_picture()
             if target is None:
                 self._shot_requested = False
@@ -466,13 +474,33 @@ class View:
             self._shot_requested = False
             self.saver.save_screenshot(np.ascontiguousarray(target.read_rgb8(area=area)))
         if self.gui is not None:
-            self.gui.render(screen, size)
+            self.gui.render(screen, size, held=held)
+            version = self.gui.renderer.layer_version
+            same = shown[0] == (size, version)
+            self._panel_shown = ((size, version), shown[1] + 1 if same else 1)
             # The HUD was built before this frame was drawn: if its triangles or figures changed, one more
             # frame shows them (a view that stops shows its own numbers).
             if self.gui.settling or self._drawn_figures() != self._hud_inputs:
                 self._dirty = True
         self.canvas.present()
         self._frame_times.append(time.perf_counter() - start)
+
+    def _panel_held(self, size: tuple[int, int], area: Viewport, shown: tuple) -> bool:
+        """Whether this frame may leave the panel as the last frames left it on the screen and draw only the
+        scene's area: the screen keeps its pixels (checked on the first such frame), the last `KEPT_FRAMES` frames
+        ended with this panel at this size, it is unchanged, and the area lies beside it. The error view clears all
+        of the screen, so it never holds the panel."""
+        canvas = self.canvas
+        if self.gui is None or not canvas.keeps_pixels or self.state.error is not None or shown[1] < KEPT_FRAMES \
+                or shown[0] != (size, self.gui.renderer.layer_version):
+            return False
+        box = self.gui.panel_box(size)
+        if box is None or box[0] + box[2] > area[0]:
+            return False
+        if not canvas.pixels_checked:
+            canvas.pixels_checked = True
+            canvas.keeps_pixels = self.gui.renderer.shows_layer(self.screen)
+        return canvas.keeps_pixels
 
     def read_screen(self, size: tuple[int, int]) -> np.ndarray:
         """The back buffer as uint8 (H, W, 3), row 0 at the top: what the next swap shows."""

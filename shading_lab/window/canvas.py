@@ -35,6 +35,11 @@ class ScreenCanvas:
         self.screen: moderngl.Framebuffer = ctx.screen
         """The framebuffer drawn into (a test may put a larger offscreen one here, with `size` to match, to be a
         HiDPI window)."""
+        self.keeps_pixels = False
+        """Whether a frame finds the screen as the last frame left it (`glfw_window.keeps_back_buffer`), so it may
+        draw only what changed."""
+        self.pixels_checked = False
+        """Whether the screen has been seen to keep them (once, on the first frame that relies on it)."""
 
     def size(self) -> tuple[int, int]:
         return tuple(self._size())

@@ -115,9 +115,10 @@ class Drawn:
 
 
 def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,
-              area: Viewport | None = None) -> Drawn:
+              area: Viewport | None = None, keep_outside: bool = False) -> Drawn:
     """Draw `scene` (already `session.shown(state)`) as `state` shows it into `target`, its panels tiling `area`
-    (a GL viewport; default all of the target); the rest of the target is the background.
+    (a GL viewport; default all of the target); the rest of the target is the background, or, with
+    `keep_outside`, as it was (a screen that keeps the panel there; the error view clears all of it).
 
     A scene with a gamma drawn into an 8-bit target goes through the gamma pass (float32 radiance, then
     clamp^(1/gamma) on the GPU); into a float32 target it stays radiance, for the caller to read back
@@ -133,7 +134,7 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
     radiance = target
     if (gamma is not None or drawers.edited) and target.dtype == "rgba8" and drawers.gamma is not None:
         radiance = drawers.gamma.radiance_target(target.size)
-    radiance.clear(scene.render.background)
+    radiance.clear(scene.render.background, area if keep_outside and radiance is target else None)
     overlay = drawers.overlay if state.wireframe or state.normals else None
     draw_lists = []
     for mode, viewport in layout:
@@ -143,6 +144,6 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
             overlay.draw(draw_list, radiance.fbo, viewport, state.wireframe, state.normals)
         draw_lists.append(draw_list)
     if radiance is not target:
-        drawers.gamma.present(target, 1.0 if gamma is None else gamma)
+        drawers.gamma.present(target, 1.0 if gamma is None else gamma, area if keep_outside else None)
     triangles = sum(item.mesh.triangle_count for item in draw_lists[-1].items) if draw_lists else 0
     return Drawn(layout, triangles, tuple(draw_lists))

@@ -29,11 +29,12 @@ class GammaPass:
         """A float32 colour texture with depth, of `size`, kept while the size stays."""
         return self._slot.get(size, "float32")
 
-    def present(self, target: RenderTarget, gamma: float) -> None:
-        """Write clamp(R, 0, 1)^(1/gamma) of the radiance target over all of `target`."""
+    def present(self, target: RenderTarget, gamma: float, area: tuple[int, int, int, int] | None = None) -> None:
+        """Write clamp(R, 0, 1)^(1/gamma) of the radiance target over all of `target` (or its `area` only)."""
         source = self._slot.target
         assert source is not None
         target.use((0, 0, *source.size))
+        target.fbo.scissor = area
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
         self.program["inverse_gamma"].value = 1.0 / gamma
@@ -41,6 +42,7 @@ class GammaPass:
         source.colour.use(location=0)
         self.program["radiance"].value = 0
         self._empty.render(moderngl.TRIANGLES, vertices=3)
+        target.fbo.scissor = None
 
     def release(self) -> None:
         self._slot.release()

@@ -48,3 +48,19 @@ def open_window(size: tuple[int, int], title: str, visible: bool = True):
         raise ContextError(f"no OpenGL 3.3 core window could be opened ({detail}). {NO_DISPLAY_HINT}")
     glfw.make_context_current(window)
     return window
+
+
+KEPT_FRAMES = 3
+"""A frame may leave the panel as it was once this many frames in a row ended with the same panel on the screen:
+a window system that rotates two or three buffers has then drawn it into each of them."""
+
+
+def keeps_back_buffer(renderer: str) -> bool:
+    """Whether a swap leaves the back buffer's pixels as they were. Mesa's software rasterizers on X11 (llvmpipe,
+    softpipe; drisw) present by copying the back buffer into the window and keep it, so a frame may leave what
+    did not change (the panel), where copying it again costs llvmpipe 2-4 ms a frame. Elsewhere a swap may exchange
+    or discard buffers, and every frame draws everything (on a GPU the copy costs microseconds). The window checks
+    the claim on the first frame that relies on it (`View.draw`)."""
+    software = any(name in renderer.lower() for name in ("llvmpipe", "softpipe"))
+    return software and glfw.get_platform() == glfw.PLATFORM_X11
+

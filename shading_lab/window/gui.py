@@ -321,9 +321,15 @@ class Gui:
         cx, cy = bx - ux * (size.x / 2 + 2 * k), by - uy * (size.y / 2 + 2 * k)
         draw.add_text(imgui.ImVec2(cx - size.x / 2, cy - size.y / 2), color, label)
 
-    def render(self, target: moderngl.Framebuffer, fb_size: tuple[int, int]) -> None:
-        """Draw this frame's ImGui layer over `target` (the panel from its cached layer)."""
-        self.renderer.render(self.imgui.get_draw_data(), target, fb_size, cached=True)
+    def panel_box(self, fb_size: tuple[int, int]) -> tuple[int, int, int, int] | None:
+        """The panel's box (framebuffer pixels, GL's y up) when this frame's panel is the one last drawn, so a
+        screen that kept it may keep it (`ImguiRenderer.layer_current`); None otherwise."""
+        return self.renderer.layer_current(self.imgui.get_draw_data(), fb_size)
+
+    def render(self, target: moderngl.Framebuffer, fb_size: tuple[int, int], held: bool = False) -> None:
+        """Draw this frame's ImGui layer over `target` (the panel from its cached layer; `held`: the target still
+        shows it, and it is copied only if it changed)."""
+        self.renderer.render(self.imgui.get_draw_data(), target, fb_size, cached=True, held=held)
 
     def release(self) -> None:
         self.renderer.release()

@@ -15,6 +15,10 @@ panel included), which cost a 640 × 480 window 3 to 6 ms a frame. The layer hol
 blended onto transparent black with the usual ImGui blend), which composited with (ONE, ONE_MINUS_SRC_ALPHA)
 gives what drawing them over the scene gives, to the rounding of 8 bits. The foreground list (HUD, labels,
 markers: small, and changing as the view moves) is drawn straight over the scene every frame.
+
+Where the window's screen keeps its pixels between frames (`glfw_window.keeps_back_buffer`), a frame that drew
+nothing over the layer's box and whose lists did not change leaves the panel as the last frame left it:
+`render(..., held=True)` copies nothing (`layer_current` says beforehand whether a frame may).
 """
 
 from __future__ import annotations
@@ -91,6 +95,11 @@ class ImguiRenderer:
         self._layer_fbo: moderngl.Framebuffer | None = None
         self._layer_key: list | None = None
         self._layer_box: Box | None = None
+        self._frame_snapshot: tuple[tuple, list] | None = None
+        """This frame's snapshot of the windows' lists, keyed by ImGui's frame count, the size, the scale and the
+        textures' version: `layer_current` makes it before `render`, which uses it again."""
+        self.layer_version = 0
+        """Counts the layer's redraws: a frame that shows the same number shows the same layer."""
         io = imgui.get_io()
         io.backend_flags |= imgui.BackendFlags_.renderer_has_textures
         limit = ctx.info["GL_MAX_TEXTURE_SIZE"]
@@ -127,9 +136,12 @@ class ImguiRenderer:
     def _upload(self, buffer: moderngl.Buffer, address: int, size: int) -> None:
         write_fresh(buffer, ctypes.string_at(address, size))
 
-    def render(self, draw_data, target: moderngl.Framebuffer, fb_size: tuple[int, int], cached: bool = False) -> None:
+    def render(self, draw_data, target: moderngl.Framebuffer, fb_size: tuple[int, int], cached: bool = False,
+               held: bool = False) -> None:
         """Draw the lists over what `target` holds; `fb_size` in pixels, the display size in window units.
-        `cached`: the windows' lists come from the layer texture, drawn again only when they changed."""
+        `cached`: the windows' lists come from the layer texture, drawn again only when they changed. `held`: the
+        target still shows that layer in its box (a screen that keeps its pixels, with nothing drawn over the box
+        since): an unchanged layer is then not copied again."""
         self._update_textures()
         width, height = draw_data.display_size.x, draw_data.display_size.y
         if width <= 0 or height <= 0 or fb_size[0] <= 0 or fb_size[1] <= 0:
@@ -141,7 +153,7 @@ class ImguiRenderer:
             if cached:
                 windows = [c for c in lists if c._owner_name != FOREGROUND]
                 lists = [c for c in lists if c._owner_name == FOREGROUND]
-                self._composite(windows, target, fb_size, scale)
+                self._composite(windows, target, fb_size, scale, held)
             self._begin(target, fb_size)
             self._draw(lists, scale, fb_size)
         finally:
@@ -208,17 +220,46 @@ class ImguiRenderer:
             return None
         return x0, fb_size[1] - y1, x1 - x0, y1 - y0
 
+    def _windows_snapshot(self, lists: list, fb_size: tuple[int, int], scale: tuple[float, float]) -> list:
+        """`_snapshot` of this frame's windows' lists, made once a frame."""
+        frame = (self.imgui.get_frame_count(), tuple(fb_size), scale, self._texture_version)
+        if self._frame_snapshot is None or self._frame_snapshot[0] != frame:
+            self._frame_snapshot = (frame, self._snapshot(lists, fb_size, scale))
+        return self._frame_snapshot[1]
+
+    def layer_current(self, draw_data, fb_size: tuple[int, int]) -> Box | None:
+        """The layer's box when this frame's windows' lists are the ones it holds and copying it needs no blending
+        (the panel alone: `_opaque`), else None; asked after `imgui.render()` and before `render`, so that a frame
+        can leave the panel a screen kept (`render(..., held=True)`) and draw only beside its box."""
+        self._update_textures()
+        width, height = draw_data.display_size.x, draw_data.display_size.y
+        if self._layer is None or self._layer.size != tuple(fb_size) or width <= 0 or height <= 0:
+            return None
+        windows = [c for c in draw_data.cmd_lists if c._owner_name != FOREGROUND]
+        snapshot = self._windows_snapshot(windows, fb_size, (fb_size[0] / width, fb_size[1] / height))
+        return self._layer_box if snapshot == self._layer_key and self._opaque(windows) else None
+
+    def shows_layer(self, target: moderngl.Framebuffer) -> bool:
+        """Whether `target` holds the layer's pixels in the layer's box (the check, made once, that a screen keeps
+        its pixels between frames as `glfw_window.keeps_back_buffer` says)."""
+        if self._layer_box is None or self._layer_fbo is None:
+            return False
+        return target.read(viewport=self._layer_box, components=3) == \
+            self._layer_fbo.read(viewport=self._layer_box, components=3)
+
     def _composite(self, lists: list, target: moderngl.Framebuffer, fb_size: tuple[int, int],
-                   scale: tuple[float, float]) -> None:
-        """Draw the lists into the layer if they changed since it was drawn, then the layer's box over `target`."""
+                   scale: tuple[float, float], held: bool = False) -> None:
+        """Draw the lists into the layer if they changed since it was drawn, then the layer's box over `target`
+        (not when `held` and the target shows this layer already)."""
         ctx = self.ctx
         if self._layer is None or self._layer.size != tuple(fb_size):
             self._release_layer()
             self._layer_fbo = ctx.framebuffer([ctx.renderbuffer(fb_size, 4)])
             self._layer_fbo.clear(0.0, 0.0, 0.0, 0.0)
             self._layer = ctx.texture(fb_size, 4)
-        snapshot = self._snapshot(lists, fb_size, scale)
-        if snapshot != self._layer_key:
+        snapshot = self._windows_snapshot(lists, fb_size, scale)
+        changed = snapshot != self._layer_key
+        if changed:
             box = self._bounds(lists, scale, fb_size)
             for old in (self._layer_box, box):
                 if old is not None:
@@ -232,7 +273,8 @@ class ImguiRenderer:
             if box is not None and box != self._layer_box:
                 write_fresh(self._box_corners, box_triangles(box, fb_size).tobytes())
             self._layer_key, self._layer_box = snapshot, box
-        if self._layer_box is None:
+            self.layer_version += 1
+        if self._layer_box is None or (held and not changed and self._opaque(lists)):
             return
         target.use()
         target.viewport = (0, 0, *fb_size)
