@@ -10,14 +10,17 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from . import glsl_cache
 from .errors import ShaderError
 from .features import DEFINE_NAMES, Features
-from .glsl_preprocess import Include, Line, active, inactive, parse
-from .glsl_prune import drop_unused
 from .modes import mode as mode_entry
 from .paths import SHADER_DIR
 from .safe_files import UnusableFile, describe_size, read_regular
+
+if TYPE_CHECKING:
+    from .glsl_preprocess import Line
 
 MAX_INCLUDE_DEPTH = 16
 MAX_SHADER_BYTES = 1 << 20
@@ -92,11 +95,16 @@ def _resolve_include(name: str, including: Path, roots: tuple[Path, ...]) -> Pat
                       f"({', '.join(str(r) for r in roots)}); includes may only reach files there.")
 
 
-def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHADER_DIR,)) -> tuple[str, tuple[Path, ...]]:
+def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHADER_DIR,),
+            texts: dict[Path, str] | None = None) -> tuple[str, tuple[Path, ...]]:
     """Expand includes once each (recursively, with cycle detection), insert defines after #version, resolve
-    the `#if` groups on the lab's defines (glsl_preprocess) and drop what nothing uses (glsl_prune).
+    the `#if` groups on the lab's defines (glsl_preprocess) and drop what nothing uses (glsl_prune). `texts`, if
+    given, receives the text of each file as it was read.
 
     An include in a branch the lab drops is not read and does not count as included."""
+    from .glsl_preprocess import Include, Line, active, inactive, parse
+    from .glsl_prune import drop_unused
+
     _check_defines(defines)
     files: list[Path] = []
     done: set[Path] = set()
@@ -123,6 +131,8 @@ def compose(path: Path, defines: dict[str, int], roots: tuple[Path, ...] = (SHAD
             raise ShaderError(f"{display_path(file)}: is not UTF-8 text (byte {exc.start}).") from None
         index, name = len(files), display_path(file)
         files.append(file)
+        if texts is not None:
+            texts[file] = text
         tree = parse(text, name, index)
         left_out.extend(inactive(tree, defines))
         for item in active(tree, defines, name):
@@ -161,12 +171,18 @@ def _numbered(lines: list[Line]) -> str:
 def stage_sources(files: dict[str, str], shader_dir: Path = SHADER_DIR,
                   defines: dict[str, int | bool] | None = None) -> dict[str, StageSource]:
     """The exact GLSL of each stage ({stage: file name in `shader_dir`}), composed with `defines` (none: a program
-    of the lab's own that no scene feature shapes)."""
-    out = {}
-    for stage, name in files.items():
-        text, used = compose(shader_dir / name, defines or {}, (shader_dir,))
-        out[stage] = StageSource(stage, text, used)
-    return out
+    of the lab's own that no scene feature shapes). The shipped folder's programs are kept composed between
+    processes while their files are unchanged (`glsl_cache`); a folder of edits (`--shaders`, an exercise, the
+    grader's) is composed afresh each time."""
+    defines = defines or {}
+    shipped = Path(shader_dir).resolve() == SHADER_DIR.resolve()
+    composed = glsl_cache.load(files, shader_dir, defines, MAX_SHADER_BYTES) if shipped else None
+    if composed is None:
+        texts: dict[Path, str] = {}
+        composed = {stage: compose(shader_dir / name, defines, (shader_dir,), texts) for stage, name in files.items()}
+        if shipped:
+            glsl_cache.store(files, shader_dir, defines, composed, texts)
+    return {stage: StageSource(stage, text, used) for stage, (text, used) in composed.items()}
 
 
 def program_sources(mode: str, features: Features, shader_dir: Path = SHADER_DIR) -> dict[str, StageSource]:

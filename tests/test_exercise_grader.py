@@ -16,6 +16,7 @@ from shading_lab.errors import ExerciseError
 import importlib
 
 from shading_lab.exercises import Grader, compose, load_catalogue, load_exercise
+from shading_lab.paths import CACHE_ENV
 
 grade_module = importlib.import_module("shading_lab.exercises.grade")
 expected_module = importlib.import_module("shading_lab.exercises.expected")
@@ -32,13 +33,13 @@ an iteration a 64x48 image takes minutes (about 2 s per sine)."""
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("cache")
-    old = os.environ.get(expected_module.CACHE_ENV)
-    os.environ[expected_module.CACHE_ENV] = str(path)
+    old = os.environ.get(CACHE_ENV)
+    os.environ[CACHE_ENV] = str(path)
     yield path
     if old is None:
-        os.environ.pop(expected_module.CACHE_ENV, None)
+        os.environ.pop(CACHE_ENV, None)
     else:
-        os.environ[expected_module.CACHE_ENV] = old
+        os.environ[CACHE_ENV] = old
 
 
 @pytest.fixture(scope="module")
@@ -441,7 +442,7 @@ def test_the_first_renders_time_limit_counts_from_the_childs_start_not_the_paren
 def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypatch):
     """Mutant images and region masks serve the diagnosis of a failed check only: a student who passes every
     check, even the first one a machine grades, pays for neither."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
 
     def no_regions(*args, **kwargs):
         raise AssertionError("region masks computed for a check that passed")
@@ -455,7 +456,7 @@ def test_a_solution_renders_no_mutant_and_computes_no_region(tmp_path, monkeypat
 
 def test_the_region_masks_are_kept_on_disk(tmp_path, monkeypatch):
     """A later grader (a new run) reads a check's region masks from the cache instead of computing them."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     exercise = load_exercise(EXERCISE)
     gc = exercise.graded[0]
     with Grader(exercise) as g:
@@ -472,7 +473,7 @@ def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
     damaged byte, must not load (it is computed again), and the grade is the same as from a clean cache."""
     from shading_lab.exercises.arrays import read_arrays
 
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     exercise = load_exercise(EXERCISE)
     catalogue = load_catalogue(DATA / "catalogue.toml")
     wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
@@ -503,7 +504,7 @@ def test_a_checks_fragments_are_let_go_once_its_references_and_regions_are_kept(
     """The reference's rasterization of a check (megabytes) is not kept for the grader's lifetime: once a failed
     check's references (each term alone too) and regions are computed it is dropped, and a bound asked for later
     rasterizes it again, to the same bound."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     exercise = load_exercise(EXERCISE)
     wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
     with Grader(exercise) as g:
@@ -511,7 +512,7 @@ def test_a_checks_fragments_are_let_go_once_its_references_and_regions_are_kept(
         failed = [gc for gc, c in zip(exercise.graded, report.checks) if c.status == "fail"]
         assert failed and all(("fragments", gc) not in g.data._memo for gc in failed)
         bounds = [g.data.bound(gc) for gc in failed]
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "fresh"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "fresh"))
     with Grader(exercise) as g:
         assert all(np.array_equal(b, g.data.bound(gc)) for b, gc in zip(bounds, failed))
 
@@ -568,7 +569,7 @@ def test_a_failed_check_sends_the_next_checks_terms_and_the_diagnosis_is_unchang
     """The first check's term renders are sent right behind its render, and those of the checks after a failed one
     with its own (a wrong student fails those too), behind the checks' renders; the report is the one sending each
     check's terms only when it fails gives."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     monkeypatch.setattr(grade_module, "Worker", _Logged)
     exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
     wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
@@ -596,7 +597,7 @@ def test_a_fresh_child_is_sent_only_the_renders_the_stopped_one_did_not_answer(t
     """A wrong submission whose diffuse term alone hangs stops the child at each failed check's terms; the third
     check is answered already when the second one's terms stop it (it was queued before them): it is not
     rendered again."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     monkeypatch.setattr(grade_module, "Worker", _Logged)
     _Logged.sent = []
     wrong = TERM_LOOP.replace("max(0.0, dot(N, L))", "abs(dot(N, L))")
@@ -625,7 +626,7 @@ def test_a_checks_terms_queued_behind_another_checks_render_that_hangs_are_rende
     """The second check's terms are queued behind the third check's render: when that one hangs, the third check
     is "timed out" and the second one's terms are rendered by a fresh child, so its diagnosis is the first one's
     (the diffuse term is off), not "each term alone matches"."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     monkeypatch.setattr(grade_module, "Worker", _HangsAt)
     exercise = load_exercise(EXERCISE)
     third = exercise.graded[2]
@@ -640,7 +641,7 @@ def test_a_checks_terms_queued_behind_another_checks_render_that_hangs_are_rende
 def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path, monkeypatch):
     """A failed check sends the mutant renders of the next checks too; when the mutants' child dies, those not run
     are rendered by a fresh child: the same images as a grader that asks for them one check at a time."""
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     exercise, catalogue = load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml")
     first, later = exercise.graded[0], exercise.graded[-1]
     with grade_module.Worker(compose.solution(exercise).write(tmp_path / "s")) as worker:
@@ -651,7 +652,7 @@ def test_mutant_renders_queued_behind_a_child_that_died_are_sent_again(tmp_path,
         assert len(data._mutant_sent) == len(exercise.graded) * len(data.mistakes)
         data._mutant_worker.kill()
         got = data.mutants(later, data.mistakes, renderer)
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "fresh"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "fresh"))
     with Grader(exercise, catalogue) as g:
         want = g.data.mutants(later, g.data.mistakes, renderer)
     assert set(got) == set(want) == {m.id for m in catalogue.for_exercise(exercise.name)}
@@ -688,7 +689,7 @@ def test_named_arrays_read_back_exactly_and_a_file_cut_short_does_not_read(tmp_p
 
 
 def test_a_cache_file_whose_header_claims_a_huge_array_reads_as_damaged(tmp_path, monkeypatch):
-    monkeypatch.setenv(expected_module.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     data = expected_module.ExerciseData(load_exercise(EXERCISE), load_catalogue(DATA / "catalogue.toml"))
     data.folder.mkdir(parents=True)
     for shape in ((1 << 40,), (1 << 62, 9), (10 ** 30,)):

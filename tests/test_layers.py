@@ -24,9 +24,9 @@ ROOT = PACKAGE.name
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("data", ("errors", "paths", "safe_files", "modes", "shader_abi", "teapot", "scene", "meshes")),
-    ("core", ("atomic_io", "nonfinite", "image", "palette", "features", "glsl_preprocess", "glsl_prune", "shader_source",
-              "draw_list", "metrics", "budget", "progress", "gpu", "reference", "truth", "numerics", "compare",
-              "display", "render_api")),
+    ("core", ("atomic_io", "nonfinite", "image", "palette", "features", "glsl_preprocess", "glsl_prune", "glsl_cache",
+              "shader_source", "draw_list", "metrics", "budget", "progress", "gpu", "reference", "truth", "numerics",
+              "compare", "display", "render_api")),
     ("features", ("figures", "errorview", "study", "exercises")),
     ("window", ("window",)),
     ("notebook", ("notebook",)),

@@ -16,7 +16,6 @@ computed again.
 from __future__ import annotations
 
 import hashlib
-import os
 import tempfile
 import threading
 from pathlib import Path
@@ -27,7 +26,7 @@ from ..compare import TOLERANCE, Tolerance, channel_max, compare_images, compare
 from ..draw_list import DrawList, prepare
 from ..features import features_of
 from ..image import to_8bit
-from ..paths import SHADER_DIR
+from ..paths import SHADER_DIR, cache_root
 from ..reference.render import Fragments, ReferenceImage, rasterize_draw_list, render_draw_list_detail
 from . import compose
 from .arrays import SUFFIX, read_arrays, save_arrays
@@ -35,7 +34,6 @@ from .model import Catalogue, Exercise, GradedCheck, Mistake
 from .regions import region_masks
 from .sandbox import DEFAULT_MEMORY, DEFAULT_TIMEOUT, NOT_RUN, Pending, Worker
 
-CACHE_ENV = "SHADING_LAB_CACHE"
 PACKAGE = Path(__file__).resolve().parent.parent
 CODE_FOLDERS = ("reference", "meshes", "scene", "gpu")
 CODE_FILES = tuple(sorted(
@@ -49,13 +47,6 @@ QUICK_SHARE = 0.05
 _MISSING = object()
 MUTANT_LOOKAHEAD = 2
 """A failed check's mutant renders are sent with those of this many checks after it (`start_mutants`)."""
-
-
-def cache_root() -> Path:
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "shading-lab"
 
 
 def _digest(*parts: object) -> str:
