@@ -68,7 +68,14 @@ class Paused:
         return self.fh.__exit__(*exc)
 
 
-atomic_io.os.fdopen = lambda fd, mode: Paused(real_fdopen(fd, mode))
+def opened(fd, mode):
+    '''Only a file beside the marker (the command's output) pauses: the lab's cache (composed GLSL) is written
+    elsewhere, and first.'''
+    fh = real_fdopen(fd, mode)
+    return Paused(fh) if Path(os.readlink(f"/proc/self/fd/{fd}")).parent == marker.parent else fh
+
+
+atomic_io.os.fdopen = opened
 from shading_lab.cli import main
 sys.exit(main(sys.argv[2:]))
 """
