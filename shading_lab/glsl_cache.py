@@ -65,7 +65,9 @@ def load(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool]
                 return None
         out = {}
         for stage, (text, read) in entry["stages"].items():
-            if not isinstance(text, str) or not all(isinstance(p, str) and p in sources for p in read):
+            first = str((Path(shader_dir) / files[stage]).resolve())
+            if not isinstance(text, str) or not read or read[0] != first \
+                    or not all(isinstance(p, str) and p in sources for p in read):
                 return None
             out[stage] = (text, tuple(Path(p) for p in read))
         return out

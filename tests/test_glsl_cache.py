@@ -104,7 +104,8 @@ def test_a_program_with_a_file_in_a_nested_folder_is_not_kept(cache, tmp_path) -
     assert not cache.exists() or not list(cache.glob("*.json"))
 
 
-@pytest.mark.parametrize("broken", ["garbage", "wrong types", "other key", "too few stages", "folder", "fifo"])
+@pytest.mark.parametrize("broken", ["garbage", "wrong types", "other key", "too few stages", "no files", "folder",
+                                    "fifo"])
 def test_a_broken_entry_is_passed_over(cache, broken: str) -> None:
     """Whatever lies where a program's entry should be, the program is composed as without a cache (and the
     entry made again where it can be)."""
@@ -124,6 +125,10 @@ def test_a_broken_entry_is_passed_over(cache, broken: str) -> None:
         entry.write_text(json.dumps(data))
     elif broken == "too few stages":
         del data["stages"]["vertex"]
+        entry.write_text(json.dumps(data))
+    elif broken == "no files":
+        data["sources"], data["stages"]["fragment"][1] = {}, []
+        data["stages"]["vertex"][1] = []
         entry.write_text(json.dumps(data))
     elif broken == "folder":
         entry.mkdir()
