@@ -87,8 +87,9 @@ def _keep_owner_and_mode(tmp: str, previous: os.stat_result | None) -> None:
 
 
 def _write_temporary(path: Path, write: Callable[[io.BufferedWriter], None],
-                     previous: os.stat_result | None = None) -> str:
-    """Write the whole content to a new temporary file beside `path`, flushed to disk; return its name."""
+                     previous: os.stat_result | None = None, durable: bool = True) -> str:
+    """Write the whole content to a new temporary file beside `path`, flushed (to disk if `durable`); return its
+    name."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
@@ -99,7 +100,8 @@ def _write_temporary(path: Path, write: Callable[[io.BufferedWriter], None],
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()
-            os.fsync(fh.fileno())
+            if durable:
+                os.fsync(fh.fileno())
         _keep_owner_and_mode(tmp, previous)
     except BaseException as exc:
         _discard(tmp)
@@ -131,21 +133,24 @@ def _sync_folder(folder: Path) -> None:
         os.close(fd)
 
 
-def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None]) -> Path:
+def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None], cache: bool = False) -> Path:
     """Call `write(file)` on a temporary file in the target's folder, then rename it over the target.
 
     Until the rename the target is untouched, so a failure, Ctrl-C, SIGTERM or SIGHUP (the CLI turns
     both into an exception) at any point leaves either the previous file or the complete new one, and
     never a temporary file. A replaced file keeps its mode and owner; a symlink is written through; a
     special file is refused (`output_target`). OSErrors become a LabError. Returns the name as given.
+
+    `cache`: a file the lab can make again (`glsl_cache`): whatever is at the name is replaced, a symlink
+    included (never written through), with the umask's permissions, and nothing is synced to disk.
     """
     given = Path(path)
-    target = output_target(given)
+    target = given if cache else output_target(given)
     try:
-        previous = target.stat()
+        previous = None if cache else target.stat()
     except OSError:
         previous = None
-    tmp = _write_temporary(target, write, previous)
+    tmp = _write_temporary(target, write, previous, durable=not cache)
     try:
         os.replace(tmp, target)
     except BaseException as exc:
@@ -154,7 +159,8 @@ def atomic_write(path: str | Path, write: Callable[[io.BufferedWriter], None]) -
             raise LabError(f"{given}: cannot be replaced ({exc.strerror or exc}); the previous file, if any, is "
                            "unchanged.") from None
         raise
-    _sync_folder(target.parent)
+    if not cache:
+        _sync_folder(target.parent)
     return given
 
 

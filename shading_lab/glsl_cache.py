@@ -38,12 +38,9 @@ def folder() -> Path:
 
 def _key(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool]) -> str:
     here = Path(__file__).parent
-    composers = []
-    for name in COMPOSERS:
-        info = (here / name).stat()
-        composers.append([name, info.st_mtime_ns, info.st_size])
+    composers = [[name, zlib.crc32((here / name).read_bytes())] for name in COMPOSERS]
     return json.dumps([FORMAT, composers, str(Path(shader_dir).resolve()), sorted(files.items()),
-                       sorted((k, int(v)) for k, v in defines.items())])
+                       [[k, int(v)] for k, v in defines.items()]])
 
 
 def _entry(key: str, where: Path) -> Path:
@@ -71,27 +68,30 @@ def load(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool]
                 return None
             out[stage] = (text, tuple(Path(p) for p in read))
         return out
-    except (OSError, ValueError, KeyError, TypeError, AttributeError, UnusableFile):
-        return None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, RuntimeError, UnusableFile):
+        return None  # RuntimeError: no home folder to find (Path.home), or an entry nested too deep to decode
 
 
 def store(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool],
           stages: dict[str, tuple[str, tuple[Path, ...]]], texts: dict[Path, str]) -> None:
     """Keep what composition made from `texts` (each file's text as it read it), if every file lies directly in
-    `shader_dir`; then the least recently made entries beyond MAX_ENTRIES go."""
-    where = folder()
+    `shader_dir` and the folder holds no symlink (an entry names the files a link led to, and a link can be
+    pointed elsewhere); then the least recently made entries beyond MAX_ENTRIES go."""
     root = Path(shader_dir).resolve()
     read = {path for _, used in stages.values() for path in used}
     if any(path.parent != root or path not in texts for path in read):
         return
     try:
+        if any(path.is_symlink() for path in Path(shader_dir).iterdir()):
+            return
+        where = folder()
         key = _key(files, shader_dir, defines)
         entry = {"key": key, "sources": {str(path): texts[path] for path in sorted(read)},
                  "stages": {stage: [text, [str(p) for p in used]] for stage, (text, used) in stages.items()}}
         payload = json.dumps(entry).encode()
-        atomic_write(_entry(key, where), lambda out: out.write(payload))
+        atomic_write(_entry(key, where), lambda out: out.write(payload), cache=True)
         kept = sorted(where.glob("*.json"), key=lambda p: p.stat().st_mtime_ns)
         for old in kept[:-MAX_ENTRIES]:
             old.unlink(missing_ok=True)
-    except (OSError, ValueError, LabError):
+    except (OSError, ValueError, RuntimeError, LabError):
         return

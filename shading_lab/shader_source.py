@@ -178,8 +178,14 @@ def stage_sources(files: dict[str, str], shader_dir: Path = SHADER_DIR,
     shipped = Path(shader_dir).resolve() == SHADER_DIR.resolve()
     composed = glsl_cache.load(files, shader_dir, defines, MAX_SHADER_BYTES) if shipped else None
     if composed is None:
+        read: dict[str, dict[Path, str]] = {stage: {} for stage in files}
+        composed = {stage: compose(shader_dir / name, defines, (shader_dir,), read[stage])
+                    for stage, name in files.items()}
         texts: dict[Path, str] = {}
-        composed = {stage: compose(shader_dir / name, defines, (shader_dir,), texts) for stage, name in files.items()}
+        for stage_texts in read.values():
+            for path, text in stage_texts.items():
+                if texts.setdefault(path, text) != text:
+                    shipped = False  # a file changed between two stages' reads: this program is not kept
         if shipped:
             glsl_cache.store(files, shader_dir, defines, composed, texts)
     return {stage: StageSource(stage, text, used) for stage, (text, used) in composed.items()}

@@ -150,9 +150,77 @@ def test_a_cache_folder_that_cannot_be_made_costs_nothing_but_time(tmp_path, mon
 
 def test_entries_beyond_the_limit_go_oldest_first(cache, monkeypatch) -> None:
     monkeypatch.setattr(glsl_cache, "MAX_ENTRIES", 3)
-    for mode, features in _programs()[:8]:
-        program_sources(mode, features)
-    assert len(list(cache.glob("*.json"))) == 3
+    names: list[str] = []
+    for mode, features in _programs():
+        entry = shader_source.mode_entry(mode)
+        key = glsl_cache._key(dict(entry.stages), SHADER_DIR, shader_source.mode_features(mode, features).defines())
+        name = glsl_cache._entry(key, cache).name
+        if name not in names and len(names) < 6:
+            program_sources(mode, features)
+            names.append(name)
+    assert len(names) == 6
+    assert sorted(p.name for p in cache.glob("*.json")) == sorted(names[-3:])
+
+
+def test_a_file_changed_between_two_stages_is_not_kept(cache, tmp_path, monkeypatch) -> None:
+    """An include both stages read, saved anew after the vertex stage read it: the program is composed as it
+    was read, but not kept, so no entry pairs a stage with text it was not made from."""
+    folder = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, folder)
+    monkeypatch.setattr(shader_source, "SHADER_DIR", folder)
+    real = shader_source.compose
+
+    def compose_then_save(path, *args):
+        out = real(path, *args)
+        if path.name == "phong.vert":
+            blocks = folder / "blocks.glsl"
+            blocks.write_text(blocks.read_text() + "\n// saved again\n")
+        return out
+
+    monkeypatch.setattr(shader_source, "compose", compose_then_save)
+    shader_source.stage_sources(PHONG, folder)
+    assert not cache.exists() or not list(cache.glob("*.json"))
+    monkeypatch.setattr(shader_source, "compose", real)
+    shader_source.stage_sources(PHONG, folder)
+    assert len(list(cache.glob("*.json"))) == 1
+
+
+def test_a_folder_with_a_symlink_is_not_kept_and_an_entry_is_never_written_through_one(cache, tmp_path,
+                                                                                       monkeypatch) -> None:
+    """An entry names the files a link led to, and the link can be pointed elsewhere: a folder holding one is
+    not kept. A link planted where an entry goes is replaced, and the file it pointed to stays as it was."""
+    folder = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, folder)
+    (folder / "other.glsl").symlink_to(folder / "lighting.glsl")
+    monkeypatch.setattr(shader_source, "SHADER_DIR", folder)
+    shader_source.stage_sources(PHONG, folder)
+    assert not cache.exists() or not list(cache.glob("*.json"))
+    (folder / "other.glsl").unlink()
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep me")
+    defines = Features().defines()
+    key = glsl_cache._key(PHONG, folder, defines)
+    cache.mkdir(parents=True, exist_ok=True)
+    glsl_cache._entry(key, cache).symlink_to(victim)
+    shader_source.stage_sources(PHONG, folder, defines)
+    assert victim.read_text() == "keep me"
+    assert not glsl_cache._entry(key, cache).is_symlink()
+    assert glsl_cache.load(PHONG, folder, defines, MAX_SHADER_BYTES) is not None
+
+
+def test_no_home_folder_costs_only_the_composition(monkeypatch) -> None:
+    """With no $SHADING_LAB_CACHE, no $XDG_CACHE_HOME and no home folder to find (Path.home raises), the program
+    is composed and nothing escapes."""
+    for name in (CACHE_ENV, "XDG_CACHE_HOME"):
+        monkeypatch.delenv(name, raising=False)
+
+    def no_home() -> Path:
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(Path, "home", staticmethod(no_home))
+    want = _composed("flat", Features())
+    got = program_sources("flat", Features())
+    assert {stage: (s.text, s.files) for stage, s in got.items()} == want
 
 
 def test_a_render_with_its_program_kept_does_not_load_the_composer(cache, tmp_path) -> None:
@@ -163,7 +231,7 @@ def test_a_render_with_its_program_kept_does_not_load_the_composer(cache, tmp_pa
               "print(code, 'shading_lab.glsl_preprocess' in sys.modules, 'shading_lab.glsl_prune' in sys.modules)\n")
     env = {**os.environ, CACHE_ENV: str(cache.parent)}
     runs = [subprocess.run([sys.executable, "-c", script, str(tmp_path / f"{i}.png")], env=env, cwd=ROOT,
-                           capture_output=True, text=True, timeout=120) for i in range(2)]
+                           capture_output=True, text=True, timeout=120, check=False) for i in range(2)]
     assert [r.stdout.split()[-3:] for r in runs] == [["0", "True", "True"], ["0", "False", "False"]], \
         [r.stderr for r in runs]
     assert (tmp_path / "0.png").read_bytes() == (tmp_path / "1.png").read_bytes()

@@ -829,8 +829,10 @@ def test_the_cached_panel_layer_composites_as_drawing_does_and_redraws_only_on_c
 def test_a_screen_that_keeps_its_pixels_keeps_the_panel_and_the_picture_is_the_same(xdisplay, tmp_path) -> None:
     """While the camera moves beside an unchanged panel, a screen that keeps its pixels (llvmpipe on X11, as here)
     is not given the panel's layer again, and shows what a screen given it every frame shows, to the bit (a
-    notice over the scene included); a screen found not to keep them (its back buffer filled with magenta) is
-    caught on the first frame that would rely on it and given the panel from then on."""
+    notice over the scene, the comparison view with markers, wireframe and normals, and a gamma scene included); a
+    screen found not to keep them (its back buffer filled with magenta) is caught on the first frame that would
+    rely on it and given the panel from then on; a frame that falls back to an error-view state, which clears all
+    of the screen, is given it too."""
     import os
 
     from support.kept_screen import kept_screen
@@ -849,8 +851,30 @@ def test_a_screen_that_keeps_its_pixels_keeps_the_panel_and_the_picture_is_the_s
     panel_right = int(kept["panel"][2])
     assert np.abs(kept_image[:, panel_right + 4:].astype(int) - kept_image[0, -1].astype(int)).max() > 40, \
         "no scene right of the panel"
+    fallback, fallback_image = kept_screen(scene, tmp_path, env, "fallback")
+    assert fallback["orbit copies"] == 6, "the panel was left on a screen the error view cleared"
+    assert np.array_equal(fallback_image[:, :panel_right], kept_image[:, :panel_right])
+    kept, kept_image = kept_screen(scene, tmp_path, env, "kept", "compare")
+    copied, copied_image = kept_screen(scene, tmp_path, env, "copied", "compare")
+    assert kept["orbit copies"] == 0 and np.array_equal(kept_image, copied_image), "the comparison view differs"
     (tmp_path / "gamma").mkdir()
     gamma = write(tmp_path / "gamma" / "scene.toml", playground_text(gamma=2.2))
     kept, kept_image = kept_screen(gamma, gamma.parent, env, "kept")
     copied, copied_image = kept_screen(gamma, gamma.parent, env, "copied")
     assert kept["orbit copies"] == 0 and np.array_equal(kept_image, copied_image), "the gamma pass drew under the panel"
+
+
+def test_only_a_software_rasterizer_on_x11_is_taken_to_keep_its_back_buffer(monkeypatch) -> None:
+    """llvmpipe and softpipe on X11 keep it (drisw); a GPU's driver, Wayland, and a GLFW too old to say which window
+    system it runs on (3.3 has no glfwGetPlatform) do not count on it."""
+    from shading_lab.window import glfw_window
+
+    glfw = glfw_window.glfw
+    monkeypatch.setattr(glfw, "get_platform", lambda: glfw.PLATFORM_X11, raising=False)
+    assert glfw_window.keeps_back_buffer("llvmpipe (LLVM 15.0.6, 256 bits)")
+    assert glfw_window.keeps_back_buffer("softpipe")
+    assert not glfw_window.keeps_back_buffer("NVIDIA H100 PCIe/PCIe/SSE2")
+    monkeypatch.setattr(glfw, "get_platform", lambda: glfw.PLATFORM_WAYLAND)
+    assert not glfw_window.keeps_back_buffer("llvmpipe (LLVM 15.0.6, 256 bits)")
+    monkeypatch.delattr(glfw, "get_platform")
+    assert not glfw_window.keeps_back_buffer("llvmpipe (LLVM 15.0.6, 256 bits)")

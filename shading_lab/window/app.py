@@ -107,6 +107,8 @@ class View:
         self.triangles = 0
         self._hud_inputs: tuple = ()
         self._fallback = False
+        self._outside_kept = False
+        """Whether the last scene drawn left the screen outside its area as it was (`_draw_scene`)."""
         self._panel_shown: tuple = (None, 0)
         """What the last frame left on the screen of the panel, ((size, layer version), frames in a row), or (None,
         0): a frame may leave it there once `KEPT_FRAMES` frames did (`_panel_held`)."""
@@ -382,9 +384,11 @@ class View:
     def _draw_scene(self, target: RenderTarget, size: tuple[int, int], area: Viewport,
                     keep_outside: bool = False) -> bool:
         """Draw the scene (or, if its programs do not build, the last good state) into `target` (only inside `area`
-        with `keep_outside`); False when a mesh no longer reads (the last picture then stays)."""
+        with `keep_outside`, unless the state drawn is the error view's: `_outside_kept` says); False when a mesh no
+        longer reads (the last picture then stays)."""
         self._fallback = not self._build(self.state)
         state = self.state if not self._fallback else self._good
+        keep_outside = self._outside_kept = keep_outside and (state is None or state.error is None)
         try:
             if state is None:
                 target.clear(self.session.file_scene.render.background, area if keep_outside else None)
@@ -461,6 +465,7 @@ class View:
                 self._shown_key = None
                 self._shot_requested = False
                 return
+            held = self._outside_kept
             self._shown_key = key
         else:
             held = False

@@ -62,5 +62,6 @@ def keeps_back_buffer(renderer: str) -> bool:
     or discard buffers, and every frame draws everything (on a GPU the copy costs microseconds). The window checks
     the claim on the first frame that relies on it (`View.draw`)."""
     software = any(name in renderer.lower() for name in ("llvmpipe", "softpipe"))
-    return software and glfw.get_platform() == glfw.PLATFORM_X11
+    platform = getattr(glfw, "get_platform", None)  # GLFW 3.4; with 3.3 the window system is not known
+    return software and platform is not None and platform() == glfw.PLATFORM_X11
 
