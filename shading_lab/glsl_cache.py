@@ -13,6 +13,7 @@ word: the cache only ever saves time, and composition's own errors are never kep
 
 from __future__ import annotations
 
+import functools
 import json
 import zlib
 from pathlib import Path
@@ -36,10 +37,15 @@ def folder() -> Path:
     return cache_root() / "glsl"
 
 
-def _key(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool]) -> str:
+@functools.cache
+def _composers() -> tuple[tuple[str, int], ...]:
+    """Each composing module's name and its bytes' CRC-32, read once a process."""
     here = Path(__file__).parent
-    composers = [[name, zlib.crc32((here / name).read_bytes())] for name in COMPOSERS]
-    return json.dumps([FORMAT, composers, str(Path(shader_dir).resolve()), sorted(files.items()),
+    return tuple((name, zlib.crc32((here / name).read_bytes())) for name in COMPOSERS)
+
+
+def _key(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool]) -> str:
+    return json.dumps([FORMAT, _composers(), str(Path(shader_dir).resolve()), sorted(files.items()),
                        [[k, int(v)] for k, v in defines.items()]])
 
 
@@ -73,21 +79,27 @@ def load(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool]
 
 
 def store(files: dict[str, str], shader_dir: Path, defines: dict[str, int | bool],
-          stages: dict[str, tuple[str, tuple[Path, ...]]], texts: dict[Path, str]) -> None:
-    """Keep what composition made from `texts` (each file's text as it read it), if every file lies directly in
+          stages: dict[str, tuple[str, tuple[Path, ...]]], read: dict[str, dict[Path, str]]) -> None:
+    """Keep what composition made, with `read` (each stage's files, with their text as it read them), if the stages
+    read the same text of every file they share (none was saved in between), every file lies directly in
     `shader_dir` and the folder holds no symlink (an entry names the files a link led to, and a link can be
     pointed elsewhere); then the least recently made entries beyond MAX_ENTRIES go."""
+    texts: dict[Path, str] = {}
+    for stage_texts in read.values():
+        for path, text in stage_texts.items():
+            if texts.setdefault(path, text) != text:
+                return
     root = Path(shader_dir).resolve()
-    read = {path for _, used in stages.values() for path in used}
-    if any(path.parent != root or path not in texts for path in read):
+    used = {path for _, paths in stages.values() for path in paths}
+    if any(path.parent != root or path not in texts for path in used):
         return
     try:
         if any(path.is_symlink() for path in Path(shader_dir).iterdir()):
             return
         where = folder()
         key = _key(files, shader_dir, defines)
-        entry = {"key": key, "sources": {str(path): texts[path] for path in sorted(read)},
-                 "stages": {stage: [text, [str(p) for p in used]] for stage, (text, used) in stages.items()}}
+        entry = {"key": key, "sources": {str(path): texts[path] for path in sorted(used)},
+                 "stages": {stage: [text, [str(p) for p in paths]] for stage, (text, paths) in stages.items()}}
         payload = json.dumps(entry).encode()
         atomic_write(_entry(key, where), lambda out: out.write(payload), cache=True)
         kept = sorted(where.glob("*.json"), key=lambda p: p.stat().st_mtime_ns)

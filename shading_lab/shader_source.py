@@ -22,6 +22,7 @@ from .safe_files import UnusableFile, describe_size, read_regular
 if TYPE_CHECKING:
     from .glsl_preprocess import Line
 
+_SHIPPED = SHADER_DIR.resolve()
 MAX_INCLUDE_DEPTH = 16
 MAX_SHADER_BYTES = 1 << 20
 """The largest shader file read (1 MiB; the lab's largest is under 9 KB): a 50 MB file took 8-10 s and 470 MB to
@@ -175,19 +176,14 @@ def stage_sources(files: dict[str, str], shader_dir: Path = SHADER_DIR,
     processes while their files are unchanged (`glsl_cache`); a folder of edits (`--shaders`, an exercise, the
     grader's) is composed afresh each time."""
     defines = defines or {}
-    shipped = Path(shader_dir).resolve() == SHADER_DIR.resolve()
+    shipped = Path(shader_dir).resolve() == _SHIPPED
     composed = glsl_cache.load(files, shader_dir, defines, MAX_SHADER_BYTES) if shipped else None
     if composed is None:
         read: dict[str, dict[Path, str]] = {stage: {} for stage in files}
         composed = {stage: compose(shader_dir / name, defines, (shader_dir,), read[stage])
                     for stage, name in files.items()}
-        texts: dict[Path, str] = {}
-        for stage_texts in read.values():
-            for path, text in stage_texts.items():
-                if texts.setdefault(path, text) != text:
-                    shipped = False  # a file changed between two stages' reads: this program is not kept
         if shipped:
-            glsl_cache.store(files, shader_dir, defines, composed, texts)
+            glsl_cache.store(files, shader_dir, defines, composed, read)
     return {stage: StageSource(stage, text, used) for stage, (text, used) in composed.items()}
 
 

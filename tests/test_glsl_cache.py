@@ -70,9 +70,9 @@ def test_an_edited_file_is_composed_afresh(cache, tmp_path) -> None:
     folder = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, folder)
     defines = Features().defines()
-    texts: dict[Path, str] = {}
-    stages = {stage: compose(folder / name, defines, (folder,), texts) for stage, name in PHONG.items()}
-    glsl_cache.store(PHONG, folder, defines, stages, texts)
+    read: dict[str, dict[Path, str]] = {stage: {} for stage in PHONG}
+    stages = {stage: compose(folder / name, defines, (folder,), read[stage]) for stage, name in PHONG.items()}
+    glsl_cache.store(PHONG, folder, defines, stages, read)
     assert glsl_cache.load(PHONG, folder, defines, MAX_SHADER_BYTES) == stages
     lighting = folder / "lighting.glsl"
     original = lighting.read_text()
@@ -97,10 +97,10 @@ def test_a_program_with_a_file_in_a_nested_folder_is_not_kept(cache, tmp_path) -
         path = folder / name
         path.write_text(path.read_text().replace('#include "blocks.glsl"', '#include "more/blocks.glsl"'))
     defines = Features().defines()
-    texts: dict[Path, str] = {}
-    stages = {stage: compose(folder / name, defines, (folder,), texts) for stage, name in PHONG.items()}
+    read: dict[str, dict[Path, str]] = {stage: {} for stage in PHONG}
+    stages = {stage: compose(folder / name, defines, (folder,), read[stage]) for stage, name in PHONG.items()}
     assert any(path.parent.name == "more" for _, used in stages.values() for path in used)
-    glsl_cache.store(PHONG, folder, defines, stages, texts)
+    glsl_cache.store(PHONG, folder, defines, stages, read)
     assert not cache.exists() or not list(cache.glob("*.json"))
 
 
@@ -167,7 +167,7 @@ def test_a_file_changed_between_two_stages_is_not_kept(cache, tmp_path, monkeypa
     was read, but not kept, so no entry pairs a stage with text it was not made from."""
     folder = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, folder)
-    monkeypatch.setattr(shader_source, "SHADER_DIR", folder)
+    monkeypatch.setattr(shader_source, "_SHIPPED", folder.resolve())
     real = shader_source.compose
 
     def compose_then_save(path, *args):
@@ -192,7 +192,7 @@ def test_a_folder_with_a_symlink_is_not_kept_and_an_entry_is_never_written_throu
     folder = tmp_path / "shaders"
     shutil.copytree(SHADER_DIR, folder)
     (folder / "other.glsl").symlink_to(folder / "lighting.glsl")
-    monkeypatch.setattr(shader_source, "SHADER_DIR", folder)
+    monkeypatch.setattr(shader_source, "_SHIPPED", folder.resolve())
     shader_source.stage_sources(PHONG, folder)
     assert not cache.exists() or not list(cache.glob("*.json"))
     (folder / "other.glsl").unlink()

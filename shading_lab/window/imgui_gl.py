@@ -274,7 +274,7 @@ class ImguiRenderer:
                 write_fresh(self._box_corners, box_triangles(box, fb_size).tobytes())
             self._layer_key, self._layer_box = snapshot, box
             self.layer_version += 1
-        if self._layer_box is None or (held and not changed and self._opaque(lists)):
+        if self._layer_box is None or (held and not changed):
             return
         target.use()
         target.viewport = (0, 0, *fb_size)
