@@ -218,13 +218,13 @@ def channel_max(a: np.ndarray) -> np.ndarray:
 
 
 def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndarray, triangle: np.ndarray,
-                        candidates: np.ndarray, max_abs_diff: int, delta: np.ndarray | None = None) -> np.ndarray:
+                        candidates: np.ndarray, max_abs_diff: int, delta: np.ndarray) -> np.ndarray:
     """Candidate pixels the GPU drew from the triangle across an edge.
 
     Such a pixel's GPU colour matches the reference colour of a 3×3 neighbour in another triangle of the
     same object, and that neighbour itself matches between the images; a wrong colour everywhere
     (a shading bug) therefore never passes for a flip. `delta`: the images' per-pixel largest channel
-    difference, where the caller has it.
+    difference (`channel_max` of |gpu8 - reference8|), which the caller has already.
     """
     flips = np.zeros_like(candidates)
     ys, xs = np.nonzero(candidates)
@@ -232,8 +232,6 @@ def triangle_edge_flips(gpu8: np.ndarray, reference8: np.ndarray, owner: np.ndar
         return flips
     h, w = owner.shape
     own, tri, gpu = owner[ys, xs], triangle[ys, xs], gpu8[ys, xs].astype(np.int16)
-    if delta is None:
-        delta = channel_max(np.abs(gpu8.astype(np.int16) - reference8))
     neighbour_ok = delta <= max_abs_diff
     for dy in (-1, 0, 1):
         for dx in (-1, 0, 1):

@@ -503,18 +503,22 @@ def test_a_damaged_cache_file_is_computed_again(tmp_path, monkeypatch):
 def test_a_checks_fragments_are_let_go_once_its_references_and_regions_are_kept(tmp_path, monkeypatch):
     """The reference's rasterization of a check (megabytes) is not kept for the grader's lifetime: once a failed
     check's references (each term alone too) and regions are computed it is dropped, and a bound asked for later
-    rasterizes it again, to the same bound."""
+    rasterizes it again without keeping it, and gives the bound of a rasterization of its own."""
     monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     exercise = load_exercise(EXERCISE)
     wrong = _submission(tmp_path, SOLUTION.replace("max(0.0, dot(N, L))", "abs(dot(N, L))"))
+    from shading_lab.numerics import expected
+    from shading_lab.reference.render import rasterize_draw_list
+
     with Grader(exercise) as g:
         report = g.grade(wrong)
         failed = [gc for gc, c in zip(exercise.graded, report.checks) if c.status == "fail"]
         assert failed and all(("fragments", gc) not in g.data._memo for gc in failed)
         bounds = [g.data.bound(gc) for gc in failed]
-    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "fresh"))
-    with Grader(exercise) as g:
-        assert all(np.array_equal(b, g.data.bound(gc)) for b, gc in zip(bounds, failed))
+        assert all(("fragments", gc) not in g.data._memo for gc in failed), "a late bound kept its fragments"
+        draw_lists = [g.data.draw_list(gc) for gc in failed]
+    for b, dl in zip(bounds, draw_lists):
+        assert np.array_equal(b, expected(dl, rasterize_draw_list(dl)).bound)
 
 
 def test_the_cache_key_holds_the_code_it_keeps_results_of(tmp_path, monkeypatch):

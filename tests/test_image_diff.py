@@ -214,10 +214,10 @@ def test_triangle_edge_flips_are_those_of_their_definition():
         ref8 = (gpu8 + rng.integers(-3, 4, (h, w, 3))).astype(np.uint8)
         candidates = rng.random((h, w)) < 0.6
         tol = int(rng.integers(0, 4))
-        got = triangle_edge_flips(gpu8, ref8, owner, triangle, candidates, tol)
-        assert np.array_equal(got, _flips_by_definition(gpu8, ref8, owner, triangle, candidates, tol))
         d = np.abs(gpu8.astype(np.int16) - ref8)
         assert np.array_equal(channel_max(d), d.max(axis=-1))
+        got = triangle_edge_flips(gpu8, ref8, owner, triangle, candidates, tol, channel_max(d))
+        assert np.array_equal(got, _flips_by_definition(gpu8, ref8, owner, triangle, candidates, tol))
 
 
 def test_gpu_coverage_comes_from_the_sentinel_clear(renderer):

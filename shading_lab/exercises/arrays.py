@@ -6,13 +6,13 @@ so does one whose data does not match its CRC-32 (a damaged sector of the right 
 
 from __future__ import annotations
 
-import os
-import tempfile
 import zlib
 from pathlib import Path
 from typing import BinaryIO
 
 import numpy as np
+
+from ..atomic_io import atomic_write
 
 SUFFIX = ".arrays"
 
@@ -31,19 +31,9 @@ def write_arrays(fh: BinaryIO, **arrays: np.ndarray) -> None:
 
 
 def save_arrays(path: Path, **arrays: np.ndarray) -> None:
-    """`write_arrays` into `path` whole or not at all: a temporary file beside it, renamed over it (not fsynced:
-    the cache and the child's answers can be computed again). Raises OSError; nothing is left behind."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write_arrays(fh, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """`write_arrays` into `path` whole or not at all (`atomic_write` as for a cache: not fsynced, since the cache
+    and the child's answers can be computed again). Raises LabError; nothing is left behind."""
+    atomic_write(path, lambda fh: write_arrays(fh, **arrays), cache=True)
 
 
 def read_arrays(path: Path) -> dict[str, np.ndarray]:

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..compare import TOLERANCE, Tolerance, channel_max, compare_images, compared_mask
 from ..draw_list import DrawList, prepare
+from ..errors import LabError
 from ..features import features_of
 from ..image import to_8bit
 from ..paths import SHADER_DIR, cache_root
@@ -111,7 +112,7 @@ class ExerciseData:
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             save_arrays(self.folder / f"{name}{SUFFIX}", **arrays)
-        except OSError:  # an unwritable cache only costs time
+        except (OSError, LabError):  # an unwritable cache only costs time
             pass
 
     def _memoized(self, key: tuple, compute):

@@ -263,8 +263,7 @@ class Grader:
         terms = gc.check.scene.render.terms
         if len(terms) == 1:
             return list(terms)
-        self._send_terms(run, (gc,))
-        todo = run.terms_sent.pop(gc)[1]
+        todo = run.terms_sent.pop(gc)[1]  # sent with the check's failure (`_check`)
         off, k, restarted = [], 0, False
         while k < len(todo):
             term, pending = todo[k]
