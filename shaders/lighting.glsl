@@ -10,6 +10,7 @@
 const float MIN_LENGTH_SQUARED = 1e-30;          // below this a vector has no direction: normalize gives 0
 const float MAX_LENGTH_SQUARED = 1e30;           // above this dot(v, v) is near float32 overflow: rescale first
 const float MIN_ATTENUATION_DENOMINATOR = 1e-6;  // kc + kl*d + kq*d^2 never divides by less than this
+const float RESCALE_HUGE = 8.4703295e-22;      // 2^-70: any finite float32 vector times this has a finite |v|^2
 const float FLOAT32_MIN_NORMAL = 1.17549435e-38; // 2^-126: safe_pow flushes results below it to 0, as GPUs may
 
 #if NUM_DIR_LIGHTS > 0
@@ -52,19 +53,16 @@ layout(std140) uniform Lights {
 
 // normalize(x) is x / length(x) (GLSL 4.60 8.5 "Geometric Functions"): 0/0 for x = 0, and inversesqrt(0) is undefined
 // (8.2); here a vector with |v|^2 <= MIN_LENGTH_SQUARED has no direction and normalizes to the zero vector. Where
-// dot(v, v) would overflow float32 (a cross product of edges 1e10 long, in flat mode) v is divided by its largest
-// component first; float64 needs no such step, so the NumPy twin has none.
+// dot(v, v) would overflow float32 (a cross product of edges 1e10 long, in flat mode) v is scaled by 2^-70 first,
+// which keeps |v|^2 finite for any finite v and exact in direction; float64 needs no such step, so the NumPy twin has
+// none. Selects, not branches: a software rasterizer runs both sides of a branch its pixels disagree on.
 vec3 safe_normalize(vec3 v) {
 #ifdef USE_GUARDS
     float len2 = dot(v, v);
-    if (len2 <= MIN_LENGTH_SQUARED) {
-        return vec3(0.0);
-    }
-    if (len2 < MAX_LENGTH_SQUARED) {
-        return v * inversesqrt(len2);
-    }
-    vec3 w = v / max(abs(v.x), max(abs(v.y), abs(v.z)));
-    return w * inversesqrt(dot(w, w));
+    bool huge = len2 >= MAX_LENGTH_SQUARED;
+    vec3 w = huge ? v * RESCALE_HUGE : v;
+    float w2 = huge ? dot(w, w) : len2;
+    return len2 > MIN_LENGTH_SQUARED ? w * inversesqrt(w2) : vec3(0.0);
 #else
     return normalize(v);
 #endif
@@ -74,11 +72,9 @@ vec3 safe_normalize(vec3 v) {
 // gives 0 otherwise, and a result below the smallest normal float (an underflow, a denormal) is exactly 0.
 float safe_pow(float x, float p) {
 #ifdef USE_GUARDS
-    if (x <= 0.0) {
-        return p == 0.0 ? 1.0 : 0.0;
-    }
     float r = pow(x, p);
-    return r < FLOAT32_MIN_NORMAL ? 0.0 : r;
+    r = r < FLOAT32_MIN_NORMAL ? 0.0 : r;
+    return x > 0.0 ? r : (p == 0.0 ? 1.0 : 0.0);
 #else
     return pow(x, p);
 #endif

@@ -29,7 +29,7 @@ def test_a_huge_specular_exponent_stays_finite(renderer, specular):
 
 
 def test_flat_shading_keeps_its_normal_on_enormous_triangles(renderer):
-    """|cross(b − a, c − a)|² overflows float32 for edges of 1e10; the normalize divides by the largest component first."""
+    """|cross(b − a, c − a)|² overflows float32 for edges of 1e10; the normalize scales v by 2^-70 first."""
     scene = make_scene({
         "render": {"size": [64, 64], "mode": "flat"},
         "camera": {"position": [0, 0, 4e11], "near": 1e10, "far": 1e12},
