@@ -878,3 +878,22 @@ def test_only_a_software_rasterizer_on_x11_is_taken_to_keep_its_back_buffer(monk
     assert not glfw_window.keeps_back_buffer("llvmpipe (LLVM 15.0.6, 256 bits)")
     monkeypatch.delattr(glfw, "get_platform")
     assert not glfw_window.keeps_back_buffer("llvmpipe (LLVM 15.0.6, 256 bits)")
+
+
+@pytest.mark.window
+def test_a_panel_left_unbuilt_shows_what_a_built_one_shows(xdisplay, tmp_path) -> None:
+    """While nothing the panel, HUD, notices or markers show changed and ImGui is idle, a frame keeps the last
+    frame's lists instead of building them (the camera orbiting beside the panel builds nothing); after any change
+    they show, and the frames ImGui takes to settle, the lists equal those of a frame built afresh, byte for byte."""
+    import os
+
+    from support.panel_reuse import panel_reuse
+
+    scene = write(tmp_path / "scene.toml", playground_text())
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
+    facts = panel_reuse(scene, tmp_path, env)
+    stale = [name for name, fact in facts.items() if not fact["same"]]
+    assert not stale, f"the panel kept stale lists after: {', '.join(stale)}"
+    for name in ("orbit", "zoom", "orbit, HUD off"):
+        assert facts[name]["built"] == 0, f"{name}: ImGui's lists were built again though nothing they show changed"
+    assert facts["orbit with markers"]["built"] > 0, "the markers move with the camera: their frame must be built"

@@ -120,6 +120,14 @@ class Controls:
         imgui.end()
         return self._changed
 
+    def reads(self, session: Session) -> tuple:
+        """Everything `draw` shows of the session and of these controls: the panel is built again when this
+        changes (`Gui.frame`). The scene's parts by identity where an edit replaces them, so a camera that moves
+        leaves it equal; the camera's own fields that the panel shows by value."""
+        edited, cam = session.edited, session.camera
+        return (self.message, self.wide_p, session.state, edited.objects, edited.lights, edited.ambient,
+                edited.render, cam.fov_y, cam.near, cam.far, modes.names())
+
     def _block(self, key: tuple, draw: Callable[[], None]) -> None:
         """One object's or light's widgets, or, while that block lies outside the panel's visible part, only the
         room it took when last drawn: the panel's Python then costs what it shows, not what the scene holds (a

@@ -96,6 +96,9 @@ class Gui:
         self._due = SETTLE_FRAMES
         self._mouse: list[tuple[str, float, float]] = []
         self._time = glfw.get_time()
+        self._built_for: tuple | None = None
+        """What the last frame was built from; while it holds and ImGui is idle, that frame's lists are shown
+        again and not built (the panel's Python is most of an unchanged panel's cost)."""
         self.hud_rect: tuple[float, float, float, float] | None = None
         self.notice_rects: list[tuple[float, float, float, float]] = []
         """The rectangles of the notices drawn in the last frame (window units)."""
@@ -195,9 +198,19 @@ class Gui:
     def frame(self, session: Session, window_size: tuple[int, int], fb_size: tuple[int, int], hud_parts: list[str],
               labels: list | None, markers: list[Marker], lift: float = 0.0) -> bool:
         """Build this frame's panel, HUD, labels and markers; True when a control changed the session. The HUD
-        sits `lift` window units above the bottom (the error view's legend strip is there)."""
+        sits `lift` window units above the bottom (the error view's legend strip is there). When all of that is
+        what the last frame was built from and ImGui is idle, the last frame's lists stand (the camera orbiting
+        beside an unchanged panel builds nothing)."""
         imgui = self.imgui
         io = imgui.get_io()
+        notices = session.notices.shown()
+        inputs = (window_size, fb_size, tuple(hud_parts), tuple(labels or ()), tuple(markers), lift, notices,
+                  self.panel, self.hud, self.markers, self.ui_scale_override, self.content_scale,
+                  self.controls.reads(session) if self.panel else None)
+        if inputs == self._built_for and self._idle():
+            return False
+        if inputs != self._built_for:
+            self._event()  # ImGui lays a changed window out over the next frames (its content size, a scroll bar)
         io.display_size = imgui.ImVec2(*window_size)
         io.display_framebuffer_scale = imgui.ImVec2(fb_size[0] / max(1, window_size[0]),
                                                     fb_size[1] / max(1, window_size[1]))
@@ -219,11 +232,17 @@ class Gui:
         if labels and self.hud:
             self._draw_labels(draw, labels, self._panel_right(), window_size)
         self.hud_rect = self._draw_hud(draw, hud_parts, window_size, lift) if self.hud else None
-        notices = session.notices.shown()
         self.notices = [(n.kind, n.text) for n in notices] if self.hud else []
         self.notice_rects = self._draw_notices(draw, notices, window_size) if self.hud else []
         imgui.render()
+        self._built_for = None if changed else inputs
         return changed
+
+    def _idle(self) -> bool:
+        """Whether ImGui would build the last frame again: no input waits or was just taken, and nothing of its own
+        runs on the clock (a text cursor blinks, a held item or key repeats)."""
+        io = self.imgui.get_io()
+        return not (self.settling or io.want_text_input or io.want_capture_keyboard or self.imgui.is_any_item_active())
 
     def _draw_hud(self, draw, parts: list[str], window_size: tuple[int, int],
                   lift: float = 0.0) -> tuple[float, float, float, float]:
