@@ -883,10 +883,12 @@ def test_only_a_software_rasterizer_on_x11_is_taken_to_keep_its_back_buffer(monk
 @pytest.mark.window
 def test_a_panel_left_unbuilt_shows_what_a_built_one_shows(xdisplay, tmp_path) -> None:
     """While nothing the panel, HUD, notices or markers show changed and ImGui is idle, a frame keeps the last
-    frame's lists instead of building them (the camera orbiting beside the panel builds nothing); after any change
-    they show, and the frames ImGui takes to settle, the lists equal those of a frame built afresh, byte for byte."""
+    frame's lists instead of building them (the camera orbiting beside the panel builds nothing, and a mouse drag
+    beside it only its press); after any change they show, a hover and a drag included, and the frames ImGui takes
+    to settle, the lists equal those of a frame built afresh, byte for byte."""
     import os
 
+    from shading_lab.window.gui import SETTLE_FRAMES
     from support.panel_reuse import panel_reuse
 
     scene = write(tmp_path / "scene.toml", playground_text())
@@ -897,3 +899,6 @@ def test_a_panel_left_unbuilt_shows_what_a_built_one_shows(xdisplay, tmp_path) -
     for name in ("orbit", "zoom", "orbit, HUD off"):
         assert facts[name]["built"] == 0, f"{name}: ImGui's lists were built again though nothing they show changed"
     assert facts["orbit with markers"]["built"] > 0, "the markers move with the camera: their frame must be built"
+    drag = facts["mouse drag beside the panel"]
+    assert drag["during"] <= SETTLE_FRAMES, f"a camera drag beside the panel built {drag['during']} of its 12 frames"
+    assert facts["hover over the panel"]["built"] > 0, "a hover over the panel must be built"

@@ -95,6 +95,8 @@ class Gui:
         self.markers = False
         self._due = SETTLE_FRAMES
         self._mouse: list[tuple[str, float, float]] = []
+        self._pending: tuple[float, float] | None = None
+        """The last move off ImGui's windows, not yet given to ImGui (`cursor`)."""
         self._time = glfw.get_time()
         self._built_for: tuple | None = None
         """What the last frame was built from; while it holds and ImGui is idle, that frame's lists are shown
@@ -127,11 +129,25 @@ class Gui:
             self._event()
 
     def cursor(self, x: float, y: float) -> None:
+        """A move. One off ImGui's windows while ImGui neither hovers nor holds anything (a drag of the camera or a
+        light beside the panel) changes nothing ImGui draws: it waits, without a frame of its own, for the next
+        event or built frame. The move that leaves the panel is given at once (ImGui still hovers it)."""
+        io = self.imgui.get_io()
+        if not self.on_panel(x, y) and not io.want_capture_mouse and not self.imgui.is_any_item_active():
+            self._pending = (x, y)
+            return
+        self._pending = None
         self._mouse.append(("pos", x, y))
         self._event()
 
+    def _take_pending(self) -> None:
+        if self._pending is not None:
+            self._mouse.append(("pos", *self._pending))
+            self._pending = None
+
     def button(self, button: int, action: int) -> None:
         if button < 5:
+            self._take_pending()
             self._mouse.append(("button", button, action == glfw.PRESS))
             self._event()
 
@@ -218,6 +234,7 @@ class Gui:
         io.delta_time = max(1e-4, now - self._time)
         self._time = now
         self._due = max(0, self._due - 1)
+        self._take_pending()
         self._feed_mouse()
         self._apply_scale(window_size, fb_size)
         imgui.new_frame()

@@ -2,7 +2,7 @@
 Xvfb: after each change of what the panel, the HUD, the notices or the markers show, and four frames, the last
 frame's ImGui lists are compared with those of a frame built afresh, and the frames ImGui built are counted.
 
-    python -c REUSE_SCRIPT SCENE OUT    (writes OUT/reuse.json: per step, the frames built and whether they matched)
+    python -c REUSE_SCRIPT SCENE OUT    (writes OUT/reuse.json: per step, the frames built during it and after it, and whether they matched)
 """
 
 from __future__ import annotations
@@ -16,6 +16,8 @@ REUSE_SCRIPT = """
 import ctypes, json, sys
 from dataclasses import replace
 from pathlib import Path
+
+import glfw
 
 import shading_lab.window.app as app
 from shading_lab.paths import SHADER_DIR
@@ -44,8 +46,24 @@ def material(key, value):
     return lambda: session.set_value(f"objects[0].material.{key}", value)
 
 
+def drag(points):
+    def run():
+        right = gui.controls.rects["panel"][2]
+        view._on_cursor(view.window, right + points[0][0], points[0][1])
+        view._on_button(view.window, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+        for x, y in points[1:]:
+            view.draw()
+            view._on_cursor(view.window, right + x, y)
+        view.draw()
+        view._on_button(view.window, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    return run
+
+
 steps = {
     "orbit": lambda: session.orbit(6.0, 2.0),
+    "mouse drag beside the panel": drag([(120.0 + 9 * i, 300.0 + 4 * i) for i in range(12)]),
+    "hover over the panel": lambda: view._on_cursor(view.window, 60.0, 40.0),
+    "leave the panel": lambda: view._on_cursor(view.window, gui.controls.rects["panel"][2] + 80.0, 500.0),
     "zoom": lambda: session.zoom(1.0),
     "ka": material("ka", [0.3, 0.1, 0.1]),
     "kd": material("kd", [0.2, 0.6, 0.3]),
@@ -79,14 +97,15 @@ for _ in range(6):
     view.draw()
 facts = {}
 for name, step in steps.items():
-    step()
     before = len(builds)
+    step()
+    during = len(builds) - before
     for _ in range(4):  # the window draws on while ImGui settles (`Gui.settling`)
         view.draw()
-    built, shown = len(builds) - before, lists()
+    built, shown = len(builds) - before - during, lists()
     gui._built_for = None
     view.draw()
-    facts[name] = {"built": built, "same": shown == lists()}
+    facts[name] = {"built": built, "during": during, "same": shown == lists()}
     for _ in range(4):  # the fresh build settles too, before the next step
         view.draw()
 (out / "reuse.json").write_text(json.dumps(facts))
@@ -95,8 +114,9 @@ view.close()
 
 
 def panel_reuse(scene: Path, out: Path, env: dict[str, str]) -> dict[str, dict[str, bool]]:
-    """Run REUSE_SCRIPT on `scene`; per step, how many of its four frames built ImGui's lists, and whether the last
-    frame's lists equal a fresh build's."""
+    """Run REUSE_SCRIPT on `scene`; per step, how many frames built ImGui's lists during it ("during": a drag
+    draws its own frames) and in the four after it ("built"), and whether the last frame's lists equal a fresh
+    build's."""
     done = subprocess.run([sys.executable, "-c", REUSE_SCRIPT, str(scene), str(out)], env=env, capture_output=True,
                           text=True, timeout=120, check=False)
     assert done.returncode == 0, done.stderr
