@@ -6,7 +6,8 @@ The lab keeps its glfw callbacks and forwards each event here (the bundled glfw 
 them, and its renderer needs PyOpenGL); `wants_mouse` / `wants_keyboard` tell the window when ImGui owns
 an event, so a drag on a slider does not orbit and typing into a field does not fire the key table.
 ImGui takes queued input one event per frame, so the window keeps drawing while its queue holds events
-and for `SETTLE_FRAMES` after.
+and for `SETTLE_FRAMES` after, as after a change of what the panel shows. A frame in which neither happened
+shows the last frame's lists again instead of building the same ones (`frame`).
 """
 
 from __future__ import annotations
