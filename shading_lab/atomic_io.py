@@ -10,7 +10,6 @@ import errno
 import io
 import os
 import stat
-import tempfile
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -27,13 +26,28 @@ def _umask() -> int:
 NAME_MAX = 255
 """The longest file name (in bytes) the common Linux file systems allow."""
 _TMP_EXTRA = len(".") + len(".") + 8 + len(".tmp")
-"""What mkstemp's temporary name adds around the target's name: '.NAME.' + 8 random characters + '.tmp'."""
+"""What the temporary name adds around the target's name: '.NAME.' + 8 random characters + '.tmp'."""
 
 
 def _temporary_prefix(name: str) -> str:
     """'.NAME.', shortened at a character boundary so that the temporary name still fits NAME_MAX bytes:
     every name the file system accepts as an output stays usable."""
     return "." + os.fsencode(name)[:NAME_MAX - _TMP_EXTRA].decode("utf-8", "ignore") + "."
+
+
+def _create_temporary(folder: Path, name: str) -> tuple[int, str]:
+    """A new, empty file '.NAME.XXXXXXXX.tmp' in `folder`, opened as `tempfile.mkstemp` opens one (created only if
+    absent, mode 0600, a symlink not followed, closed in child processes): without `tempfile`, whose imports
+    (`shutil` with its compression modules, `random`) cost a cold render 3-4 ms."""
+    flags = os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
+    prefix = _temporary_prefix(name)
+    for _ in range(100):
+        tmp = os.path.join(folder, f"{prefix}{os.urandom(4).hex()}.tmp")
+        try:
+            return os.open(tmp, flags, 0o600), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no unused temporary name was found", str(folder))
 
 
 def output_target(path: str | Path) -> Path:
@@ -92,7 +106,7 @@ def _write_temporary(path: Path, write: Callable[[io.BufferedWriter], None],
     name."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
+        fd, tmp = _create_temporary(path.parent, path.name)
     except OSError as exc:
         raise LabError(f"{path}: cannot write here ({exc.strerror or exc}); a writable folder was expected. "
                        "Nothing was written.") from None

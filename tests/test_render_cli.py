@@ -75,6 +75,18 @@ def test_render_never_imports_glfw(tmp_path: Path):
     assert result.stdout.split()[-2:] == ["False", "0"], result.stdout + result.stderr
 
 
+def test_a_plain_render_leaves_out_what_only_other_paths_need(tmp_path: Path):
+    """A cold `render` imports neither `ctypes.util` (glcontext's library lookup, which the named libraries make
+    needless) nor what it brings (`shutil`, `subprocess`, `tempfile`): about 10 ms of every cold start."""
+    code = ("import sys; from shading_lab.cli import main; "
+            f"rc = main(['render', 'scenes/default.toml', '--size', '32x24', '-o', r'{tmp_path / 'a.png'}']); "
+            "print(sorted(m for m in ('ctypes.util', 'shutil', 'subprocess', 'tempfile') if m in sys.modules), rc)")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("GLCONTEXT_")}
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True,
+                            timeout=60)
+    assert result.stdout.strip().splitlines()[-1] == "[] 0", result.stdout + result.stderr
+
+
 def test_shader_command_prints_the_glsl_that_compiles():
     result = _run("shader", "scenes/default.toml", "--mode", "flat", "--stage", "geometry")
     assert result.returncode == 0

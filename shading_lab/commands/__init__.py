@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import sys
 
 COMMANDS: dict[str, str] = {
     "render": "render a scene headless to PNG (8-bit) or NPY (float32 radiance)",
@@ -22,6 +24,37 @@ COMMANDS: dict[str, str] = {
 }
 
 
+def _columns() -> int:
+    """`shutil.get_terminal_size().columns`: $COLUMNS, else the terminal's width, else 80."""
+    try:
+        columns = int(os.environ.get("COLUMNS", ""))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's formatter at the width argparse would find, found without `shutil`: argparse makes a formatter
+    for every argument it adds (to check its metavar), and importing `shutil` with its compression modules costs
+    a cold render 3-4 ms that formats no help."""
+
+    def __init__(self, prog: str, **kwargs) -> None:
+        kwargs.setdefault("width", _columns() - 2)
+        super().__init__(prog, **kwargs)
+
+
+class LabParser(argparse.ArgumentParser):
+    """An ArgumentParser whose formatter is `HelpFormatter`, its subcommands' parsers included."""
+
+    def __init__(self, *args, formatter_class: type = HelpFormatter, **kwargs) -> None:
+        super().__init__(*args, formatter_class=formatter_class, **kwargs)
+
+
 def _command_module(name: str):
     return importlib.import_module(f"{__name__}.{name}")
 
@@ -32,7 +65,7 @@ def build_parser(chosen: str | None = None, listing: bool = True) -> argparse.Ar
     `listing=False` (with a chosen command) leaves the other commands out: they serve only the list of commands
     in `shading-lab -h`, which a line that starts with its command cannot ask for, and argparse takes about 0.4 ms
     to build each one's parser (2–3 ms of a cold `render`, measured)."""
-    parser = argparse.ArgumentParser(
+    parser = LabParser(
         prog="shading-lab",
         description="A GPU shader playground for the Phong illumination model and flat, Gouraud and Phong shading.",
     )

@@ -67,11 +67,26 @@ def _egl_libraries() -> dict[str, str]:
     return found
 
 
+_GLCONTEXT_EGL_ENV = ("GLCONTEXT_LINUX_LIBEGL", "GLCONTEXT_LINUX_LIBGL", "GLCONTEXT_GLVERSION", "GLCONTEXT_DEVICE_INDEX")
+"""The settings glcontext's EGL backend reads from the environment, over what it is given."""
+
+
 def open_context(backend: str) -> moderngl.Context:
     """One backend's context, as the library gives it: no probe, no fork check, no diagnosis. moderngl refuses
-    (ValueError "got version ...") a context below OpenGL 3.3."""
+    (ValueError "got version ...") a context below OpenGL 3.3.
+
+    With the EGL libraries named and none of glcontext's settings in the environment, the context comes from
+    glcontext's EGL module itself, with the arguments glcontext's `get_backend_by_name("egl")` would pass it: that
+    wrapper imports `ctypes.util` for a lookup the names make needless, and with it `shutil`, `subprocess` and
+    `tempfile` (about 10 ms of a cold render). Otherwise the wrapper does it all, the environment included."""
     if backend == "egl":
-        return moderngl.create_context(require=REQUIRED_GL, standalone=True, backend="egl", **_egl_libraries())
+        libraries = _egl_libraries()
+        if libraries and not any(os.environ.get(name) for name in _GLCONTEXT_EGL_ENV):
+            from glcontext import egl
+
+            context = egl.create_context(mode="standalone", glversion=REQUIRED_GL, device_index=0, **libraries)
+            return moderngl.create_context(require=REQUIRED_GL, standalone=True, context=context)
+        return moderngl.create_context(require=REQUIRED_GL, standalone=True, backend="egl", **libraries)
     loader = OSMesaLoader()
     try:
         return moderngl.create_context(require=REQUIRED_GL, standalone=True, context=loader)

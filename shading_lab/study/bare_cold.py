@@ -79,9 +79,16 @@ def main(spec: dict, out: str) -> None:
     w, h = spec["size"]
     v, f = icosphere(spec["subdivisions"])
     data = np.hstack([v * spec["radius"], vertex_normals(v, f)]).astype("f4")
-    # "named": the libraries named as the lab names them (gpu/context.py), so glcontext skips its `ldconfig -p` lookups
-    libraries = {"libgl": "libGL.so.1", "libegl": "libEGL.so.1"} if spec.get("named_libraries") else {}
-    ctx = moderngl.create_standalone_context(backend="egl", **libraries)
+    if spec.get("named_libraries"):
+        # EGL opened as the lab opens it (gpu/context.py): the libraries named and glcontext's EGL module called
+        # directly, so neither glcontext's `ldconfig -p` lookups nor its import of ctypes.util run
+        from glcontext import egl
+
+        context = egl.create_context(mode="standalone", glversion=330, device_index=0, libgl="libGL.so.1",
+                                     libegl="libEGL.so.1")
+        ctx = moderngl.create_context(require=330, standalone=True, context=context)
+    else:
+        ctx = moderngl.create_standalone_context(backend="egl")
     prog = ctx.program(vertex_shader=VERTEX, fragment_shader=FRAGMENT.format(nd=len(spec["dir_to"])))
     for name in ("mvp", "modelview", "nmat", "ka", "kd", "ks", "ambient", "dir_to", "dir_color", "shininess"):
         prog[name].write(np.asarray(spec[name], "f4").tobytes())

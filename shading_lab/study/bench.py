@@ -213,8 +213,9 @@ class ColdStart:
 
     @property
     def ratio_named(self) -> float:
-        """Against the bare script that names its GL libraries as the lab does (no `ldconfig` lookups): the lab's
-        own cost, with the one start-up saving the lab makes that a plain script does not."""
+        """Against the bare script that opens EGL as the lab does (its libraries named, no `ldconfig` lookups, and
+        glcontext's EGL module called directly, without the wrapper that imports ctypes.util): the lab's own cost,
+        without the start-up savings the lab makes that a plain script does not."""
         return self.render.median / self.bare_named.median
 
 
@@ -293,10 +294,10 @@ def report(name: str, scene: Scene, size: tuple[int, int], frames: int, cold_run
                   "  shading-lab render        {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["render"]),
                   "  bare moderngl script      {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare"])
                   + f"  (study/bare_cold.py; its PNG at most {cold.max_levels} level(s) from render's)",
-                  "  bare, libraries named     {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare_named"])
-                  + "  (the same, naming libEGL/libGL as the lab does: no ldconfig lookups)",
+                  "  bare, EGL as the lab      {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["bare_named"])
+                  + "  (the same, opening EGL as the lab does: libraries named, no glcontext wrapper)",
                   "  python -c pass            {:.3f} s [{:.3f}–{:.3f}]".format(*seconds["python"])
                   + "  (interpreter start)",
                   f"  render / bare = {cold.ratio:.2f}×  (target ≤ {TARGET_COLD_RATIO}×: {verdict}); "
-                  f"render / bare with named libraries = {cold.ratio_named:.2f}× ({verdict_named})"]
+                  f"render / bare opening EGL as the lab = {cold.ratio_named:.2f}× ({verdict_named})"]
     return "\n".join(lines)
