@@ -221,8 +221,8 @@ class Gui:
         imgui = self.imgui
         io = imgui.get_io()
         notices = session.notices.shown()
-        inputs = (window_size, fb_size, tuple(hud_parts), tuple(labels or ()), tuple(markers), lift, notices,
-                  self.panel, self.hud, self.markers, self.ui_scale_override, self.content_scale,
+        inputs = (window_size, fb_size, tuple(hud_parts), tuple(labels or ()), tuple(markers), session.state.light,
+                  lift, notices, self.panel, self.hud, self.markers, self.ui_scale_override, self.content_scale,
                   self.controls.reads(session) if self.panel else None)
         if inputs == self._built_for and self._idle():
             return False
