@@ -83,7 +83,7 @@ def test_a_plain_render_leaves_out_what_only_other_paths_need(tmp_path: Path):
             "print(sorted(m for m in ('ctypes.util', 'shutil', 'subprocess', 'tempfile') if m in sys.modules), rc)")
     env = {k: v for k, v in os.environ.items() if not k.startswith("GLCONTEXT_")}
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True,
-                            timeout=60)
+                            timeout=60, check=False)
     assert result.stdout.strip().splitlines()[-1] == "[] 0", result.stdout + result.stderr
 
 
