@@ -135,7 +135,7 @@ class RenderTarget:
         if area is not None:
             self.fbo.scissor = area
         if rgb is None:
-            saved, count = self.fbo.color_mask, len(self.fbo.color_attachments)
+            saved, count = self.fbo.color_mask, len(self.fbo.color_attachments or (None,))
             self.fbo.color_mask = (False,) * 4 if count <= 1 else ((False,) * 4,) * count
             self.fbo.clear(depth=1.0)
             self.fbo.color_mask = saved

@@ -13,6 +13,7 @@ from __future__ import annotations
 import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +45,14 @@ class Mesh:
     @property
     def triangle_count(self) -> int:
         return int(len(self.faces))
+
+    @cached_property
+    def box_corners(self) -> np.ndarray:
+        """(8, 3) float64: the corners of the box around the vertices (all zeros for a mesh without vertices)."""
+        if len(self.vertices) == 0:
+            return np.zeros((8, 3))
+        lo, hi = self.vertices.min(axis=0).astype(float), self.vertices.max(axis=0).astype(float)
+        return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
 @dataclass(frozen=True, eq=False)

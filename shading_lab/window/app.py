@@ -31,7 +31,8 @@ from ..scene import Scene, load_scene
 from .glfw_window import KEPT_FRAMES, glfw, keeps_back_buffer, open_window, say
 from .light_drag import drag_light
 from .canvas import ScreenCanvas
-from .draw import Drawers, draw_view
+from .damage import KeptDamage
+from .draw import Drawers, draw_view, objects_box
 from .exercise_view import ExerciseView, StudentReporter, flip_shown
 from .hud import EDGE_INSET, Marker, framebuffer_scale, marker_at, quadrant_labels, status_parts
 from .keys import REPEATING, action_for_key, bindings, help_text, split_key
@@ -109,6 +110,10 @@ class View:
         self._fallback = False
         self._outside_kept = False
         """Whether the last scene drawn left the screen outside its area as it was (`_draw_scene`)."""
+        self.damage = KeptDamage()
+        """Of such frames, what the last one drew over the background, so the next clears and draws only that."""
+        self._foreground_kept = False
+        """Whether the last scene drawn left the ImGui foreground (HUD, labels, markers, notices) as it was."""
         self._panel_shown: tuple = (None, 0)
         """What the last frame left on the screen of the panel, ((size, layer version), frames in a row), or (None,
         0): a frame may leave it there once `KEPT_FRAMES` frames did (`_panel_held`)."""
@@ -389,19 +394,34 @@ class View:
         self._fallback = not self._build(self.state)
         state = self.state if not self._fallback else self._good
         keep_outside = self._outside_kept = keep_outside and (state is None or state.error is None)
+        self._foreground_kept = False
+        if not keep_outside or state is None:
+            self.damage.forget()
         try:
             if state is None:
                 target.clear(self.session.file_scene.render.background, area if keep_outside else None)
             else:
-                drawn = draw_view(self.drawers, self._shown(state), state, target, area, keep_outside)
+                shown = self._shown(state)
+                clear_box = None
+                if keep_outside and self.gui is not None:
+                    drawn_over, foreground_box = self.gui.foreground(size)
+                    clear_box, draw_foreground = self.damage.plan(
+                        area, shown.render.background, objects_box(self.drawers, shown, state, target, area),
+                        drawn_over, foreground_box)
+                    self._foreground_kept = not draw_foreground
+                drawn = draw_view(self.drawers, shown, state, target, area, keep_outside, clear_box)
                 self.triangles = drawn.triangles
                 if not self._fallback:
                     self._good = state
         except LabError as exc:
             # A mesh file broken after the scene loaded (its cache was cleared to re-read it): the last
             # picture stays on screen, unswapped, until the file is fixed and the watcher reloads it.
+            self.damage.forget()
             self.reporter.report(exc, "the last picture")
             return False
+        except BaseException:
+            self.damage.forget()
+            raise
         return True
 
     def scene_picture(self) -> RenderTarget | None:
@@ -468,8 +488,9 @@ class View:
             held = self._outside_kept
             self._shown_key = key
         else:
-            held = False
+            held = self._foreground_kept = False
             target = self.scene_picture()
+            self.damage.forget()
             if target is None:
                 self._shot_requested = False
                 return
@@ -479,7 +500,7 @@ class View:
             self._shot_requested = False
             self.saver.save_screenshot(np.ascontiguousarray(target.read_rgb8(area=area)))
         if self.gui is not None:
-            self.gui.render(screen, size, held=held)
+            self.gui.render(screen, size, held=held, foreground=not (held and self._foreground_kept))
             version = self.gui.renderer.layer_version
             same = shown[0] == (size, version)
             self._panel_shown = ((size, version), shown[1] + 1 if same else 1)

@@ -10,6 +10,7 @@ module's too.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -21,6 +22,7 @@ from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget
 from ..paths import SHADER_DIR
 from ..scene import Scene
+from . import damage
 from .error_layer import ErrorLayer
 from .gamma import GammaPass
 from .overlays import Overlay
@@ -105,6 +107,57 @@ class Drawers:
         self.renderer.release()
 
 
+MAX_BOXED_OBJECTS = 64
+"""Beyond this many objects a panel's box is not worked out (its whole viewport stands for it)."""
+
+
+def _radiance_pass(drawers: Drawers, scene: Scene, target: RenderTarget) -> bool:
+    """Whether `draw_view` draws the scene into a float32 radiance target first (a gamma, or edited shaders)."""
+    return (scene.render.gamma is not None or drawers.edited) and target.dtype == "rgba8" and drawers.gamma is not None
+
+
+def objects_box(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,
+                area: Viewport | None = None) -> Viewport | None:
+    """The box (framebuffer pixels, GL's y up) holding every pixel `draw_view` can draw over the background into
+    `target` in `area` for this state: each object's mesh box projected with a pixel of margin, inside its panel.
+    None when no object is drawn. The whole area where that cannot be told from the CPU: the error view, the
+    overlays, a radiance pass (a gamma, or edited shaders, whose vertex stage may move vertices anywhere), an
+    object reaching the camera's plane, more than `MAX_BOXED_OBJECTS` objects."""
+    layout = panels(target.size, state.compare, state.mode, area)
+    whole = area or (0, 0, *target.size)
+    if state.error is not None or state.wireframe or state.normals or _radiance_pass(drawers, scene, target):
+        return whole
+    boxes = []
+    for mode, viewport in layout:
+        draw_list = drawers.draw_list(scene, mode, viewport[2:])
+        if len(draw_list.items) > MAX_BOXED_OBJECTS:
+            return whole
+        for item in draw_list.items:
+            box = _item_box(draw_list, item, viewport)
+            if box is None:
+                continue
+            if box == viewport:
+                return whole
+            boxes.append(box)
+    return damage.union(*boxes)
+
+
+def _item_box(draw_list: DrawList, item, viewport: Viewport) -> Viewport | None:
+    if len(item.mesh.vertices) == 0:
+        return None
+    eye = item.mesh.box_corners @ item.modelview[:3, :3].T + item.modelview[:3, 3]
+    if eye[:, 2].max() >= -draw_list.scene.camera.near:
+        return viewport
+    projection = draw_list.projection
+    clip = eye @ projection[:, :3].T + projection[:, 3]
+    ndc = clip[:, :2] / clip[:, 3:4]
+    (x0, y0), (x1, y1) = ndc.min(axis=0).tolist(), ndc.max(axis=0).tolist()
+    x, y, w, h = viewport
+    left, bottom = math.floor((x0 + 1.0) / 2.0 * w) - 1, math.floor((y0 + 1.0) / 2.0 * h) - 1
+    right, top = math.ceil((x1 + 1.0) / 2.0 * w) + 1, math.ceil((y1 + 1.0) / 2.0 * h) + 1
+    return damage.intersection((x + left, y + bottom, right - left, top - bottom), viewport)
+
+
 @dataclass(frozen=True)
 class Drawn:
     """What `draw_view` drew: the panels (mode, GL viewport) and the triangles of one of them."""
@@ -115,10 +168,12 @@ class Drawn:
 
 
 def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,
-              area: Viewport | None = None, keep_outside: bool = False) -> Drawn:
+              area: Viewport | None = None, keep_outside: bool = False, clear_box: Viewport | None = None) -> Drawn:
     """Draw `scene` (already `session.shown(state)`) as `state` shows it into `target`, its panels tiling `area`
     (a GL viewport; default all of the target); the rest of the target is the background, or, with
-    `keep_outside`, as it was (a screen that keeps the panel there; the error view clears all of it).
+    `keep_outside`, as it was (a screen that keeps the panel there; the error view clears all of it). With
+    `keep_outside` and a `clear_box`, the background's colour is drawn only in that box (the part of the area the
+    last frame drew over it, `damage.KeptDamage`), and the depth everywhere.
 
     A scene with a gamma drawn into an 8-bit target goes through the gamma pass (float32 radiance, then
     clamp^(1/gamma) on the GPU); into a float32 target it stays radiance, for the caller to read back
@@ -132,9 +187,14 @@ def draw_view(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTa
         return Drawn(layout, errors.triangles)
     gamma = scene.render.gamma
     radiance = target
-    if (gamma is not None or drawers.edited) and target.dtype == "rgba8" and drawers.gamma is not None:
+    if _radiance_pass(drawers, scene, target):
         radiance = drawers.gamma.radiance_target(target.size)
-    radiance.clear(scene.render.background, area if keep_outside and radiance is target else None)
+    if keep_outside and radiance is target and clear_box is not None:
+        radiance.clear(None)
+        if clear_box[2] > 0 and clear_box[3] > 0:
+            radiance.clear(scene.render.background, clear_box, depth=False)
+    else:
+        radiance.clear(scene.render.background, area if keep_outside and radiance is target else None)
     overlay = drawers.overlay if state.wireframe or state.normals else None
     draw_lists = []
     for mode, viewport in layout:

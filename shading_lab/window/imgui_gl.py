@@ -136,12 +136,22 @@ class ImguiRenderer:
     def _upload(self, buffer: moderngl.Buffer, address: int, size: int) -> None:
         write_fresh(buffer, ctypes.string_at(address, size))
 
+    def foreground(self, draw_data, fb_size: tuple[int, int]) -> tuple[list, Box | None]:
+        """What the foreground list draws (to compare with another frame's) and its framebuffer box (GL's y up)."""
+        width, height = draw_data.display_size.x, draw_data.display_size.y
+        if width <= 0 or height <= 0:
+            return [], None
+        scale = (fb_size[0] / width, fb_size[1] / height)
+        lists = [c for c in draw_data.cmd_lists if c._owner_name == FOREGROUND]
+        return self._snapshot(lists, fb_size, scale), self._bounds(lists, scale, fb_size)
+
     def render(self, draw_data, target: moderngl.Framebuffer, fb_size: tuple[int, int], cached: bool = False,
-               held: bool = False) -> None:
+               held: bool = False, foreground: bool = True) -> None:
         """Draw the lists over what `target` holds; `fb_size` in pixels, the display size in window units.
         `cached`: the windows' lists come from the layer texture, drawn again only when they changed. `held`: the
         target still shows that layer in its box (a screen that keeps its pixels, with nothing drawn over the box
-        since): an unchanged layer is then not copied again."""
+        since): an unchanged layer is then not copied again. `foreground` False: the target still shows this
+        frame's foreground list (`damage.KeptDamage`), which is not drawn again."""
         self._update_textures()
         width, height = draw_data.display_size.x, draw_data.display_size.y
         if width <= 0 or height <= 0 or fb_size[0] <= 0 or fb_size[1] <= 0:
@@ -154,8 +164,9 @@ class ImguiRenderer:
                 windows = [c for c in lists if c._owner_name != FOREGROUND]
                 lists = [c for c in lists if c._owner_name == FOREGROUND]
                 self._composite(windows, target, fb_size, scale, held)
-            self._begin(target, fb_size)
-            self._draw(lists, scale, fb_size)
+            if foreground or not cached:
+                self._begin(target, fb_size)
+                self._draw(lists, scale, fb_size)
         finally:
             self.ctx.scissor = None
             self.ctx.disable(moderngl.BLEND)
