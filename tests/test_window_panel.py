@@ -909,20 +909,21 @@ def test_a_kept_screen_redraws_only_what_changed_and_shows_what_a_whole_redraw_s
     """Beside a held panel on a screen that keeps its pixels, a frame clears only what the last frame drew over the
     background and draws the HUD only where that reaches it or where it changed. Frame by frame, while the sphere
     moves across the view and under the HUD, a notice comes and goes, the HUD's text and the background change,
-    the screen equals the one drawn whole every frame, to the bit, in the single and the comparison view; and in
-    the single view the saving is taken (most frames clear a part of the view, some keep the HUD)."""
+    the screen equals the one drawn whole every frame, to the bit, in the single view (its meshes boxed by their
+    vertices, and by their box's corners as a large mesh is) and the comparison view; and in the single view the
+    saving is taken (most frames clear a part of the view, some keep the HUD)."""
     import os
 
     from support.kept_damage import kept_damage
 
     scene = write(tmp_path / "scene.toml", playground_text())
     env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": xdisplay}
-    for shown in ("single", "compare"):
+    for shown in ("single", "corners", "compare"):
         kept, kept_screens = kept_damage(scene, tmp_path, env, "kept", shown)
         copied, copied_screens = kept_damage(scene, tmp_path, env, "copied", shown)
         assert copied["cleared"] == [] and kept["frames"] == copied["frames"] == len(kept_screens)
         differ = [i for i, (a, b) in enumerate(zip(kept_screens, copied_screens)) if not np.array_equal(a, b)]
         assert not differ, f"{shown}: frames {differ} differ from the whole redraw"
-        if shown == "single":  # the comparison view's dividers span its area: it clears all of it
+        if shown != "compare":  # the comparison view's dividers span its area: it clears all of it
             assert sum(f < 0.9 for f in kept["cleared"]) >= len(kept["cleared"]) // 2, kept
             assert kept["foreground kept"] >= 3, kept

@@ -109,6 +109,9 @@ class Drawers:
 
 MAX_BOXED_OBJECTS = 64
 """Beyond this many objects a panel's box is not worked out (its whole viewport stands for it)."""
+EXACT_BOX_VERTICES = 4096
+"""A mesh with at most this many vertices is boxed by projecting them all (tens of microseconds a frame); a larger
+one by the corners of its box, a looser bound."""
 
 
 def _radiance_pass(drawers: Drawers, scene: Scene, target: RenderTarget) -> bool:
@@ -119,7 +122,8 @@ def _radiance_pass(drawers: Drawers, scene: Scene, target: RenderTarget) -> bool
 def objects_box(drawers: Drawers, scene: Scene, state: ViewState, target: RenderTarget,
                 area: Viewport | None = None) -> Viewport | None:
     """The box (framebuffer pixels, GL's y up) holding every pixel `draw_view` can draw over the background into
-    `target` in `area` for this state: each object's mesh box projected with a pixel of margin, inside its panel.
+    `target` in `area` for this state: each object's vertices (or, for a large mesh, its box's corners) projected,
+    with a pixel of margin, inside its panel.
     None when no object is drawn. The whole area where that cannot be told from the CPU: the error view, the
     overlays, a radiance pass (a gamma, or edited shaders, whose vertex stage may move vertices anywhere), an
     object reaching the camera's plane, more than `MAX_BOXED_OBJECTS` objects."""
@@ -143,9 +147,11 @@ def objects_box(drawers: Drawers, scene: Scene, state: ViewState, target: Render
 
 
 def _item_box(draw_list: DrawList, item, viewport: Viewport) -> Viewport | None:
-    if len(item.mesh.vertices) == 0:
+    mesh = item.mesh
+    if len(mesh.vertices) == 0:
         return None
-    eye = item.mesh.box_corners @ item.modelview[:3, :3].T + item.modelview[:3, 3]
+    points = mesh.vertices if len(mesh.vertices) <= EXACT_BOX_VERTICES else mesh.box_corners
+    eye = points @ item.modelview[:3, :3].T + item.modelview[:3, 3]
     if eye[:, 2].max() >= -draw_list.scene.camera.near:
         return viewport
     projection = draw_list.projection

@@ -1,9 +1,11 @@
 """A window beside a held panel whose frames clear and draw only what the last frame drew over the background
 (`window/damage.py`), run in a child process under the test's Xvfb, in the single or the comparison view: the
-object moves across the scene's area and under the HUD, a notice comes and goes, the HUD's text changes, the background changes. Every frame's screen is
-saved, to compare with the same frames drawn on a screen taken to keep nothing (every frame drawn whole).
+object moves across the scene's area and under the HUD, a notice comes and goes, the HUD's text changes, the
+background changes. Every frame's screen is saved, to compare with the same frames drawn on a screen taken to keep
+nothing (every frame drawn whole).
 
-    python -c DAMAGE_SCRIPT SCENE OUT MODE VIEW    (MODE "kept" or "copied", VIEW "single" or "compare"; writes
+    python -c DAMAGE_SCRIPT SCENE OUT MODE VIEW    (MODE "kept" or "copied", VIEW "single", "compare" or
+                                                   "corners" (single, meshes boxed by their box's corners); writes
                                                    OUT/MODE-VIEW.npy and OUT/MODE-VIEW.json)
 """
 
@@ -34,6 +36,9 @@ session = view.session
 session.zoom(-6.0)  # a small sphere: most of the view is background
 if shown == "compare":
     session.set_view(compare=True)
+if shown == "corners":  # every mesh boxed by its box's corners, as a large one is
+    import shading_lab.window.draw as drawing
+    drawing.EXACT_BOX_VERTICES = 0
 now = [0.0]
 session.notices.clock = lambda: now[0]
 height = view.window_size()[1]
