@@ -127,6 +127,23 @@ def eye_light(light: Light, view: np.ndarray) -> EyeLight:
     )
 
 
+def pixel_rectangle(draw_list: DrawList, item: DrawItem, points: np.ndarray) -> tuple[int, int, int, int] | None:
+    """The pixel rectangle (x, y, w, h; GL's y up, not clipped to the image) holding every pixel that triangles
+    spanned by `points` (model space, e.g. the item's vertices) can cover in the draw list's image, with a pixel of
+    margin; None where a point reaches the camera's near plane, so any pixel may be covered."""
+    eye = points @ item.modelview[:3, :3].T + item.modelview[:3, 3]
+    if eye[:, 2].max() >= -draw_list.scene.camera.near:
+        return None
+    projection = draw_list.projection
+    clip = eye @ projection[:, :3].T + projection[:, 3]
+    ndc = clip[:, :2] / clip[:, 3:4]
+    (x0, y0), (x1, y1) = ndc.min(axis=0).tolist(), ndc.max(axis=0).tolist()
+    w, h = draw_list.size
+    left, bottom = math.floor((x0 + 1.0) / 2.0 * w) - 1, math.floor((y0 + 1.0) / 2.0 * h) - 1
+    right, top = math.ceil((x1 + 1.0) / 2.0 * w) + 1, math.ceil((y1 + 1.0) / 2.0 * h) + 1
+    return left, bottom, right - left, top - bottom
+
+
 def checked_size(size: object) -> tuple[int, int]:
     """`size` as (width, height), each an integer from 1 to `limits.MAX_SIZE` (the scene file's rule)."""
     expected = f"(width, height), two integers from 1 to {limits.MAX_SIZE} (pixels), was expected"

@@ -28,7 +28,7 @@ import moderngl
 import numpy as np
 
 from ..compare import SENTINEL
-from ..draw_list import DrawList
+from ..draw_list import DrawList, pixel_rectangle
 from ..gpu.blocks import write_fresh
 from ..gpu.renderer import Renderer
 from ..gpu.target import ImageTexture, RenderTarget
@@ -65,16 +65,14 @@ def mesh_rectangles(draw_list: DrawList) -> list[tuple[int, int, int, int]]:
     w, h = draw_list.size
     out = []
     for item in draw_list.items:
-        eye = item.mesh.vertices @ item.modelview[:3, :3].T + item.modelview[:3, 3]
-        if len(eye) == 0:
+        if len(item.mesh.vertices) == 0:
             continue
-        if eye[:, 2].max() >= -draw_list.scene.camera.near:
+        rect = pixel_rectangle(draw_list, item, item.mesh.vertices)
+        if rect is None:
             return [(0, 0, w, h)]
-        clip = np.c_[eye, np.ones(len(eye))] @ draw_list.projection.T
-        ndc = clip[:, :2] / clip[:, 3:4]
-        lo = np.clip(np.floor((ndc.min(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) - 1, 0, (w, h))
-        hi = np.clip(np.ceil((ndc.max(axis=0) + 1.0) / 2.0 * (w, h)).astype(int) + 1, 0, (w, h))
-        out.append((int(lo[0]), int(lo[1]), int(hi[0] - lo[0]), int(hi[1] - lo[1])))
+        x0, y0 = min(max(rect[0], 0), w), min(max(rect[1], 0), h)
+        x1, y1 = min(max(rect[0] + rect[2], 0), w), min(max(rect[1] + rect[3], 0), h)
+        out.append((x0, y0, x1 - x0, y1 - y0))
     return out
 
 

@@ -413,15 +413,14 @@ class View:
                 self.triangles = drawn.triangles
                 if not self._fallback:
                     self._good = state
-        except LabError as exc:
+        except BaseException as exc:
+            self.damage.forget()  # what it planned was not drawn
+            if not isinstance(exc, LabError):
+                raise
             # A mesh file broken after the scene loaded (its cache was cleared to re-read it): the last
             # picture stays on screen, unswapped, until the file is fixed and the watcher reloads it.
-            self.damage.forget()
             self.reporter.report(exc, "the last picture")
             return False
-        except BaseException:
-            self.damage.forget()
-            raise
         return True
 
     def scene_picture(self) -> RenderTarget | None:
@@ -500,7 +499,7 @@ class View:
             self._shot_requested = False
             self.saver.save_screenshot(np.ascontiguousarray(target.read_rgb8(area=area)))
         if self.gui is not None:
-            self.gui.render(screen, size, held=held, foreground=not (held and self._foreground_kept))
+            self.gui.render(screen, size, held=held, foreground=not self._foreground_kept)
             version = self.gui.renderer.layer_version
             same = shown[0] == (size, version)
             self._panel_shown = ((size, version), shown[1] + 1 if same else 1)

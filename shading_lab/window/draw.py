@@ -10,13 +10,12 @@ module's too.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from ..errors import ShaderError
-from ..draw_list import DrawList, moved, prepare, same_but_camera
+from ..draw_list import DrawItem, DrawList, moved, pixel_rectangle, prepare, same_but_camera
 from ..meshes import model_matrix
 from ..gpu.renderer import Renderer
 from ..gpu.target import RenderTarget
@@ -146,22 +145,15 @@ def objects_box(drawers: Drawers, scene: Scene, state: ViewState, target: Render
     return damage.union(*boxes)
 
 
-def _item_box(draw_list: DrawList, item, viewport: Viewport) -> Viewport | None:
+def _item_box(draw_list: DrawList, item: DrawItem, viewport: Viewport) -> Viewport | None:
     mesh = item.mesh
     if len(mesh.vertices) == 0:
         return None
     points = mesh.vertices if len(mesh.vertices) <= EXACT_BOX_VERTICES else mesh.box_corners
-    eye = points @ item.modelview[:3, :3].T + item.modelview[:3, 3]
-    if eye[:, 2].max() >= -draw_list.scene.camera.near:
+    rect = pixel_rectangle(draw_list, item, points)
+    if rect is None:
         return viewport
-    projection = draw_list.projection
-    clip = eye @ projection[:, :3].T + projection[:, 3]
-    ndc = clip[:, :2] / clip[:, 3:4]
-    (x0, y0), (x1, y1) = ndc.min(axis=0).tolist(), ndc.max(axis=0).tolist()
-    x, y, w, h = viewport
-    left, bottom = math.floor((x0 + 1.0) / 2.0 * w) - 1, math.floor((y0 + 1.0) / 2.0 * h) - 1
-    right, top = math.ceil((x1 + 1.0) / 2.0 * w) + 1, math.ceil((y1 + 1.0) / 2.0 * h) + 1
-    return damage.intersection((x + left, y + bottom, right - left, top - bottom), viewport)
+    return damage.intersection((viewport[0] + rect[0], viewport[1] + rect[1], rect[2], rect[3]), viewport)
 
 
 @dataclass(frozen=True)

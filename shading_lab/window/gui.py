@@ -99,8 +99,6 @@ class Gui:
         self._pending: tuple[float, float] | None = None
         """The last move off ImGui's windows, not yet given to ImGui (`cursor`)."""
         self._time = glfw.get_time()
-        self._builds = 0
-        self._foreground: tuple | None = None
         self._built_for: tuple | None = None
         """What the last frame was built from; while it holds and ImGui is idle, that frame's lists are shown
         again and not built (the panel's Python is most of an unchanged panel's cost)."""
@@ -255,7 +253,6 @@ class Gui:
         self.notices = [(n.kind, n.text) for n in notices] if self.hud else []
         self.notice_rects = self._draw_notices(draw, notices, window_size) if self.hud else []
         imgui.render()
-        self._builds += 1
         self._built_for = None if changed else inputs
         return changed
 
@@ -367,12 +364,8 @@ class Gui:
         return self.renderer.layer_current(self.imgui.get_draw_data(), fb_size)
 
     def foreground(self, fb_size: tuple[int, int]) -> tuple[list, tuple[int, int, int, int] | None]:
-        """This frame's HUD, labels, markers and notices: what they draw, and their framebuffer box (worked out
-        once for the lists of each built frame)."""
-        key = (self._builds, tuple(fb_size))
-        if self._foreground is None or self._foreground[0] != key:
-            self._foreground = (key, self.renderer.foreground(self.imgui.get_draw_data(), fb_size))
-        return self._foreground[1]
+        """This frame's HUD, labels, markers and notices: what they draw, and their framebuffer box."""
+        return self.renderer.foreground(self.imgui.get_draw_data(), fb_size)
 
     def render(self, target: moderngl.Framebuffer, fb_size: tuple[int, int], held: bool = False,
                foreground: bool = True) -> None:

@@ -96,6 +96,7 @@ class ImguiRenderer:
         self._layer_key: list | None = None
         self._layer_box: Box | None = None
         self._frame_snapshot: tuple[tuple, list] | None = None
+        self._frame_foreground: tuple[tuple, tuple] | None = None
         """This frame's snapshot of the windows' lists, keyed by ImGui's frame count, the size, the scale and the
         textures' version: `layer_current` makes it before `render`, which uses it again."""
         self.layer_version = 0
@@ -136,14 +137,29 @@ class ImguiRenderer:
     def _upload(self, buffer: moderngl.Buffer, address: int, size: int) -> None:
         write_fresh(buffer, ctypes.string_at(address, size))
 
-    def foreground(self, draw_data, fb_size: tuple[int, int]) -> tuple[list, Box | None]:
-        """What the foreground list draws (to compare with another frame's) and its framebuffer box (GL's y up)."""
+    @staticmethod
+    def _split(draw_data, fb_size: tuple[int, int]) -> tuple[tuple[float, float], list, list] | None:
+        """(pixels per window unit, the windows' lists, the foreground list) of this frame; None for an empty
+        display."""
         width, height = draw_data.display_size.x, draw_data.display_size.y
-        if width <= 0 or height <= 0:
+        if width <= 0 or height <= 0 or fb_size[0] <= 0 or fb_size[1] <= 0:
+            return None
+        lists = list(draw_data.cmd_lists)
+        return ((fb_size[0] / width, fb_size[1] / height), [c for c in lists if c._owner_name != FOREGROUND],
+                [c for c in lists if c._owner_name == FOREGROUND])
+
+    def foreground(self, draw_data, fb_size: tuple[int, int]) -> tuple[list, Box | None]:
+        """What the foreground list draws (to compare with another frame's) and its framebuffer box (GL's y up),
+        worked out once for each frame ImGui built."""
+        split = self._split(draw_data, fb_size)
+        if split is None:
             return [], None
-        scale = (fb_size[0] / width, fb_size[1] / height)
-        lists = [c for c in draw_data.cmd_lists if c._owner_name == FOREGROUND]
-        return self._snapshot(lists, fb_size, scale), self._bounds(lists, scale, fb_size)
+        scale, _, lists = split
+        frame = (self.imgui.get_frame_count(), tuple(fb_size), scale)
+        if self._frame_foreground is None or self._frame_foreground[0] != frame:
+            drawn = self._snapshot(lists, fb_size, scale), self._bounds(lists, scale, fb_size)
+            self._frame_foreground = (frame, drawn)
+        return self._frame_foreground[1]
 
     def render(self, draw_data, target: moderngl.Framebuffer, fb_size: tuple[int, int], cached: bool = False,
                held: bool = False, foreground: bool = True) -> None:
@@ -153,16 +169,14 @@ class ImguiRenderer:
         since): an unchanged layer is then not copied again. `foreground` False: the target still shows this
         frame's foreground list (`damage.KeptDamage`), which is not drawn again."""
         self._update_textures()
-        width, height = draw_data.display_size.x, draw_data.display_size.y
-        if width <= 0 or height <= 0 or fb_size[0] <= 0 or fb_size[1] <= 0:
+        split = self._split(draw_data, fb_size)
+        if split is None:
             return
-        scale = (fb_size[0] / width, fb_size[1] / height)
-        lists = list(draw_data.cmd_lists)
-        write_fresh(self._block, pixels_to_clip(width, height).tobytes())
+        scale, windows, foreground_lists = split
+        lists = foreground_lists if cached else list(draw_data.cmd_lists)
+        write_fresh(self._block, pixels_to_clip(draw_data.display_size.x, draw_data.display_size.y).tobytes())
         try:
             if cached:
-                windows = [c for c in lists if c._owner_name != FOREGROUND]
-                lists = [c for c in lists if c._owner_name == FOREGROUND]
                 self._composite(windows, target, fb_size, scale, held)
             if foreground or not cached:
                 self._begin(target, fb_size)
@@ -243,11 +257,11 @@ class ImguiRenderer:
         (the panel alone: `_opaque`), else None; asked after `imgui.render()` and before `render`, so that a frame
         can leave the panel a screen kept (`render(..., held=True)`) and draw only beside its box."""
         self._update_textures()
-        width, height = draw_data.display_size.x, draw_data.display_size.y
-        if self._layer is None or self._layer.size != tuple(fb_size) or width <= 0 or height <= 0:
+        split = self._split(draw_data, fb_size)
+        if self._layer is None or self._layer.size != tuple(fb_size) or split is None:
             return None
-        windows = [c for c in draw_data.cmd_lists if c._owner_name != FOREGROUND]
-        snapshot = self._windows_snapshot(windows, fb_size, (fb_size[0] / width, fb_size[1] / height))
+        scale, windows, _ = split
+        snapshot = self._windows_snapshot(windows, fb_size, scale)
         return self._layer_box if snapshot == self._layer_key and self._opaque(windows) else None
 
     def shows_layer(self, target: moderngl.Framebuffer) -> bool:
